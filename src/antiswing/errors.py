@@ -1,0 +1,71 @@
+"""Named errors of antiswing.
+
+Every error that bad input can cause derives from :class:`AntiswingError`, itself a
+:class:`ValueError`, so a caller can catch one type. The command-line interface turns each
+into a one-line message and exit code 2.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "AntiswingError",
+    "InfeasibleDurationError",
+    "LearningDivergedError",
+    "LimitViolationError",
+    "ScenarioError",
+    "SimulationDivergedError",
+    "SingularPoseError",
+    "UnreachableError",
+]
+
+
+class AntiswingError(ValueError):
+    """Base class of every input or planning error raised by antiswing."""
+
+
+class UnreachableError(AntiswingError):
+    """A TCP target lies outside the crane's workspace.
+
+    Attributes
+    ----------
+    distance_outside : float
+        How far the target lies outside the reachable workspace, in metres.
+    """
+
+    def __init__(self, message: str, distance_outside: float) -> None:
+        super().__init__(message)
+        self.distance_outside = float(distance_outside)
+
+
+class SingularPoseError(AntiswingError):
+    """A pose (or a pose on a path) is at or near a kinematic singularity."""
+
+
+class LimitViolationError(AntiswingError):
+    """A planned motion breaks a joint or Cartesian limit of the crane or the scenario."""
+
+
+class InfeasibleDurationError(AntiswingError):
+    """The requested move duration is shorter than the limits allow.
+
+    Attributes
+    ----------
+    shortest_feasible_s : float
+        The shortest duration, in seconds, for which the move meets every limit.
+    """
+
+    def __init__(self, message: str, shortest_feasible_s: float) -> None:
+        super().__init__(message)
+        self.shortest_feasible_s = float(shortest_feasible_s)
+
+
+class LearningDivergedError(AntiswingError):
+    """The iterative learning of Eqs. (23)-(24) diverged or produced a non-finite state."""
+
+
+class ScenarioError(AntiswingError):
+    """A scenario file or an override is malformed: unknown key, wrong type or bad value."""
+
+
+class SimulationDivergedError(AntiswingError):
+    """A simulation (pendulum or multibody) produced a non-finite or exploding state."""

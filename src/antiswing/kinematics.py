@@ -1,0 +1,712 @@
+"""Screw-theory kinematics of a serial crane (paper Sections II and IV.A).
+
+Symbols, stated once and used throughout the package (as in Lynch & Park, *Modern Robotics*):
+
+``Slist``
+    Space-frame screw axes, shape ``(6, n)``, one column per joint, each a twist ``[w; v]`` with
+    ``w`` the unit axis direction and ``v = -w x p`` for a point ``p`` on the axis (Eq. 2).
+``M``
+    Home pose ``T(0)`` of the tool frame {4} in the base frame {0}, shape ``(4, 4)``.
+``q``, ``qd``, ``qdd``
+    Joint angles (rad), speeds (rad/s) and accelerations (rad/s^2), shape ``(n,)`` or ``(N, n)``.
+``r``, ``v``, ``a``
+    TCP position (m), velocity (m/s) and acceleration (m/s^2) in {0}, shape ``(3,)`` or ``(N, 3)``.
+
+All functions take and return SI units; degrees exist only at the edges (CLI, files, plots).
+Every function that accepts one sample also accepts ``N`` samples stacked along axis 0 and is
+vectorised over them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from antiswing.errors import LimitViolationError, SingularPoseError, UnreachableError
+
+__all__ = [
+    "SINGULAR_DET_TOL",
+    "Crane",
+    "IKSolutions",
+    "JointTrajectory",
+    "exp_twist",
+    "fk",
+    "ik",
+    "ik_all",
+    "ik_path",
+    "jacobian",
+    "jdot_qdot",
+    "joint_trajectory",
+    "singular_threshold",
+    "skew",
+    "tcp_position",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: A pose is *near-singular* when ``|det J| < SINGULAR_DET_TOL * L**3``, where ``L`` is the
+#: crane's maximum planar reach ``L_a + L_b`` (m). For the paper's crane (L = 3.44 m) this is
+#: |det J| < 0.041 m^3, against 1.96-7.4 m^3 along the paper's move.
+SINGULAR_DET_TOL = 1e-3
+
+_PLANAR_TOL = 1e-9
+
+
+def skew(w: ArrayLike) -> FloatArray:
+    """Skew-symmetric matrix of Eq. (5): ``skew(w) @ x == cross(w, x)``.
+
+    Parameters
+    ----------
+    w : array_like, shape (..., 3)
+        Vector(s).
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    w = np.asarray(w, dtype=float)
+    out = np.zeros((*w.shape[:-1], 3, 3))
+    out[..., 0, 1] = -w[..., 2]
+    out[..., 0, 2] = w[..., 1]
+    out[..., 1, 0] = w[..., 2]
+    out[..., 1, 2] = -w[..., 0]
+    out[..., 2, 0] = -w[..., 1]
+    out[..., 2, 1] = w[..., 0]
+    return out
+
+
+def exp_twist(S: ArrayLike, theta: ArrayLike) -> FloatArray:
+    """Closed-form exponential ``exp([S] theta)`` of a revolute screw (Eq. 6, Rodrigues).
+
+    Parameters
+    ----------
+    S : array_like, shape (6,)
+        Screw axis ``[w; v]`` with ``|w| = 1``.
+    theta : array_like, shape (N,) or scalar
+        Joint angle(s), rad.
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or (N, 4, 4)
+        Homogeneous transform(s) in SE(3).
+    """
+    S = np.asarray(S, dtype=float)
+    th = np.asarray(theta, dtype=float)
+    scalar = th.ndim == 0
+    th = np.atleast_1d(th)
+    W = skew(S[:3])
+    W2 = W @ W
+    s = np.sin(th)[:, None, None]
+    c = np.cos(th)[:, None, None]
+    R = np.eye(3) + s * W + (1.0 - c) * W2
+    G = th[:, None, None] * np.eye(3) + (1.0 - c) * W + (th[:, None, None] - s) * W2
+    T = np.zeros((th.shape[0], 4, 4))
+    T[:, :3, :3] = R
+    T[:, :3, 3] = G @ S[3:]
+    T[:, 3, 3] = 1.0
+    return T[0] if scalar else T
+
+
+def _as_samples(x: ArrayLike, width: int, name: str) -> tuple[FloatArray, bool]:
+    arr = np.asarray(x, dtype=float)
+    single = arr.ndim == 1
+    arr = np.atleast_2d(arr)
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ValueError(f"{name} must have shape ({width},) or (N, {width}), got {arr.shape}")
+    return arr, single
+
+
+@dataclass(frozen=True, eq=False)
+class Crane:
+    """A serial crane of revolute joints: screw axes, home pose and joint limits.
+
+    Parameters
+    ----------
+    name : str
+        Short name, e.g. ``"paper"``.
+    Slist : array_like, shape (6, n)
+        Space-frame screw axes ``[w; v]`` as columns, ``|w| = 1``, ``v = -w x p``.
+    M : array_like, shape (4, 4)
+        Home pose ``T(0)`` of the tool frame in the base frame.
+    q_min, q_max : array_like, shape (n,)
+        Joint position limits, rad.
+    qd_max : array_like, shape (n,)
+        Joint speed limits (absolute), rad/s.
+    qdd_max : array_like, shape (n,)
+        Joint acceleration limits (absolute), rad/s^2.
+    link_points : array_like, shape (n, 3), optional
+        A point on each joint axis in the home configuration, m (used to draw the crane and to
+        build its multibody model). Defaults to the points closest to the base origin.
+    joint_names : tuple of str, optional
+        Names of the joints, default ``("slew", "boom", "jib")`` for three joints.
+    description : str
+        Free text: where the numbers come from.
+    """
+
+    name: str
+    Slist: FloatArray
+    M: FloatArray
+    q_min: FloatArray
+    q_max: FloatArray
+    qd_max: FloatArray
+    qdd_max: FloatArray
+    link_points: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    joint_names: tuple[str, ...] = ()
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        S = np.array(self.Slist, dtype=float)
+        if S.ndim != 2 or S.shape[0] != 6 or S.shape[1] < 1:
+            raise ValueError(f"Slist must have shape (6, n) with n >= 1, got {S.shape}")
+        n = S.shape[1]
+        if not np.all(np.isfinite(S)):
+            raise ValueError("Slist must be finite")
+        wn = np.linalg.norm(S[:3], axis=0)
+        if np.any(np.abs(wn - 1.0) > 1e-9):
+            raise ValueError(f"every screw axis w must be a unit vector, got norms {wn.tolist()}")
+        M = np.array(self.M, dtype=float)
+        if M.shape != (4, 4) or not np.all(np.isfinite(M)):
+            raise ValueError(f"M must be a finite 4x4 matrix, got shape {M.shape}")
+        R = M[:3, :3]
+        if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+            raise ValueError("M[:3, :3] must be a rotation matrix")
+        if not np.allclose(M[3], [0, 0, 0, 1]):
+            raise ValueError("the last row of M must be [0, 0, 0, 1]")
+        arrays = {}
+        for key in ("q_min", "q_max", "qd_max", "qdd_max"):
+            a = np.array(getattr(self, key), dtype=float).reshape(-1)
+            if a.shape != (n,):
+                raise ValueError(f"{key} must have {n} entries (one per joint), got {a.size}")
+            if np.any(np.isnan(a)):
+                raise ValueError(f"{key} must not contain NaN")
+            arrays[key] = a
+        if np.any(arrays["q_min"] >= arrays["q_max"]):
+            raise ValueError("every q_min must be smaller than its q_max")
+        if np.any(arrays["qd_max"] <= 0) or np.any(arrays["qdd_max"] <= 0):
+            raise ValueError("qd_max and qdd_max must be positive")
+        lp = np.array(self.link_points, dtype=float)
+        if lp.size == 0:
+            w, v = S[:3].T, S[3:].T
+            lp = np.cross(w, v)  # the point of each axis closest to the origin
+        if lp.shape != (n, 3):
+            raise ValueError(f"link_points must have shape ({n}, 3), got {lp.shape}")
+        names = tuple(self.joint_names) or (
+            ("slew", "boom", "jib") if n == 3 else tuple(f"joint{i + 1}" for i in range(n))
+        )
+        if len(names) != n or len(set(names)) != n:
+            raise ValueError(f"joint_names must be {n} distinct names, got {names}")
+        for key, val in (("Slist", S), ("M", M), ("link_points", lp), *arrays.items()):
+            val.setflags(write=False)
+            object.__setattr__(self, key, val)
+        object.__setattr__(self, "joint_names", names)
+
+    @classmethod
+    def from_axes(
+        cls,
+        name: str,
+        w: ArrayLike,
+        p: ArrayLike,
+        M: ArrayLike,
+        *,
+        q_min: ArrayLike,
+        q_max: ArrayLike,
+        qd_max: ArrayLike,
+        qdd_max: ArrayLike,
+        joint_names: tuple[str, ...] = (),
+        description: str = "",
+    ) -> Crane:
+        """Build a crane from axis directions ``w`` (n, 3) and points ``p`` (n, 3) on the axes, m."""
+        w = np.asarray(w, dtype=float)
+        p = np.asarray(p, dtype=float)
+        if w.ndim != 2 or w.shape[1] != 3 or p.shape != w.shape:
+            raise ValueError(f"w and p must both have shape (n, 3), got {w.shape} and {p.shape}")
+        v = -np.cross(w, p)
+        return cls(
+            name=name,
+            Slist=np.vstack([w.T, v.T]),
+            M=np.asarray(M, dtype=float),
+            q_min=np.asarray(q_min, dtype=float),
+            q_max=np.asarray(q_max, dtype=float),
+            qd_max=np.asarray(qd_max, dtype=float),
+            qdd_max=np.asarray(qdd_max, dtype=float),
+            link_points=p,
+            joint_names=joint_names,
+            description=description,
+        )
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints ``n``."""
+        return int(self.Slist.shape[1])
+
+
+def _chain(crane: Crane, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Cumulative products ``E_i = exp([S1]q1)...exp([Si]qi)``, i = 0..n, and the final T."""
+    N, n = q.shape
+    E = np.empty((n + 1, N, 4, 4))
+    E[0] = np.eye(4)
+    for i in range(n):
+        E[i + 1] = E[i] @ exp_twist(crane.Slist[:, i], q[:, i])
+    return E, E[n] @ crane.M
+
+
+def fk(crane: Crane, q: ArrayLike) -> FloatArray:
+    """Forward kinematics by product of exponentials, Eq. (3).
+
+    Parameters
+    ----------
+    crane : Crane
+    q : array_like, shape (n,) or (N, n)
+        Joint angles, rad.
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or (N, 4, 4)
+        Pose ``T(q)`` of the tool frame in the base frame (m for the translation).
+    """
+    qa, single = _as_samples(q, crane.n_joints, "q")
+    _, T = _chain(crane, qa)
+    return T[0] if single else T
+
+
+def tcp_position(crane: Crane, q: ArrayLike) -> FloatArray:
+    """TCP position ``r = r_{4/0}``, m, shape (3,) or (N, 3), for ``q`` of shape (n,) or (N, n)."""
+    T = fk(crane, q)
+    return T[..., :3, 3]
+
+
+def _spatial_axes(E: FloatArray, Slist: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Current axes ``S_i' = Ad_{E_{i-1}} S_i`` as (w', v'), each shape (N, n, 3)."""
+    R = E[:-1, :, :3, :3]  # (n, N, 3, 3)
+    p = E[:-1, :, :3, 3]  # (n, N, 3)
+    w = np.einsum("inab,ib->nia", R, Slist[:3].T)
+    v = np.einsum("inab,ib->nia", R, Slist[3:].T) + np.cross(np.swapaxes(p, 0, 1), w)
+    return w, v
+
+
+def jacobian(crane: Crane, q: ArrayLike) -> FloatArray:
+    """TCP Jacobian of Eqs. (12)-(14), ``v = J(q) qd``.
+
+    Column i is ``w_i x (r - r_i)`` with the current axis direction ``w_i`` and a point ``r_i``
+    on the current axis, both in the base frame.
+
+    Parameters
+    ----------
+    crane : Crane
+    q : array_like, shape (n,) or (N, n)
+        Joint angles, rad.
+
+    Returns
+    -------
+    ndarray, shape (3, n) or (N, 3, n)
+        m/rad.
+    """
+    qa, single = _as_samples(q, crane.n_joints, "q")
+    E, T = _chain(crane, qa)
+    w, v = _spatial_axes(E, crane.Slist)
+    r = T[:, :3, 3]
+    J = np.cross(w, r[:, None, :]) + v  # (N, n, 3)
+    J = np.swapaxes(J, 1, 2)
+    return J[0] if single else J
+
+
+def jdot_qdot(crane: Crane, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+    """Acceleration term of Eq. (15): ``J'(q, qd) qd``, the paper's ``J_q(q) qd^2``.
+
+    The TCP acceleration is ``a = J(q) qdd + jdot_qdot(q, qd)``.
+
+    Parameters
+    ----------
+    crane : Crane
+    q : array_like, shape (n,) or (N, n)
+        Joint angles, rad.
+    qd : array_like, same shape as ``q``
+        Joint speeds, rad/s.
+
+    Returns
+    -------
+    ndarray, shape (3,) or (N, 3)
+        m/s^2.
+    """
+    qa, single = _as_samples(q, crane.n_joints, "q")
+    qda, _ = _as_samples(qd, crane.n_joints, "qd")
+    if qda.shape != qa.shape:
+        raise ValueError(f"qd must have the shape of q {qa.shape}, got {qda.shape}")
+    E, T = _chain(crane, qa)
+    w, v = _spatial_axes(E, crane.Slist)  # (N, n, 3)
+    r = T[:, :3, 3]
+    # twist of the links before joint i: V_{i-1} = sum_{j<i} S_j' qd_j (exclusive cumulative sum)
+    ws = np.cumsum(w * qda[:, :, None], axis=1) - w * qda[:, :, None]
+    vs = np.cumsum(v * qda[:, :, None], axis=1) - v * qda[:, :, None]
+    w_dot = np.cross(ws, w)
+    v_dot = np.cross(ws, v) + np.cross(vs, w)
+    rd = np.einsum("nia,ni->na", np.cross(w, r[:, None, :]) + v, qda)
+    Jd = np.cross(w_dot, r[:, None, :]) + np.cross(w, rd[:, None, :]) + v_dot
+    out = np.einsum("nia,ni->na", Jd, qda)
+    return out[0] if single else out
+
+
+# ----------------------------------------------------------------------------------------------
+# Analytic inverse kinematics of the knuckle-boom layout
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _KnuckleGeometry:
+    """Planar data of a slew + two parallel-axis crane, from its screws (see :func:`ik_all`)."""
+
+    p1: FloatArray  # point on the slew axis
+    a: FloatArray  # slew axis direction w1
+    b: FloatArray  # boom axis direction w2
+    ex: FloatArray  # b x a: horizontal direction of the arm plane at q1 = 0
+    y_off: float  # constant TCP offset along b
+    P2: FloatArray  # joint 2 in plane coordinates (X, Z)
+    La: float
+    phia: float
+    Lb: float
+    phib: float
+    s3: float  # w3 = s3 * b
+
+
+def _knuckle_geometry(crane: Crane) -> _KnuckleGeometry:
+    S = crane.Slist
+    if crane.n_joints != 3:
+        raise ValueError(f"analytic IK needs a 3-joint crane, {crane.name!r} has {crane.n_joints}")
+    w = S[:3].T
+    pts = np.cross(w, S[3:].T)  # closest point of each axis to the origin
+    a, b = w[0], w[1]
+    s3 = float(np.dot(w[2], b))
+    if abs(np.dot(a, b)) > _PLANAR_TOL or abs(abs(s3) - 1.0) > _PLANAR_TOL:
+        raise ValueError(
+            "analytic IK needs the knuckle-boom layout: w2 perpendicular to the slew axis w1, "
+            "and w3 parallel to w2"
+        )
+    ex = np.cross(b, a)
+    p1 = pts[0]
+
+    def plane(P: FloatArray) -> FloatArray:
+        d = P - p1
+        return np.array([np.dot(d, ex), np.dot(d, a)])
+
+    P2, P3, P4 = plane(pts[1]), plane(pts[2]), plane(crane.M[:3, 3])
+    # the axes' own offsets along b drop out; only the TCP's offset along b from joint 2 stays
+    y_off = float(np.dot(crane.M[:3, 3] - pts[1], b))
+    dA, dB = P3 - P2, P4 - P3
+    return _KnuckleGeometry(
+        p1=p1,
+        a=a,
+        b=b,
+        ex=ex,
+        y_off=y_off,
+        P2=P2,
+        La=float(np.hypot(*dA)),
+        phia=float(np.arctan2(dA[1], dA[0])),
+        Lb=float(np.hypot(*dB)),
+        phib=float(np.arctan2(dB[1], dB[0])),
+        s3=s3,
+    )
+
+
+def _wrap(x: FloatArray) -> FloatArray:
+    return (x + np.pi) % (2 * np.pi) - np.pi
+
+
+#: The four IK branches: (reach sign, elbow sign). ``reach`` +1 keeps the arm plane's X > 0
+#: (the TCP on the side of the slew axis it has at q1 = 0), -1 slews over the top.
+_BRANCHES = ((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0))
+BranchName = Literal["reach+/elbow+", "reach+/elbow-", "reach-/elbow+", "reach-/elbow-"]
+_BRANCH_NAMES: tuple[BranchName, ...] = (
+    "reach+/elbow+",
+    "reach+/elbow-",
+    "reach-/elbow+",
+    "reach-/elbow-",
+)
+
+
+@dataclass(frozen=True)
+class IKSolutions:
+    """Every inverse-kinematics branch for a batch of targets.
+
+    Attributes
+    ----------
+    q : ndarray, shape (4, N, 3)
+        Joint angles of each branch, rad, wrapped to (-pi, pi].
+    branches : tuple of str
+        Branch names, in the order of axis 0 of ``q``.
+    """
+
+    q: FloatArray
+    branches: tuple[BranchName, ...]
+
+
+def _ik_planar(
+    g: _KnuckleGeometry, r: FloatArray, reach: float, elbow: float
+) -> tuple[FloatArray, FloatArray]:
+    """IK of one branch; returns q (N, 3) and how far outside the workspace (m, <= 0 inside)."""
+    d = r - g.p1
+    Z = d @ g.a
+    hx = d @ g.ex
+    hb = d @ g.b
+    h2 = hx * hx + hb * hb
+    X = reach * np.sqrt(np.maximum(h2 - g.y_off**2, 0.0))
+    outside_axis = np.abs(g.y_off) - np.sqrt(h2)
+    q1 = np.arctan2(hb, hx) - np.arctan2(g.y_off, X)
+    Dx, Dz = X - g.P2[0], Z - g.P2[1]
+    rho = np.hypot(Dx, Dz)
+    outside = np.maximum(rho - (g.La + g.Lb), abs(g.La - g.Lb) - rho)
+    outside = np.maximum(outside, outside_axis)
+    cg = np.clip((rho * rho - g.La**2 - g.Lb**2) / (2 * g.La * g.Lb), -1.0, 1.0)
+    gam = elbow * np.arccos(cg)
+    psia = np.arctan2(Dz, Dx) - np.arctan2(g.Lb * np.sin(gam), g.La + g.Lb * np.cos(gam))
+    q2 = g.phia - psia
+    q3 = g.s3 * (g.phib - g.phia - gam)
+    q = _wrap(np.stack([q1, q2, q3], axis=-1))
+    return q, outside
+
+
+def _raise_unreachable(crane: Crane, r: FloatArray, outside: FloatArray) -> None:
+    bad = outside > 1e-12
+    if np.any(bad):
+        i = int(np.argmax(outside))
+        raise UnreachableError(
+            f"target r = ({r[i, 0]:.4g}, {r[i, 1]:.4g}, {r[i, 2]:.4g}) m is "
+            f"{outside[i]:.4g} m outside the workspace of crane {crane.name!r}",
+            float(outside[i]),
+        )
+
+
+def ik_all(crane: Crane, r: ArrayLike) -> IKSolutions:
+    """All analytic IK branches of a knuckle-boom crane (the paper's Eqs. 7-11, derived).
+
+    The slew angle puts the target in the arm plane; the knuckle offset ``l3`` is folded into
+    one effective jib from joint 3 to the TCP (the paper's "small trick"), which leaves a planar
+    two-link problem solved by the law of cosines. See ``docs/kinematics.md``.
+
+    Parameters
+    ----------
+    crane : Crane
+        A 3-joint crane with ``w2`` perpendicular to ``w1`` and ``w3`` parallel to ``w2``.
+    r : array_like, shape (3,) or (N, 3)
+        TCP target(s), m.
+
+    Returns
+    -------
+    IKSolutions
+        ``q`` of shape (4, N, 3).
+
+    Raises
+    ------
+    UnreachableError
+        If a target is outside the workspace; the message says by how many metres.
+    """
+    ra, _ = _as_samples(r, 3, "r")
+    if not np.all(np.isfinite(ra)):
+        raise ValueError("target r must be finite")
+    g = _knuckle_geometry(crane)
+    qs, outs = zip(*(_ik_planar(g, ra, *br) for br in _BRANCHES), strict=True)
+    _raise_unreachable(crane, ra, outs[0])
+    return IKSolutions(q=np.stack(qs), branches=_BRANCH_NAMES)
+
+
+def _nearest(q: FloatArray, q_near: FloatArray) -> FloatArray:
+    """Shift each angle by multiples of 2 pi to lie within pi of ``q_near``."""
+    return q_near + _wrap(q - q_near)
+
+
+def ik(crane: Crane, r: ArrayLike, q_near: ArrayLike | None = None) -> FloatArray:
+    """Inverse kinematics: the branch nearest ``q_near``.
+
+    Parameters
+    ----------
+    crane : Crane
+    r : array_like, shape (3,)
+        TCP target, m.
+    q_near : array_like, shape (3,), optional
+        Reference configuration, rad (default zeros). Each angle of the result is the
+        representative nearest to it (not wrapped to (-pi, pi]).
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Joint angles, rad.
+    """
+    qn = np.zeros(3) if q_near is None else np.asarray(q_near, dtype=float).reshape(-1)
+    if qn.shape != (3,) or not np.all(np.isfinite(qn)):
+        raise ValueError(f"q_near must be 3 finite angles, got {qn.tolist()}")
+    sols = ik_all(crane, np.asarray(r, dtype=float).reshape(1, 3)).q[:, 0, :]
+    cand = _nearest(sols, qn)
+    return np.asarray(cand[int(np.argmin(np.linalg.norm(cand - qn, axis=1)))])
+
+
+def ik_path(crane: Crane, r: ArrayLike, q_start: ArrayLike) -> FloatArray:
+    """IK along a continuous path: the branch of ``q_start`` kept throughout, angles unwrapped.
+
+    Parameters
+    ----------
+    crane : Crane
+    r : array_like, shape (N, 3)
+        TCP positions along the path, m; ``r[0]`` is reached from ``q_start``.
+    q_start : array_like, shape (3,)
+        Configuration at the start of the path, rad; picks the branch.
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Joint angles, rad, continuous along the path and equal to ``q_start`` at ``r[0]``
+        (to the accuracy of the IK).
+    """
+    ra, _ = _as_samples(r, 3, "r")
+    qs = np.asarray(q_start, dtype=float).reshape(-1)
+    g = _knuckle_geometry(crane)
+    best, best_d = None, np.inf
+    for br in _BRANCHES:
+        q0, out0 = _ik_planar(g, ra[:1], *br)
+        d = float(np.linalg.norm(_wrap(q0[0] - qs)))
+        if d < best_d:
+            best, best_d = br, d
+    assert best is not None
+    q, outside = _ik_planar(g, ra, *best)
+    _raise_unreachable(crane, ra, outside)
+    q = np.unwrap(q, axis=0)
+    return q + (_nearest(q[0], qs) - q[0])
+
+
+# ----------------------------------------------------------------------------------------------
+# Joint trajectories from a Cartesian path, Eqs. (26)-(27)
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class JointTrajectory:
+    """Joint references along a Cartesian TCP path.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times, s.
+    q, qd, qdd : ndarray, shape (N, n)
+        Joint angles (rad), speeds (rad/s, Eq. 26) and accelerations (rad/s^2, Eq. 27).
+    r, v, a : ndarray, shape (N, 3)
+        The TCP path they realise: position (m), velocity (m/s), acceleration (m/s^2).
+    det_J : ndarray, shape (N,)
+        Jacobian determinant along the path, m^3.
+    joint_names : tuple of str
+    """
+
+    t: FloatArray
+    q: FloatArray
+    qd: FloatArray
+    qdd: FloatArray
+    r: FloatArray
+    v: FloatArray
+    a: FloatArray
+    det_J: FloatArray
+    joint_names: tuple[str, ...]
+
+    def limit_violations(self, crane: Crane) -> list[str]:
+        """Describe every joint limit of ``crane`` this trajectory breaks (empty if none)."""
+        out: list[str] = []
+        for i, name in enumerate(self.joint_names):
+            lo, hi = float(self.q[:, i].min()), float(self.q[:, i].max())
+            if lo < crane.q_min[i] or hi > crane.q_max[i]:
+                out.append(
+                    f"joint {name} moves over [{np.degrees(lo):.2f}, {np.degrees(hi):.2f}] deg, "
+                    f"outside its range [{np.degrees(crane.q_min[i]):.2f}, "
+                    f"{np.degrees(crane.q_max[i]):.2f}] deg"
+                )
+            for arr, lim, what, unit in (
+                (self.qd, crane.qd_max, "speed", "deg/s"),
+                (self.qdd, crane.qdd_max, "acceleration", "deg/s^2"),
+            ):
+                peak = float(np.abs(arr[:, i]).max())
+                if peak > lim[i]:
+                    out.append(
+                        f"joint {name} reaches {what} {np.degrees(peak):.2f} {unit}, "
+                        f"above its limit {np.degrees(lim[i]):.2f} {unit}"
+                    )
+        return out
+
+    def check_limits(self, crane: Crane) -> None:
+        """Raise :class:`LimitViolationError` naming the first broken joint limit."""
+        bad = self.limit_violations(crane)
+        if bad:
+            more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+            raise LimitViolationError(bad[0] + more)
+
+
+def _solve3(A: FloatArray, b: FloatArray) -> FloatArray:
+    """Batched solve of ``A x = b`` for (N, 3, 3) matrices by the adjugate (Cramer's rule)."""
+    c0 = np.cross(A[:, :, 1], A[:, :, 2])
+    c1 = np.cross(A[:, :, 2], A[:, :, 0])
+    c2 = np.cross(A[:, :, 0], A[:, :, 1])
+    det = np.einsum("ni,ni->n", A[:, :, 0], c0)
+    x = np.stack(
+        [np.einsum("ni,ni->n", b, c0), np.einsum("ni,ni->n", b, c1), np.einsum("ni,ni->n", b, c2)],
+        axis=-1,
+    )
+    return np.asarray(x / det[:, None])
+
+
+def singular_threshold(crane: Crane) -> float:
+    """``|det J|`` below which a pose of a knuckle-boom crane counts as near-singular, m^3."""
+    g = _knuckle_geometry(crane)
+    return SINGULAR_DET_TOL * (g.La + g.Lb) ** 3
+
+
+def joint_trajectory(
+    crane: Crane,
+    t: ArrayLike,
+    r: ArrayLike,
+    v: ArrayLike,
+    a: ArrayLike,
+    q_start: ArrayLike,
+) -> JointTrajectory:
+    """Joint references for a Cartesian TCP path: IK, Eq. (26) and Eq. (27), vectorised.
+
+    Parameters
+    ----------
+    crane : Crane
+        A 3-joint knuckle-boom crane.
+    t : array_like, shape (N,)
+        Sample times, s.
+    r, v, a : array_like, shape (N, 3)
+        TCP position (m), velocity (m/s) and acceleration (m/s^2) in the base frame.
+    q_start : array_like, shape (3,)
+        Configuration at ``r[0]``, rad; selects the IK branch.
+
+    Returns
+    -------
+    JointTrajectory
+
+    Raises
+    ------
+    UnreachableError
+        If the path leaves the workspace.
+    SingularPoseError
+        If ``|det J|`` falls below :func:`singular_threshold` anywhere on the path.
+    """
+    ta = np.asarray(t, dtype=float).reshape(-1)
+    ra, _ = _as_samples(r, 3, "r")
+    va, _ = _as_samples(v, 3, "v")
+    aa, _ = _as_samples(a, 3, "a")
+    if not (ra.shape == va.shape == aa.shape == (ta.size, 3)):
+        raise ValueError("t, r, v, a must describe the same number of samples")
+    q = ik_path(crane, ra, q_start)
+    J = jacobian(crane, q)
+    det = np.linalg.det(J)
+    tol = singular_threshold(crane)
+    if np.any(np.abs(det) < tol):
+        i = int(np.argmin(np.abs(det)))
+        raise SingularPoseError(
+            f"the path passes near a singular pose at t = {ta[i]:.3f} s, "
+            f"r = ({ra[i, 0]:.3f}, {ra[i, 1]:.3f}, {ra[i, 2]:.3f}) m: |det J| = "
+            f"{abs(det[i]):.3g} m^3 < {tol:.3g} m^3"
+        )
+    qd = _solve3(J, va)
+    qdd = _solve3(J, aa - jdot_qdot(crane, q, qd))
+    return JointTrajectory(
+        t=ta, q=q, qd=qd, qdd=qdd, r=ra, v=va, a=aa, det_J=det, joint_names=crane.joint_names
+    )
