@@ -1,0 +1,615 @@
+"""Plan a swing-suppressing TCP move along a straight line and its joint references.
+
+Two layers, like the rest of the package:
+
+* :func:`plan_line` works on the line alone: a :class:`LineProblem` (payload pendulum,
+  distance, duration, limits, method parameters) in, a :class:`LinePlan` out (``s(t)`` and the
+  swing ``th(t)`` on a uniform grid, the residual swing after the move, the learning history).
+* :func:`plan` takes a :class:`~antiswing.scenario.Scenario` (crane, start pose, line), plans
+  the line and turns it into joint references with Eqs. (26)-(27), checked against the crane's
+  limits. It returns a :class:`Plan` with its :class:`PlanMetrics`.
+
+Methods (``Literal`` names, see ``docs/methods.md``):
+
+``quintic``
+    The reference of Eq. (25) alone, no antiswing (the paper's dashed line).
+``paper``
+    Eqs. (18)-(24) exactly as written: quintic reference of displacement ``p_r(k)`` on
+    ``[0, T_f]``, at rest after ``T_f`` while the antiswing term keeps acting; the learning of
+    ``p_r``. The model decides when the motion ends (the TCP comes to rest).
+``zv``, ``zvd``
+    The quintic's acceleration convolved with a ZV or ZVD shaper at the pendulum's frequency.
+``exact``
+    Swing designed first and the TCP motion derived from the nonlinear model
+    (:mod:`antiswing.flatness`): the paper's objective met exactly.
+
+Raising is for bad input and broken hard constraints (workspace, singularity, joint limits, the
+acceleration limit, a duration that is too short for ``exact``). A move that is valid but misses
+the control objective (the baselines) is returned with ``success = False`` and a ``message``
+that says what it misses.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from antiswing.antiswing import AntiswingGains
+from antiswing.errors import InfeasibleDurationError, LimitViolationError
+from antiswing.flatness import solve_flat_move
+from antiswing.kinematics import JointTrajectory, joint_trajectory
+from antiswing.learning import LearningHistory, LearningParams, learn_displacement
+from antiswing.payload import LineSimulation, Pendulum, simulate_line
+from antiswing.shaping import ShapedProfile, make_shaper
+from antiswing.trajectory import ProfileKind, make_profile
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from antiswing.scenario import Scenario
+
+__all__ = [
+    "METHODS",
+    "LinePlan",
+    "LineProblem",
+    "Method",
+    "Plan",
+    "PlanMetrics",
+    "plan",
+    "plan_line",
+    "shortest_feasible_duration",
+]
+
+FloatArray = NDArray[np.float64]
+Method = Literal["quintic", "paper", "zv", "zvd", "exact"]
+METHODS: tuple[Method, ...] = ("quintic", "paper", "zv", "zvd", "exact")
+
+#: The TCP counts as at rest when |s'| <= REST_SPEED (m/s) and |s''| <= REST_ACCEL (m/s^2).
+REST_SPEED = 1e-4
+REST_ACCEL = 1e-3
+#: The swing counts as settled (for the end of the paper's closed-loop motion) below this, rad.
+SETTLED_SWING = 1e-6
+#: Tolerances of the control objective used for ``success``.
+OBJECTIVE_POSITION_M = 1e-3
+OBJECTIVE_SPEED_M_S = 1e-3
+OBJECTIVE_SWING_DEG = 0.01
+#: Swing periods simulated after the motion, TCP held still, for the residual swing.
+RESIDUAL_PERIODS = 10
+#: Longest the paper's method may take to come to rest after T_f: max(20 s, 20 periods).
+PAPER_SETTLE_PERIODS = 20
+PAPER_SETTLE_MIN_S = 20.0
+#: Largest internal step, s.
+MAX_STEP = 1e-3
+
+
+@dataclass(frozen=True)
+class LineProblem:
+    """A move of the TCP along a straight line, with its payload and limits.
+
+    Parameters
+    ----------
+    pendulum : Pendulum
+        Payload model (cable length, damping, gravity, line elevation).
+    distance : float
+        Desired displacement ``p_d`` along the line, m (> 0).
+    duration : float
+        Desired duration ``T_f``, s (> 0).
+    max_accel : float or None
+        Limit on ``|s''|``, m/s^2; default ``g``.
+    gains : AntiswingGains
+        Eqs. (18)-(20), for ``paper``.
+    learning : LearningParams
+        Eqs. (23)-(24), for ``paper``.
+    profile : {"quintic", "cycloidal"}
+        Reference profile for ``quintic``, ``paper``, ``zv``, ``zvd``. Default the paper's quintic.
+    """
+
+    pendulum: Pendulum
+    distance: float
+    duration: float
+    max_accel: float | None = None
+    gains: AntiswingGains = field(default_factory=AntiswingGains)
+    learning: LearningParams = field(default_factory=LearningParams)
+    profile: ProfileKind = "quintic"
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.distance) and self.distance > 0):
+            raise ValueError(f"move distance must be a finite length > 0 m, got {self.distance}")
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"move duration must be a finite time > 0 s, got {self.duration}")
+        if self.duration > 1e4:
+            raise ValueError(f"move duration must be at most 10000 s, got {self.duration}")
+        if self.max_accel is not None and not (
+            math.isfinite(self.max_accel) and self.max_accel > 0
+        ):
+            raise ValueError(f"max_accel must be a finite acceleration > 0, got {self.max_accel}")
+
+    @property
+    def accel_limit(self) -> float:
+        """The acceleration limit in force, m/s^2 (``max_accel`` or ``g``)."""
+        return self.pendulum.g if self.max_accel is None else float(self.max_accel)
+
+
+@dataclass(frozen=True, eq=False)
+class LinePlan:
+    """A planned move along the line (shapes: ``N`` grid samples from 0 to ``motion_end_s``).
+
+    Attributes
+    ----------
+    method : str
+    problem : LineProblem
+    dt : float
+        Grid step, s.
+    t, s, sd, sdd : ndarray, shape (N,)
+        Time (s), TCP position (m), speed (m/s), acceleration (m/s^2) along the line.
+    theta, thetad : ndarray, shape (N,)
+        Swing angle (rad) and rate (rad/s) in the nonlinear model.
+    motion_end_s : float
+        Time after which the planned TCP is at rest, s.
+    t_hold, theta_hold : ndarray, shape (M,)
+        After ``motion_end_s``, the TCP held still: time (s) and swing (rad).
+    learning : LearningHistory or None
+        Eqs. (23)-(24), where the method learns.
+    came_to_rest : bool
+        False if the TCP was still moving at the end of the simulated horizon.
+    """
+
+    method: Method
+    problem: LineProblem
+    dt: float
+    t: FloatArray
+    s: FloatArray
+    sd: FloatArray
+    sdd: FloatArray
+    theta: FloatArray
+    thetad: FloatArray
+    motion_end_s: float
+    t_hold: FloatArray
+    theta_hold: FloatArray
+    learning: LearningHistory | None
+    came_to_rest: bool = True
+
+    def at(self, time_s: float) -> tuple[float, float, float]:
+        """``(s, s', th)`` at a grid-aligned time (nearest grid sample, clipped to the plan)."""
+        k = int(np.clip(round(time_s / self.dt), 0, self.t.size - 1))
+        return float(self.s[k]), float(self.sd[k]), float(self.theta[k])
+
+    @property
+    def residual_swing(self) -> float:
+        """Largest ``|th|`` (rad) over the hold after the motion."""
+        return float(np.abs(self.theta_hold).max())
+
+
+def _grid(duration: float, rate_hz: float | None) -> tuple[float, int]:
+    step = MAX_STEP if rate_hz is None else min(MAX_STEP, 1.0 / rate_hz)
+    n = math.ceil(duration / step - 1e-9)
+    return duration / n, n
+
+
+def _half_times(dt: float, n: int) -> FloatArray:
+    return np.arange(2 * n + 1) * (0.5 * dt)
+
+
+def _hold(pendulum: Pendulum, dt: float, theta: float, thetad: float) -> LineSimulation:
+    span = RESIDUAL_PERIODS * pendulum.damped_period
+    n = math.ceil(span / dt)
+    return simulate_line(pendulum, np.zeros(2 * n + 1), dt, x0=(0.0, 0.0, theta, thetad))
+
+
+def _open_loop(
+    method: Method, problem: LineProblem, sdd_half: FloatArray, dt: float, end: float
+) -> LinePlan:
+    sim = simulate_line(problem.pendulum, sdd_half, dt)
+    hold = _hold(problem.pendulum, dt, sim.theta[-1], sim.thetad[-1])
+    return LinePlan(
+        method=method,
+        problem=problem,
+        dt=dt,
+        t=sim.t,
+        s=sim.s,
+        sd=sim.sd,
+        sdd=sim.sdd,
+        theta=sim.theta,
+        thetad=sim.thetad,
+        motion_end_s=end,
+        t_hold=hold.t + sim.t[-1],
+        theta_hold=hold.theta,
+        learning=None,
+    )
+
+
+def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -> LinePlan:
+    ref = make_profile(problem.profile, problem.distance, problem.duration)
+    prof: Any = ref
+    if method in ("zv", "zvd"):
+        p = problem.pendulum
+        prof = ShapedProfile(ref, make_shaper(method, p.omega0, p.damping_ratio))  # type: ignore[arg-type]
+    end = float(prof.duration)
+    dt, _ = _grid(problem.duration, rate_hz)
+    n = math.ceil(end / dt - 1e-9)
+    sdd = prof.evaluate(_half_times(dt, n)).sdd
+    return _open_loop(method, problem, sdd, dt, end)
+
+
+def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
+    pend, T = problem.pendulum, problem.duration
+    dt, n = _grid(T, rate_hz)
+    th = _half_times(dt, n)
+
+    def run(p_r: float, steps: int) -> LineSimulation:
+        ref = make_profile(problem.profile, p_r, T)
+        return simulate_line(pend, ref.evaluate(_half_times(dt, steps)).sdd, dt, gains=problem.gains)
+
+    def final_position(p_r: float) -> float:
+        ref = make_profile(problem.profile, p_r, T)
+        return float(simulate_line(pend, ref.evaluate(th).sdd, dt, gains=problem.gains).s[-1])
+
+    hist = learn_displacement(final_position, problem.distance, problem.learning)
+    # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
+    # the swing have died out; the TCP speed left then stays for ever (the TCP drifts).
+    settle_max = max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * pend.damped_period)
+    chunk = min(settle_max, max(5.0, 5 * pend.damped_period))
+    while True:
+        m = n + math.ceil(chunk / dt)
+        sim = run(float(hist.p_r_m[-1]), m)
+        active = (np.abs(sim.sdd) > REST_ACCEL) | (np.abs(sim.theta) > SETTLED_SWING)
+        active[:n] = True  # the motion lasts at least until T_f
+        last = int(np.flatnonzero(active)[-1])
+        if last < m or chunk >= settle_max:
+            break
+        chunk = min(2 * chunk, settle_max)
+    k_end = min(last + 1, m)
+    came_to_rest = last < m and abs(float(sim.sd[k_end])) <= REST_SPEED
+    hold = _hold(pend, dt, float(sim.theta[k_end]), float(sim.thetad[k_end]))
+    sl = slice(0, k_end + 1)
+    return LinePlan(
+        method="paper",
+        problem=problem,
+        dt=dt,
+        t=sim.t[sl],
+        s=sim.s[sl],
+        sd=sim.sd[sl],
+        sdd=sim.sdd[sl],
+        theta=sim.theta[sl],
+        thetad=sim.thetad[sl],
+        motion_end_s=float(sim.t[k_end]),
+        t_hold=hold.t + sim.t[k_end],
+        theta_hold=hold.theta,
+        learning=hist,
+        came_to_rest=came_to_rest,
+    )
+
+
+def _exact_violations(lp: LinePlan) -> list[str]:
+    out = []
+    if lp.sd.min() < -1e-9:
+        out.append(f"the TCP reverses (s' = {lp.sd.min():.4g} m/s)")
+    peak = float(np.abs(lp.sdd).max())
+    if peak > lp.problem.accel_limit:
+        out.append(f"|s''| reaches {peak:.4g} m/s^2 > limit {lp.problem.accel_limit:.4g} m/s^2")
+    if np.abs(lp.theta).max() > math.radians(60.0):
+        out.append("the designed swing exceeds 60 deg")
+    return out
+
+
+def _plan_exact_unchecked(problem: LineProblem, rate_hz: float | None) -> LinePlan:
+    move = solve_flat_move(problem.pendulum, problem.distance, problem.duration)
+    if not move.residual < 1e-9 * max(problem.distance, 1.0):
+        raise InfeasibleDurationError(
+            f"no exact move of {problem.distance:g} m in {problem.duration:g} s: the swing "
+            f"design did not converge (residual {move.residual:.3g})",
+            math.nan,
+        )
+    dt, n = _grid(problem.duration, rate_hz)
+    return _open_loop("exact", problem, move.acceleration(_half_times(dt, n)), dt, problem.duration)
+
+
+def _exact_feasible(problem: LineProblem, duration: float) -> bool:
+    try:
+        lp = _plan_exact_unchecked(replace(problem, duration=duration), 200.0)
+    except (InfeasibleDurationError, ArithmeticError, ValueError):
+        return False
+    return not _exact_violations(lp)
+
+
+def shortest_feasible_duration(problem: LineProblem, *, resolution: float = 1e-3) -> float:
+    """Shortest duration (s) for which ``exact`` meets the line limits, by bisection.
+
+    Feasible means: no reversal (``s' >= 0``), ``|s''|`` within the limit, swing below 60 deg.
+    Joint limits are checked by :func:`plan` on top of this.
+    """
+    hi = max(problem.duration, 0.1)
+    while not _exact_feasible(problem, hi):
+        hi *= 2.0
+        if hi > 1e5:
+            raise InfeasibleDurationError("no feasible duration below 1e5 s", math.inf)
+    lo = hi / 2.0
+    while lo > 1e-3 and _exact_feasible(problem, lo):
+        hi, lo = lo, lo / 2.0
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        if _exact_feasible(problem, mid):
+            hi = mid
+        else:
+            lo = mid
+    return math.ceil(hi / resolution) * resolution
+
+
+def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = None) -> LinePlan:
+    """Plan the move along the line with one method.
+
+    Parameters
+    ----------
+    problem : LineProblem
+    method : {"quintic", "paper", "zv", "zvd", "exact"}
+    rate_hz : float, optional
+        Output rate the grid must resolve; the grid step is at most ``min(1 ms, 1 / rate_hz)``
+        and divides ``T_f``.
+
+    Returns
+    -------
+    LinePlan
+
+    Raises
+    ------
+    InfeasibleDurationError
+        ``exact`` only: the duration is too short for the limits (the message gives the shortest
+        feasible one).
+    LimitViolationError
+        ``|s''|`` exceeds the acceleration limit.
+    LearningDivergedError, SimulationDivergedError
+        ``paper`` only: the learning or the closed loop blew up.
+    """
+    if method == "exact":
+        lp = _plan_exact_unchecked(problem, rate_hz)
+        bad = _exact_violations(lp)
+        if bad:
+            shortest = shortest_feasible_duration(problem)
+            raise InfeasibleDurationError(
+                f"duration {problem.duration:g} s is too short for an exact move of "
+                f"{problem.distance:g} m with a {problem.pendulum.cable_length:g} m cable "
+                f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",
+                shortest,
+            )
+    elif method == "paper":
+        lp = _plan_paper(problem, rate_hz)
+    elif method in ("quintic", "zv", "zvd"):
+        lp = _plan_profile(method, problem, rate_hz)
+    else:
+        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    peak = float(np.abs(lp.sdd).max())
+    if peak > problem.accel_limit:
+        raise LimitViolationError(
+            f"method {method!r} needs |s''| up to {peak:.4g} m/s^2, above the limit "
+            f"{problem.accel_limit:.4g} m/s^2 (limits.max_accel); lengthen move.duration"
+        )
+    return lp
+
+
+# ----------------------------------------------------------------------------------------------
+# Cartesian plan and joint references
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PlanMetrics:
+    """What a plan achieves; the definitions are in ``docs/metrics.md``. SI units, angles in deg."""
+
+    method: str
+    success: bool
+    message: str
+    cable_length_m: float
+    distance_m: float
+    duration_s: float
+    motion_end_s: float
+    final_position_error_m: float
+    rest_position_error_m: float
+    tcp_speed_at_tf_m_s: float
+    swing_at_tf_deg: float
+    max_swing_deg: float
+    residual_swing_deg: float
+    peak_tcp_accel_m_s2: float
+    overshoot_m: float
+    min_tcp_speed_m_s: float
+    plan_time_s: float
+    learning: dict[str, list[float]] | None
+    joints: dict[str, list[float]]
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict of every metric."""
+        from dataclasses import asdict
+
+        return asdict(self)
+
+
+def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
+    """Resample the grid at ``rate_hz`` from 0 to ``motion_end_s`` (cubic Hermite)."""
+    t_end = lp.motion_end_s
+    k = np.arange(math.floor(t_end * rate_hz + 1e-9) + 1)
+    t = k / rate_hz
+    if t_end - t[-1] > 1e-9:
+        t = np.append(t, t_end)
+    t = np.minimum(t, lp.t[-1])
+    x = t / lp.dt
+    i = np.clip(np.floor(x).astype(int), 0, lp.t.size - 2)
+    u = x - i
+    h = lp.dt
+
+    def herm(y: FloatArray, yd: FloatArray) -> FloatArray:
+        h00 = 2 * u**3 - 3 * u**2 + 1
+        h10 = u**3 - 2 * u**2 + u
+        h01 = -2 * u**3 + 3 * u**2
+        h11 = u**3 - u**2
+        return np.asarray(h00 * y[i] + h10 * h * yd[i] + h01 * y[i + 1] + h11 * h * yd[i + 1])
+
+    def lin(y: FloatArray) -> FloatArray:
+        return np.asarray((1 - u) * y[i] + u * y[i + 1])
+
+    thdd = lp.problem.pendulum.theta_ddot(lp.theta, lp.thetad, lp.sdd)
+    return {
+        "t": t,
+        "s": herm(lp.s, lp.sd),
+        "sd": herm(lp.sd, lp.sdd),
+        "sdd": lin(lp.sdd),
+        "theta": herm(lp.theta, lp.thetad),
+        "thetad": herm(lp.thetad, thdd),
+    }
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A planned, checked move: the line plan, its joint references and its metrics.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    line : LinePlan
+        The move along the line on the planner's grid (step ``line.dt`` <= 1 ms).
+    samples : dict of str to ndarray, shape (K,)
+        ``t, s, sd, sdd, theta, thetad`` at ``scenario.rate_hz`` from 0 to ``motion_end_s``.
+    joints : JointTrajectory
+        TCP path and joint references at the same ``K`` times.
+    metrics : PlanMetrics
+    success : bool
+        True iff the move meets the control objective (see ``docs/metrics.md``).
+    message : str
+        What the move misses, or ``"meets the control objective"``.
+    """
+
+    scenario: Scenario
+    line: LinePlan
+    samples: dict[str, FloatArray]
+    joints: JointTrajectory
+    metrics: PlanMetrics
+
+    @property
+    def success(self) -> bool:
+        """True iff the move meets the control objective."""
+        return self.metrics.success
+
+    @property
+    def message(self) -> str:
+        """What the move misses, or that it meets the objective."""
+        return self.metrics.message
+
+    @property
+    def method(self) -> str:
+        """The planning method."""
+        return self.line.method
+
+    def joints_at(self, rate_hz: float) -> JointTrajectory:
+        """Joint references resampled at another rate (e.g. 1 kHz for a controller)."""
+        return _joints(self.scenario, _sample(self.line, rate_hz))
+
+    def plot(self, kind: Literal["motion", "joints", "learning"] = "motion") -> Figure:
+        """A matplotlib figure of this plan (imported lazily); see :mod:`antiswing.plots`."""
+        from antiswing import plots
+
+        return plots.plot_plan(self, kind)
+
+
+def _joints(scenario: Scenario, smp: dict[str, FloatArray]) -> JointTrajectory:
+    u = scenario.direction
+    r0 = scenario.r_start
+    r = r0 + smp["s"][:, None] * u
+    v = smp["sd"][:, None] * u
+    a = smp["sdd"][:, None] * u
+    return joint_trajectory(scenario.crane, smp["t"], r, v, a, scenario.q_start)
+
+
+def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
+    misses = []
+    if not lp.came_to_rest:
+        misses.append(
+            f"the TCP never comes to rest: {lp.motion_end_s - lp.problem.duration:.2f} s after "
+            f"T_f it still moves at {float(lp.sd[-1]):.3g} m/s"
+        )
+    if metrics["final_position_error_m"] > OBJECTIVE_POSITION_M:
+        misses.append(f"s(T_f) is {metrics['final_position_error_m']:.4g} m from the target")
+    if metrics["tcp_speed_at_tf_m_s"] > OBJECTIVE_SPEED_M_S:
+        misses.append(f"the TCP still moves at {metrics['tcp_speed_at_tf_m_s']:.4g} m/s at T_f")
+    if metrics["residual_swing_deg"] > OBJECTIVE_SWING_DEG:
+        misses.append(f"residual swing {metrics['residual_swing_deg']:.4g} deg")
+    if metrics["min_tcp_speed_m_s"] < -1e-9:
+        misses.append(f"the TCP reverses (s' down to {metrics['min_tcp_speed_m_s']:.4g} m/s)")
+    if metrics["overshoot_m"] > OBJECTIVE_POSITION_M:
+        misses.append(f"overshoot {metrics['overshoot_m']:.4g} m")
+    if not misses:
+        return True, "meets the control objective"
+    return False, "misses the control objective: " + "; ".join(misses)
+
+
+def line_metrics(lp: LinePlan) -> dict[str, float]:
+    """Scalar metrics of a line plan (see ``docs/metrics.md``)."""
+    pb = lp.problem
+    s_tf, sd_tf, th_tf = lp.at(pb.duration)
+    return {
+        "motion_end_s": lp.motion_end_s,
+        "final_position_error_m": abs(s_tf - pb.distance),
+        "rest_position_error_m": abs(float(lp.s[-1]) - pb.distance),
+        "tcp_speed_at_tf_m_s": abs(sd_tf),
+        "swing_at_tf_deg": math.degrees(abs(th_tf)),
+        "max_swing_deg": math.degrees(float(np.abs(lp.theta).max())),
+        "residual_swing_deg": math.degrees(lp.residual_swing),
+        "peak_tcp_accel_m_s2": float(np.abs(lp.sdd).max()),
+        "overshoot_m": max(0.0, float(lp.s.max()) - pb.distance),
+        "min_tcp_speed_m_s": float(lp.sd.min()),
+    }
+
+
+def plan(scenario: Scenario, method: Method | None = None) -> Plan:
+    """Plan the scenario's move with its method (or ``method``) and check it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    method : str, optional
+        Overrides ``scenario.method``.
+
+    Returns
+    -------
+    Plan
+
+    Raises
+    ------
+    AntiswingError
+        Any hard constraint broken: unreachable or singular path, a joint limit, the
+        acceleration limit, an infeasible duration, diverging learning.
+    """
+    t0 = time.perf_counter()
+    m: Method = method or scenario.method
+    problem = scenario.line_problem()
+    lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
+    smp = _sample(lp, scenario.rate_hz)
+    jt = _joints(scenario, smp)
+    jt.check_limits(scenario.crane)
+    lm = line_metrics(lp)
+    ok, msg = _objective(lp, lm)
+    metrics = PlanMetrics(
+        method=m,
+        success=ok,
+        message=msg,
+        cable_length_m=problem.pendulum.cable_length,
+        distance_m=problem.distance,
+        duration_s=problem.duration,
+        plan_time_s=time.perf_counter() - t0,
+        learning=None
+        if lp.learning is None
+        else {
+            "errors_m": lp.learning.errors_m.tolist(),
+            "p_r_m": lp.learning.p_r_m.tolist(),
+        },
+        joints={
+            "q_start_deg": np.degrees(jt.q[0]).tolist(),
+            "q_end_deg": np.degrees(jt.q[-1]).tolist(),
+            "max_abs_qd_deg_s": np.degrees(np.abs(jt.qd).max(axis=0)).tolist(),
+            "max_abs_qdd_deg_s2": np.degrees(np.abs(jt.qdd).max(axis=0)).tolist(),
+        },
+        **lm,
+    )
+    return Plan(scenario=scenario, line=lp, samples=smp, joints=jt, metrics=metrics)
