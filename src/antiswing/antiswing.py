@@ -56,7 +56,7 @@ def _sdd_a(th: float, thd: float, length: float, g: float, alpha: float, beta: f
 
 
 def filter_sigma(theta: ArrayLike, thetad: ArrayLike, alpha: float) -> NDArray[np.float64]:
-    """Eq. (18): ``sigma = th' + alpha th`` (rad/s) for swing ``theta`` (rad), ``thetad`` (rad/s)."""
+    """Eq. (18): ``sigma = th' + alpha th``, rad/s, for ``theta`` (rad) and ``thetad`` (rad/s)."""
     return np.asarray(thetad, dtype=float) + alpha * np.asarray(theta, dtype=float)
 
 

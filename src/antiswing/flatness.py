@@ -134,7 +134,8 @@ def solve_flat_move(
     scale = max(abs(distance), 1.0)
     resid = np.inf
     it = 0
-    for it in range(1, 51):
+    for _ in range(50):
+        it += 1
         th, thd, thdd = np.tensordot(c, basis, axes=1)
         num = l * thdd + cdamp * thd + g * np.sin(th)
         den = np.cos(th - phi)

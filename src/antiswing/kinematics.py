@@ -218,7 +218,7 @@ class Crane:
         joint_names: tuple[str, ...] = (),
         description: str = "",
     ) -> Crane:
-        """Build a crane from axis directions ``w`` (n, 3) and points ``p`` (n, 3) on the axes, m."""
+        """Build a crane from axis directions ``w`` (n, 3) and axis points ``p`` (n, 3), m."""
         w = np.asarray(w, dtype=float)
         p = np.asarray(p, dtype=float)
         if w.ndim != 2 or w.shape[1] != 3 or p.shape != w.shape:
@@ -345,7 +345,7 @@ def jdot_qdot(crane: Crane, q: ArrayLike, qd: ArrayLike) -> FloatArray:
     v_dot = np.cross(ws, v) + np.cross(vs, w)
     rd = np.einsum("nia,ni->na", np.cross(w, r[:, None, :]) + v, qda)
     Jd = np.cross(w_dot, r[:, None, :]) + np.cross(w, rd[:, None, :]) + v_dot
-    out = np.einsum("nia,ni->na", Jd, qda)
+    out: FloatArray = np.einsum("nia,ni->na", Jd, qda)
     return out[0] if single else out
 
 
@@ -563,7 +563,7 @@ def ik_path(crane: Crane, r: ArrayLike, q_start: ArrayLike) -> FloatArray:
     g = _knuckle_geometry(crane)
     best, best_d = None, np.inf
     for br in _BRANCHES:
-        q0, out0 = _ik_planar(g, ra[:1], *br)
+        q0, _ = _ik_planar(g, ra[:1], *br)
         d = float(np.linalg.norm(_wrap(q0[0] - qs)))
         if d < best_d:
             best, best_d = br, d
@@ -571,7 +571,7 @@ def ik_path(crane: Crane, r: ArrayLike, q_start: ArrayLike) -> FloatArray:
     q, outside = _ik_planar(g, ra, *best)
     _raise_unreachable(crane, ra, outside)
     q = np.unwrap(q, axis=0)
-    return q + (_nearest(q[0], qs) - q[0])
+    return np.asarray(q + (_nearest(q[0], qs) - q[0]), dtype=float)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -250,7 +250,7 @@ def simulate_line(
             f"the swing simulation diverged at t = {bad * dt:.3f} s "
             f"(swing {math.degrees(out[bad, 2]):.1f} deg): the payload model is not valid there"
         )
-    t = np.arange(out.shape[0]) * dt
+    t = np.arange(out.shape[0], dtype=float) * float(dt)
     return LineSimulation(
         t=t, s=out[:, 0], sd=out[:, 1], sdd=out[:, 4], theta=out[:, 2], thetad=out[:, 3]
     )

@@ -155,6 +155,9 @@ class LinePlan:
         After ``motion_end_s``, the TCP held still: time (s) and swing (rad).
     learning : LearningHistory or None
         Eqs. (23)-(24), where the method learns.
+    sdd_half : ndarray, shape (2 N - 1,)
+        ``s''`` at the half steps, m/s^2, to replay the move open loop on another payload
+        (for ``paper``, whose ``s''`` is closed loop, the midpoints are interpolated).
     came_to_rest : bool
         False if the TCP was still moving at the end of the simulated horizon.
     """
@@ -172,6 +175,7 @@ class LinePlan:
     t_hold: FloatArray
     theta_hold: FloatArray
     learning: LearningHistory | None
+    sdd_half: FloatArray
     came_to_rest: bool = True
 
     def at(self, time_s: float) -> tuple[float, float, float]:
@@ -192,7 +196,14 @@ def _grid(duration: float, rate_hz: float | None) -> tuple[float, int]:
 
 
 def _half_times(dt: float, n: int) -> FloatArray:
-    return np.arange(2 * n + 1) * (0.5 * dt)
+    return np.arange(2 * n + 1, dtype=float) * (0.5 * dt)
+
+
+def _midpoints(y: FloatArray) -> FloatArray:
+    out = np.empty(2 * y.size - 1)
+    out[0::2] = y
+    out[1::2] = 0.5 * (y[:-1] + y[1:])
+    return out
 
 
 def _hold(pendulum: Pendulum, dt: float, theta: float, thetad: float) -> LineSimulation:
@@ -220,6 +231,7 @@ def _open_loop(
         t_hold=hold.t + sim.t[-1],
         theta_hold=hold.theta,
         learning=None,
+        sdd_half=sdd_half,
     )
 
 
@@ -228,7 +240,7 @@ def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -
     prof: Any = ref
     if method in ("zv", "zvd"):
         p = problem.pendulum
-        prof = ShapedProfile(ref, make_shaper(method, p.omega0, p.damping_ratio))  # type: ignore[arg-type]
+        prof = ShapedProfile(ref, make_shaper(method, p.omega0, p.damping_ratio))
     end = float(prof.duration)
     dt, _ = _grid(problem.duration, rate_hz)
     n = math.ceil(end / dt - 1e-9)
@@ -243,7 +255,9 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
 
     def run(p_r: float, steps: int) -> LineSimulation:
         ref = make_profile(problem.profile, p_r, T)
-        return simulate_line(pend, ref.evaluate(_half_times(dt, steps)).sdd, dt, gains=problem.gains)
+        return simulate_line(
+            pend, ref.evaluate(_half_times(dt, steps)).sdd, dt, gains=problem.gains
+        )
 
     def final_position(p_r: float) -> float:
         ref = make_profile(problem.profile, p_r, T)
@@ -281,6 +295,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
         t_hold=hold.t + sim.t[k_end],
         theta_hold=hold.theta,
         learning=hist,
+        sdd_half=_midpoints(sim.sdd[sl]),
         came_to_rest=came_to_rest,
     )
 

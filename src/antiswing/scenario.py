@@ -112,7 +112,9 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
     key, sep, value = assignment.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise ScenarioError(f"--set takes KEY=VALUE (e.g. payload.cable_length=4.5), got {assignment!r}")
+        raise ScenarioError(
+            f"--set takes KEY=VALUE (e.g. payload.cable_length=4.5), got {assignment!r}"
+        )
     if key not in _KNOWN:
         raise ScenarioError(f"unknown key {key!r}; known keys: {', '.join(_KNOWN)}")
     out = copy.deepcopy(raw)
@@ -128,8 +130,16 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
     return out
 
 
-def _num(d: dict[str, Any], key: str, *, lo: float | None = None, lo_open: bool = True,
-         hi: float | None = None, unit: str = "", allow_none: bool = False) -> float | None:
+def _num(
+    d: dict[str, Any],
+    key: str,
+    *,
+    lo: float | None = None,
+    lo_open: bool = True,
+    hi: float | None = None,
+    unit: str = "",
+    allow_none: bool = False,
+) -> float | None:
     parts = key.split(".")
     v: Any = d
     for p in parts:
@@ -151,6 +161,13 @@ def _num(d: dict[str, Any], key: str, *, lo: float | None = None, lo_open: bool 
         or (hi is not None and x > hi)
     ):
         raise ScenarioError(f"{key} must be {want}, got {v!r}")
+    return x
+
+
+def _need(d: dict[str, Any], key: str, **kw: Any) -> float:
+    x = _num(d, key, **kw)
+    if x is None:  # only with allow_none
+        raise ScenarioError(f"{key} must be set")
     return x
 
 
@@ -320,29 +337,28 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
             f"move.direction is {elev:.1f} deg from the horizontal; the swing model takes lines "
             f"up to {MAX_ELEVATION_DEG:g} deg (hoisting is not modelled)"
         )
-    distance = _num(d, "move.distance", lo=0.0, hi=1e4, unit="m")
-    duration = _num(d, "move.duration", lo=0.0, hi=1e4, unit="s")
-    cable = _num(d, "payload.cable_length", lo=0.0, hi=1e3, unit="m")
-    damping = _num(d, "payload.damping", lo=0.0, lo_open=False, hi=0.99)
-    mass = _num(d, "payload.mass", lo=0.0, hi=1e7, unit="kg")
-    gravity = _num(d, "payload.gravity", lo=0.0, hi=100.0, unit="m/s^2")
+    distance = _need(d, "move.distance", lo=0.0, hi=1e4, unit="m")
+    duration = _need(d, "move.duration", lo=0.0, hi=1e4, unit="s")
+    cable = _need(d, "payload.cable_length", lo=0.0, hi=1e3, unit="m")
+    damping = _need(d, "payload.damping", lo=0.0, lo_open=False, hi=0.99)
+    mass = _need(d, "payload.mass", lo=0.0, hi=1e7, unit="kg")
+    gravity = _need(d, "payload.gravity", lo=0.0, hi=100.0, unit="m/s^2")
     method = d["planner"]["method"]
     if method not in METHODS:
         raise ScenarioError(f"planner.method must be one of {', '.join(METHODS)}, got {method!r}")
     profile = d["planner"]["profile"]
     if profile not in get_args(ProfileKind):
         raise ScenarioError(f"planner.profile must be 'quintic' or 'cycloidal', got {profile!r}")
-    a = {k: _num(d, f"planner.antiswing.{k}", unit="") for k in ("alpha", "beta", "gamma")}
-    eta = _num(d, "planner.learning.eta")
+    a = {k: _need(d, f"planner.antiswing.{k}") for k in ("alpha", "beta", "gamma")}
+    eta = _need(d, "planner.learning.eta")
     iters = d["planner"]["learning"]["iterations"]
     if isinstance(iters, bool) or not isinstance(iters, int) or not 1 <= iters <= 1000:
-        raise ScenarioError(f"planner.learning.iterations must be an integer 1..1000, got {iters!r}")
+        raise ScenarioError(
+            f"planner.learning.iterations must be an integer 1..1000, got {iters!r}"
+        )
     max_accel = _num(d, "limits.max_accel", lo=0.0, hi=1e3, unit="m/s^2", allow_none=True)
     deck = _num(d, "limits.deck_height", unit="m", allow_none=True)
-    rate = _num(d, "output.rate_hz", lo=0.0, hi=1e5, unit="Hz")
-    assert distance is not None and duration is not None and cable is not None
-    assert damping is not None and mass is not None and gravity is not None and rate is not None
-    assert eta is not None
+    rate = _need(d, "output.rate_hz", lo=0.0, hi=1e5, unit="Hz")
     sc = Scenario(
         name=nm,
         crane=crane,
@@ -356,7 +372,7 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
         gravity=gravity,
         method=method,
         profile=profile,
-        gains=AntiswingGains(a["alpha"] or 0.0, a["beta"] or 0.0, a["gamma"] or 0.0),
+        gains=AntiswingGains(a["alpha"], a["beta"], a["gamma"]),
         learning=LearningParams(eta, iters),
         max_accel=max_accel,
         deck_height=deck,

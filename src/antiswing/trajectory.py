@@ -53,7 +53,9 @@ def _check(distance: float, duration: float) -> None:
 
 
 def quintic_coefficients(distance: float, duration: float) -> FloatArray:
-    """Coefficients ``a0..a5`` of Eq. (25) for ``s(0) = s'(0) = s''(0) = 0``, ``s(T) = p``, ``s'(T) = s''(T) = 0``.
+    """Coefficients ``a0..a5`` of Eq. (25), rest to rest: ``s(0) = 0``, ``s(T) = p``.
+
+    ``s'`` and ``s''`` vanish at both ends.
 
     Parameters
     ----------
@@ -103,7 +105,7 @@ class _Profile:
 
 @dataclass(frozen=True)
 class Quintic(_Profile):
-    """The fifth-order polynomial of Eq. (25): ``s = p (10 tau^3 - 15 tau^4 + 6 tau^5)``, ``tau = t/T``.
+    """The quintic of Eq. (25): ``s = p (10 tau^3 - 15 tau^4 + 6 tau^5)``, ``tau = t / T``.
 
     Parameters
     ----------

@@ -1,0 +1,198 @@
+"""The ``antiswing`` command. ``main()`` only parses arguments and calls library functions.
+
+Every error caused by the input (a bad file, an unknown key, an unreachable target, a broken
+limit, a diverging learning) prints one line on stderr and exits with code 2; nothing is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+import numpy as np
+
+from antiswing.errors import AntiswingError
+
+__all__ = ["main"]
+
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _floats(values: Sequence[str], n: int, what: str) -> list[float]:
+    if len(values) != n:
+        raise AntiswingError(f"{what} takes {n} numbers, got {len(values)}")
+    try:
+        out = [float(v) for v in values]
+    except ValueError:
+        raise AntiswingError(f"{what} takes {n} numbers, got {' '.join(values)!r}") from None
+    if not all(np.isfinite(out)):
+        raise AntiswingError(f"{what} takes {n} finite numbers, got {' '.join(values)!r}")
+    return out
+
+
+def _print_json(doc: dict[str, Any]) -> None:
+    print(json.dumps(doc, allow_nan=False))
+
+
+def _cmd_fk(args: argparse.Namespace) -> int:
+    from antiswing.cranes import get_crane
+    from antiswing.kinematics import tcp_position
+
+    crane = get_crane(args.crane)
+    q = np.radians(_floats(args.q_deg, crane.n_joints, "--q-deg"))
+    _print_json({"r": tcp_position(crane, q).tolist()})
+    return 0
+
+
+def _cmd_ik(args: argparse.Namespace) -> int:
+    from antiswing.cranes import get_crane
+    from antiswing.kinematics import ik
+
+    crane = get_crane(args.crane)
+    r = _floats(args.r, 3, "--r")
+    near = None if args.near_deg is None else np.radians(_floats(args.near_deg, 3, "--near-deg"))
+    _print_json({"q_deg": np.degrees(ik(crane, r, near)).tolist()})
+    return 0
+
+
+def _out_dir(args: argparse.Namespace, name: str) -> Path:
+    return Path(args.out) if args.out else Path("out") / name
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from antiswing.export import render_outputs, write_outputs
+    from antiswing.planner import plan
+    from antiswing.scenario import load_scenario
+
+    sc = load_scenario(args.scenario, args.set or [])
+    p = plan(sc, args.method)
+    baseline = plan(sc, "quintic") if not args.no_figures and p.method != "quintic" else None
+    files = render_outputs(p, formats=args.format, baseline=baseline, figures=not args.no_figures)
+    out = _out_dir(args, sc.name)
+    write_outputs(files, out)
+    if not args.quiet:
+        m = p.metrics
+        print(
+            f"{sc.name}: method {m.method}, s(T_f) error {m.final_position_error_m:.3g} m, "
+            f"residual swing {m.residual_swing_deg:.3g} deg, motion ends at "
+            f"{m.motion_end_s:.3f} s; {p.message}"
+        )
+        print(f"wrote {len(files)} files to {out}/")
+    return 0
+
+
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from antiswing.export import atomic_write
+    from antiswing.progress import Progress
+    from antiswing.robustness import robustness
+    from antiswing.scenario import load_scenario
+
+    sc = load_scenario(args.scenario, args.set or [])
+    with Progress("robustness", enabled=not args.quiet) as bar:
+        res = robustness(sc, progress=bar.update)
+    import io
+
+    buf = io.BytesIO()
+    res.plot().savefig(buf, format="png", dpi=110)
+    out = _out_dir(args, sc.name)
+    atomic_write(out / "robustness.json", (json.dumps(res.to_dict(), indent=2) + "\n").encode())
+    atomic_write(out / "robustness.csv", _robustness_csv(res).encode())
+    atomic_write(out / "robustness.png", buf.getvalue())
+    if not args.quiet:
+        print(res.table())
+        print(f"wrote robustness.json, robustness.csv, robustness.png to {out}/")
+    return 0
+
+
+def _robustness_csv(res: Any) -> str:
+    methods = list(res.residual_swing_deg)
+    lines = ["error_pct," + ",".join(f"{m}_residual_swing_deg" for m in methods)]
+    for i, e in enumerate(res.errors_pct):
+        lines.append(f"{e:g}," + ",".join(f"{res.residual_swing_deg[m][i]:.9g}" for m in methods))
+    return "\n".join(lines) + "\n"
+
+
+def _add_scenario_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario TOML file, e.g. examples/paper.toml")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a scenario key with a TOML value, e.g. payload.cable_length=4.5",
+    )
+    p.add_argument("--out", metavar="DIR", help="output folder (default out/<scenario name>)")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``antiswing`` command."""
+    from antiswing.planner import METHODS
+
+    parser = _Parser(
+        prog="antiswing",
+        description="Swing-free TCP moves for knuckle-boom cranes: plan, export, validate.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("fk", help="forward kinematics: TCP position (m) of joint angles (deg)")
+    p.add_argument("--crane", default="paper", help="crane preset (paper, offshore)")
+    p.add_argument("--q-deg", nargs="+", required=True, metavar="Q", help="joint angles, deg")
+    p.set_defaults(func=_cmd_fk)
+
+    p = sub.add_parser("ik", help="inverse kinematics: joint angles (deg) of a TCP position (m)")
+    p.add_argument("--crane", default="paper", help="crane preset (paper, offshore)")
+    p.add_argument("--r", nargs="+", required=True, metavar="X", help="TCP target x y z, m")
+    p.add_argument("--near-deg", nargs="+", metavar="Q", help="pick the branch nearest this, deg")
+    p.set_defaults(func=_cmd_ik)
+
+    p = sub.add_parser("plan", help="plan a scenario and write metrics, trajectory, figures")
+    _add_scenario_args(p)
+    p.add_argument("--method", choices=METHODS, help="override planner.method")
+    p.add_argument(
+        "--format",
+        nargs="+",
+        choices=("csv", "json", "ros"),
+        default=["csv"],
+        help="trajectory formats: csv, json, ros (ROS 2 JointTrajectory YAML); default csv",
+    )
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.set_defaults(func=_cmd_plan)
+
+    p = sub.add_parser("robustness", help="residual swing against cable-length error, -20..+20 %")
+    _add_scenario_args(p)
+    p.set_defaults(func=_cmd_robustness)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code (0 success, 2 bad input, 130 interrupted)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code: int = args.func(args)
+    except AntiswingError as e:
+        print(f"antiswing: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (ValueError, OSError) as e:
+        print(f"antiswing: error: {' '.join(str(e).split())}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("antiswing: interrupted; no partial files were left", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

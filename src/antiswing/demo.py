@@ -1,0 +1,80 @@
+"""``make demo``: the paper's case with every method, a comparison table, where the files are.
+
+Run as ``python -m antiswing.demo [SCENARIO] [--out DIR]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from antiswing.errors import AntiswingError
+from antiswing.export import render_outputs, write_outputs
+from antiswing.planner import METHODS, Plan, plan
+from antiswing.scenario import load_scenario
+
+__all__ = ["comparison_table", "main"]
+
+_COLUMNS = (
+    ("method", "{:<8}", lambda p: p.method),
+    ("s(Tf) err m", "{:>11.4g}", lambda p: p.metrics.final_position_error_m),
+    ("v(Tf) m/s", "{:>10.4g}", lambda p: p.metrics.tcp_speed_at_tf_m_s),
+    ("end s", "{:>7.3f}", lambda p: p.metrics.motion_end_s),
+    ("rest err m", "{:>10.4g}", lambda p: p.metrics.rest_position_error_m),
+    ("max sw deg", "{:>10.3f}", lambda p: p.metrics.max_swing_deg),
+    ("resid deg", "{:>10.4g}", lambda p: p.metrics.residual_swing_deg),
+    ("min v m/s", "{:>10.4g}", lambda p: p.metrics.min_tcp_speed_m_s),
+    ("peak a", "{:>7.3f}", lambda p: p.metrics.peak_tcp_accel_m_s2),
+    ("objective", "{:<9}", lambda p: "met" if p.success else "missed"),
+)
+
+
+def comparison_table(plans: Sequence[Plan]) -> str:
+    """Plain-text table of the key metrics, one row per plan."""
+    head = " ".join(
+        f"{name:>{len(fmt.format(f(plans[0])))}}" if ">" in fmt else f"{name:<8}"
+        for name, fmt, f in _COLUMNS
+    )
+    rows = [head]
+    for p in plans:
+        rows.append(" ".join(fmt.format(f(p)) for _, fmt, f in _COLUMNS))
+    return "\n".join(rows)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Plan the scenario with every method, write the outputs, print the comparison."""
+    ap = argparse.ArgumentParser(prog="python -m antiswing.demo")
+    ap.add_argument("scenario", nargs="?", default="examples/paper.toml")
+    ap.add_argument("--out", default="out/demo")
+    args = ap.parse_args(argv)
+    try:
+        sc = load_scenario(args.scenario)
+        plans = [plan(sc, m) for m in METHODS]
+        baseline = plans[0]
+        out = Path(args.out)
+        for p in plans:
+            files = render_outputs(p, formats=("csv", "json", "ros"), baseline=baseline)
+            write_outputs(files, out / p.method)
+    except AntiswingError as e:
+        print(f"antiswing demo: error: {e}", file=sys.stderr)
+        return 2
+    print(
+        f"scenario {sc.name}: {sc.distance:g} m in {sc.duration:g} s along "
+        f"({', '.join(f'{x:.3f}' for x in sc.direction)}), cable {sc.cable_length:g} m"
+    )
+    print(comparison_table(plans))
+    print()
+    for p in plans:
+        if not p.success:
+            print(f"{p.method}: {p.message}")
+    print(
+        f"\noutputs: {out.resolve()}/<method>/ (metrics.json, trajectory.csv/.json/.ros.yaml, "
+        "fig7_motion.png, fig8_learning.png, fig9_joints.png)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

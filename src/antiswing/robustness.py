@@ -1,0 +1,117 @@
+"""Robustness to a wrong cable length: plan for the nominal length, run on the true one.
+
+Each method's planned TCP acceleration ``s''(t)`` is replayed open loop (the paper's method is
+an open-loop method too: its antiswing term and learning run on the model, offline) on a payload
+whose cable is ``(1 + error)`` times the planned length; the residual swing is the largest
+``|th|`` over ten periods of the true pendulum after the motion, the TCP held still.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from antiswing.payload import simulate_line
+from antiswing.planner import METHODS, LinePlan, Method, _hold, plan_line
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from antiswing.scenario import Scenario
+
+__all__ = ["RobustnessResult", "replay_residual_swing", "robustness"]
+
+
+def replay_residual_swing(lp: LinePlan, cable_length: float) -> float:
+    """Residual swing (rad) of a line plan replayed open loop with another cable length (m)."""
+    pend = replace(lp.problem.pendulum, cable_length=cable_length)
+    sim = simulate_line(pend, lp.sdd_half, lp.dt)
+    hold = _hold(pend, lp.dt, float(sim.theta[-1]), float(sim.thetad[-1]))
+    return float(np.abs(hold.theta).max())
+
+
+@dataclass(frozen=True, eq=False)
+class RobustnessResult:
+    """Residual swing against cable-length error.
+
+    Attributes
+    ----------
+    nominal_cable_length_m : float
+    errors_pct : ndarray, shape (E,)
+        True length minus planned, in percent of the planned length.
+    residual_swing_deg : dict of str to ndarray, shape (E,)
+        Per method, deg.
+    """
+
+    nominal_cable_length_m: float
+    errors_pct: NDArray[np.float64]
+    residual_swing_deg: dict[str, NDArray[np.float64]]
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready dict."""
+        return {
+            "nominal_cable_length_m": self.nominal_cable_length_m,
+            "errors_pct": self.errors_pct.tolist(),
+            "residual_swing_deg": {m: v.tolist() for m, v in self.residual_swing_deg.items()},
+        }
+
+    def table(self) -> str:
+        """A plain-text table: one row per error, one column per method (deg)."""
+        methods = list(self.residual_swing_deg)
+        head = f"{'error %':>8} " + " ".join(f"{m:>10}" for m in methods)
+        rows = [head]
+        for i, e in enumerate(self.errors_pct):
+            vals = " ".join(f"{self.residual_swing_deg[m][i]:10.4f}" for m in methods)
+            rows.append(f"{e:8.1f} {vals}")
+        return "\n".join(rows)
+
+    def plot(self) -> Figure:
+        """Residual swing against error, log scale (matplotlib, imported lazily)."""
+        from antiswing.plots import plot_robustness
+
+        return plot_robustness(
+            self.errors_pct.tolist(),
+            {m: v.tolist() for m, v in self.residual_swing_deg.items()},
+            self.nominal_cable_length_m,
+        )
+
+
+def robustness(
+    scenario: Scenario,
+    *,
+    errors_pct: Sequence[float] = tuple(np.linspace(-20.0, 20.0, 9)),
+    methods: Sequence[Method] = METHODS,
+    progress: Callable[[int, int], None] | None = None,
+) -> RobustnessResult:
+    """Plan with each method for the nominal cable, replay on lengths off by ``errors_pct``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    errors_pct : sequence of float
+        Cable-length errors, percent, each > -100.
+    methods : sequence of str
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each simulation.
+    """
+    errs = np.asarray(errors_pct, dtype=float)
+    if errs.ndim != 1 or errs.size == 0 or np.any(~np.isfinite(errs)) or np.any(errs <= -100):
+        raise ValueError("errors_pct must be finite percentages > -100")
+    l0 = scenario.cable_length
+    total, done = len(methods) * errs.size, 0
+    out: dict[str, NDArray[np.float64]] = {}
+    for m in methods:
+        lp = plan_line(scenario.line_problem(), m, rate_hz=scenario.rate_hz)
+        vals = []
+        for e in errs:
+            vals.append(math.degrees(replay_residual_swing(lp, l0 * (1 + e / 100.0))))
+            done += 1
+            if progress is not None:
+                progress(done, total)
+        out[m] = np.array(vals)
+    return RobustnessResult(nominal_cable_length_m=l0, errors_pct=errs, residual_swing_deg=out)
