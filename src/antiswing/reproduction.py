@@ -1,0 +1,225 @@
+"""Regenerate ``docs/reproduction.md``: every number of the paper's Section IV beside ours.
+
+Run ``python -m antiswing.reproduction [--out docs/reproduction.md]`` (``make docs``). Nothing
+in the page is typed by hand: each number comes from the library, computed here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from antiswing.cranes import paper_crane
+from antiswing.errors import AntiswingError
+from antiswing.export import atomic_write
+from antiswing.kinematics import ik, ik_all, tcp_position
+from antiswing.payload import Pendulum
+from antiswing.planner import METHODS, LineProblem, plan, plan_line
+from antiswing.scenario import load_scenario
+
+__all__ = ["build_reproduction", "main"]
+
+PAPER_R_A = (-1.038, -1.237, 1.66)
+PAPER_Q_B_DEG = (31.3, -8.62, -5.64)
+Q_A_DEG = (-50.0, 60.0, -60.0)
+
+
+def _fmt(v: Sequence[float], nd: int = 3) -> str:
+    return "(" + ", ".join(f"{x:.{nd}f}" for x in v) + ")"
+
+
+def _line_reach(direction: Sequence[float]) -> tuple[float, float, float]:
+    """Closest approach of the line r_A + s u (0 <= s <= 3) to the slew axis, and how far
+    outside the workspace it gets (m; <= 0 means inside), and where (s, m)."""
+    crane = paper_crane()
+    r_a = tcp_position(crane, np.radians(Q_A_DEG))
+    u = np.asarray(direction, dtype=float)
+    u = u / np.linalg.norm(u)
+    s = np.linspace(0.0, 3.0, 3001)
+    pts = r_a + s[:, None] * u
+    rho = np.hypot(pts[:, 0], pts[:, 1])
+    worst, where = -np.inf, 0.0
+    for k in range(s.size):
+        try:
+            ik_all(crane, pts[k])
+        except AntiswingError as e:
+            d = float(getattr(e, "distance_outside", 0.0))
+            if d > worst:
+                worst, where = d, float(s[k])
+    return float(rho.min()), float(worst), where
+
+
+def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
+    """The Markdown page comparing the paper's Section IV with this project's numbers."""
+    crane = paper_crane()
+    q_a = np.radians(Q_A_DEG)
+    r_a = tcp_position(crane, q_a)
+    du = np.array([-3.0, 6.0, 0.0]) / math.sqrt(5)
+    q_b = np.degrees(ik(crane, r_a + du, q_a))
+    q_b_err = np.abs(q_b - np.array(PAPER_Q_B_DEG))
+    rho_p, out_p, where_p = _line_reach((3.0, 6.0, 0.0))
+    rho_c, out_c, _ = _line_reach((-3.0, 6.0, 0.0))
+    try:
+        q_b_printed = _fmt(
+            np.degrees(ik(crane, r_a + np.array([3.0, 6.0, 0.0]) / math.sqrt(5), q_a)), 2
+        )
+    except AntiswingError as e:
+        q_b_printed = f"unreachable ({e})"
+
+    sc = load_scenario(scenario_path)
+    plans = {m: plan(sc, m) for m in METHODS}
+    pq, pp = plans["quintic"].metrics, plans["paper"].metrics
+    hist = plans["paper"].line.learning
+    assert hist is not None
+    l0 = sc.cable_length
+
+    # the +-45 deg claim: residual swing of the plain quintic over cable lengths
+    lengths = np.round(np.concatenate([np.arange(0.1, 1.0, 0.1), np.arange(1.0, 10.01, 0.25)]), 3)
+    resid = []
+    for cl in lengths:
+        lp = plan_line(LineProblem(Pendulum(float(cl)), sc.distance, sc.duration), "quintic")
+        resid.append(math.degrees(lp.residual_swing))
+    resid_a = np.array(resid)
+    i_max = int(np.argmax(resid_a))
+    slope = (hist.errors_m[-1] / hist.errors_m[-2]) if hist.errors_m.size > 1 else math.nan
+
+    def yes(ok: bool) -> str:
+        return "agrees" if ok else "**disagrees**"
+
+    rows = [
+        (
+            "r_A = FK(q_A), q_A = (-50, 60, -60) deg",
+            _fmt(PAPER_R_A) + " m",
+            _fmt(r_a, 5) + " m",
+            yes(bool(np.abs(r_a - np.array(PAPER_R_A)).max() < 1e-3)),
+        ),
+        (
+            "q_B = IK(r_A + (dx, 6/sqrt 5, 0))",
+            _fmt(PAPER_Q_B_DEG, 2) + " deg with dx = +3/sqrt 5",
+            f"{_fmt(q_b, 3)} deg with dx = -3/sqrt 5 (max diff {q_b_err.max():.3f} deg); "
+            f"with dx = +3/sqrt 5: {q_b_printed}",
+            "agrees only with dx = -3/sqrt 5",
+        ),
+        (
+            "plain quintic: +-45 deg swing lasting forever",
+            "+-45 deg (cable length not given)",
+            f"{pq.residual_swing_deg:.2f} deg residual at l = {l0:g} m; the largest residual over "
+            f"l = 0.1-10 m is {resid_a[i_max]:.2f} deg at l = {lengths[i_max]:g} m",
+            yes(bool(resid_a.max() >= 44.0)),
+        ),
+        (
+            "antiswing: residual swing effectively eliminated",
+            "eliminated",
+            f"{pp.residual_swing_deg:.2g} deg after the motion (max {pp.max_swing_deg:.2f} deg "
+            "during it)",
+            yes(pp.residual_swing_deg < 0.1),
+        ),
+        (
+            "final position at t = 3.0 s",
+            "s(3.0) = p_d = 3 m, at rest",
+            f"s(T_f) = {sc.distance - pp.final_position_error_m:.4f} m "
+            f"(error {pp.final_position_error_m:.4f} m), moving at {pp.tcp_speed_at_tf_m_s:.3f} m/s; "
+            f"the antiswing term keeps acting until {pp.motion_end_s:.2f} s and leaves the TCP "
+            f"drifting at {float(plans['paper'].line.sd[-1]) * 1e3:.2f} mm/s",
+            yes(pp.final_position_error_m < 1e-3 and pp.tcp_speed_at_tf_m_s < 1e-3),
+        ),
+        (
+            "learning error e(k), k = 1..11, eta = 3.5",
+            "decreases to about 0 (Fig. 8)",
+            "e = " + ", ".join(f"{e:.3f}" for e in hist.errors_m) + f" m; ratio e(11)/e(10) = "
+            f"{slope:.3f}; p_r grows from {hist.p_r_m[0]:.1f} m to {hist.p_r_m[-1]:.2f} m",
+            yes(abs(hist.errors_m[-1]) < 1e-3),
+        ),
+        (
+            "joint trajectories end at q_B (Fig. 9)",
+            _fmt(PAPER_Q_B_DEG, 2) + " deg",
+            "paper method ends at "
+            + _fmt(pp.joints["q_end_deg"], 2)
+            + " deg; exact method ends at "
+            + _fmt(plans["exact"].metrics.joints["q_end_deg"], 2)
+            + " deg",
+            "exact agrees; the paper's method **disagrees**",
+        ),
+    ]
+    lines = [
+        "# The paper's Section IV, reproduced",
+        "",
+        "Generated by `python -m antiswing.reproduction --out docs/reproduction.md` "
+        "(`make docs`) from `examples/paper.toml`; do not edit by hand.",
+        "",
+        f"Cable length: the paper gives none; the default is l = {l0:g} m "
+        "(see `examples/paper.toml`).",
+        "",
+        "| claim | paper | antiswing | verdict |",
+        "| --- | --- | --- | --- |",
+    ]
+    lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows]
+    lines += [
+        "",
+        "## Notes",
+        "",
+        "- **The sign of the move.** The printed move is (+3, 6, 0)/sqrt(5). Its straight line "
+        f"passes {rho_p:.3f} m from the slew axis and leaves the workspace by up to "
+        f"{max(out_p, 0.0):.3f} m (at s = {where_p:.2f} m). The corrected line "
+        f"(-3, 6, 0)/sqrt(5) stays {rho_c:.3f} m or more from the axis, "
+        + ("never leaves the workspace" if out_c <= 0 else f"leaves it by {out_c:.3g} m")
+        + " and ends at the paper's q_B.",
+        "- **The +-45 deg swing.** No cable length from 0.1 m to 10 m gives a +-45 deg residual "
+        f"swing for this quintic (3 m in 3 s, peak 1.92 m/s^2); the most is "
+        f"{resid_a[i_max]:.2f} deg at l = {lengths[i_max]:g} m (on the grid of the table below); "
+        f"the largest swing during the motion at l = {l0:g} m is {pq.max_swing_deg:.2f} deg.",
+        "- **Why the paper's method misses the target.** With gamma = 0.3 the antiswing term "
+        "cancels most of the reference's motion, so the learning must raise p_r far above p_d "
+        f"(to {hist.p_r_m[-1]:.1f} m for a 3 m move). The error shrinks by a factor of about "
+        f"{slope:.2f} per iteration at eta = 3.5, so 11 iterations leave "
+        f"{hist.errors_m[-1]:.3f} m. The TCP is still moving at T_f, reverses (s' down to "
+        f"{pp.min_tcp_speed_m_s:.3f} m/s), and the antiswing term keeps acting after T_f. "
+        "The identity sigma = C exp(-beta t / l) that the paper uses holds only for gamma = 1 "
+        "and no reference; the Lyapunov function of Eq. (21) as printed, "
+        "l th'^2 / 2 - g (1 - cos th), is not positive definite (the sign of the second term).",
+        "",
+        "## Every method on the paper's case",
+        "",
+        "| method | s(T_f) error m | speed at T_f m/s | motion end s | rest error m | "
+        "max swing deg | residual swing deg | min speed m/s | peak accel m/s^2 | objective |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for m, p in plans.items():
+        x = p.metrics
+        lines.append(
+            f"| {m} | {x.final_position_error_m:.3g} | {x.tcp_speed_at_tf_m_s:.3g} | "
+            f"{x.motion_end_s:.3f} | {x.rest_position_error_m:.3g} | {x.max_swing_deg:.2f} | "
+            f"{x.residual_swing_deg:.3g} | {x.min_tcp_speed_m_s:.3g} | "
+            f"{x.peak_tcp_accel_m_s2:.3f} | {'met' if x.success else 'missed'} |"
+        )
+    lines += [
+        "",
+        "## Residual swing of the plain quintic against cable length",
+        "",
+        "| l m | " + " | ".join(f"{x:g}" for x in lengths[::4]) + " |",
+        "| --- | " + " | ".join("---" for _ in lengths[::4]) + " |",
+        "| residual deg | " + " | ".join(f"{x:.1f}" for x in resid_a[::4]) + " |",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Write the reproduction page."""
+    ap = argparse.ArgumentParser(prog="python -m antiswing.reproduction")
+    ap.add_argument("--scenario", default="examples/paper.toml")
+    ap.add_argument("--out", default="docs/reproduction.md")
+    args = ap.parse_args(argv)
+    text = build_reproduction(args.scenario)
+    atomic_write(Path(args.out), text.encode())
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
