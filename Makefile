@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-test
 export MPLBACKEND := Agg
 
-.PHONY: demo test check lint typecheck bench clean
+.PHONY: demo test check lint typecheck bench docs browser clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -20,7 +20,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $@ $(VENV)/.installed
 
 demo: $(VENV)/.installed
-	$(BIN)/python -m antiswing.demo
+	$(BIN)/python -m antiswing.demo --out out/demo
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests examples benchmarks
@@ -31,12 +31,19 @@ typecheck: $(STAMP)
 
 check: lint typecheck
 
-test: check
+# Debian's chromium for the report's browser test (skipped, with its reason, if this fails)
+browser:
+	-@bash .ci/install-browser
+
+test: check browser
 	$(BIN)/python -m pytest
 
 bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_kinematics.py
 	$(BIN)/python benchmarks/bench_planner.py
+
+docs: $(VENV)/.installed
+	$(BIN)/python -m antiswing.reproduction --out docs/reproduction.md
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

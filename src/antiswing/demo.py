@@ -10,12 +10,14 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from antiswing.errors import AntiswingError
 from antiswing.export import render_outputs, write_outputs
 from antiswing.planner import METHODS, Plan, plan
 from antiswing.scenario import load_scenario
 
-__all__ = ["comparison_table", "main"]
+__all__ = ["comparison_table", "main", "poses_table"]
 
 _COLUMNS = (
     ("method", "{:<8}", lambda p: p.method),
@@ -43,6 +45,19 @@ def comparison_table(plans: Sequence[Plan]) -> str:
     return "\n".join(rows)
 
 
+def poses_table(p: Plan) -> str:
+    """Kinematics of the start A and the end B of a plan: TCP (m) and joint angles (deg)."""
+    jt = p.joints
+    rows = ["pose  x [m]     y [m]     z [m]     q1 [deg]  q2 [deg]  q3 [deg]  |det J| [m^3]"]
+    for label, k in (("A", 0), ("B", -1)):
+        r, q = jt.r[k], np.degrees(jt.q[k])
+        rows.append(
+            f"{label:<5} {r[0]:<9.4f} {r[1]:<9.4f} {r[2]:<9.4f} {q[0]:<9.3f} {q[1]:<9.3f} "
+            f"{q[2]:<9.3f} {abs(jt.det_J[k]):.3f}"
+        )
+    return "\n".join(rows)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Plan the scenario with every method, write the outputs, print the comparison."""
     ap = argparse.ArgumentParser(prog="python -m antiswing.demo")
@@ -60,6 +75,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AntiswingError as e:
         print(f"antiswing demo: error: {e}", file=sys.stderr)
         return 2
+    print(poses_table(plans[-1]))
+    print()
     print(
         f"scenario {sc.name}: {sc.distance:g} m in {sc.duration:g} s along "
         f"({', '.join(f'{x:.3f}' for x in sc.direction)}), cable {sc.cable_length:g} m"
