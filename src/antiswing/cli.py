@@ -94,7 +94,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from antiswing.export import atomic_write
+    from antiswing.export import atomic_write, figure_png
     from antiswing.progress import Progress
     from antiswing.robustness import robustness
     from antiswing.scenario import load_scenario
@@ -102,17 +102,56 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     sc = load_scenario(args.scenario, args.set or [])
     with Progress("robustness", enabled=not args.quiet) as bar:
         res = robustness(sc, progress=bar.update)
-    import io
-
-    buf = io.BytesIO()
-    res.plot().savefig(buf, format="png", dpi=110)
+    png = figure_png(res.plot())
     out = _out_dir(args, sc.name)
     atomic_write(out / "robustness.json", (json.dumps(res.to_dict(), indent=2) + "\n").encode())
     atomic_write(out / "robustness.csv", _robustness_csv(res).encode())
-    atomic_write(out / "robustness.png", buf.getvalue())
+    atomic_write(out / "robustness.png", png)
     if not args.quiet:
         print(res.table())
         print(f"wrote robustness.json, robustness.csv, robustness.png to {out}/")
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from antiswing.export import atomic_write, figure_png
+    from antiswing.planner import plan
+    from antiswing.scenario import load_scenario
+    from antiswing.validation import validate
+
+    sc = load_scenario(args.scenario, args.set or [])
+    p = plan(sc, args.method)
+    res = validate(p, timestep=args.timestep)
+    doc = res.to_dict()
+    png = figure_png(res.plot())
+    mjcf = None
+    if args.mjcf:
+        from antiswing.multibody import build_mjcf
+
+        mjcf = build_mjcf(
+            sc.crane,
+            cable_length=sc.cable_length,
+            payload_mass=sc.payload_mass,
+            damping_ratio=sc.damping,
+            timestep=args.timestep,
+        )
+    out = _out_dir(args, sc.name)
+    atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
+    atomic_write(out / "fig10_validation.png", png)
+    if mjcf is not None:
+        atomic_write(Path(args.mjcf), mjcf.encode())
+    if args.video:
+        from antiswing.multibody import render_video
+
+        render_video(sc.crane, res.sim, Path(args.video))
+    if not args.quiet:
+        print(
+            f"{sc.name}, method {p.method}: TCP error {doc['tcp_max_error_m'] * 1e3:.4f} mm, "
+            f"in-plane swing vs model {doc['swing_max_error_deg']:.4f} deg, out of plane "
+            f"{doc['out_of_plane_max_deg']:.4f} deg, residual swing {doc['residual_swing_deg']:.4g}"
+            f" deg (model {doc['model_residual_swing_deg']:.4g} deg)"
+        )
+        print(f"wrote validation.json, fig10_validation.png to {out}/")
     return 0
 
 
@@ -173,6 +212,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("robustness", help="residual swing against cable-length error, -20..+20 %")
     _add_scenario_args(p)
     p.set_defaults(func=_cmd_robustness)
+
+    p = sub.add_parser("validate", help="run the plan in MuJoCo and compare it with the model")
+    _add_scenario_args(p)
+    p.add_argument("--method", choices=METHODS, help="override planner.method")
+    p.add_argument("--timestep", type=float, default=1e-3, help="MuJoCo step, s (default 1e-3)")
+    p.add_argument("--mjcf", metavar="FILE", help="also write the generated MuJoCo model (MJCF)")
+    p.add_argument("--video", metavar="FILE.mp4", help="render the move offscreen to a video")
+    p.set_defaults(func=_cmd_validate)
     return parser
 
 

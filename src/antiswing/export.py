@@ -27,6 +27,7 @@ __all__ = [
     "TRAJECTORY_COLUMNS",
     "ExportFormat",
     "atomic_write",
+    "figure_png",
     "render_outputs",
     "ros_trajectory",
     "trajectory_table",
@@ -46,7 +47,10 @@ def atomic_write(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically (temporary file in the same folder, then rename)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    umask = os.umask(0)
+    os.umask(umask)
     try:
+        os.chmod(tmp, 0o666 & ~umask)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
@@ -126,7 +130,8 @@ def _ros_yaml(plan: Plan) -> bytes:
     return text.encode()
 
 
-def _png(fig: Figure) -> bytes:
+def figure_png(fig: Figure) -> bytes:
+    """A matplotlib figure rendered to PNG bytes."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     return buf.getvalue()
@@ -169,9 +174,9 @@ def render_outputs(
         from antiswing import plots
 
         shown = [plan] if baseline is None or baseline.method == plan.method else [plan, baseline]
-        out["fig7_motion.png"] = _png(plots.plot_motion(shown))
-        out["fig8_learning.png"] = _png(plots.plot_learning(plan))
-        out["fig9_joints.png"] = _png(plots.plot_joints(plan))
+        out["fig7_motion.png"] = figure_png(plots.plot_motion(shown))
+        out["fig8_learning.png"] = figure_png(plots.plot_learning(plan))
+        out["fig9_joints.png"] = figure_png(plots.plot_joints(plan))
     return out
 
 

@@ -11,6 +11,7 @@ import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -29,7 +30,7 @@ PAPER_Q_B_DEG = (31.3, -8.62, -5.64)
 Q_A_DEG = (-50.0, 60.0, -60.0)
 
 
-def _fmt(v: Sequence[float], nd: int = 3) -> str:
+def _fmt(v: Sequence[float] | np.ndarray[Any, Any], nd: int = 3) -> str:
     return "(" + ", ".join(f"{x:.{nd}f}" for x in v) + ")"
 
 
@@ -123,7 +124,8 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
             "final position at t = 3.0 s",
             "s(3.0) = p_d = 3 m, at rest",
             f"s(T_f) = {sc.distance - pp.final_position_error_m:.4f} m "
-            f"(error {pp.final_position_error_m:.4f} m), moving at {pp.tcp_speed_at_tf_m_s:.3f} m/s; "
+            f"(error {pp.final_position_error_m:.4f} m), "
+            f"moving at {pp.tcp_speed_at_tf_m_s:.3f} m/s; "
             f"the antiswing term keeps acting until {pp.motion_end_s:.2f} s and leaves the TCP "
             f"drifting at {float(plans['paper'].line.sd[-1]) * 1e3:.2f} mm/s",
             yes(pp.final_position_error_m < 1e-3 and pp.tcp_speed_at_tf_m_s < 1e-3),
