@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -114,12 +115,16 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
+    if args.video:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
     from antiswing.export import atomic_write, figure_png
     from antiswing.planner import plan
     from antiswing.scenario import load_scenario
     from antiswing.validation import validate
 
     sc = load_scenario(args.scenario, args.set or [])
+    if args.timestep is not None and not (0 < args.timestep <= 0.01):
+        raise AntiswingError(f"--timestep must be in (0, 0.01] s, got {args.timestep}")
     p = plan(sc, args.method)
     res = validate(p, timestep=args.timestep)
     doc = res.to_dict()
@@ -143,7 +148,9 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     if args.video:
         from antiswing.multibody import render_video
 
-        render_video(sc.crane, res.sim, Path(args.video))
+        # without antiswing (the plain quintic) first, then the planned move
+        shown = [validate(plan(sc, "quintic"), timestep=args.timestep).sim, res.sim]
+        render_video(sc.crane, shown, Path(args.video), fps=20.0, tail=3.0)
     if not args.quiet:
         print(
             f"{sc.name}, method {p.method}: TCP error {doc['tcp_max_error_m'] * 1e3:.4f} mm, "

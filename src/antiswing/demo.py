@@ -6,6 +6,7 @@ Run as ``python -m antiswing.demo [SCENARIO] [--out DIR]``.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from antiswing.errors import AntiswingError
-from antiswing.export import render_outputs, write_outputs
+from antiswing.export import figure_png, render_outputs, write_outputs
 from antiswing.planner import METHODS, Plan, plan
 from antiswing.scenario import load_scenario
 
@@ -86,11 +87,40 @@ def main(argv: Sequence[str] | None = None) -> int:
     for p in plans:
         if not p.success:
             print(f"{p.method}: {p.message}")
+    print("\nMuJoCo check (the paper's Fig. 10): joint references driven in a multibody model")
+    print(validation_table(plans, out))
     print(
         f"\noutputs: {out.resolve()}/<method>/ (metrics.json, trajectory.csv/.json/.ros.yaml, "
-        "fig7_motion.png, fig8_learning.png, fig9_joints.png)"
+        "fig7_motion.png, fig8_learning.png, fig9_joints.png, validation.json, "
+        "fig10_validation.png)"
     )
     return 0
+
+
+def validation_table(plans: Sequence[Plan], out: Path) -> str:
+    """Validate each plan in MuJoCo, write its files under ``out/<method>``, tabulate."""
+    from antiswing.validation import validate
+
+    rows = [
+        f"{'method':<8} {'TCP err mm':>10} {'swing err deg':>13} {'out-of-plane deg':>16} "
+        f"{'residual deg':>12} {'model resid deg':>15} {'wall s':>7}"
+    ]
+    for p in plans:
+        v = validate(p)
+        d = v.to_dict()
+        write_outputs(
+            {
+                "validation.json": (json.dumps(d, indent=2) + "\n").encode(),
+                "fig10_validation.png": figure_png(v.plot()),
+            },
+            out / p.method,
+        )
+        rows.append(
+            f"{p.method:<8} {d['tcp_max_error_m'] * 1e3:>10.4f} {d['swing_max_error_deg']:>13.4f} "
+            f"{d['out_of_plane_max_deg']:>16.4f} {d['residual_swing_deg']:>12.4g} "
+            f"{d['model_residual_swing_deg']:>15.4g} {d['wall_time_s']:>7.2f}"
+        )
+    return "\n".join(rows)
 
 
 if __name__ == "__main__":

@@ -61,7 +61,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from collections.abc import Generator
+from collections.abc import Generator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
@@ -868,6 +868,7 @@ def render_frames(
     width: int = 640,
     height: int = 480,
     camera: str = "overview",
+    until: float | None = None,
 ) -> Generator[NDArray[np.uint8], None, None]:
     """Render the frames of a simulated move offscreen, one every ``1 / fps`` seconds.
 
@@ -885,6 +886,8 @@ def render_frames(
         Frame size, pixels (at most 1280 x 720).
     camera : str
         Name of the MJCF camera.
+    until : float, optional
+        Last time to render, s (default: the whole result).
 
     Yields
     ------
@@ -919,7 +922,7 @@ def render_frames(
             f"no OpenGL context for offscreen rendering (MUJOCO_GL={backend}): set "
             f"MUJOCO_GL=egl or MUJOCO_GL=osmesa before importing mujoco ({exc})"
         ) from exc
-    return _frames(crane, result, model, data, renderer, fps, camera)
+    return _frames(crane, result, model, data, renderer, fps, camera, until)
 
 
 def _frames(
@@ -930,10 +933,12 @@ def _frames(
     renderer: mujoco.Renderer,
     fps: float,
     camera: str,
+    until: float | None,
 ) -> Generator[NDArray[np.uint8], None, None]:
     qadr = [int(model.joint(nm).qposadr[0]) for nm in crane.joint_names]
     pq = int(model.joint(PAYLOAD_JOINT).qposadr[0])
-    times = np.arange(result.t[0], result.t[-1] + 1e-12, 1.0 / fps)
+    t_end = float(result.t[-1]) if until is None else min(float(result.t[-1]), until)
+    times = np.arange(result.t[0], t_end + 1e-12, 1.0 / fps)
     idx = np.clip(np.searchsorted(result.t, times - 1e-9), 0, result.t.size - 1)
     try:
         for i in idx:
@@ -948,15 +953,16 @@ def _frames(
 
 def render_video(
     crane: Crane,
-    result: MultibodyResult,
+    result: MultibodyResult | Sequence[MultibodyResult],
     path: str | os.PathLike[str],
     *,
     fps: float = 30.0,
     width: int = 640,
     height: int = 480,
     camera: str = "overview",
+    tail: float | None = None,
 ) -> Path:
-    """Write an mp4 of a simulated move: the crane and its swinging payload.
+    """Write an mp4 of simulated moves, one after the other: the crane and its swinging payload.
 
     Needs an offscreen OpenGL backend (see :func:`render_frames`) and ``imageio`` with its ffmpeg
     plugin (``pip install imageio imageio-ffmpeg``). Software EGL renders ~5 frames/s at
@@ -966,11 +972,14 @@ def render_video(
     ----------
     crane : Crane
         The crane ``result`` was simulated with.
-    result : MultibodyResult
+    result : MultibodyResult or sequence of them
+        Several results (e.g. without and with antiswing) play one after the other.
     path : str or path-like
-        Output file, ``.mp4``.
+        Output file, ``.mp4``; written to a temporary name first, then renamed.
     fps, width, height, camera
         As in :func:`render_frames`.
+    tail : float, optional
+        Seconds shown after each result's motion end (default: all of it).
 
     Returns
     -------
@@ -988,20 +997,31 @@ def render_video(
         raise RenderingUnavailableError(
             "render_video needs imageio to write the mp4: pip install imageio imageio-ffmpeg"
         ) from exc
-    frames = render_frames(crane, result, fps=fps, width=width, height=height, camera=camera)
+    results = [result] if isinstance(result, MultibodyResult) else list(result)
     out = Path(path)
+    tmp = out.with_name(f".{out.stem}.part{out.suffix}")
     try:
-        writer = cast(Any, imageio).get_writer(str(out), fps=fps, macro_block_size=1)
+        writer = cast(Any, imageio).get_writer(str(tmp), fps=fps, macro_block_size=1)
     except Exception as exc:
-        frames.close()
         raise RenderingUnavailableError(
             f"imageio cannot write {out.name}; install its ffmpeg plugin: "
             f"pip install imageio-ffmpeg ({exc})"
         ) from exc
     try:
-        for frame in frames:
-            writer.append_data(frame)
-    finally:
-        frames.close()
+        for res in results:
+            until = None if tail is None else res.motion_end_s + tail
+            frames = render_frames(
+                crane, res, fps=fps, width=width, height=height, camera=camera, until=until
+            )
+            try:
+                for frame in frames:
+                    writer.append_data(frame)
+            finally:
+                frames.close()
         writer.close()
+        tmp.replace(out)
+    except BaseException:
+        writer.close()
+        tmp.unlink(missing_ok=True)
+        raise
     return out
