@@ -45,8 +45,8 @@ class LimitViolationError(AntiswingError):
     """A planned motion breaks a joint or Cartesian limit of the crane or the scenario."""
 
 
-class InfeasibleDurationError(AntiswingError):
-    """The requested move duration is shorter than the limits allow.
+class InfeasibleDurationError(LimitViolationError):
+    """The requested move duration is shorter than the limits allow (a limit violation).
 
     Attributes
     ----------

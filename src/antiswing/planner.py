@@ -577,6 +577,35 @@ def line_metrics(lp: LinePlan) -> dict[str, float]:
     }
 
 
+def _shortest_within_joint_limits(scenario: Scenario, resolution: float = 1e-3) -> float:
+    """Shortest duration (s) of an ``exact`` move that meets the line and joint limits."""
+
+    def feasible(duration: float) -> bool:
+        sc = replace(scenario, duration=duration)
+        try:
+            lp = plan_line(sc.line_problem(), "exact", rate_hz=50.0)
+            jt = _joints(sc, _sample(lp, 50.0))
+        except LimitViolationError:
+            return False
+        return not jt.limit_violations(sc.crane)
+
+    lo = scenario.duration
+    hi = 2.0 * lo
+    while not feasible(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > 1e4:
+            raise InfeasibleDurationError(
+                "no duration up to 10000 s meets the crane's joint limits", math.inf
+            )
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    return math.ceil(hi / resolution) * resolution
+
+
 def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     """Plan the scenario's move with its method (or ``method``) and check it.
 
@@ -602,6 +631,14 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
     jt = _joints(scenario, smp)
+    bad = jt.limit_violations(scenario.crane)
+    if bad and m == "exact":
+        shortest = _shortest_within_joint_limits(scenario)
+        raise InfeasibleDurationError(
+            f"duration {scenario.duration:g} s is too short for the crane's joint limits "
+            f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",
+            shortest,
+        )
     jt.check_limits(scenario.crane)
     lm = line_metrics(lp)
     ok, msg = _objective(lp, lm)
