@@ -24,11 +24,17 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
+def _one_line(text: str) -> str:
+    """``text`` on one printable line: whitespace runs folded, control characters escaped."""
+    folded = " ".join(text.split())
+    return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in folded)
+
+
 class _Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line on stderr and exit code 2."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {_one_line(message)} (see --help)\n")
 
 
 def _floats(values: Sequence[str], n: int, what: str) -> list[float]:
@@ -236,11 +242,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         code: int = args.func(args)
-    except AntiswingError as e:
-        print(f"antiswing: error: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except (ValueError, OSError) as e:
-        print(f"antiswing: error: {' '.join(str(e).split())}", file=sys.stderr)
+    except (ValueError, OSError) as e:  # AntiswingError is a ValueError
+        print(f"antiswing: error: {_one_line(str(e))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("antiswing: interrupted; no partial files were left", file=sys.stderr)

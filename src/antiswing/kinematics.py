@@ -392,8 +392,8 @@ def _knuckle_geometry(crane: Crane) -> _KnuckleGeometry:
         return np.array([np.dot(d, ex), np.dot(d, a)])
 
     P2, P3, P4 = plane(pts[1]), plane(pts[2]), plane(crane.M[:3, 3])
-    # the axes' own offsets along b drop out; only the TCP's offset along b from joint 2 stays
-    y_off = float(np.dot(crane.M[:3, 3] - pts[1], b))
+    # the axes' own offsets along b drop out; only the TCP's offset along b from the slew axis
+    y_off = float(np.dot(crane.M[:3, 3] - p1, b))
     dA, dB = P3 - P2, P4 - P3
     return _KnuckleGeometry(
         p1=p1,
@@ -433,7 +433,8 @@ class IKSolutions:
     Attributes
     ----------
     q : ndarray, shape (4, N, 3)
-        Joint angles of each branch, rad, wrapped to (-pi, pi].
+        Joint angles of each branch, rad, wrapped to [-pi, pi); NaN where a branch does not
+        reach the target (e.g. the other reach branch of a target near the slew axis).
     branches : tuple of str
         Branch names, in the order of axis 0 of ``q``.
     """
@@ -507,8 +508,11 @@ def ik_all(crane: Crane, r: ArrayLike) -> IKSolutions:
         raise ValueError("target r must be finite")
     g = _knuckle_geometry(crane)
     qs, outs = zip(*(_ik_planar(g, ra, *br) for br in _BRANCHES), strict=True)
-    _raise_unreachable(crane, ra, outs[0])
-    return IKSolutions(q=np.stack(qs), branches=_BRANCH_NAMES)
+    out = np.stack(outs)
+    _raise_unreachable(crane, ra, out.min(axis=0))
+    q = np.stack(qs)
+    q[out > 1e-12] = np.nan  # branches that do not reach the target
+    return IKSolutions(q=q, branches=_BRANCH_NAMES)
 
 
 def _nearest(q: FloatArray, q_near: FloatArray) -> FloatArray:
@@ -526,7 +530,7 @@ def ik(crane: Crane, r: ArrayLike, q_near: ArrayLike | None = None) -> FloatArra
         TCP target, m.
     q_near : array_like, shape (3,), optional
         Reference configuration, rad (default zeros). Each angle of the result is the
-        representative nearest to it (not wrapped to (-pi, pi]).
+        representative nearest to it (not wrapped to [-pi, pi)).
 
     Returns
     -------
@@ -538,7 +542,7 @@ def ik(crane: Crane, r: ArrayLike, q_near: ArrayLike | None = None) -> FloatArra
         raise ValueError(f"q_near must be 3 finite angles, got {qn.tolist()}")
     sols = ik_all(crane, np.asarray(r, dtype=float).reshape(1, 3)).q[:, 0, :]
     cand = _nearest(sols, qn)
-    return np.asarray(cand[int(np.argmin(np.linalg.norm(cand - qn, axis=1)))])
+    return np.asarray(cand[int(np.nanargmin(np.linalg.norm(cand - qn, axis=1)))])
 
 
 def ik_path(crane: Crane, r: ArrayLike, q_start: ArrayLike) -> FloatArray:
@@ -561,13 +565,12 @@ def ik_path(crane: Crane, r: ArrayLike, q_start: ArrayLike) -> FloatArray:
     ra, _ = _as_samples(r, 3, "r")
     qs = np.asarray(q_start, dtype=float).reshape(-1)
     g = _knuckle_geometry(crane)
-    best, best_d = None, np.inf
-    for br in _BRANCHES:
-        q0, _ = _ik_planar(g, ra[:1], *br)
-        d = float(np.linalg.norm(_wrap(q0[0] - qs)))
-        if d < best_d:
-            best, best_d = br, d
-    assert best is not None
+    starts = [_ik_planar(g, ra[:1], *br) for br in _BRANCHES]
+    _raise_unreachable(crane, ra[:1], np.array([min(float(o[0]) for _, o in starts)]))
+    dist = [
+        float(np.linalg.norm(_wrap(q0[0] - qs))) if o[0] <= 1e-12 else np.inf for q0, o in starts
+    ]
+    best = _BRANCHES[int(np.argmin(dist))]
     q, outside = _ik_planar(g, ra, *best)
     _raise_unreachable(crane, ra, outside)
     q = np.unwrap(q, axis=0)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -57,6 +58,11 @@ _CRANE_TABLE_KEYS = {
     "qd_max_deg_s",
     "qdd_max_deg_s2",
 }
+_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}")
+#: Largest move duration (s), cable length (m) and output rate (Hz) a scenario may ask for.
+MAX_DURATION_S = 600.0
+MAX_CABLE_M = 200.0
+MAX_RATE_HZ = 2000.0
 #: Steepest line the swing model accepts, deg.
 MAX_ELEVATION_DEG = 60.0
 
@@ -320,7 +326,11 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
     if not isinstance(data, dict):
         raise ScenarioError("a scenario must be a table of keys")
     d = _merge(DEFAULTS, data)
-    nm = d["name"] if isinstance(d["name"], str) and d["name"] else name
+    nm = d["name"] or (re.sub(r"[^A-Za-z0-9_.-]", "_", name).lstrip(".")[:64] or "scenario")
+    if not isinstance(nm, str) or not _NAME.fullmatch(nm):
+        raise ScenarioError(
+            f"name must be 1-64 letters, digits, '_', '-' or '.', not starting with '.', got {nm!r}"
+        )
     crane = _crane_from(d["crane"])
     n = crane.n_joints
     if n != 3:
@@ -338,8 +348,8 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
             f"up to {MAX_ELEVATION_DEG:g} deg (hoisting is not modelled)"
         )
     distance = _need(d, "move.distance", lo=0.0, hi=1e4, unit="m")
-    duration = _need(d, "move.duration", lo=0.0, hi=1e4, unit="s")
-    cable = _need(d, "payload.cable_length", lo=0.0, hi=1e3, unit="m")
+    duration = _need(d, "move.duration", lo=0.0, hi=MAX_DURATION_S, unit="s")
+    cable = _need(d, "payload.cable_length", lo=0.0, hi=MAX_CABLE_M, unit="m")
     damping = _need(d, "payload.damping", lo=0.0, lo_open=False, hi=0.99)
     mass = _need(d, "payload.mass", lo=0.0, hi=1e7, unit="kg")
     gravity = _need(d, "payload.gravity", lo=0.0, hi=100.0, unit="m/s^2")
@@ -358,7 +368,7 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
         )
     max_accel = _num(d, "limits.max_accel", lo=0.0, hi=1e3, unit="m/s^2", allow_none=True)
     deck = _num(d, "limits.deck_height", unit="m", allow_none=True)
-    rate = _need(d, "output.rate_hz", lo=0.0, hi=1e5, unit="Hz")
+    rate = _need(d, "output.rate_hz", lo=0.0, hi=MAX_RATE_HZ, unit="Hz")
     sc = Scenario(
         name=nm,
         crane=crane,
