@@ -168,6 +168,23 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_report(args: argparse.Namespace) -> int:
+    from antiswing.planner import plan
+    from antiswing.report import write_report
+    from antiswing.scenario import load_scenario
+
+    sc = load_scenario(args.scenario, args.set or [])
+    validation = None
+    if not args.no_validation:
+        from antiswing.validation import validate
+
+        validation = validate(plan(sc)).report_dict()
+    path = write_report(sc, _out_dir(args, sc.name), validation=validation)
+    if not args.quiet:
+        print(f"wrote {path} (self-contained; open it in a browser, no network needed)")
+    return 0
+
+
 def _robustness_csv(res: Any) -> str:
     methods = list(res.residual_swing_deg)
     lines = ["error_pct," + ",".join(f"{m}_residual_swing_deg" for m in methods)]
@@ -233,6 +250,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mjcf", metavar="FILE", help="also write the generated MuJoCo model (MJCF)")
     p.add_argument("--video", metavar="FILE.mp4", help="render the move offscreen to a video")
     p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("report", help="write one self-contained report.html of the scenario")
+    _add_scenario_args(p)
+    p.add_argument("--no-validation", action="store_true", help="skip the MuJoCo check")
+    p.set_defaults(func=_cmd_report)
     return parser
 
 

@@ -183,15 +183,15 @@ def _fmt(v: Any) -> str:
         return v
     if isinstance(v, Mapping):
         return "{" + ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items()) + "}"
-    arr = np.asarray(v)
-    if arr.dtype.kind in "biuf" and arr.size > 8:
-        if arr.size == 0:
-            return "[]"
-        return (
-            f"array {tuple(arr.shape)}, min {float(np.nanmin(arr)):.6g}, "
-            f"max {float(np.nanmax(arr)):.6g}"
-        )
     if isinstance(v, Sequence | np.ndarray):
+        try:
+            arr = np.asarray(v)
+        except ValueError:  # ragged
+            arr = np.asarray([], dtype=object)
+        if arr.dtype.kind in "biuf" and arr.size > 8:
+            fin = arr[np.isfinite(arr)]
+            rng = f", min {fin.min():.6g}, max {fin.max():.6g}" if fin.size else ", no finite value"
+            return f"array {tuple(arr.shape)}{rng}"
         return "[" + ", ".join(_fmt(x) for x in list(v)) + "]"
     return str(v)
 
@@ -207,17 +207,24 @@ def _flatten(d: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
     return out
 
 
-def _table(head: Sequence[str], rows: Sequence[Sequence[str]], cls: str = "") -> str:
-    """An HTML table; cells are already HTML (``<td>...</td>``), head cells are text."""
-    h = "".join(f"<th>{_esc(x)}</th>" for x in head)
+def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """An HTML table; ``head`` and the cells of ``rows`` are already HTML (``<th>``, ``<td>``)."""
     body = "\n".join("<tr>" + "".join(r) + "</tr>" for r in rows)
+    return f"<table><thead><tr>{''.join(head)}</tr></thead>\n<tbody>\n{body}\n</tbody></table>"
+
+
+def _th(text: str, cls: str = "") -> str:
     c = f' class="{cls}"' if cls else ""
-    return f"<table{c}><thead><tr>{h}</tr></thead>\n<tbody>\n{body}\n</tbody></table>"
+    return f"<th{c}>{_esc(text)}</th>"
 
 
 def _td(text: str, cls: str = "") -> str:
     c = f' class="{cls}"' if cls else ""
     return f"<td{c}>{_esc(text)}</td>"
+
+
+def _shorten(text: str, n: int) -> str:
+    return text if len(text) <= n else text[: n - 1] + "\u2026"
 
 
 def _thin(n: int, max_points: int = MAX_POINTS) -> NDArray[np.intp]:
@@ -247,7 +254,7 @@ def _scenario_tables(scenario: Scenario) -> str:
         ("acceleration limit, m/s^2", _fmt(scenario.line_problem().accel_limit)),
     ]
     rows += [[_td(k, "derived"), _td(v, "num")] for k, v in derived]
-    left = _table(["key", "value"], rows)
+    left = _table([_th("key"), _th("value")], rows)
     c = scenario.crane
     jrows = []
     for i, name in enumerate(c.joint_names):
@@ -259,16 +266,14 @@ def _scenario_tables(scenario: Scenario) -> str:
             math.degrees(scenario.q_start[i]),
         )
         jrows.append([_td(f"{i + 1} {name}")] + [_td(f"{v:.4g}", "num") for v in vals])
-    right = _table(
-        ["joint", "q min, deg", "q max, deg", "|q'| max, deg/s", "|q''| max, deg/s^2", "q at A"],
-        jrows,
-    )
+    head = ["joint", "q min, deg", "q max, deg", "|q'| max, deg/s", "|q''| max, deg/s^2", "q at A"]
+    right = _table([_th(h) for h in head], jrows)
     desc = f'<p class="note">{_esc(c.description)}</p>' if c.description else ""
     crane_html = f"<div><h3>Crane <code>{_esc(c.name)}</code>: joint limits</h3>{right}{desc}</div>"
     return f'<div class="tables"><div><h3>Resolved scenario</h3>{left}</div>\n{crane_html}</div>'
 
 
-_METRIC_UNITS = {
+_METRIC_LABELS = {
     "cable_length_m": "cable length, m",
     "distance_m": "distance p_d, m",
     "duration_s": "duration T_f, s",
@@ -287,24 +292,26 @@ _METRIC_UNITS = {
 
 
 def _metric_rows(m: PlanMetrics) -> list[tuple[str, str, str]]:
-    """(key, label, value) of every metric of one plan."""
-    d = m.to_dict()
-    out: list[tuple[str, str, str]] = [
-        ("success", "meets the objective", _fmt(d["success"])),
-        ("message", "message", str(d["message"])),
-    ]
-    for k, label in _METRIC_UNITS.items():
-        out.append((k, label, _fmt(d[k])))
-    learning = d.get("learning")
-    if learning:
-        e = learning["errors_m"]
-        out.append(("learning.iterations", "learning iterations", str(len(e))))
-        out.append(("learning.final_error_m", "learning e(k) last, m", _fmt(e[-1])))
-    else:
-        out.append(("learning.iterations", "learning iterations", "-"))
-        out.append(("learning.final_error_m", "learning e(k) last, m", "-"))
-    for k, v in d["joints"].items():
-        out.append((f"joints.{k}", f"joints {k}", _fmt([round(float(x), 3) for x in v])))
+    """(key, label, value) of every metric of one plan, in the order of :class:`PlanMetrics`."""
+    out: list[tuple[str, str, str]] = []
+    for k, v in m.to_dict().items():
+        if k == "method":
+            continue
+        if k == "success":
+            out.append((k, "meets the objective", _fmt(v)))
+        elif k == "message":
+            out.append((k, "message", str(v)))
+        elif k == "learning":
+            e = v["errors_m"] if v else []
+            out.append(("learning.iterations", "learning iterations", str(len(e)) if e else "-"))
+            last = _fmt(e[-1]) if e else "-"
+            out.append(("learning.final_error_m", "learning e(k) last, m", last))
+        elif isinstance(v, Mapping):
+            for kk, vv in v.items():
+                val = _fmt([round(float(x), 3) for x in vv]) if isinstance(vv, list) else _fmt(vv)
+                out.append((f"{k}.{kk}", f"{k} {kk}", val))
+        else:
+            out.append((k, _METRIC_LABELS.get(k, k), _fmt(v)))
     return out
 
 
@@ -314,8 +321,13 @@ def _metrics_table(scenario: Scenario, plans: dict[str, Plan | AntiswingError]) 
         if isinstance(p, Plan):
             cols[m] = _metric_rows(p.metrics)
     template = next(iter(cols.values()), None)
-    keys = [(k, lab) for k, lab, _ in template] if template else [("message", "message")]
-    head = ["metric", *plans]
+    if template:
+        keys = [(k, lab) for k, lab, _ in template]
+    else:
+        keys = [("success", "meets the objective"), ("message", "message")]
+    head = [_th("metric")] + [
+        _th(f"{m} *", "selected") if m == scenario.method else _th(m) for m in plans
+    ]
     rows = []
     for k, label in keys:
         row = [_td(label)]
@@ -329,7 +341,7 @@ def _metrics_table(scenario: Scenario, plans: dict[str, Plan | AntiswingError]) 
                 else:
                     row.append(_td("-", "num" + sel))
                 continue
-            val = next(v for kk, _, v in cols[m] if kk == k)
+            val = next((v for kk, _, v in cols[m] if kk == k), "-")
             if k == "success":
                 cls = "ok" if p.success else "bad"
             elif k == "message":
@@ -338,11 +350,7 @@ def _metrics_table(scenario: Scenario, plans: dict[str, Plan | AntiswingError]) 
                 cls = "num"
             row.append(_td(val, cls + sel))
         rows.append(row)
-    table = _table(head, rows)
-    # mark the scenario's method in the head
-    return table.replace(
-        f"<th>{_esc(scenario.method)}</th>", f'<th class="selected">{_esc(scenario.method)} *</th>'
-    )
+    return _table(head, rows)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -467,9 +475,10 @@ def _fig_joints(scenario: Scenario, p: Plan) -> Any:
 
 def _fig_learning(p: Plan) -> Any:
     go = _go()
-    assert p.line.learning is not None
+    if p.line.learning is None:
+        return _empty("Learning error", f"{p.method} does not learn")
     e = np.asarray(p.line.learning.errors_m, dtype=float)
-    k = np.arange(e.size)
+    k = np.arange(1, e.size + 1)  # k = 1..K as in the paper
     fig = go.Figure()
     fig.add_scatter(x=k, y=e, name="e(k)", mode="lines+markers", line={"color": _COLORS["paper"]})
     fig.add_hline(y=0.0, line={"color": "#aaa", "width": 1})
@@ -495,7 +504,7 @@ def _fig_robustness(res: RobustnessResult, errors: dict[str, str]) -> Any:
     fig.update_yaxes(title_text="residual swing [deg]")
     title = f"Robustness: planned for l = {res.nominal_cable_length_m:g} m, replayed open loop"
     if errors:
-        why = "; ".join(f"{m} ({e[:80]})" for m, e in errors.items())
+        why = "; ".join(f"{m} ({_shorten(e, 80)})" for m, e in errors.items())
         title += f"<br><sup>not shown: {_esc(why)}</sup>"
     _layout(fig, title, 440)
     fig.update_layout(
@@ -538,6 +547,52 @@ def _animation_states(
     pts = crane_points(scenario.crane, q)
     tcp = pts[:, -1]
     return t, pts, tcp, _payload(scenario, tcp, theta)
+
+
+def _play_controls(names: Sequence[str], step_ms: float) -> dict[str, Any]:
+    """Layout of a play / pause button and a time slider over the frames ``names``."""
+
+    def animate(frames: list[str] | list[None] | None, ms: float, redraw: bool) -> list[Any]:
+        opts = {
+            "frame": {"duration": ms, "redraw": redraw},
+            "transition": {"duration": 0},
+            "mode": "immediate",
+        }
+        if frames is None:
+            opts["fromcurrent"] = True
+        return [frames, opts]
+
+    buttons = [
+        {"label": "\u25b6 play", "method": "animate", "args": animate(None, step_ms, True)},
+        {"label": "\u275a\u275a pause", "method": "animate", "args": animate([None], 0, False)},
+    ]
+    steps = [{"label": nm, "method": "animate", "args": animate([nm], 0, True)} for nm in names]
+    return {
+        "updatemenus": [
+            {
+                "type": "buttons",
+                "direction": "left",
+                "x": 0.0,
+                "y": 0.0,
+                "xanchor": "left",
+                "yanchor": "top",
+                "pad": {"r": 10, "t": 10},
+                "buttons": buttons,
+            }
+        ],
+        "sliders": [
+            {
+                "active": 0,
+                "x": 0.18,
+                "len": 0.82,
+                "y": 0.0,
+                "yanchor": "top",
+                "currentvalue": {"prefix": "t = ", "suffix": " s"},
+                "pad": {"t": 10},
+                "steps": steps,
+            }
+        ],
+    }
 
 
 def _fig_animation(scenario: Scenario, p: Plan) -> Any:
@@ -652,72 +707,12 @@ def _fig_animation(scenario: Scenario, p: Plan) -> Any:
             "zaxis": {"range": [lo[2], hi[2]], "title": {"text": "z [m]"}},
             "aspectmode": "manual",
             "aspectratio": {"x": ratio[0], "y": ratio[1], "z": ratio[2]},
-            "camera": {"eye": {"x": 1.4, "y": -1.6, "z": 0.9}},
+            "camera": {
+                "eye": {"x": 1.05, "y": -1.25, "z": 0.6},
+                "center": {"x": 0, "y": 0, "z": -0.15},
+            },
         },
-        updatemenus=[
-            {
-                "type": "buttons",
-                "direction": "left",
-                "x": 0.0,
-                "y": 0.0,
-                "xanchor": "left",
-                "yanchor": "top",
-                "pad": {"r": 10, "t": 10},
-                "buttons": [
-                    {
-                        "label": "\u25b6 play",
-                        "method": "animate",
-                        "args": [
-                            None,
-                            {
-                                "frame": {"duration": step_ms, "redraw": True},
-                                "transition": {"duration": 0},
-                                "fromcurrent": True,
-                                "mode": "immediate",
-                            },
-                        ],
-                    },
-                    {
-                        "label": "\u275a\u275a pause",
-                        "method": "animate",
-                        "args": [
-                            [None],
-                            {
-                                "frame": {"duration": 0, "redraw": False},
-                                "transition": {"duration": 0},
-                                "mode": "immediate",
-                            },
-                        ],
-                    },
-                ],
-            }
-        ],
-        sliders=[
-            {
-                "active": 0,
-                "x": 0.18,
-                "len": 0.82,
-                "y": 0.0,
-                "yanchor": "top",
-                "currentvalue": {"prefix": "t = ", "suffix": " s"},
-                "pad": {"t": 10},
-                "steps": [
-                    {
-                        "label": nm,
-                        "method": "animate",
-                        "args": [
-                            [nm],
-                            {
-                                "frame": {"duration": 0, "redraw": True},
-                                "transition": {"duration": 0},
-                                "mode": "immediate",
-                            },
-                        ],
-                    }
-                    for nm in names
-                ],
-            }
-        ],
+        **_play_controls(names, step_ms),
     )
     _layout(
         fig,
@@ -776,14 +771,17 @@ def _fig_validation(items: list[tuple[str, Any]]) -> Any | None:
         subplot_titles=[k for k, _ in series],
     )
     idx = _thin(t.size)
+    n_traces = 0
     for row, (k, a) in enumerate(series, start=1):
         cols = a[:, None] if a.ndim == 1 else a
         for j in range(cols.shape[1]):
+            color = _JOINT_COLORS[n_traces % len(_JOINT_COLORS)]
+            n_traces += 1
             fig.add_scatter(
                 x=t[idx],
                 y=cols[idx, j],
                 name=k if cols.shape[1] == 1 else f"{k}[{j}]",
-                line={"color": _JOINT_COLORS[j % len(_JOINT_COLORS)]},
+                line={"color": color},
                 row=row,
                 col=1,
             )
@@ -797,7 +795,7 @@ def _fig_validation(items: list[tuple[str, Any]]) -> Any | None:
 def _validation_section(validation: Mapping[str, Any]) -> str:
     items = _flatten(validation)
     rows = [[_td(k), _td(_fmt(v), "num" if not isinstance(v, str) else "msg")] for k, v in items]
-    parts = [_table(["key", "value"], rows)]
+    parts = [_table([_th("key"), _th("value")], rows)]
     fig = _fig_validation(items)
     if fig is not None:
         parts.append(_div(fig, PLOT_IDS["validation"]))
@@ -925,7 +923,7 @@ def build_report(
     )
 
     pp = plans.get("paper")
-    if isinstance(pp, Plan) and pp.line.learning is not None:
+    if isinstance(pp, Plan):
         learning = _fig_learning(pp)
     else:
         learning = _empty("Learning error", f"paper: {pp}")

@@ -88,6 +88,19 @@ class ValidationResult:
             ),
         }
 
+    def report_dict(self, max_points: int = 1000) -> dict[str, Any]:
+        """:meth:`to_dict` plus time series for the report, thinned to ``max_points``."""
+        k = np.unique(np.linspace(0, self.sim.t.size - 1, max_points).astype(int))
+        err = np.linalg.norm(self.sim.r_tcp - self.r_plan, axis=1)
+        return {
+            **self.to_dict(),
+            "t": self.sim.t[k].tolist(),
+            "tcp_error_mm": (1e3 * err[k]).tolist(),
+            "swing_model_deg": np.degrees(self.theta_model[k]).tolist(),
+            "swing_mujoco_deg": np.degrees(self.sim.theta_in_plane[k]).tolist(),
+            "out_of_plane_mujoco_deg": np.degrees(self.sim.theta_out_of_plane[k]).tolist(),
+        }
+
     def plot(self) -> Figure:
         """Fig. 10: TCP x, y, z (upper) and swing angles (lower), model against MuJoCo."""
         from matplotlib.figure import Figure
