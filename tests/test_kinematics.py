@@ -891,3 +891,22 @@ def test_crane_is_immutable_and_defaults() -> None:
     two = {"q_min": -np.ones(2), "q_max": np.ones(2), "qd_max": np.ones(2), "qdd_max": np.ones(2)}
     generic = Crane(**_crane_kwargs(Slist=np.array(FOUR.Slist)[:, :2], **two))
     assert generic.joint_names == ("joint1", "joint2")
+
+
+def test_fused_joint_rates_match_the_vectorised_jacobian_and_jdot() -> None:
+    """joint_trajectory's compiled pass agrees with jacobian() and jdot_qdot()."""
+    from antiswing.kinematics import jdot_qdot
+
+    rng = np.random.default_rng(7)
+    q_a = np.radians([-50.0, 60.0, -60.0])
+    q = q_a + rng.uniform(-0.3, 0.3, (200, 3))
+    r = tcp_position(PAPER, q)
+    v = rng.normal(size=(200, 3))
+    a = rng.normal(size=(200, 3))
+    jt = joint_trajectory(PAPER, np.arange(200.0), r, v, a, q[0])
+    np.testing.assert_allclose(jt.q, q, atol=1e-9)
+    J = jacobian(PAPER, jt.q)
+    np.testing.assert_allclose(np.linalg.det(J), jt.det_J, rtol=1e-12)
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", J, jt.qd), v, atol=1e-10)
+    acc = np.einsum("nij,nj->ni", J, jt.qdd) + jdot_qdot(PAPER, jt.q, jt.qd)
+    np.testing.assert_allclose(acc, a, atol=1e-9)

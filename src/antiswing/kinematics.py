@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import LimitViolationError, SingularPoseError, UnreachableError
@@ -640,17 +641,142 @@ class JointTrajectory:
             raise LimitViolationError(bad[0] + more)
 
 
-def _solve3(A: FloatArray, b: FloatArray) -> FloatArray:
-    """Batched solve of ``A x = b`` for (N, 3, 3) matrices by the adjugate (Cramer's rule)."""
-    c0 = np.cross(A[:, :, 1], A[:, :, 2])
-    c1 = np.cross(A[:, :, 2], A[:, :, 0])
-    c2 = np.cross(A[:, :, 0], A[:, :, 1])
-    det = np.einsum("ni,ni->n", A[:, :, 0], c0)
-    x = np.stack(
-        [np.einsum("ni,ni->n", b, c0), np.einsum("ni,ni->n", b, c1), np.einsum("ni,ni->n", b, c2)],
-        axis=-1,
-    )
-    return np.asarray(x / det[:, None])
+@njit(cache=True)
+def _cross_into(out: FloatArray, a0: float, a1: float, a2: float, b: FloatArray) -> None:
+    out[0] = a1 * b[2] - a2 * b[1]
+    out[1] = a2 * b[0] - a0 * b[2]
+    out[2] = a0 * b[1] - a1 * b[0]
+
+
+@njit(cache=True)
+def _solve3_into(J: FloatArray, b0: float, b1: float, b2: float, out: FloatArray) -> float:
+    """Solve ``J x = b`` for one 3 x 3 ``J`` by Cramer's rule into ``out``; return ``det J``."""
+    c00 = J[1, 1] * J[2, 2] - J[2, 1] * J[1, 2]
+    c01 = J[2, 1] * J[0, 2] - J[0, 1] * J[2, 2]
+    c02 = J[0, 1] * J[1, 2] - J[1, 1] * J[0, 2]
+    c10 = J[1, 2] * J[2, 0] - J[2, 2] * J[1, 0]
+    c11 = J[2, 2] * J[0, 0] - J[0, 2] * J[2, 0]
+    c12 = J[0, 2] * J[1, 0] - J[1, 2] * J[0, 0]
+    c20 = J[1, 0] * J[2, 1] - J[2, 0] * J[1, 1]
+    c21 = J[2, 0] * J[0, 1] - J[0, 0] * J[2, 1]
+    c22 = J[0, 0] * J[1, 1] - J[1, 0] * J[0, 1]
+    det = J[0, 0] * c00 + J[1, 0] * c01 + J[2, 0] * c02
+    out[0] = (b0 * c00 + b1 * c01 + b2 * c02) / det
+    out[1] = (b0 * c10 + b1 * c11 + b2 * c12) / det
+    out[2] = (b0 * c20 + b1 * c21 + b2 * c22) / det
+    return float(det)
+
+
+@njit(cache=True)
+def _joint_rates(
+    Slist: FloatArray, M: FloatArray, q: FloatArray, v: FloatArray, a: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Eqs. (26)-(27) sample by sample for a 3-joint crane (compiled).
+
+    The same product of exponentials, Jacobian (Eq. 14) and ``J'q'`` term as :func:`jacobian`
+    and :func:`jdot_qdot`, fused into one allocation-free pass per sample; the tests hold the
+    two against each other. Returns ``qd`` (N, 3), ``qdd`` (N, 3) and ``det J`` (N,).
+    """
+    N, n = q.shape
+    qd = np.empty((N, n))
+    qdd = np.empty((N, n))
+    det = np.empty(N)
+    W = np.empty((n, 3))  # current axis directions w_i'
+    V = np.empty((n, 3))  # current axis moments v_i'
+    J = np.empty((3, n))
+    R = np.empty((3, 3))
+    R2 = np.empty((3, 3))
+    Ri = np.empty((3, 3))
+    p = np.empty(3)
+    ti = np.empty(3)
+    r = np.empty(3)
+    tmp = np.empty(3)
+    x = np.empty(3)
+    jdq = np.empty(3)
+    for k in range(N):
+        for u in range(3):
+            p[u] = 0.0
+            for c in range(3):
+                R[u, c] = 1.0 if u == c else 0.0
+        for i in range(n):
+            wx, wy, wz = Slist[0, i], Slist[1, i], Slist[2, i]
+            vx, vy, vz = Slist[3, i], Slist[4, i], Slist[5, i]
+            for u in range(3):
+                W[i, u] = R[u, 0] * wx + R[u, 1] * wy + R[u, 2] * wz
+                V[i, u] = R[u, 0] * vx + R[u, 1] * vy + R[u, 2] * vz
+            # V_i' = R v_i + p x w_i'
+            V[i, 0] += p[1] * W[i, 2] - p[2] * W[i, 1]
+            V[i, 1] += p[2] * W[i, 0] - p[0] * W[i, 2]
+            V[i, 2] += p[0] * W[i, 1] - p[1] * W[i, 0]
+            # exp([S_i] q_i) by Rodrigues: Ri = I + s [w] + (1 - c) [w]^2,
+            # ti = (th I + (1 - c) [w] + (th - s) [w]^2) v
+            th = q[k, i]
+            s = np.sin(th)
+            c1 = 1.0 - np.cos(th)
+            ts = th - s
+            # [w] v and [w]^2 v = w (w . v) - v |w|^2 (|w| = 1)
+            wvx = wy * vz - wz * vy
+            wvy = wz * vx - wx * vz
+            wvz = wx * vy - wy * vx
+            wdv = wx * vx + wy * vy + wz * vz
+            ti[0] = th * vx + c1 * wvx + ts * (wx * wdv - vx)
+            ti[1] = th * vy + c1 * wvy + ts * (wy * wdv - vy)
+            ti[2] = th * vz + c1 * wvz + ts * (wz * wdv - vz)
+            Ri[0, 0] = 1.0 + c1 * (wx * wx - 1.0)
+            Ri[1, 1] = 1.0 + c1 * (wy * wy - 1.0)
+            Ri[2, 2] = 1.0 + c1 * (wz * wz - 1.0)
+            Ri[0, 1] = -s * wz + c1 * wx * wy
+            Ri[1, 0] = s * wz + c1 * wx * wy
+            Ri[0, 2] = s * wy + c1 * wx * wz
+            Ri[2, 0] = -s * wy + c1 * wx * wz
+            Ri[1, 2] = -s * wx + c1 * wy * wz
+            Ri[2, 1] = s * wx + c1 * wy * wz
+            for u in range(3):
+                p[u] += R[u, 0] * ti[0] + R[u, 1] * ti[1] + R[u, 2] * ti[2]
+                for cc in range(3):
+                    R2[u, cc] = R[u, 0] * Ri[0, cc] + R[u, 1] * Ri[1, cc] + R[u, 2] * Ri[2, cc]
+            for u in range(3):
+                for cc in range(3):
+                    R[u, cc] = R2[u, cc]
+        for u in range(3):
+            r[u] = R[u, 0] * M[0, 3] + R[u, 1] * M[1, 3] + R[u, 2] * M[2, 3] + p[u]
+        for i in range(n):
+            _cross_into(tmp, W[i, 0], W[i, 1], W[i, 2], r)
+            for u in range(3):
+                J[u, i] = tmp[u] + V[i, u]
+        det[k] = _solve3_into(J, v[k, 0], v[k, 1], v[k, 2], x)
+        for i in range(n):
+            qd[k, i] = x[i]
+        # J' q' with d/dt S_i' = ad_{V_{i-1}} S_i', V_{i-1} = sum_{j<i} S_j' qd_j:
+        # d/dt J_i = w_i'_dot x r + w_i' x r_dot + v_i'_dot, r_dot = v
+        wsx = wsy = wsz = 0.0
+        vsx = vsy = vsz = 0.0
+        jdq[:] = 0.0
+        for i in range(n):
+            wix, wiy, wiz = W[i, 0], W[i, 1], W[i, 2]
+            vix, viy, viz = V[i, 0], V[i, 1], V[i, 2]
+            wdx = wsy * wiz - wsz * wiy
+            wdy = wsz * wix - wsx * wiz
+            wdz = wsx * wiy - wsy * wix
+            vdx = wsy * viz - wsz * viy + vsy * wiz - vsz * wiy
+            vdy = wsz * vix - wsx * viz + vsz * wix - vsx * wiz
+            vdz = wsx * viy - wsy * vix + vsx * wiy - vsy * wix
+            jx = wdy * r[2] - wdz * r[1] + wiy * v[k, 2] - wiz * v[k, 1] + vdx
+            jy = wdz * r[0] - wdx * r[2] + wiz * v[k, 0] - wix * v[k, 2] + vdy
+            jz = wdx * r[1] - wdy * r[0] + wix * v[k, 1] - wiy * v[k, 0] + vdz
+            jdq[0] += jx * x[i]
+            jdq[1] += jy * x[i]
+            jdq[2] += jz * x[i]
+            wsx += wix * x[i]
+            wsy += wiy * x[i]
+            wsz += wiz * x[i]
+            vsx += vix * x[i]
+            vsy += viy * x[i]
+            vsz += viz * x[i]
+        _solve3_into(J, a[k, 0] - jdq[0], a[k, 1] - jdq[1], a[k, 2] - jdq[2], x)
+        for i in range(n):
+            qdd[k, i] = x[i]
+    return qd, qdd, det
 
 
 def singular_threshold(crane: Crane) -> float:
@@ -698,8 +824,9 @@ def joint_trajectory(
     if not (ra.shape == va.shape == aa.shape == (ta.size, 3)):
         raise ValueError("t, r, v, a must describe the same number of samples")
     q = ik_path(crane, ra, q_start)
-    J = jacobian(crane, q)
-    det = np.linalg.det(J)
+    qd, qdd, det = _joint_rates(
+        np.ascontiguousarray(crane.Slist), np.ascontiguousarray(crane.M), q, va, aa
+    )
     tol = singular_threshold(crane)
     if np.any(np.abs(det) < tol):
         i = int(np.argmin(np.abs(det)))
@@ -708,8 +835,6 @@ def joint_trajectory(
             f"r = ({ra[i, 0]:.3f}, {ra[i, 1]:.3f}, {ra[i, 2]:.3f}) m: |det J| = "
             f"{abs(det[i]):.3g} m^3 < {tol:.3g} m^3"
         )
-    qd = _solve3(J, va)
-    qdd = _solve3(J, aa - jdot_qdot(crane, q, qd))
     return JointTrajectory(
         t=ta, q=q, qd=qd, qdd=qdd, r=ra, v=va, a=aa, det_J=det, joint_names=crane.joint_names
     )
