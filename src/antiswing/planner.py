@@ -206,10 +206,21 @@ def _midpoints(y: FloatArray) -> FloatArray:
     return out
 
 
+#: Steps per pendulum period of the hold after the motion (at least the plan's own step).
+HOLD_STEPS_PER_PERIOD = 500
+
+
 def _hold(pendulum: Pendulum, dt: float, theta: float, thetad: float) -> LineSimulation:
+    """The free swing after the motion, the TCP held still, over ``RESIDUAL_PERIODS``.
+
+    The step is the plan's, or ``period / HOLD_STEPS_PER_PERIOD`` where that is longer (RK4's
+    relative amplitude error is then below 1e-7; ``tests/test_planner.py`` checks it).
+    """
     span = RESIDUAL_PERIODS * pendulum.damped_period
-    n = math.ceil(span / dt)
-    return simulate_line(pendulum, np.zeros(2 * n + 1), dt, x0=(0.0, 0.0, theta, thetad))
+    h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
+    n = math.ceil(span / h)
+    h = span / n
+    return simulate_line(pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad))
 
 
 def _open_loop(
@@ -253,21 +264,22 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     dt, n = _grid(T, rate_hz)
     th = _half_times(dt, n)
 
+    # the reference is linear in its displacement: sample the unit profile once
+    unit = make_profile(problem.profile, 1.0, T).evaluate(th).sdd
+
     def run(p_r: float, steps: int) -> LineSimulation:
-        ref = make_profile(problem.profile, p_r, T)
-        return simulate_line(
-            pend, ref.evaluate(_half_times(dt, steps)).sdd, dt, gains=problem.gains
-        )
+        sdd = np.zeros(2 * steps + 1)
+        sdd[: unit.size] = p_r * unit
+        return simulate_line(pend, sdd, dt, gains=problem.gains)
 
     def final_position(p_r: float) -> float:
-        ref = make_profile(problem.profile, p_r, T)
-        return float(simulate_line(pend, ref.evaluate(th).sdd, dt, gains=problem.gains).s[-1])
+        return float(simulate_line(pend, p_r * unit, dt, gains=problem.gains).s[-1])
 
     hist = learn_displacement(final_position, problem.distance, problem.learning)
     # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
     # the swing have died out; the TCP speed left then stays for ever (the TCP drifts).
     settle_max = max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * pend.damped_period)
-    chunk = min(settle_max, max(5.0, 5 * pend.damped_period))
+    chunk = min(settle_max, max(2.0, 2 * pend.damped_period))
     while True:
         m = n + math.ceil(chunk / dt)
         sim = run(float(hist.p_r_m[-1]), m)
