@@ -565,7 +565,9 @@ def test_tcp_acceleration_is_j_qdd_plus_jdot_qdot(
     a_fd = (r(h) - 2 * r(0.0) + r(-h)) / h**2
     a = jacobian(crane, q) @ qdd + jdot_qdot(crane, q, qd)
     scale = np.linalg.norm(jacobian(crane, q)) * (1.0 + qd @ qd + np.linalg.norm(qdd))
-    assert np.linalg.norm(a - a_fd) <= 1e-6 * scale
+    # the second difference's own rounding error: about 4 eps |r| / h^2
+    rounding = 4 * np.finfo(float).eps * (1.0 + np.linalg.norm(r(0.0))) / h**2
+    assert np.linalg.norm(a - a_fd) <= 1e-6 * scale + rounding
 
 
 @PROPERTY

@@ -50,9 +50,19 @@ class AntiswingGains:
 
 
 @njit(cache=True)
-def _sdd_a(th: float, thd: float, length: float, g: float, alpha: float, beta: float) -> float:
+def _sdd_a(
+    th: float,
+    sth: float,
+    cth: float,
+    thd: float,
+    length: float,
+    g: float,
+    alpha: float,
+    beta: float,
+) -> float:
+    """Eq. (19) with ``sth = sin th`` and ``cth = cos th`` given (compiled, scalar)."""
     sigma = thd + alpha * th
-    return (-g * math.sin(th) + alpha * length * thd + beta * sigma) / math.cos(th)
+    return (-g * sth + alpha * length * thd + beta * sigma) / cth
 
 
 def filter_sigma(theta: ArrayLike, thetad: ArrayLike, alpha: float) -> NDArray[np.float64]:

@@ -262,14 +262,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit code (0 success, 2 bad input, 130 interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    from antiswing.progress import deferred_interrupts
+
     try:
-        code: int = args.func(args)
+        with deferred_interrupts():
+            code: int = args.func(args)
     except (ValueError, OSError) as e:  # AntiswingError is a ValueError
         print(f"antiswing: error: {_one_line(str(e))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("antiswing: interrupted; no partial files were left", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except SystemError as e:  # a second Ctrl-C inside compiled code
+        if isinstance(e.__cause__, KeyboardInterrupt):
+            print("antiswing: interrupted; no partial files were left", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        raise
     return code
 
 

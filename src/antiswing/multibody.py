@@ -73,6 +73,7 @@ from scipy.interpolate import CubicHermiteSpline
 
 from antiswing.errors import SimulationDivergedError
 from antiswing.kinematics import Crane, tcp_position
+from antiswing.progress import check_interrupt
 
 __all__ = [
     "GRAVITY",
@@ -807,6 +808,8 @@ def simulate(
         quat[k] = data.qpos[pq : pq + 4]
         if k == K:
             break
+        if k % 1000 == 0:
+            check_interrupt()  # a safe point for the CLI's Ctrl-C
         mujoco.mj_fullM(model, data, Mfull)
         c = data.qfrc_bias - data.qfrc_passive
         a_c = qdd_ref[k] + kp * (q_ref[k] - data.qpos[qadr]) + kd * (qd_ref[k] - data.qvel[cdof])

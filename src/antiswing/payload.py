@@ -131,15 +131,19 @@ def _accel(
     length: float,
     c: float,
     g: float,
-    phi: float,
+    cphi: float,
+    sphi: float,
     alpha: float,
     beta: float,
     gamma: float,
 ) -> tuple[float, float]:
+    sth = math.sin(th)
+    cth = math.cos(th)
     sdd = sddr
     if gamma != 0.0:
-        sdd += gamma * _sdd_a(th, thd, length, g, alpha, beta)
-    thdd = -c * thd - (sdd * math.cos(th - phi) + g * math.sin(th)) / length
+        sdd += gamma * _sdd_a(th, sth, cth, thd, length, g, alpha, beta)
+    # cos(th - phi) = cos th cos phi + sin th sin phi
+    thdd = -c * thd - (sdd * (cth * cphi + sth * sphi) + g * sth) / length
     return sdd, thdd
 
 
@@ -158,11 +162,13 @@ def _rk4(
 ) -> tuple[FloatArray, int]:
     n = (sdd_half.shape[0] - 1) // 2
     out = np.empty((n + 1, 5))
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
     s, sd, th, thd = x0[0], x0[1], x0[2], x0[3]
     h2 = 0.5 * dt
     last = n
     for k in range(n + 1):
-        a0, b0 = _accel(sdd_half[2 * k], th, thd, length, c, g, phi, alpha, beta, gamma)
+        a0, b0 = _accel(sdd_half[2 * k], th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
         out[k, 0] = s
         out[k, 1] = sd
         out[k, 2] = th
@@ -175,13 +181,19 @@ def _rk4(
         m = sdd_half[2 * k + 1]
         e = sdd_half[2 * k + 2]
         # stage 1: (sd, a0, thd, b0)
-        a1, b1 = _accel(m, th + h2 * thd, thd + h2 * b0, length, c, g, phi, alpha, beta, gamma)
+        a1, b1 = _accel(
+            m, th + h2 * thd, thd + h2 * b0, length, c, g, cphi, sphi, alpha, beta, gamma
+        )
         sd1 = sd + h2 * a0
         thd1 = thd + h2 * b0
-        a2, b2 = _accel(m, th + h2 * thd1, thd + h2 * b1, length, c, g, phi, alpha, beta, gamma)
+        a2, b2 = _accel(
+            m, th + h2 * thd1, thd + h2 * b1, length, c, g, cphi, sphi, alpha, beta, gamma
+        )
         sd2 = sd + h2 * a1
         thd2 = thd + h2 * b1
-        a3, b3 = _accel(e, th + dt * thd2, thd + dt * b2, length, c, g, phi, alpha, beta, gamma)
+        a3, b3 = _accel(
+            e, th + dt * thd2, thd + dt * b2, length, c, g, cphi, sphi, alpha, beta, gamma
+        )
         sd3 = sd + dt * a2
         thd3 = thd + dt * b2
         s += dt / 6.0 * (sd + 2 * sd1 + 2 * sd2 + sd3)

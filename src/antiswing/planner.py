@@ -393,10 +393,15 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
         ``paper`` only: the learning or the closed loop blew up.
     """
     if method == "exact":
-        lp = _plan_exact_unchecked(problem, rate_hz)
-        bad = _exact_violations(lp)
+        try:
+            lp = _plan_exact_unchecked(problem, rate_hz)
+            bad = _exact_violations(lp)
+        except InfeasibleDurationError as e:  # the swing design did not converge
+            bad = [str(e)]
         if bad:
             shortest = shortest_feasible_duration(problem)
+            if shortest <= problem.duration:  # the failure is not for lack of time
+                raise InfeasibleDurationError(bad[0], shortest)
             raise InfeasibleDurationError(
                 f"duration {problem.duration:g} s is too short for an exact move of "
                 f"{problem.distance:g} m with a {problem.pendulum.cable_length:g} m cable "
@@ -595,8 +600,8 @@ def _shortest_within_joint_limits(scenario: Scenario, resolution: float = 1e-3) 
     def feasible(duration: float) -> bool:
         sc = replace(scenario, duration=duration)
         try:
-            lp = plan_line(sc.line_problem(), "exact", rate_hz=50.0)
-            jt = _joints(sc, _sample(lp, 50.0))
+            lp = plan_line(sc.line_problem(), "exact", rate_hz=sc.rate_hz)
+            jt = _joints(sc, _sample(lp, sc.rate_hz))
         except LimitViolationError:
             return False
         return not jt.limit_violations(sc.crane)

@@ -32,6 +32,7 @@ from antiswing.errors import AntiswingError
 from antiswing.export import atomic_write
 from antiswing.kinematics import Crane, exp_twist
 from antiswing.planner import METHODS, Plan, PlanMetrics, plan
+from antiswing.progress import check_interrupt
 from antiswing.robustness import RobustnessResult, robustness
 
 if TYPE_CHECKING:
@@ -833,6 +834,11 @@ def _plans(scenario: Scenario) -> dict[str, Plan | AntiswingError]:
     return out
 
 
+def _safe_point(done: int, total: int) -> None:
+    """Progress callback: lets a Ctrl-C of the CLI stop the report between simulations."""
+    check_interrupt()
+
+
 def _robustness(scenario: Scenario) -> tuple[RobustnessResult | None, dict[str, str]]:
     """Robustness of every method that can be planned; the others with their error."""
     parts: dict[str, FloatArray] = {}
@@ -840,7 +846,7 @@ def _robustness(scenario: Scenario) -> tuple[RobustnessResult | None, dict[str, 
     res = None
     for m in METHODS:
         try:
-            res = robustness(scenario, methods=(m,))
+            res = robustness(scenario, methods=(m,), progress=_safe_point)
         except AntiswingError as e:
             errors[m] = f"{type(e).__name__}: {e}"
             continue

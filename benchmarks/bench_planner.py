@@ -1,0 +1,152 @@
+"""Benchmark: plan the paper's case with every method, against a plain scipy ``paper`` method.
+
+For each method, times ``antiswing.planner.plan(scenario, method)`` followed by
+``plan.joints_at(1000.0)`` (the 1 kHz joint references a controller would take), both inside the
+timed region, median over R repeats after one warm-up call per method (numba compiles or loads
+its cache then). Goal: every method under 10 ms.
+
+In the same process it times a straightforward implementation of the ``paper`` method with
+``scipy.integrate.solve_ivp`` (RK45, rtol = 1e-8, atol = 1e-10): the 11 learning iterations of
+Eqs. (23)-(24), each integrating Eqs. (17)-(20) over [0, T_f] with the quintic reference of
+``p_r(k)``, then the final run with the learnt ``p_r`` over [0, T_f + 10 s] sampled at 1 kHz
+(the reference is zero after T_f, the antiswing term keeps acting). It checks that its learning
+errors agree with the planner's and prints the median and the ratio plain / ours. Goal: ours
+at least 50x faster.
+
+Run:  PYTHONPATH=src python benchmarks/bench_planner.py [--scenario FILE] [--repeats R]
+
+Timings are wall-clock medians and vary with the machine and its load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import math
+import statistics
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from antiswing.planner import METHODS, Method, plan
+from antiswing.scenario import Scenario, load_scenario
+
+Arr = NDArray[np.float64]
+
+GOAL_MS = 10.0
+GOAL_SPEEDUP = 50.0
+SETTLE_S = 10.0
+DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
+
+
+def plain_paper(sc: Scenario) -> tuple[Arr, Arr, Arr]:
+    """The ``paper`` method with solve_ivp: learning errors, p_r per iteration, final samples."""
+    l, g = sc.cable_length, sc.gravity
+    a, b, gam = sc.gains.alpha, sc.gains.beta, sc.gains.gamma
+    T, p_d = sc.duration, sc.distance
+
+    def rhs_for(p_r: float) -> Callable[[float, Arr], list[float]]:
+        k = p_r / T**2
+
+        def rhs(t: float, x: Arr) -> list[float]:
+            sd, th, thd = x[1], x[2], x[3]
+            if 0.0 < t < T:
+                tau = t / T
+                sdd_ref = k * 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+            else:
+                sdd_ref = 0.0
+            sigma = thd + a * th
+            sth, cth = math.sin(th), math.cos(th)
+            sdd = sdd_ref + gam * (-g * sth + a * l * thd + b * sigma) / cth
+            return [sd, sdd, thd, -(sdd * cth + g * sth) / l]
+
+        return rhs
+
+    errors, prs = [], []
+    p_r = p_d
+    for _ in range(sc.learning.iterations):
+        sol = solve_ivp(rhs_for(p_r), (0.0, T), [0.0] * 4, method="RK45", rtol=1e-8, atol=1e-10)
+        e = p_d - float(sol.y[0, -1])
+        errors.append(e)
+        prs.append(p_r)
+        p_r = sc.learning.eta * e + p_r
+    t_end = T + SETTLE_S
+    t_eval = np.linspace(0.0, t_end, round(t_end * 1000) + 1)
+    final = solve_ivp(
+        rhs_for(prs[-1]), (0.0, t_end), [0.0] * 4, method="RK45", rtol=1e-8, atol=1e-10,
+        t_eval=t_eval,
+    )  # fmt: skip
+    return np.array(errors), np.array(prs), np.asarray(final.y)
+
+
+def median_ms(fn: Callable[[], object], repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
+    ap.add_argument("--repeats", type=int, default=30)
+    ap.add_argument("--plain-repeats", type=int, default=5)
+    args = ap.parse_args()
+    sc = load_scenario(args.scenario)
+
+    def ours(method: Method) -> Callable[[], object]:
+        def run() -> object:
+            return plan(sc, method).joints_at(1000.0)
+
+        return run
+
+    print(
+        f"scenario {sc.name}: {sc.distance:g} m in {sc.duration:g} s, cable {sc.cable_length:g} m"
+    )
+    medians: dict[str, float] = {}
+    for m in METHODS:
+        ours(m)()  # warm-up: numba compiles or loads its cache
+        medians[m] = median_ms(ours(m), args.repeats)
+        ok = "ok" if medians[m] < GOAL_MS else "MISSED"
+        # where the time goes: the plan alone, the 1 kHz resampling alone
+        p = plan(sc, m)
+        plan_only = median_ms(functools.partial(plan, sc, m), args.repeats)
+        joints_only = median_ms(functools.partial(p.joints_at, 1000.0), args.repeats)
+        print(
+            f"  {m:<8} plan + joints_at(1 kHz): median {medians[m]:8.3f} ms over {args.repeats} "
+            f"(goal < {GOAL_MS:g} ms: {ok}); plan alone {plan_only:.3f} ms, "
+            f"joints_at alone {joints_only:.3f} ms ({p.joints_at(1000.0).t.size} samples)"
+        )
+
+    errors, prs, _ = plain_paper(sc)
+    ref = plan(sc, "paper").line.learning
+    assert ref is not None
+    diff_e = float(np.abs(ref.errors_m - errors).max())
+    diff_p = float(np.abs(ref.p_r_m - prs).max())
+    plain = median_ms(lambda: plain_paper(sc), args.plain_repeats)
+    ratio = plain / medians["paper"]
+    print(
+        f"  plain solve_ivp paper method (RK45, rtol 1e-8, {sc.learning.iterations} iterations "
+        f"+ final run): median {plain:8.1f} ms over {args.plain_repeats}"
+    )
+    print(
+        f"  learning agrees: max |e(k) diff| = {diff_e:.2e} m, max |p_r(k) diff| = {diff_p:.2e} m"
+    )
+    fast = ratio >= GOAL_SPEEDUP
+    print(
+        f"  speed-up plain / ours (paper): {ratio:6.1f}x "
+        f"(goal >= {GOAL_SPEEDUP:g}x: {'ok' if fast else 'MISSED'})"
+    )
+    all_ok = fast and all(v < GOAL_MS for v in medians.values())
+    print(f"goals: {'all met' if all_ok else 'NOT all met'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
