@@ -24,6 +24,7 @@ import argparse
 import functools
 import math
 import statistics
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -32,8 +33,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from antiswing.planner import METHODS, Method, plan
+from antiswing.planner import METHODS, Method, plan, plan_line
 from antiswing.scenario import Scenario, load_scenario
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_kinematics import reference_joint_trajectory
 
 Arr = NDArray[np.float64]
 
@@ -125,12 +129,16 @@ def main() -> int:
         )
 
     errors, prs, _ = plain_paper(sc)
-    ref = plan(sc, "paper").line.learning
+    ours_paper = plan(sc, "paper")
+    ref = ours_paper.line.learning
     assert ref is not None
     diff_e = float(np.abs(ref.errors_m - errors).max())
     diff_p = float(np.abs(ref.p_r_m - prs).max())
     plain = median_ms(lambda: plain_paper(sc), args.plain_repeats)
-    ratio = plain / medians["paper"]
+    line_only = median_ms(
+        functools.partial(plan_line, sc.line_problem(), "paper", rate_hz=sc.rate_hz),
+        args.repeats,
+    )
     print(
         f"  plain solve_ivp paper method (RK45, rtol 1e-8, {sc.learning.iterations} iterations "
         f"+ final run): median {plain:8.1f} ms over {args.plain_repeats}"
@@ -138,10 +146,33 @@ def main() -> int:
     print(
         f"  learning agrees: max |e(k) diff| = {diff_e:.2e} m, max |p_r(k) diff| = {diff_p:.2e} m"
     )
+    ratio_line = plain / line_only
+    print(
+        f"  line planning only (the same work as the plain version): ours {line_only:.3f} ms, "
+        f"speed-up {ratio_line:.1f}x"
+    )
+    # like for like with the whole plan: the plain version also turns its final run into
+    # joint references at 1 kHz, sample by sample (benchmarks/bench_kinematics.py's reference)
+    jt = ours_paper.joints_at(1000.0)
+
+    def plain_whole() -> object:
+        plain_paper(sc)
+        return reference_joint_trajectory(sc.crane, jt.r, jt.v, jt.a, sc.q_start)
+
+    q_ref, _, _ = reference_joint_trajectory(sc.crane, jt.r, jt.v, jt.a, sc.q_start)
+    plain_all = median_ms(plain_whole, max(1, args.plain_repeats // 2))
+    ratio = plain_all / medians["paper"]
     fast = ratio >= GOAL_SPEEDUP
     print(
-        f"  speed-up plain / ours (paper): {ratio:6.1f}x "
-        f"(goal >= {GOAL_SPEEDUP:g}x: {'ok' if fast else 'MISSED'})"
+        f"  whole plan, plain (solve_ivp + per-sample kinematics at 1 kHz, joint angles agree to "
+        f"{float(np.abs(q_ref - jt.q).max()):.1e} rad): median {plain_all:8.1f} ms; "
+        f"ours {medians['paper']:.3f} ms"
+    )
+    print(
+        f"  speed-up plain / ours (paper, whole plan): {ratio:6.1f}x "
+        f"(goal >= {GOAL_SPEEDUP:g}x: {'ok' if fast else 'MISSED'}); "
+        f"line planning alone: {ratio_line:.1f}x "
+        f"({'ok' if ratio_line >= GOAL_SPEEDUP else 'MISSED'})"
     )
     all_ok = fast and all(v < GOAL_MS for v in medians.values())
     print(f"goals: {'all met' if all_ok else 'NOT all met'}")
