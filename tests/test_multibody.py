@@ -417,17 +417,24 @@ except mb.RenderingUnavailableError as exc:
 assert frames.shape == (2, 120, 160, 3), frames.shape
 assert frames.dtype == np.uint8
 assert frames.std() > 10.0  # not a blank image
+if len(sys.argv) > 1:  # also an mp4 of two results, one after the other
+    import imageio.v2 as imageio
+    out = mb.render_video(crane, [res, res], sys.argv[1], fps=10, width=160, height=120)
+    n = imageio.get_reader(str(out)).count_frames()
+    assert n == 4, n
+    assert not list(out.parent.glob(".*part*")), "no temporary file left"
 """
 
 
-def test_render_frames_offscreen() -> None:
-    """Offscreen frames with MUJOCO_GL=egl, in a subprocess (the backend is fixed at import)."""
+def test_render_frames_and_video_offscreen(tmp_path: Path) -> None:
+    """Offscreen frames and an mp4 with MUJOCO_GL=egl, in a subprocess (the backend is fixed at
+    import); skipped, saying why, where no EGL exists."""
     env = {**os.environ, "MUJOCO_GL": "egl"}
     env["PYTHONPATH"] = os.pathsep.join(
         [str(Path(mb.__file__).parents[1]), env.get("PYTHONPATH", "")]
     )
     proc = subprocess.run(
-        [sys.executable, "-c", _RENDER_SCRIPT],
+        [sys.executable, "-c", _RENDER_SCRIPT, str(tmp_path / "move.mp4")],
         env=env,
         capture_output=True,
         text=True,
