@@ -30,14 +30,13 @@ import pytest
 from plotly.offline import get_plotlyjs
 
 from antiswing.errors import AntiswingError
-from antiswing.kinematics import tcp_position
+from antiswing.kinematics import crane_points, tcp_position
 from antiswing.planner import METHODS, plan
 from antiswing.report import (
     ANIMATION_FRAMES,
     MAX_POINTS,
     PLOT_IDS,
     build_report,
-    crane_points,
     write_report,
 )
 from antiswing.robustness import RobustnessResult

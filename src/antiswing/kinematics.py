@@ -33,6 +33,7 @@ __all__ = [
     "Crane",
     "IKSolutions",
     "JointTrajectory",
+    "crane_points",
     "exp_twist",
     "fk",
     "ik",
@@ -277,6 +278,33 @@ def tcp_position(crane: Crane, q: ArrayLike) -> FloatArray:
     """TCP position ``r = r_{4/0}``, m, shape (3,) or (N, 3), for ``q`` of shape (n,) or (N, n)."""
     T = fk(crane, q)
     return T[..., :3, 3]
+
+
+def crane_points(crane: Crane, q: ArrayLike) -> FloatArray:
+    """World positions of the crane's joint points and its TCP, for drawing the crane.
+
+    Point ``i`` is ``crane.link_points[i]`` moved by the joints before it,
+    ``exp([S_1] q_1) ... exp([S_{i-1}] q_{i-1}) p_i``; the last point is the TCP.
+
+    Parameters
+    ----------
+    crane : Crane
+    q : array_like, shape (n,) or (N, n)
+        Joint angles, rad.
+
+    Returns
+    -------
+    ndarray, shape (n + 1, 3) or (N, n + 1, 3)
+        Joint points, then the TCP, m.
+    """
+    qa, single = _as_samples(q, crane.n_joints, "q")
+    E, T = _chain(crane, qa)
+    n = crane.n_joints
+    pts = np.empty((qa.shape[0], n + 1, 3))
+    for i in range(n):
+        pts[:, i] = E[i, :, :3, :3] @ crane.link_points[i] + E[i, :, :3, 3]
+    pts[:, n] = T[:, :3, 3]
+    return pts[0] if single else pts
 
 
 def _spatial_axes(E: FloatArray, Slist: FloatArray) -> tuple[FloatArray, FloatArray]:

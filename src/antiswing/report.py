@@ -26,11 +26,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError
 from antiswing.export import atomic_write
-from antiswing.kinematics import Crane, exp_twist
+from antiswing.kinematics import crane_points
 from antiswing.planner import METHODS, Plan, PlanMetrics, plan
 from antiswing.progress import check_interrupt
 from antiswing.robustness import RobustnessResult, robustness
@@ -44,7 +44,6 @@ __all__ = [
     "PLOT_IDS",
     "REPORT_NAME",
     "build_report",
-    "crane_points",
     "write_report",
 ]
 
@@ -107,40 +106,6 @@ th.selected, td.selected { background: #fff8dc; }
 # ----------------------------------------------------------------------------------------------
 # Kinematics for the animation
 # ----------------------------------------------------------------------------------------------
-
-
-def crane_points(crane: Crane, q: ArrayLike) -> FloatArray:
-    """World positions of the crane's joint points and its TCP, for drawing the crane.
-
-    Point ``i`` is ``crane.link_points[i]`` moved by the joints before it,
-    ``exp([S_1] q_1) ... exp([S_{i-1}] q_{i-1}) p_i``; the last point is the TCP,
-    ``exp([S_1] q_1) ... exp([S_n] q_n) M``.
-
-    Parameters
-    ----------
-    crane : Crane
-    q : array_like, shape (n,) or (N, n)
-        Joint angles, rad.
-
-    Returns
-    -------
-    ndarray, shape (n + 1, 3) or (N, n + 1, 3)
-        Joint points, then the TCP, m.
-    """
-    qa = np.asarray(q, dtype=float)
-    single = qa.ndim == 1
-    qa = np.atleast_2d(qa)
-    n = crane.n_joints
-    if qa.ndim != 2 or qa.shape[1] != n:
-        raise ValueError(f"q must have shape ({n},) or (N, {n}), got {np.shape(q)}")
-    E = np.broadcast_to(np.eye(4), (qa.shape[0], 4, 4)).copy()
-    pts = np.empty((qa.shape[0], n + 1, 3))
-    for i in range(n):
-        p = np.append(crane.link_points[i], 1.0)
-        pts[:, i] = (E @ p)[:, :3]
-        E = E @ exp_twist(crane.Slist[:, i], qa[:, i])
-    pts[:, n] = (E @ crane.M)[:, :3, 3]
-    return pts[0] if single else pts
 
 
 def _horizontal_unit(direction: FloatArray) -> FloatArray:

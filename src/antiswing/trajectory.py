@@ -74,9 +74,15 @@ def quintic_coefficients(distance: float, duration: float) -> FloatArray:
     return np.array([0.0, 0.0, 0.0, 10 * p / T**3, -15 * p / T**4, 6 * p / T**5])
 
 
+@dataclass(frozen=True)
 class _Profile:
+    """A rest-to-rest profile of displacement ``distance`` (m) in ``duration`` (s)."""
+
     distance: float
     duration: float
+
+    def __post_init__(self) -> None:
+        _check(self.distance, self.duration)
 
     def _unit(self, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         raise NotImplementedError
@@ -115,12 +121,6 @@ class Quintic(_Profile):
         Duration ``T``, s.
     """
 
-    distance: float
-    duration: float
-
-    def __post_init__(self) -> None:
-        _check(self.distance, self.duration)
-
     def _unit(self, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         u = tau**3 * (10 - 15 * tau + 6 * tau**2)
         ud = 30 * tau**2 * (1 - tau) ** 2
@@ -140,12 +140,6 @@ class Cycloidal(_Profile):
     duration : float
         Duration ``T``, s.
     """
-
-    distance: float
-    duration: float
-
-    def __post_init__(self) -> None:
-        _check(self.distance, self.duration)
 
     def _unit(self, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         w = 2 * np.pi
