@@ -63,6 +63,8 @@ _NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}")
 MAX_DURATION_S = 600.0
 MAX_CABLE_M = 200.0
 MAX_RATE_HZ = 2000.0
+#: Largest magnitude of an entry of a vector key (directions, angles, crane geometry).
+MAX_VECTOR_ENTRY = 1e6
 #: Steepest line the swing model accepts, deg.
 MAX_ELEVATION_DEG = 60.0
 
@@ -181,8 +183,16 @@ def _vec(v: Any, key: str, n: int) -> FloatArray:
     if not isinstance(v, list) or len(v) != n:
         raise ScenarioError(f"{key} must be a list of {n} numbers, got {v!r}")
     for x in v:
-        if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
-            raise ScenarioError(f"{key} must be a list of {n} finite numbers, got {v!r}")
+        if (
+            isinstance(x, bool)
+            or not isinstance(x, int | float)
+            or not math.isfinite(x)
+            or abs(x) > MAX_VECTOR_ENTRY
+        ):
+            raise ScenarioError(
+                f"{key} must be a list of {n} finite numbers of magnitude at most "
+                f"{MAX_VECTOR_ENTRY:g}, got {v!r}"
+            )
     return np.array(v, dtype=float)
 
 
@@ -359,15 +369,16 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
     profile = d["planner"]["profile"]
     if profile not in get_args(ProfileKind):
         raise ScenarioError(f"planner.profile must be 'quintic' or 'cycloidal', got {profile!r}")
-    a = {k: _need(d, f"planner.antiswing.{k}") for k in ("alpha", "beta", "gamma")}
-    eta = _need(d, "planner.learning.eta")
+    bound: dict[str, Any] = {"lo": -MAX_VECTOR_ENTRY, "lo_open": False, "hi": MAX_VECTOR_ENTRY}
+    a = {k: _need(d, f"planner.antiswing.{k}", **bound) for k in ("alpha", "beta", "gamma")}
+    eta = _need(d, "planner.learning.eta", **bound)
     iters = d["planner"]["learning"]["iterations"]
     if isinstance(iters, bool) or not isinstance(iters, int) or not 1 <= iters <= 1000:
         raise ScenarioError(
             f"planner.learning.iterations must be an integer 1..1000, got {iters!r}"
         )
     max_accel = _num(d, "limits.max_accel", lo=0.0, hi=1e3, unit="m/s^2", allow_none=True)
-    deck = _num(d, "limits.deck_height", unit="m", allow_none=True)
+    deck = _num(d, "limits.deck_height", unit="m", allow_none=True, **bound)
     rate = _need(d, "output.rate_hz", lo=0.0, hi=MAX_RATE_HZ, unit="Hz")
     sc = Scenario(
         name=nm,
