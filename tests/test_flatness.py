@@ -117,3 +117,62 @@ def test_longer_moves_swing_less() -> None:
 def test_bad_duration_raises(T: float) -> None:
     with pytest.raises(ValueError, match="duration"):
         solve_flat_move(Pendulum(1.0), 3.0, T)
+
+
+ROBUST_CASES = [
+    (Pendulum(1.0), 3.0, 3.5),
+    (Pendulum(2.0, damping_ratio=0.05), 5.0, 6.0),
+    (Pendulum(3.0, elevation=math.radians(15.0)), 6.0, 7.0),
+]
+
+
+def _final_swing(pend: Pendulum, accel: object, T: float, length: float) -> FloatArray:
+    """(th, th') at T of the nonlinear pendulum of another cable length, same TCP motion."""
+    from dataclasses import replace
+
+    sol = _forward(replace(pend, cable_length=length), accel, T)
+    return np.asarray(sol.y[2:, -1])  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize(("pend", "p", "T"), ROBUST_CASES, ids=["paper", "damped", "inclined"])
+def test_robust_design_meets_the_objective_and_is_insensitive_to_the_cable(
+    pend: Pendulum, p: float, T: float
+) -> None:
+    robust = solve_flat_move(pend, p, T, robust=True)
+    exact = solve_flat_move(pend, p, T)
+    assert robust.robust
+    assert not exact.robust
+    assert robust.residual < 1e-9
+    l = pend.cable_length
+    sol = _forward(pend, robust.acceleration, T)
+    s, sd, th, thd = sol.y[:, -1]  # type: ignore[attr-defined]
+    assert abs(s - p) < 1e-6
+    assert abs(sd) < 1e-6
+    assert abs(th) < 1e-6
+    assert abs(thd) < 1e-6
+    # with a 5 % wrong cable the robust design's final swing state is far smaller, and it
+    # shrinks quadratically (second order) where exact's shrinks linearly
+    for eps in (0.05, -0.05):
+        r_rob = np.abs(_final_swing(pend, robust.acceleration, T, l * (1 + eps))).max()
+        r_ex = np.abs(_final_swing(pend, exact.acceleration, T, l * (1 + eps))).max()
+        r_rob2 = np.abs(_final_swing(pend, robust.acceleration, T, l * (1 + eps / 2))).max()
+        assert r_rob < 0.25 * r_ex
+        assert r_rob / r_rob2 > 3.0  # about 4 for a second-order residual
+
+
+def test_cable_length_sensitivity_matches_finite_differences() -> None:
+    """The sensitivity equation of the robust design against a central difference in L."""
+    from antiswing.flatness import _BASIS, _SENSITIVITY_STEPS, _length_sensitivity
+
+    pend, T = Pendulum(1.5, damping_ratio=0.03, elevation=math.radians(10.0)), 4.0
+    move = solve_flat_move(pend, 4.0, T)  # exact: its final swing is sensitive to L
+    tau = np.linspace(0.0, 1.0, 2 * _SENSITIVITY_STEPS + 1)
+    grid = np.array([[poly(tau) / T**j for j, poly in enumerate(ps)] for ps in _BASIS[:2]])
+    eta = _length_sensitivity(pend, move.coefficients, T, grid)
+    l, h = pend.cable_length, 1e-4
+    fd = (
+        _final_swing(pend, move.acceleration, T, l + h)
+        - _final_swing(pend, move.acceleration, T, l - h)
+    ) / (2 * h)
+    np.testing.assert_allclose(eta, [l * fd[0], l * T * fd[1]], rtol=1e-5, atol=1e-9)
+    assert np.abs(eta).max() > 1e-2  # a real sensitivity, not zero

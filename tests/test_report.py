@@ -136,8 +136,19 @@ def test_given_robustness_result_is_used(paper: Scenario, monkeypatch: pytest.Mo
     assert 'id="plot-robustness"' in page
 
 
+def _planned_methods(sc: Scenario) -> list[str]:
+    ok = []
+    for m in METHODS:
+        try:
+            plan(sc, m)
+        except AntiswingError:
+            continue
+        ok.append(m)
+    return ok
+
+
 def test_method_errors_are_shown_in_their_column() -> None:
-    # 3 m in 2 s: paper breaks the acceleration limit and exact is infeasible; the others plan
+    # 3 m in 2 s: paper breaks the acceleration limit, exact and robust are infeasible
     sc = load_scenario(PAPER, ["move.duration=2.0"])
     errors: dict[str, AntiswingError] = {}
     for m in METHODS:
@@ -145,7 +156,7 @@ def test_method_errors_are_shown_in_their_column() -> None:
             plan(sc, m)
         except AntiswingError as e:
             errors[m] = e
-    assert set(errors) == {"paper", "exact"}
+    assert set(errors) == {"paper", "exact", "robust"}
     page = build_report(sc)
     metrics = page[page.index('<section id="metrics">') :]
     metrics = metrics[: metrics.index("</section>")]
@@ -454,7 +465,8 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
         assert min(info["points"]) > 0, f"{div_id} has an empty trace: {info['points']}"
         assert max(info["points"]) <= MAX_POINTS, div_id
         assert info["height"] > 200, div_id
-    n = len(METHODS)
+    n = len(_planned_methods(load_scenario(PAPER)))  # robust needs more than the paper's 3 s
+    assert n == len(METHODS) - 1
     assert plots["plot-motion"]["traces"] == 3 * n
     assert plots["plot-swing"]["traces"] == n
     assert min(plots["plot-swing"]["points"]) > 100

@@ -24,8 +24,11 @@ def result() -> RobustnessResult:
 
 def test_grid_is_minus_to_plus_twenty_percent_for_every_method(result: RobustnessResult) -> None:
     np.testing.assert_allclose(result.errors_pct, np.linspace(-20.0, 20.0, 9))
-    assert list(result.residual_swing_deg) == list(METHODS)
-    for m in METHODS:
+    # robust cannot plan the paper's 3 s (it needs 3.061 s): left out, with the reason
+    assert list(result.residual_swing_deg) == [m for m in METHODS if m != "robust"]
+    assert list(result.failed) == ["robust"]
+    assert "shortest feasible duration is 3.06" in result.failed["robust"]
+    for m in result.residual_swing_deg:
         vals = result.residual_swing_deg[m]
         assert vals.shape == (9,)
         assert np.all(np.isfinite(vals))

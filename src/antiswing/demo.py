@@ -67,7 +67,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         sc = load_scenario(args.scenario)
-        plans = [plan(sc, m) for m in METHODS]
+        plans, failed = [], {}
+        for m in METHODS:
+            try:
+                plans.append(plan(sc, m))
+            except AntiswingError as err:  # e.g. robust needs a longer duration
+                failed[m] = str(err)
+        if not plans:
+            raise AntiswingError("no method could plan the scenario")
         baseline = plans[0]
         out = Path(args.out)
         for p in plans:
@@ -76,7 +83,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AntiswingError as e:
         print(f"antiswing demo: error: {e}", file=sys.stderr)
         return 2
-    print(poses_table(plans[-1]))
+    print(poses_table(next((p for p in plans if p.success), plans[-1])))
     print()
     print(
         f"scenario {sc.name}: {sc.distance:g} m in {sc.duration:g} s along "
@@ -87,6 +94,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     for p in plans:
         if not p.success:
             print(f"{p.method}: {p.message}")
+    for m, why in failed.items():
+        print(f"{m}: not planned: {why}")
     print("\nMuJoCo check (the paper's Fig. 10): joint references driven in a multibody model")
     print(validation_table(plans, out))
     print(

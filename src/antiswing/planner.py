@@ -22,6 +22,9 @@ Methods (``Literal`` names, see ``docs/methods.md``):
 ``exact``
     Swing designed first and the TCP motion derived from the nonlinear model
     (:mod:`antiswing.flatness`): the paper's objective met exactly.
+``robust``
+    ``exact`` that also zeroes the first-order sensitivity of the residual swing to the cable
+    length; it needs a longer duration.
 
 Raising is for bad input and broken hard constraints (workspace, singularity, joint limits, the
 acceleration limit, a duration that is too short for ``exact``). A move that is valid but misses
@@ -54,6 +57,7 @@ if TYPE_CHECKING:
     from antiswing.scenario import Scenario
 
 __all__ = [
+    "FLAT_METHODS",
     "METHODS",
     "LinePlan",
     "LineProblem",
@@ -66,8 +70,10 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-Method = Literal["quintic", "paper", "zv", "zvd", "exact"]
-METHODS: tuple[Method, ...] = ("quintic", "paper", "zv", "zvd", "exact")
+Method = Literal["quintic", "paper", "zv", "zvd", "exact", "robust"]
+METHODS: tuple[Method, ...] = ("quintic", "paper", "zv", "zvd", "exact", "robust")
+#: The methods designed by :mod:`antiswing.flatness` (swing first).
+FLAT_METHODS: tuple[Method, ...] = ("exact", "robust")
 
 #: The TCP counts as at rest when |s'| <= REST_SPEED (m/s) and |s''| <= REST_ACCEL (m/s^2).
 REST_SPEED = 1e-4
@@ -324,43 +330,51 @@ def _exact_violations(lp: LinePlan) -> list[str]:
     return out
 
 
-def _plan_exact_unchecked(problem: LineProblem, rate_hz: float | None) -> LinePlan:
-    move = solve_flat_move(problem.pendulum, problem.distance, problem.duration)
+def _plan_exact_unchecked(
+    problem: LineProblem, rate_hz: float | None, method: Method = "exact"
+) -> LinePlan:
+    robust = method == "robust"
+    move = solve_flat_move(problem.pendulum, problem.distance, problem.duration, robust=robust)
     if not move.residual < 1e-9 * max(problem.distance, 1.0):
         raise InfeasibleDurationError(
-            f"no exact move of {problem.distance:g} m in {problem.duration:g} s: the swing "
+            f"no {method} move of {problem.distance:g} m in {problem.duration:g} s: the swing "
             f"design did not converge (residual {move.residual:.3g})",
             math.nan,
         )
     dt, n = _grid(problem.duration, rate_hz)
-    return _open_loop("exact", problem, move.acceleration(_half_times(dt, n)), dt, problem.duration)
+    sdd = move.acceleration(_half_times(dt, n))
+    return _open_loop(method, problem, sdd, dt, problem.duration)
 
 
-def _exact_feasible(problem: LineProblem, duration: float) -> bool:
+def _exact_feasible(problem: LineProblem, duration: float, method: Method) -> bool:
     try:
-        lp = _plan_exact_unchecked(replace(problem, duration=duration), 200.0)
+        lp = _plan_exact_unchecked(replace(problem, duration=duration), 200.0, method)
     except (InfeasibleDurationError, ArithmeticError, ValueError):
         return False
     return not _exact_violations(lp)
 
 
-def shortest_feasible_duration(problem: LineProblem, *, resolution: float = 1e-3) -> float:
-    """Shortest duration (s) for which ``exact`` meets the line limits, by bisection.
+def shortest_feasible_duration(
+    problem: LineProblem, *, method: Method = "exact", resolution: float = 1e-3
+) -> float:
+    """Shortest duration (s) for which ``exact`` (or ``robust``) meets the line limits.
+
+    Found by bisection.
 
     Feasible means: no reversal (``s' >= 0``), ``|s''|`` within the limit, swing below 60 deg.
     Joint limits are checked by :func:`plan` on top of this.
     """
     hi = max(problem.duration, 0.1)
-    while not _exact_feasible(problem, hi):
+    while not _exact_feasible(problem, hi, method):
         hi *= 2.0
         if hi > 1e5:
             raise InfeasibleDurationError("no feasible duration below 1e5 s", math.inf)
     lo = hi / 2.0
-    while lo > 1e-3 and _exact_feasible(problem, lo):
+    while lo > 1e-3 and _exact_feasible(problem, lo, method):
         hi, lo = lo, lo / 2.0
     while hi - lo > resolution:
         mid = 0.5 * (lo + hi)
-        if _exact_feasible(problem, mid):
+        if _exact_feasible(problem, mid, method):
             hi = mid
         else:
             lo = mid
@@ -373,7 +387,7 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
     Parameters
     ----------
     problem : LineProblem
-    method : {"quintic", "paper", "zv", "zvd", "exact"}
+    method : {"quintic", "paper", "zv", "zvd", "exact", "robust"}
     rate_hz : float, optional
         Output rate the grid must resolve; the grid step is at most ``min(1 ms, 1 / rate_hz)``
         and divides ``T_f``.
@@ -385,25 +399,25 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
     Raises
     ------
     InfeasibleDurationError
-        ``exact`` only: the duration is too short for the limits (the message gives the shortest
-        feasible one).
+        ``exact`` and ``robust`` only: the duration is too short for the limits (the message
+        gives the shortest feasible one).
     LimitViolationError
         ``|s''|`` exceeds the acceleration limit.
     LearningDivergedError, SimulationDivergedError
         ``paper`` only: the learning or the closed loop blew up.
     """
-    if method == "exact":
+    if method in FLAT_METHODS:
         try:
-            lp = _plan_exact_unchecked(problem, rate_hz)
+            lp = _plan_exact_unchecked(problem, rate_hz, method)
             bad = _exact_violations(lp)
         except InfeasibleDurationError as e:  # the swing design did not converge
             bad = [str(e)]
         if bad:
-            shortest = shortest_feasible_duration(problem)
+            shortest = shortest_feasible_duration(problem, method=method)
             if shortest <= problem.duration:  # the failure is not for lack of time
                 raise InfeasibleDurationError(bad[0], shortest)
             raise InfeasibleDurationError(
-                f"duration {problem.duration:g} s is too short for an exact move of "
+                f"duration {problem.duration:g} s is too short for the {method} method's move of "
                 f"{problem.distance:g} m with a {problem.pendulum.cable_length:g} m cable "
                 f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",
                 shortest,
@@ -594,13 +608,15 @@ def line_metrics(lp: LinePlan) -> dict[str, float]:
     }
 
 
-def _shortest_within_joint_limits(scenario: Scenario, resolution: float = 1e-3) -> float:
-    """Shortest duration (s) of an ``exact`` move that meets the line and joint limits."""
+def _shortest_within_joint_limits(
+    scenario: Scenario, method: Method, resolution: float = 1e-3
+) -> float:
+    """Shortest duration (s) of an ``exact`` or ``robust`` move within the line and joint limits."""
 
     def feasible(duration: float) -> bool:
         sc = replace(scenario, duration=duration)
         try:
-            lp = plan_line(sc.line_problem(), "exact", rate_hz=sc.rate_hz)
+            lp = plan_line(sc.line_problem(), method, rate_hz=sc.rate_hz)
             jt = _joints(sc, _sample(lp, sc.rate_hz))
         except LimitViolationError:
             return False
@@ -649,8 +665,8 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     smp = _sample(lp, scenario.rate_hz)
     jt = _joints(scenario, smp)
     bad = jt.limit_violations(scenario.crane)
-    if bad and m == "exact":
-        shortest = _shortest_within_joint_limits(scenario)
+    if bad and m in FLAT_METHODS:
+        shortest = _shortest_within_joint_limits(scenario, m)
         raise InfeasibleDurationError(
             f"duration {scenario.duration:g} s is too short for the crane's joint limits "
             f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",

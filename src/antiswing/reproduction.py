@@ -10,6 +10,7 @@ import argparse
 import math
 import sys
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -20,7 +21,8 @@ from antiswing.errors import AntiswingError
 from antiswing.export import atomic_write
 from antiswing.kinematics import ik, ik_all, tcp_position
 from antiswing.payload import Pendulum
-from antiswing.planner import METHODS, LineProblem, plan, plan_line
+from antiswing.planner import METHODS, LineProblem, plan, plan_line, shortest_feasible_duration
+from antiswing.robustness import robustness
 from antiswing.scenario import load_scenario
 
 __all__ = ["build_reproduction", "main"]
@@ -73,7 +75,12 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
         q_b_printed = f"unreachable ({e})"
 
     sc = load_scenario(scenario_path)
-    plans = {m: plan(sc, m) for m in METHODS}
+    plans, failed = {}, {}
+    for m in METHODS:
+        try:
+            plans[m] = plan(sc, m)
+        except AntiswingError as why:
+            failed[m] = str(why)
     pq, pp = plans["quintic"].metrics, plans["paper"].metrics
     hist = plans["paper"].line.learning
     assert hist is not None
@@ -199,6 +206,32 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
             f"{x.residual_swing_deg:.3g} | {x.min_tcp_speed_m_s:.3g} | "
             f"{x.peak_tcp_accel_m_s2:.3f} | {'met' if x.success else 'missed'} |"
         )
+    lines += [f"| {m} | not planned: {why} |" + " |" * 9 for m, why in failed.items()]
+    rob = robustness(sc)
+    t_robust = (
+        math.ceil(shortest_feasible_duration(sc.line_problem(), method="robust") * 10 + 1e-9) / 10
+    )
+    rob_long = robustness(replace(sc, duration=max(t_robust, sc.duration)))
+    lines += [
+        "",
+        "## Robustness to the cable length",
+        "",
+        "Each method's planned move replayed open loop on a cable 20 % shorter to 20 % longer "
+        "than planned (`antiswing robustness`); residual swing in deg.",
+        "",
+        f"At the paper's T_f = {sc.duration:g} s:",
+        "",
+        "```",
+        rob.table(),
+        "```",
+        "",
+        f"At T_f = {max(t_robust, sc.duration):g} s, the "
+        "shortest duration (to 0.1 s) at which `robust` is feasible here:",
+        "",
+        "```",
+        rob_long.table(),
+        "```",
+    ]
     lines += [
         "",
         "## Residual swing of the plain quintic against cable length",

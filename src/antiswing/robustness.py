@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
+from antiswing.errors import AntiswingError
 from antiswing.payload import simulate_line
 from antiswing.planner import METHODS, LinePlan, Method, _hold, plan_line
 
@@ -45,12 +46,15 @@ class RobustnessResult:
     errors_pct : ndarray, shape (E,)
         True length minus planned, in percent of the planned length.
     residual_swing_deg : dict of str to ndarray, shape (E,)
-        Per method, deg.
+        Per method that could plan the scenario, deg.
+    failed : dict of str to str
+        The methods that could not plan the scenario, with the reason.
     """
 
     nominal_cable_length_m: float
     errors_pct: NDArray[np.float64]
     residual_swing_deg: dict[str, NDArray[np.float64]]
+    failed: dict[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready dict."""
@@ -58,6 +62,7 @@ class RobustnessResult:
             "nominal_cable_length_m": self.nominal_cable_length_m,
             "errors_pct": self.errors_pct.tolist(),
             "residual_swing_deg": {m: v.tolist() for m, v in self.residual_swing_deg.items()},
+            "failed": dict(self.failed),
         }
 
     def table(self) -> str:
@@ -68,6 +73,7 @@ class RobustnessResult:
         for i, e in enumerate(self.errors_pct):
             vals = " ".join(f"{self.residual_swing_deg[m][i]:10.4f}" for m in methods)
             rows.append(f"{e:8.1f} {vals}")
+        rows += [f"{m}: not planned: {why}" for m, why in self.failed.items()]
         return "\n".join(rows)
 
     def plot(self) -> Figure:
@@ -98,6 +104,9 @@ def robustness(
     methods : sequence of str
     progress : callable, optional
         Called as ``progress(done, total)`` after each simulation.
+
+    A method that cannot plan the scenario (e.g. ``robust`` with too short a duration) is left
+    out and listed in ``failed``; if none can, this raises the reasons.
     """
     errs = np.asarray(errors_pct, dtype=float)
     if errs.ndim != 1 or errs.size == 0 or np.any(~np.isfinite(errs)) or np.any(errs <= -100):
@@ -105,8 +114,16 @@ def robustness(
     l0 = scenario.cable_length
     total, done = len(methods) * errs.size, 0
     out: dict[str, NDArray[np.float64]] = {}
+    failed: dict[str, str] = {}
     for m in methods:
-        lp = plan_line(scenario.line_problem(), m, rate_hz=scenario.rate_hz)
+        try:
+            lp = plan_line(scenario.line_problem(), m, rate_hz=scenario.rate_hz)
+        except AntiswingError as why:
+            failed[m] = str(why)
+            done += errs.size
+            if progress is not None:
+                progress(done, total)
+            continue
         vals = []
         for e in errs:
             vals.append(math.degrees(replay_residual_swing(lp, l0 * (1 + e / 100.0))))
@@ -114,4 +131,8 @@ def robustness(
             if progress is not None:
                 progress(done, total)
         out[m] = np.array(vals)
-    return RobustnessResult(nominal_cable_length_m=l0, errors_pct=errs, residual_swing_deg=out)
+    if not out:
+        raise AntiswingError("no method could plan this scenario: " + "; ".join(failed.values()))
+    return RobustnessResult(
+        nominal_cable_length_m=l0, errors_pct=errs, residual_swing_deg=out, failed=failed
+    )

@@ -55,8 +55,14 @@ class ValidationResult:
 
     @property
     def swing_max_error_deg(self) -> float:
-        """Largest difference of MuJoCo's in-plane swing and the planar model's, deg."""
-        return math.degrees(float(np.abs(self.sim.theta_in_plane - self.theta_model).max()))
+        """Largest difference of MuJoCo's in-plane swing and the planar model's, deg.
+
+        Over the times both cover (MuJoCo's last step may pass the model's hold by < 1 step).
+        """
+        ln = self.plan.line
+        both = self.sim.t <= ln.t_hold[-1] + 1e-12
+        diff = self.sim.theta_in_plane[both] - self.theta_model[both]
+        return math.degrees(float(np.abs(diff).max()))
 
     def to_dict(self) -> dict[str, Any]:
         """The numbers of ``validation.json``."""
