@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-test
 export MPLBACKEND := Agg
 
-.PHONY: demo test check lint typecheck bench docs browser clean
+.PHONY: demo test check lint typecheck bench docs system clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -31,11 +31,13 @@ typecheck: $(STAMP)
 
 check: lint typecheck
 
-# Debian's chromium for the report's browser test (skipped, with its reason, if this fails)
-browser:
+# Debian's chromium (the report's browser test) and Mesa EGL (offscreen video); the tests that
+# need them skip, saying why, if these fail
+system:
 	-@bash .ci/install-browser
+	-@bash .ci/install-gl
 
-test: check browser
+test: check system
 	$(BIN)/python -m pytest
 
 bench: $(VENV)/.installed

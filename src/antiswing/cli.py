@@ -170,16 +170,26 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     from antiswing.planner import plan
+    from antiswing.progress import Progress
     from antiswing.report import write_report
+    from antiswing.robustness import robustness
     from antiswing.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
+    with Progress("robustness", enabled=not args.quiet) as bar:
+        try:
+            rob = robustness(sc, progress=bar.update)
+        except AntiswingError:
+            rob = None  # no method plans: the report says why, method by method
     validation = None
     if not args.no_validation:
         from antiswing.validation import validate
 
-        validation = validate(plan(sc)).report_dict()
-    path = write_report(sc, _out_dir(args, sc.name), validation=validation)
+        try:
+            validation = validate(plan(sc)).report_dict()
+        except AntiswingError:
+            validation = None  # the scenario's method cannot plan: the report says why
+    path = write_report(sc, _out_dir(args, sc.name), validation=validation, robustness_result=rob)
     if not args.quiet:
         print(f"wrote {path} (self-contained; open it in a browser, no network needed)")
     return 0

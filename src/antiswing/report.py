@@ -806,24 +806,11 @@ def _safe_point(done: int, total: int) -> None:
 
 def _robustness(scenario: Scenario) -> tuple[RobustnessResult | None, dict[str, str]]:
     """Robustness of every method that can be planned; the others with their error."""
-    parts: dict[str, FloatArray] = {}
-    errors: dict[str, str] = {}
-    res = None
-    for m in METHODS:
-        try:
-            res = robustness(scenario, methods=(m,), progress=_safe_point)
-        except AntiswingError as e:
-            errors[m] = f"{type(e).__name__}: {e}"
-            continue
-        parts[m] = res.residual_swing_deg[m]
-    if res is None:
-        return None, errors
-    merged = RobustnessResult(
-        nominal_cable_length_m=res.nominal_cable_length_m,
-        errors_pct=res.errors_pct,
-        residual_swing_deg=parts,
-    )
-    return merged, errors
+    try:
+        res = robustness(scenario, progress=_safe_point)
+    except AntiswingError as e:  # no method can plan the scenario
+        return None, {m: f"{type(e).__name__}: {e}" for m in METHODS}
+    return res, dict(res.failed)
 
 
 def _section(key: str, title: str, body: str, note: str = "") -> str:
@@ -900,8 +887,8 @@ def build_report(
         learning = _empty("Learning error", f"paper: {pp}")
     sections.append(_section("learning", "Learning (paper)", _div(learning, PLOT_IDS["learning"])))
 
-    rob_errors: dict[str, str] = {}
     rob = robustness_result
+    rob_errors = {} if rob is None else dict(rob.failed)
     if rob is None:
         rob, rob_errors = _robustness(scenario)
     if rob is not None and rob.residual_swing_deg:
