@@ -112,7 +112,9 @@ def offshore_crane() -> Crane:
     deck, boom foot 1.5 m from the slew axis, main boom 12.0 m, knuckle offset 1.0 m, jib
     10.0 m; maximum outreach from the slew axis 20.5 m. These are of the size of the
     knuckle-boom offshore cranes of 15-25 m outreach that vendors list (for example the
-    knuckle-boom cranes of NOV, MacGregor and Palfinger Marine).
+    knuckle-boom cranes of NOV, MacGregor, Palfinger Marine, or Liebherr's RL-K ram-luffing
+    knuckle-boom cranes); no public datasheet giving the segment lengths was found, so these
+    are plausible values, not a product's.
 
     Limits (assumed, typical of hydraulic offshore cranes): slew over +-180 deg at up to
     12 deg/s (2 rpm) and 10 deg/s^2; boom [-30, 85] deg and jib [-150, 150] deg, each at up to
