@@ -12,11 +12,15 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
 from antiswing.errors import AntiswingError
+
+if TYPE_CHECKING:
+    from antiswing.robustness import RobustnessResult
+    from antiswing.scenario import Scenario
 
 __all__ = ["main"]
 
@@ -100,15 +104,21 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_robustness(args: argparse.Namespace) -> int:
-    from antiswing.export import atomic_write, figure_png
+def _robustness_study(sc: Scenario, quiet: bool) -> RobustnessResult:
+    """The robustness study with a progress bar on a terminal (none with ``--quiet``)."""
     from antiswing.progress import Progress
     from antiswing.robustness import robustness
+
+    with Progress("robustness", enabled=not quiet) as bar:
+        return robustness(sc, progress=bar.update)
+
+
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from antiswing.export import atomic_write, figure_png
     from antiswing.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
-    with Progress("robustness", enabled=not args.quiet) as bar:
-        res = robustness(sc, progress=bar.update)
+    res = _robustness_study(sc, args.quiet)
     png = figure_png(res.plot())
     out = _out_dir(args, sc.name)
     atomic_write(out / "robustness.json", (json.dumps(res.to_dict(), indent=2) + "\n").encode())
@@ -170,17 +180,14 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     from antiswing.planner import plan
-    from antiswing.progress import Progress
     from antiswing.report import write_report
-    from antiswing.robustness import robustness
     from antiswing.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
-    with Progress("robustness", enabled=not args.quiet) as bar:
-        try:
-            rob = robustness(sc, progress=bar.update)
-        except AntiswingError:
-            rob = None  # no method plans: the report says why, method by method
+    try:
+        rob: RobustnessResult | None = _robustness_study(sc, args.quiet)
+    except AntiswingError:
+        rob = None  # no method plans: the report says why, method by method
     validation = None
     if not args.no_validation:
         from antiswing.validation import validate
@@ -195,7 +202,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _robustness_csv(res: Any) -> str:
+def _robustness_csv(res: RobustnessResult) -> str:
     methods = list(res.residual_swing_deg)
     lines = ["error_pct," + ",".join(f"{m}_residual_swing_deg" for m in methods)]
     for i, e in enumerate(res.errors_pct):
