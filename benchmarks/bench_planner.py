@@ -27,12 +27,14 @@ import statistics
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
+from antiswing.errors import InfeasibleDurationError
 from antiswing.planner import METHODS, Method, plan, plan_line
 from antiswing.scenario import Scenario, load_scenario
 
@@ -104,9 +106,19 @@ def main() -> int:
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
 
+    # a method that needs a longer move (robust) is timed at its shortest feasible duration
+    scen: dict[str, Scenario] = {}
+    for m in METHODS:
+        try:
+            plan(sc, m)
+            scen[m] = sc
+        except InfeasibleDurationError as e:
+            scen[m] = replace(sc, duration=e.shortest_feasible_s)
+            print(f"  ({m}: {sc.duration:g} s is too short; timed at {e.shortest_feasible_s:g} s)")
+
     def ours(method: Method) -> Callable[[], object]:
         def run() -> object:
-            return plan(sc, method).joints_at(1000.0)
+            return plan(scen[method], method).joints_at(1000.0)
 
         return run
 
@@ -119,8 +131,8 @@ def main() -> int:
         medians[m] = median_ms(ours(m), args.repeats)
         ok = "ok" if medians[m] < GOAL_MS else "MISSED"
         # where the time goes: the plan alone, the 1 kHz resampling alone
-        p = plan(sc, m)
-        plan_only = median_ms(functools.partial(plan, sc, m), args.repeats)
+        p = plan(scen[m], m)
+        plan_only = median_ms(functools.partial(plan, scen[m], m), args.repeats)
         joints_only = median_ms(functools.partial(p.joints_at, 1000.0), args.repeats)
         print(
             f"  {m:<8} plan + joints_at(1 kHz): median {medians[m]:8.3f} ms over {args.repeats} "

@@ -57,7 +57,7 @@ _BASIS = (
 )
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(96)
 #: RK4 steps of the cable-length sensitivity equation (robust design).
-_SENSITIVITY_STEPS = 2000
+_SENSITIVITY_STEPS = 1000
 
 
 @dataclass(frozen=True, eq=False)
@@ -213,6 +213,7 @@ def solve_flat_move(
     scale = max(abs(distance), 1.0)
     resid = np.inf
     it = 0
+    sens_rows: FloatArray | None = None
 
     def conditions(c: FloatArray) -> FloatArray:
         th, thd, thdd = np.tensordot(c, basis, axes=1)
@@ -234,10 +235,14 @@ def solve_flat_move(
         dden = -np.sin(th - phi) * basis[:, 0]
         dsdd = -(dnum * den - num * dden) / den**2  # (nb, n)
         Jm = weights @ dsdd.T
-        if robust:  # the sensitivity rows by forward differences
-            h = 1e-7
-            rows = [(conditions(c + h * np.eye(nb)[j])[2:] - F[2:]) / h for j in range(nb)]
-            Jm = np.vstack([Jm, np.array(rows).T])
+        if robust:
+            # the sensitivity rows by forward differences; once the steps are small they
+            # change little, so they are kept (a chord iteration: fewer model evaluations)
+            if sens_rows is None or it <= 3:
+                h = 1e-7
+                cols = [(conditions(c + h * np.eye(nb)[j])[2:] - F[2:]) / h for j in range(nb)]
+                sens_rows = np.array(cols).T
+            Jm = np.vstack([Jm, sens_rows])
         step = np.linalg.lstsq(Jm, -F, rcond=None)[0]
         # damp the step so that the swing stays well inside (-pi/2, pi/2)
         while np.abs(c + step).sum() > 1.4 and np.abs(step).max() > 1e-12:
