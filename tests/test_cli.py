@@ -378,3 +378,18 @@ def test_subprocess_exit_code_and_stderr(tmp_path: Path) -> None:
     assert lines[0].startswith("antiswing: error: duration 1 s is too short")
     assert "Traceback" not in proc.stderr
     assert not out.exists()
+
+
+def test_python_dash_m_antiswing_and_version() -> None:
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "antiswing", "--version"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=60,
+    )
+    assert proc.returncode == 0
+    assert proc.stdout.startswith("antiswing ")

@@ -230,6 +230,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="antiswing",
         description="Swing-free TCP moves for knuckle-boom cranes: plan, export, validate.",
     )
+    from antiswing import __version__
+
+    parser.add_argument("--version", action="version", version=f"antiswing {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("fk", help="forward kinematics: TCP position (m) of joint angles (deg)")
