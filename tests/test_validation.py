@@ -92,3 +92,19 @@ def test_validate_refuses_a_bad_timestep(
     assert len(err) == 1
     assert "timestep" in err[0]
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["move.duration=3.5", "payload.damping=0.1"],  # damping acts on the cable's world angle
+        ["payload.gravity=5", "limits.max_accel=5", "move.duration=4"],  # MuJoCo uses g too
+    ],
+    ids=["damped", "low-gravity"],
+)
+def test_damped_and_other_gravity_plans_hold_in_mujoco(overrides: list[str]) -> None:
+    sc = load_scenario(PAPER, [*overrides, "planner.method=exact"])
+    d = validate(plan(sc)).to_dict()
+    assert d["swing_max_error_deg"] < 0.05
+    assert d["out_of_plane_max_deg"] < 0.05
+    assert d["residual_swing_deg"] < 0.05

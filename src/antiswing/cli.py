@@ -155,6 +155,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             payload_mass=sc.payload_mass,
             damping_ratio=sc.damping,
             timestep=args.timestep,
+            gravity=sc.gravity,
         )
     out = _out_dir(args, sc.name)
     atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())

@@ -137,7 +137,9 @@ def _unit(x: FloatArray) -> FloatArray:
     return np.asarray(x / np.linalg.norm(x))
 
 
-def swing_damping(cable_length: float, payload_mass: float, damping_ratio: float) -> float:
+def swing_damping(
+    cable_length: float, payload_mass: float, damping_ratio: float, gravity: float = GRAVITY
+) -> float:
     """Viscous swing damping of the ball joint, N m s/rad.
 
     The planar model ``l th'' + 2 zeta w0 l th' + s'' cos th + g sin th = 0`` with
@@ -151,13 +153,15 @@ def swing_damping(cable_length: float, payload_mass: float, damping_ratio: float
         ``m``, kg.
     damping_ratio : float
         ``zeta`` of the small-swing pendulum, dimensionless.
+    gravity : float
+        ``g``, m/s^2.
 
     Returns
     -------
     float
         ``2 zeta w0 m l^2``, N m s/rad.
     """
-    w0 = math.sqrt(GRAVITY / cable_length)
+    w0 = math.sqrt(gravity / cable_length)
     return 2.0 * damping_ratio * w0 * payload_mass * cable_length**2
 
 
@@ -202,6 +206,7 @@ def _mjcf(
     timestep: float,
     fixed_crane: bool,
     servo_kp: FloatArray | None,
+    gravity: float,
 ) -> str:
     n = crane.n_joints
     P = _chain_points(crane)
@@ -218,7 +223,7 @@ def _mjcf(
     r_gyr = payload_radius if payload_radius is not None else _POINT_RADIUS_PER_LENGTH * l
     inertia = 0.4 * payload_mass * r_gyr**2  # solid sphere about its centre, kg m^2
     r_cable = min(0.2 * r_link, 0.1 * r_vis)
-    b = swing_damping(l, payload_mass, damping_ratio)
+    b = swing_damping(l, payload_mass, damping_ratio, gravity)
 
     z_floor = min(0.0, float(P[:, 2].min()))
     base = P[0]
@@ -245,7 +250,7 @@ def _mjcf(
         "stiff mode needs implicit damping: the swing damping acts on the two swing DOFs "
         "only. -->"
     )
-    add(f'  <option timestep="{_f(timestep)}" integrator="RK4" gravity="0 0 {_f(-GRAVITY)}">')
+    add(f'  <option timestep="{_f(timestep)}" integrator="RK4" gravity="0 0 {_f(-gravity)}">')
     add('    <flag contact="disable" energy="enable"/>')
     add("  </option>")
     add("  <visual>")
@@ -374,6 +379,7 @@ def build_mjcf(
     payload_radius: float | None = None,
     timestep: float = 1e-3,
     fixed_crane: bool = False,
+    gravity: float = GRAVITY,
 ) -> str:
     """MJCF model of ``crane`` with a payload hung from its TCP, generated from its screws.
 
@@ -388,7 +394,7 @@ def build_mjcf(
     The payload body ``"payload"`` hangs from the TCP on the ball joint ``"payload"``: a point-like
     mass ``payload_mass`` at ``cable_length`` below the TCP (site ``"payload"``) on a massless
     rigid cable (a visual geom). Nothing collides (``contype = conaffinity = 0``, contacts
-    disabled). Gravity is ``-9.81 z``; the integrator is RK4 (see the comment in the MJCF).
+    disabled). Gravity is ``-gravity z``; the integrator is RK4 (see the comment in the MJCF).
 
     For MuJoCo's viewer (``python -m mujoco.viewer --mjcf=crane.xml``) the model has a floor, a
     light, a camera ``"overview"`` that frames the upper half of the sphere of radius (chain
@@ -421,6 +427,8 @@ def build_mjcf(
     fixed_crane : bool
         If True, the crane bodies get no joints: the crane is welded at its home configuration
         and the payload's ball joint is the only joint (a pendulum on a crane held still).
+    gravity : float
+        ``g``, m/s^2 (default 9.81).
 
     Returns
     -------
@@ -435,7 +443,10 @@ def build_mjcf(
         raise ValueError(f"the crane joint name {PAYLOAD_JOINT!r} is taken by the payload")
     if not (math.isfinite(timestep) and timestep > 0):
         raise ValueError(f"timestep must be a finite time > 0 s, got {timestep}")
+    if not (math.isfinite(gravity) and gravity > 0):
+        raise ValueError(f"gravity must be a finite acceleration > 0 m/s^2, got {gravity}")
     kwargs: dict[str, Any] = dict(
+        gravity=gravity,
         cable_length=cable_length,
         payload_mass=payload_mass,
         damping_ratio=damping_ratio,
@@ -640,6 +651,28 @@ def _warnings(data: mujoco.MjData) -> int:
     return sum(int(data.warning[w].number) for w in _BAD_WARNINGS)
 
 
+def _dashpot(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    b: float,
+    tcp_site: int,
+    pay_site: int,
+    buf: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+) -> FloatArray:
+    """Generalized force (nv,) of the swing dashpot ``F = -b (v_pay - v_tcp)_perp`` on the
+    payload and ``-F`` on the TCP (the planar model's ``2 zeta w0 l th'`` term, times ``m``)."""
+    jp, jt, vp, vt = buf
+    mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, pay_site, vp, 0)
+    mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, tcp_site, vt, 0)
+    d = data.site_xpos[pay_site] - data.site_xpos[tcp_site]
+    dv = vp[3:] - vt[3:]
+    dv_perp = dv - d * (d @ dv) / (d @ d)
+    F = -b * dv_perp
+    mujoco.mj_jacSite(model, data, jp, None, pay_site)
+    mujoco.mj_jacSite(model, data, jt, None, tcp_site)
+    return np.asarray((jp - jt).T @ F)
+
+
 def simulate(
     crane: Crane,
     t: ArrayLike,
@@ -657,6 +690,7 @@ def simulate(
     payload_radius: float | None = None,
     tracking_bandwidth: float = 50.0,
     tcp_tolerance: float = 1e-3,
+    gravity: float = GRAVITY,
 ) -> MultibodyResult:
     """Drive the MuJoCo model of ``crane`` along joint references; the payload swings freely.
 
@@ -738,9 +772,15 @@ def simulate(
             damping_ratio=damping_ratio,
             payload_radius=payload_radius,
             timestep=timestep,
+            gravity=gravity,
         )
     )
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_ACTUATION)
+    # The planar model's damping acts on the cable's angle from the vertical (its world rate),
+    # not on the ball joint's rate relative to the moving jib: apply it as a dashpot force pair
+    # F = -2 zeta w0 m (v_payload - v_tcp)_perp on the payload and -F on the TCP, each step.
+    b_lin = 2.0 * damping_ratio * math.sqrt(gravity / cable_length) * payload_mass
+    model.dof_damping[:] = 0.0
     data = mujoco.MjData(model)
 
     qadr = np.array([int(model.joint(nm).qposadr[0]) for nm in crane.joint_names])
@@ -780,6 +820,7 @@ def simulate(
     kp = tracking_bandwidth**2
     kd = 2.0 * tracking_bandwidth
     nv = model.nv
+    jac_buf = (np.zeros((3, nv)), np.zeros((3, nv)), np.zeros(6), np.zeros(6))
     Mfull = np.zeros((nv, nv))
     ix_cc = np.ix_(cdof, cdof)
     ix_cp = np.ix_(cdof, pdof)
@@ -812,9 +853,12 @@ def simulate(
             check_interrupt()  # a safe point for the CLI's Ctrl-C
         mujoco.mj_fullM(model, data, Mfull)
         c = data.qfrc_bias - data.qfrc_passive
+        # the payload gets the dashpot force; the crane's prescribed motion absorbs the rest
+        tau_p = _dashpot(model, data, b_lin, tcp_site, pay_site, jac_buf)[pdof] if b_lin else 0.0
         a_c = qdd_ref[k] + kp * (q_ref[k] - data.qpos[qadr]) + kd * (qd_ref[k] - data.qvel[cdof])
-        a_p = np.linalg.solve(Mfull[ix_pp], -c[pdof] - Mfull[ix_pc] @ a_c)
+        a_p = np.linalg.solve(Mfull[ix_pp], tau_p - c[pdof] - Mfull[ix_pc] @ a_c)
         data.qfrc_applied[cdof] = Mfull[ix_cc] @ a_c + Mfull[ix_cp] @ a_p + c[cdof]
+        data.qfrc_applied[pdof] = tau_p
         mujoco.mj_step(model, data)
         if _warnings(data) > warn0:
             raise diverged(k + 1, "MuJoCo reported a bad qacc, qpos or qvel and reset the state")

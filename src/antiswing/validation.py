@@ -169,6 +169,7 @@ def validate(
         line_direction=sc.direction,
         settle_time=settle,
         timestep=timestep,
+        gravity=sc.gravity,
     )
     ln = plan.line
     t_model = np.concatenate([ln.t, ln.t_hold[1:]])
