@@ -393,3 +393,35 @@ def test_python_dash_m_antiswing_and_version() -> None:
     )
     assert proc.returncode == 0
     assert proc.stdout.startswith("antiswing ")
+
+
+def test_plan_succeeds_when_only_the_figures_quintic_breaks_a_limit(tmp_path: Path) -> None:
+    """The quintic drawn beside the plan in Fig. 7 is left out if it breaks a joint limit."""
+    scen = tmp_path / "slow.toml"
+    scen.write_text(
+        "[crane]\n"
+        "w = [[0, 0, -1], [0, 1, 0], [0, 1, 0]]\n"
+        "p = [[0, 0, 0], [-0.35, 0, 0.83], [-0.35, 0, 1.99]]\n"
+        "tcp = [-2.62, 0, 2.24]\n"
+        "q_min_deg = [-180, -90, -160]\n"
+        "q_max_deg = [180, 110, 160]\n"
+        "qd_max_deg_s = [70, 70, 70]\n"  # the quintic needs 74.7 deg/s, exact 62.3
+        "qdd_max_deg_s2 = [600, 600, 600]\n"
+    )
+    out = tmp_path / "out"
+    assert main(["plan", str(scen), "--method", "quintic", "--out", str(out), "--quiet"]) == 2
+    assert not out.exists()
+    assert main(["plan", str(scen), "--method", "exact", "--out", str(out), "--quiet"]) == 0
+    assert (out / "fig7_motion.png").exists()
+
+
+def test_validate_refuses_a_directory_for_mjcf_and_writes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "val"
+    code = main(
+        ["validate", PAPER, "--method", "exact", "--out", str(out), "--mjcf", str(tmp_path)]
+    )
+    assert code == 2
+    assert "directory" in capsys.readouterr().err
+    assert not out.exists()

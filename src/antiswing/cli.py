@@ -7,6 +7,7 @@ limit, a diverging learning) prints one line on stderr and exits with code 2; no
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -89,7 +90,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     sc = load_scenario(args.scenario, args.set or [])
     p = plan(sc, args.method)
-    baseline = plan(sc, "quintic") if not args.no_figures and p.method != "quintic" else None
+    baseline = None
+    if not args.no_figures and p.method != "quintic":
+        try:  # the plain quintic, drawn beside the plan in Fig. 7
+            baseline = plan(sc, "quintic")
+        except AntiswingError:
+            baseline = None  # e.g. the quintic breaks a joint limit that the plan meets
     files = render_outputs(p, formats=args.format, baseline=baseline, figures=not args.no_figures)
     out = _out_dir(args, sc.name)
     write_outputs(files, out)
@@ -158,16 +164,21 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             gravity=sc.gravity,
         )
     out = _out_dir(args, sc.name)
-    atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
-    atomic_write(out / "fig10_validation.png", png)
-    if mjcf is not None:
-        atomic_write(Path(args.mjcf), mjcf.encode())
-    if args.video:
-        from antiswing.multibody import render_video
+    for flag, path in (("--mjcf", args.mjcf), ("--video", args.video)):
+        if path and Path(path).is_dir():
+            raise AntiswingError(f"{flag} takes a file name, {path!r} is a directory")
+    if args.video:  # rendered first (to a temporary name, then renamed): nothing else is
+        from antiswing.multibody import render_video  # written if it fails
 
         # without antiswing (the plain quintic) first, then the planned move
-        shown = [validate(plan(sc, "quintic"), timestep=args.timestep).sim, res.sim]
+        shown = [res.sim]
+        with contextlib.suppress(AntiswingError):  # if the quintic breaks a limit: the plan alone
+            shown.insert(0, validate(plan(sc, "quintic"), timestep=args.timestep).sim)
         render_video(sc.crane, shown, Path(args.video), fps=20.0, tail=3.0)
+    if mjcf is not None:
+        atomic_write(Path(args.mjcf), mjcf.encode())
+    atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
+    atomic_write(out / "fig10_validation.png", png)
     if not args.quiet:
         print(
             f"{sc.name}, method {p.method}: TCP error {doc['tcp_max_error_m'] * 1e3:.4f} mm, "

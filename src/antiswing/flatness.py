@@ -71,8 +71,8 @@ class FlatMove:
         Displacement ``p``, m.
     duration : float
         Duration ``T``, s.
-    coefficients : ndarray, shape (2,)
-        ``(c1, c2)``, rad.
+    coefficients : ndarray, shape (2,) or (4,)
+        ``(c1, c2)``, rad, or ``(c1, .., c4)`` for the robust design.
     residual : float
         ``max(|s'(T)| (m/s), |s(T) - p| (m))`` from the quadrature at the solution.
     iterations : int
@@ -228,7 +228,7 @@ def solve_flat_move(
         den = np.cos(th - phi)
         F = conditions(c)
         resid = float(np.abs(F).max())
-        if resid <= tol * scale:
+        if resid <= tol * scale or not np.all(np.isfinite(F)):
             break
         # d sdd / d c_k = -(dnum_k den - num dden_k) / den^2
         dnum = l * basis[:, 2] + cdamp * basis[:, 1] + g * np.cos(th) * basis[:, 0]
@@ -243,6 +243,9 @@ def solve_flat_move(
                 cols = [(conditions(c + h * np.eye(nb)[j])[2:] - F[2:]) / h for j in range(nb)]
                 sens_rows = np.array(cols).T
             Jm = np.vstack([Jm, sens_rows])
+        if not np.all(np.isfinite(Jm)):
+            resid = math.inf
+            break
         step = np.linalg.lstsq(Jm, -F, rcond=None)[0]
         # damp the step so that the swing stays well inside (-pi/2, pi/2)
         while np.abs(c + step).sum() > 1.4 and np.abs(step).max() > 1e-12:

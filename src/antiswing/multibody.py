@@ -71,7 +71,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicHermiteSpline
 
-from antiswing.errors import SimulationDivergedError
+from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.kinematics import Crane, tcp_position
 from antiswing.progress import check_interrupt
 
@@ -116,8 +116,11 @@ _BAD_WARNINGS = (
 )
 
 
-class RenderingUnavailableError(RuntimeError):
-    """Offscreen rendering is not possible here: no OpenGL backend, or no ``imageio``."""
+class RenderingUnavailableError(AntiswingError, RuntimeError):
+    """Offscreen rendering is not possible here: no OpenGL backend, or no ``imageio``.
+
+    An :class:`~antiswing.errors.AntiswingError`, so the CLI reports it in one line (exit 2).
+    """
 
 
 # ----------------------------------------------------------------------------------------------

@@ -25,7 +25,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.antiswing import AntiswingGains, _sdd_a
-from antiswing.errors import SimulationDivergedError
+from antiswing.errors import AntiswingError, SimulationDivergedError
 
 __all__ = ["G", "LineSimulation", "Pendulum", "simulate_line"]
 
@@ -33,6 +33,8 @@ FloatArray = NDArray[np.float64]
 
 #: Standard gravity used unless a scenario sets another, m/s^2.
 G = 9.81
+#: Most RK4 steps one simulation may take (its state history then takes 200 MB).
+MAX_STEPS = 5_000_000
 
 
 @dataclass(frozen=True)
@@ -240,6 +242,11 @@ def simulate_line(
     sh = np.ascontiguousarray(sdd_half, dtype=float)
     if sh.ndim != 1 or sh.size < 3 or sh.size % 2 == 0:
         raise ValueError("sdd_half must be a 1-D array of odd length >= 3 (samples at dt/2)")
+    if sh.size > 2 * MAX_STEPS + 1:
+        raise AntiswingError(
+            f"the swing simulation would need {(sh.size - 1) // 2:,} steps, more than "
+            f"{MAX_STEPS:,}: the move is too long for its cable's swing period or output rate"
+        )
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a finite step > 0 s, got {dt}")
     x = np.ascontiguousarray(x0, dtype=float).reshape(4)

@@ -195,8 +195,16 @@ class LinePlan:
         return float(np.abs(self.theta_hold).max())
 
 
-def _grid(duration: float, rate_hz: float | None) -> tuple[float, int]:
-    step = MAX_STEP if rate_hz is None else min(MAX_STEP, 1.0 / rate_hz)
+def _grid(problem: LineProblem, rate_hz: float | None) -> tuple[float, int]:
+    """Step (s) and number of steps over ``T_f``: at most 1 ms, the output period, ``T_f / 200``
+    and a pendulum period / 200; for ``paper`` also within RK4's stability for its closed loop."""
+    duration = problem.duration
+    step = min(MAX_STEP, duration / 200.0, problem.pendulum.damped_period / 200.0)
+    if rate_hz is not None:
+        step = min(step, 1.0 / rate_hz)
+    gn, p = problem.gains, problem.pendulum
+    stiff = abs(gn.gamma) * (abs(gn.alpha) + abs(gn.beta) / p.cable_length) + p.omega0
+    step = min(step, 0.5 / stiff)
     n = math.ceil(duration / step - 1e-9)
     return duration / n, n
 
@@ -259,7 +267,7 @@ def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -
         p = problem.pendulum
         prof = ShapedProfile(ref, make_shaper(method, p.omega0, p.damping_ratio))
     end = float(prof.duration)
-    dt, _ = _grid(problem.duration, rate_hz)
+    dt, _ = _grid(problem, rate_hz)
     n = math.ceil(end / dt - 1e-9)
     sdd = prof.evaluate(_half_times(dt, n)).sdd
     return _open_loop(method, problem, sdd, dt, end)
@@ -267,7 +275,7 @@ def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -
 
 def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     pend, T = problem.pendulum, problem.duration
-    dt, n = _grid(T, rate_hz)
+    dt, n = _grid(problem, rate_hz)
     th = _half_times(dt, n)
 
     # the reference is linear in its displacement: sample the unit profile once
@@ -341,7 +349,7 @@ def _plan_exact_unchecked(
             f"design did not converge (residual {move.residual:.3g})",
             math.nan,
         )
-    dt, n = _grid(problem.duration, rate_hz)
+    dt, n = _grid(problem, rate_hz)
     sdd = move.acceleration(_half_times(dt, n))
     return _open_loop(method, problem, sdd, dt, problem.duration)
 

@@ -62,6 +62,11 @@ _NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}")
 #: Largest move duration (s), cable length (m) and output rate (Hz) a scenario may ask for.
 MAX_DURATION_S = 600.0
 MAX_CABLE_M = 200.0
+#: Smallest move duration (s), cable length (m) and gravity (m/s^2): below them the fixed-step
+#: swing model would need absurdly small steps (or, for gravity, absurdly long horizons).
+MIN_DURATION_S = 0.05
+MIN_CABLE_M = 0.01
+MIN_GRAVITY = 0.5
 MAX_RATE_HZ = 2000.0
 #: Largest magnitude of an entry of a vector key (directions, angles, crane geometry).
 MAX_VECTOR_ENTRY = 1e6
@@ -358,11 +363,15 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
             f"up to {MAX_ELEVATION_DEG:g} deg (hoisting is not modelled)"
         )
     distance = _need(d, "move.distance", lo=0.0, hi=1e4, unit="m")
-    duration = _need(d, "move.duration", lo=0.0, hi=MAX_DURATION_S, unit="s")
-    cable = _need(d, "payload.cable_length", lo=0.0, hi=MAX_CABLE_M, unit="m")
+    duration = _need(
+        d, "move.duration", lo=MIN_DURATION_S, lo_open=False, hi=MAX_DURATION_S, unit="s"
+    )
+    cable = _need(
+        d, "payload.cable_length", lo=MIN_CABLE_M, lo_open=False, hi=MAX_CABLE_M, unit="m"
+    )
     damping = _need(d, "payload.damping", lo=0.0, lo_open=False, hi=0.99)
     mass = _need(d, "payload.mass", lo=0.0, hi=1e7, unit="kg")
-    gravity = _need(d, "payload.gravity", lo=0.0, hi=100.0, unit="m/s^2")
+    gravity = _need(d, "payload.gravity", lo=MIN_GRAVITY, lo_open=False, hi=100.0, unit="m/s^2")
     method = d["planner"]["method"]
     if method not in METHODS:
         raise ScenarioError(f"planner.method must be one of {', '.join(METHODS)}, got {method!r}")
