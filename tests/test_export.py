@@ -25,7 +25,7 @@ from antiswing.kinematics import tcp_position
 from antiswing.planner import Plan, plan
 from antiswing.scenario import load_scenario
 
-PAPER = "examples/paper.toml"
+PAPER = str(Path(__file__).resolve().parents[1] / "examples" / "paper.toml")
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,6 @@ import copy
 import io
 import json
 import math
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +24,7 @@ from hypothesis import strategies as st
 
 from antiswing.cli import main
 from antiswing.errors import AntiswingError
-from antiswing.scenario import DEFAULTS, scenario_from_dict
+from antiswing.scenario import scenario_from_dict
 
 LOADER_CASES = 6000
 CLI_CASES = 4000
@@ -238,9 +237,9 @@ argument = st.one_of(
 commands = st.sampled_from(["fk", "ik", "plan", "robustness", "validate", "bogus", ""])
 
 
-def test_fuzz_cli(capsys: pytest.CaptureFixture[str]) -> None:
+def test_fuzz_cli(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     tally = Tally()
-    tmp = Path(tempfile.mkdtemp(prefix="antiswing-fuzz-"))
+    tmp = tmp_path
     scen = tmp / "scen.toml"
 
     @settings(
@@ -301,8 +300,3 @@ def test_fuzz_cli(capsys: pytest.CaptureFixture[str]) -> None:
     assert tally.cases >= CLI_CASES
     assert tally.ok >= 20  # enough runs get through to check their output files
     assert not tally.crashes, tally.crashes[:3]
-
-
-def test_fuzz_counts_reach_ten_thousand() -> None:
-    assert LOADER_CASES + CLI_CASES >= 10_000
-    assert set(DEFAULTS) >= {"move", "payload", "planner"}

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -35,7 +36,7 @@ from antiswing.planner import (
 from antiswing.scenario import Scenario, load_scenario, scenario_from_dict
 
 FloatArray = NDArray[np.float64]
-PAPER = "examples/paper.toml"
+PAPER = str(Path(__file__).resolve().parents[1] / "examples" / "paper.toml")
 POSITION_TOL_M = 1e-3
 SPEED_TOL_M_S = 1e-3
 SWING_TOL_DEG = 0.01

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from antiswing.planner import METHODS, plan, plan_line
 from antiswing.robustness import RobustnessResult, replay_residual_swing, robustness
 from antiswing.scenario import load_scenario
 
-PAPER = "examples/paper.toml"
+PAPER = str(Path(__file__).resolve().parents[1] / "examples" / "paper.toml")
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ from antiswing.errors import ScenarioError
 from antiswing.kinematics import tcp_position
 from antiswing.scenario import apply_override, load_scenario, scenario_from_dict
 
-PAPER = "examples/paper.toml"
+PAPER = str(Path(__file__).resolve().parents[1] / "examples" / "paper.toml")
 
 #: The paper's crane written out as a crane table (geometry.md), to compare with the preset.
 PAPER_CRANE_TABLE: dict[str, Any] = {

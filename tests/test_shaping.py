@@ -11,6 +11,7 @@ profile's acceleration, and check it by integrating the linear model with scipy.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,7 +25,7 @@ from antiswing.shaping import ShapedProfile, Shaper, make_shaper
 from antiswing.trajectory import Cycloidal, Quintic
 
 FloatArray = NDArray[np.float64]
-PAPER = "examples/paper.toml"
+PAPER = str(Path(__file__).resolve().parents[1] / "examples" / "paper.toml")
 
 
 def test_zv_impulses_for_an_undamped_mode() -> None:

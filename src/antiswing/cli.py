@@ -49,8 +49,10 @@ def _floats(values: Sequence[str], n: int, what: str) -> list[float]:
         out = [float(v) for v in values]
     except ValueError:
         raise AntiswingError(f"{what} takes {n} numbers, got {' '.join(values)!r}") from None
-    if not all(np.isfinite(out)):
-        raise AntiswingError(f"{what} takes {n} finite numbers, got {' '.join(values)!r}")
+    if not all(np.isfinite(out)) or max(abs(x) for x in out) > 1e6:
+        raise AntiswingError(
+            f"{what} takes {n} finite numbers of magnitude at most 1e6, got {' '.join(values)!r}"
+        )
     return out
 
 

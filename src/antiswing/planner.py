@@ -369,9 +369,16 @@ def shortest_feasible_duration(
 
     Found by bisection.
 
+    Raises
+    ------
+    ValueError
+        If ``method`` is not one of :data:`FLAT_METHODS` (the others take any duration).
+
     Feasible means: no reversal (``s' >= 0``), ``|s''|`` within the limit, swing below 60 deg.
     Joint limits are checked by :func:`plan` on top of this.
     """
+    if method not in FLAT_METHODS:
+        raise ValueError(f"shortest_feasible_duration is for {FLAT_METHODS}, not {method!r}")
     hi = max(problem.duration, 0.1)
     while not _exact_feasible(problem, hi, method):
         hi *= 2.0
@@ -454,7 +461,7 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
 class PlanMetrics:
     """What a plan achieves; the definitions are in ``docs/metrics.md``. SI units, angles in deg."""
 
-    method: str
+    method: Method
     success: bool
     message: str
     cable_length_m: float

@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 
 from antiswing.cranes import paper_crane
-from antiswing.errors import AntiswingError
+from antiswing.errors import AntiswingError, UnreachableError
 from antiswing.export import atomic_write
-from antiswing.kinematics import ik, ik_all, tcp_position
+from antiswing.kinematics import ik, ik_all, ik_path, tcp_position
 from antiswing.payload import Pendulum
 from antiswing.planner import METHODS, LineProblem, plan, plan_line, shortest_feasible_duration
 from antiswing.robustness import robustness
@@ -36,25 +36,37 @@ def _fmt(v: Sequence[float] | np.ndarray[Any, Any], nd: int = 3) -> str:
     return "(" + ", ".join(f"{x:.{nd}f}" for x in v) + ")"
 
 
-def _line_reach(direction: Sequence[float]) -> tuple[float, float, float]:
-    """Closest approach of the line r_A + s u (0 <= s <= 3) to the slew axis, and how far
-    outside the workspace it gets (m; <= 0 means inside), and where (s, m)."""
+def _line_reach(direction: Sequence[float]) -> tuple[float, float, float, float]:
+    """The line r_A + s u, 0 <= s <= 3 m: its closest approach to the slew axis (m); how far
+    outside the workspace it gets on the IK branch of q_A (m, 0 if never); where (s, m); and
+    how far outside the workspace of every branch together it gets (m, 0 if never)."""
     crane = paper_crane()
-    r_a = tcp_position(crane, np.radians(Q_A_DEG))
+    q_a = np.radians(Q_A_DEG)
+    r_a = tcp_position(crane, q_a)
     u = np.asarray(direction, dtype=float)
     u = u / np.linalg.norm(u)
     s = np.linspace(0.0, 3.0, 3001)
     pts = r_a + s[:, None] * u
     rho = np.hypot(pts[:, 0], pts[:, 1])
-    worst, where = -np.inf, 0.0
+    branch, where = 0.0, 0.0
+    for k in range(1, s.size):
+        try:
+            ik_path(crane, pts[: k + 1], q_a)
+        except UnreachableError as e:
+            if e.distance_outside > branch:
+                branch, where = e.distance_outside, float(s[k])
+    anywhere = 0.0
     for k in range(s.size):
         try:
             ik_all(crane, pts[k])
-        except AntiswingError as e:
-            d = float(getattr(e, "distance_outside", 0.0))
-            if d > worst:
-                worst, where = d, float(s[k])
-    return float(rho.min()), float(worst), where
+        except UnreachableError as e:
+            anywhere = max(anywhere, e.distance_outside)
+    return float(rho.min()), branch, where, anywhere
+
+
+def _q_close(q_deg: Sequence[float]) -> bool:
+    """Within 0.06 deg per joint of the paper's q_B (its printed rounding plus r_A's)."""
+    return bool(np.abs(np.asarray(q_deg) - np.array(PAPER_Q_B_DEG)).max() < 0.06)
 
 
 def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
@@ -65,8 +77,8 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
     du = np.array([-3.0, 6.0, 0.0]) / math.sqrt(5)
     q_b = np.degrees(ik(crane, r_a + du, q_a))
     q_b_err = np.abs(q_b - np.array(PAPER_Q_B_DEG))
-    rho_p, out_p, where_p = _line_reach((3.0, 6.0, 0.0))
-    rho_c, out_c, _ = _line_reach((-3.0, 6.0, 0.0))
+    rho_p, out_p, where_p, any_p = _line_reach((3.0, 6.0, 0.0))
+    rho_c, out_c, _, _ = _line_reach((-3.0, 6.0, 0.0))
     try:
         q_b_printed = _fmt(
             np.degrees(ik(crane, r_a + np.array([3.0, 6.0, 0.0]) / math.sqrt(5), q_a)), 2
@@ -111,7 +123,7 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
             _fmt(PAPER_Q_B_DEG, 2) + " deg with dx = +3/sqrt 5",
             f"{_fmt(q_b, 3)} deg with dx = -3/sqrt 5 (max diff {q_b_err.max():.3f} deg); "
             f"with dx = +3/sqrt 5: {q_b_printed}",
-            "agrees only with dx = -3/sqrt 5",
+            ("agrees only with dx = -3/sqrt 5" if q_b_err.max() < 0.06 else "**disagrees**"),
         ),
         (
             "plain quintic: +-45 deg swing lasting forever",
@@ -152,7 +164,10 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
             + " deg; exact method ends at "
             + _fmt(plans["exact"].metrics.joints["q_end_deg"], 2)
             + " deg",
-            "exact agrees; the paper's method **disagrees**",
+            "; ".join(
+                f"{m} {yes(_q_close(plans[m].metrics.joints['q_end_deg']))}"
+                for m in ("exact", "paper")
+            ),
         ),
     ]
     lines = [
@@ -173,19 +188,24 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
         "## Notes",
         "",
         "- **The sign of the move.** The printed move is (+3, 6, 0)/sqrt(5). Its straight line "
-        f"passes {rho_p:.3f} m from the slew axis and leaves the workspace by up to "
-        f"{max(out_p, 0.0):.3f} m (at s = {where_p:.2f} m). The corrected line "
+        f"passes {rho_p:.3f} m from the slew axis; followed from q_A it leaves the workspace by "
+        f"up to {out_p:.3f} m (at s = {where_p:.2f} m), and even a slew over the top to the "
+        f"other IK branch leaves {any_p:.3f} m unreachable. The corrected line "
         f"(-3, 6, 0)/sqrt(5) stays {rho_c:.3f} m or more from the axis, "
         + ("never leaves the workspace" if out_c <= 0 else f"leaves it by {out_c:.3g} m")
         + " and ends at the paper's q_B.",
         "- **The +-45 deg swing.** No cable length from 0.1 m to 10 m gives a +-45 deg residual "
-        f"swing for this quintic (3 m in 3 s, peak 1.92 m/s^2); the most is "
-        f"{resid_a[i_max]:.2f} deg at l = {lengths[i_max]:g} m (on the grid of the table below); "
+        f"swing for this quintic ({sc.distance:g} m in {sc.duration:g} s, peak "
+        f"{pq.peak_tcp_accel_m_s2:.2f} m/s^2); the most is "
+        f"{resid_a[i_max]:.2f} deg at l = {lengths[i_max]:g} m (of the lengths in the table "
+        "below); "
         f"the largest swing during the motion at l = {l0:g} m is {pq.max_swing_deg:.2f} deg.",
-        "- **Why the paper's method misses the target.** With gamma = 0.3 the antiswing term "
+        f"- **Why the paper's method misses the target.** With gamma = {sc.gains.gamma:g} the "
+        "antiswing term "
         "cancels most of the reference's motion, so the learning must raise p_r far above p_d "
-        f"(to {hist.p_r_m[-1]:.1f} m for a 3 m move). The error shrinks by a factor of about "
-        f"{slope:.2f} per iteration at eta = 3.5, so 11 iterations leave "
+        f"(to {hist.p_r_m[-1]:.1f} m for a {sc.distance:g} m move). The error shrinks by a "
+        f"factor of about {slope:.2f} per iteration at eta = {sc.learning.eta:g}, so "
+        f"{sc.learning.iterations} iterations leave "
         f"{hist.errors_m[-1]:.3f} m. The TCP is still moving at T_f, reverses (s' down to "
         f"{pp.min_tcp_speed_m_s:.3f} m/s), and the antiswing term keeps acting after T_f. "
         "The identity sigma = C exp(-beta t / l) that the paper uses holds only for gamma = 1 "
@@ -236,9 +256,9 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
         "",
         "## Residual swing of the plain quintic against cable length",
         "",
-        "| l m | " + " | ".join(f"{x:g}" for x in lengths[::4]) + " |",
-        "| --- | " + " | ".join("---" for _ in lengths[::4]) + " |",
-        "| residual deg | " + " | ".join(f"{x:.1f}" for x in resid_a[::4]) + " |",
+        "| cable length l, m | residual swing, deg |",
+        "| --- | --- |",
+        *(f"| {x:g} | {r:.2f} |" for x, r in zip(lengths, resid_a, strict=True)),
         "",
     ]
     return "\n".join(lines)
