@@ -88,7 +88,7 @@ def test_paper_method_reproduces_eqs_17_to_24(length: float) -> None:
     np.testing.assert_allclose(lp.sd[k], second.y[1], atol=1e-6)
     np.testing.assert_allclose(lp.theta[k], second.y[2], atol=1e-7)
     # s(T_f) of the final run: the next learning error the paper would plot
-    assert lp.at(T)[0] == pytest.approx(float(first.y[0, -1]), abs=1e-6)
+    assert lp.at(T).s == pytest.approx(float(first.y[0, -1]), abs=1e-6)
 
 
 def test_paper_learning_errors_shrink_as_in_fig_8() -> None:

@@ -61,6 +61,7 @@ __all__ = [
     "METHODS",
     "LinePlan",
     "LineProblem",
+    "LineState",
     "Method",
     "Plan",
     "PlanMetrics",
@@ -141,6 +142,17 @@ class LineProblem:
         return self.pendulum.g if self.max_accel is None else float(self.max_accel)
 
 
+@dataclass(frozen=True)
+class LineState:
+    """One sample of a line plan: time ``t`` (s), TCP position ``s`` (m) and speed ``sd``
+    (m/s) along the line, swing ``theta`` (rad)."""
+
+    t: float
+    s: float
+    sd: float
+    theta: float
+
+
 @dataclass(frozen=True, eq=False)
 class LinePlan:
     """A planned move along the line (shapes: ``N`` grid samples from 0 to ``motion_end_s``).
@@ -184,10 +196,12 @@ class LinePlan:
     sdd_half: FloatArray
     came_to_rest: bool = True
 
-    def at(self, time_s: float) -> tuple[float, float, float]:
-        """``(s, s', th)`` at a grid-aligned time (nearest grid sample, clipped to the plan)."""
+    def at(self, time_s: float) -> LineState:
+        """The state at a grid-aligned time (nearest grid sample, clipped to the plan)."""
         k = int(np.clip(round(time_s / self.dt), 0, self.t.size - 1))
-        return float(self.s[k]), float(self.sd[k]), float(self.theta[k])
+        return LineState(
+            float(self.t[k]), float(self.s[k]), float(self.sd[k]), float(self.theta[k])
+        )
 
     @property
     def residual_swing(self) -> float:
@@ -608,7 +622,8 @@ def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
 def line_metrics(lp: LinePlan) -> dict[str, float]:
     """Scalar metrics of a line plan (see ``docs/metrics.md``)."""
     pb = lp.problem
-    s_tf, sd_tf, th_tf = lp.at(pb.duration)
+    at_tf = lp.at(pb.duration)
+    s_tf, sd_tf, th_tf = at_tf.s, at_tf.sd, at_tf.theta
     return {
         "motion_end_s": lp.motion_end_s,
         "final_position_error_m": abs(s_tf - pb.distance),
