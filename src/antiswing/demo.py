@@ -7,13 +7,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from antiswing.errors import AntiswingError
+from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.export import figure_png, render_outputs, write_outputs
 from antiswing.planner import METHODS, Plan, plan
 from antiswing.scenario import load_scenario
@@ -67,11 +69,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         sc = load_scenario(args.scenario)
-        plans, failed = [], {}
+        plans, failed, longer = [], {}, []
         for m in METHODS:
             try:
                 plans.append(plan(sc, m))
-            except AntiswingError as err:  # e.g. robust needs a longer duration
+            except InfeasibleDurationError as err:  # e.g. robust needs a longer move
+                failed[m] = str(err)
+                if math.isfinite(err.shortest_feasible_s):
+                    longer.append(plan(replace(sc, duration=err.shortest_feasible_s), m))
+            except AntiswingError as err:
                 failed[m] = str(err)
         if not plans:
             raise AntiswingError("no method could plan the scenario")
@@ -96,6 +102,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{p.method}: {p.message}")
     for m, why in failed.items():
         print(f"{m}: not planned: {why}")
+    for p in longer:
+        print(f"\n{p.method} at its shortest feasible duration, {p.scenario.duration:g} s:")
+        print(comparison_table([p]))
     print("\nMuJoCo check (the paper's Fig. 10): joint references driven in a multibody model")
     print(validation_table(plans, out))
     print(
