@@ -43,11 +43,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antiswing.antiswing import AntiswingGains
-from antiswing.errors import InfeasibleDurationError, LimitViolationError
+from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
 from antiswing.flatness import solve_flat_move
 from antiswing.kinematics import JointTrajectory, joint_trajectory
 from antiswing.learning import LearningHistory, LearningParams, learn_displacement
-from antiswing.payload import LineSimulation, Pendulum, simulate_line
+from antiswing.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
 from antiswing.shaping import ShapedProfile, make_shaper
 from antiswing.trajectory import ProfileKind, make_profile
 
@@ -209,17 +209,30 @@ class LinePlan:
         return float(np.abs(self.theta_hold).max())
 
 
-def _grid(problem: LineProblem, rate_hz: float | None) -> tuple[float, int]:
+def _steps(x: float) -> int:
+    """``ceil(x)`` steps, refused (before anything is allocated) above ``MAX_STEPS``."""
+    if not x <= MAX_STEPS:
+        raise AntiswingError(
+            f"the swing simulation would need {x:.3g} steps, more than {MAX_STEPS:,}: the move "
+            "is too long for its cable's swing period, its output rate or its antiswing gains"
+        )
+    return max(1, math.ceil(x))
+
+
+def _grid(
+    problem: LineProblem, rate_hz: float | None, closed_loop: bool = False
+) -> tuple[float, int]:
     """Step (s) and number of steps over ``T_f``: at most 1 ms, the output period, ``T_f / 200``
     and a pendulum period / 200; for ``paper`` also within RK4's stability for its closed loop."""
     duration = problem.duration
     step = min(MAX_STEP, duration / 200.0, problem.pendulum.damped_period / 200.0)
     if rate_hz is not None:
         step = min(step, 1.0 / rate_hz)
-    gn, p = problem.gains, problem.pendulum
-    stiff = abs(gn.gamma) * (abs(gn.alpha) + abs(gn.beta) / p.cable_length) + p.omega0
-    step = min(step, 0.5 / stiff)
-    n = math.ceil(duration / step - 1e-9)
+    if closed_loop:  # the paper's antiswing feedback inside the integration
+        gn, p = problem.gains, problem.pendulum
+        stiff = abs(gn.gamma) * (abs(gn.alpha) + abs(gn.beta) / p.cable_length) + p.omega0
+        step = min(step, 0.5 / stiff)
+    n = _steps(duration / step - 1e-9)
     return duration / n, n
 
 
@@ -246,7 +259,7 @@ def _hold(pendulum: Pendulum, dt: float, theta: float, thetad: float) -> LineSim
     """
     span = RESIDUAL_PERIODS * pendulum.damped_period
     h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
-    n = math.ceil(span / h)
+    n = _steps(span / h)
     h = span / n
     return simulate_line(pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad))
 
@@ -282,14 +295,14 @@ def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -
         prof = ShapedProfile(ref, make_shaper(method, p.omega0, p.damping_ratio))
     end = float(prof.duration)
     dt, _ = _grid(problem, rate_hz)
-    n = math.ceil(end / dt - 1e-9)
+    n = _steps(end / dt - 1e-9)
     sdd = prof.evaluate(_half_times(dt, n)).sdd
     return _open_loop(method, problem, sdd, dt, end)
 
 
 def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     pend, T = problem.pendulum, problem.duration
-    dt, n = _grid(problem, rate_hz)
+    dt, n = _grid(problem, rate_hz, closed_loop=True)
     th = _half_times(dt, n)
 
     # the reference is linear in its displacement: sample the unit profile once
@@ -309,7 +322,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     settle_max = max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * pend.damped_period)
     chunk = min(settle_max, max(2.0, 2 * pend.damped_period))
     while True:
-        m = n + math.ceil(chunk / dt)
+        m = _steps(n + chunk / dt)
         sim = run(float(hist.p_r_m[-1]), m)
         active = (np.abs(sim.sdd) > REST_ACCEL) | (np.abs(sim.theta) > SETTLED_SWING)
         active[:n] = True  # the motion lasts at least until T_f
