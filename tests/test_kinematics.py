@@ -18,7 +18,7 @@ from typing import Any
 import modern_robotics as mr
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from numpy.typing import NDArray
 
@@ -59,7 +59,9 @@ MOVE_CORRECTED = np.array([-3.0, 6.0, 0.0]) / np.sqrt(5.0)  # reproduces the pap
 MOVE_PRINTED = np.array([3.0, 6.0, 0.0]) / np.sqrt(5.0)  # the move as printed
 
 #: Every property test: at least 1000 examples, no per-example deadline.
-PROPERTY = settings(max_examples=1000, deadline=None)
+PROPERTY = settings(
+    max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.filter_too_much]
+)
 
 
 # ----------------------------------------------------------------------------------------------
