@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -34,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from antiswing.payload import Pendulum
 
-__all__ = ["FlatMove", "solve_flat_move"]
+__all__ = ["FlatMove", "Swing", "solve_flat_move"]
 
 FloatArray = NDArray[np.float64]
 
@@ -91,7 +92,7 @@ class FlatMove:
         """True for the design that also zeroes the residual swing's sensitivity to ``l``."""
         return bool(self.coefficients.size == 4)
 
-    def swing(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def swing(self, t: ArrayLike) -> Swing:
         """Designed ``th, th', th''`` (rad, rad/s, rad/s^2) at times ``t`` (s); zero outside."""
         ta = np.atleast_1d(np.asarray(t, dtype=float))
         return _swing(self.coefficients, self.duration, ta)
@@ -102,13 +103,22 @@ class FlatMove:
         return _sdd(self.pendulum, th, thd, thdd)
 
 
-def _swing(c: FloatArray, T: float, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+class Swing(NamedTuple):
+    """A designed swing sampled at times ``t``: ``theta`` (rad), ``thetad`` (rad/s),
+    ``thetadd`` (rad/s^2), each shape (N,)."""
+
+    theta: FloatArray
+    thetad: FloatArray
+    thetadd: FloatArray
+
+
+def _swing(c: FloatArray, T: float, t: FloatArray) -> Swing:
     tau = np.clip(t / T, 0.0, 1.0)
     out = [np.zeros_like(tau) for _ in range(3)]
     for ck, polys in zip(c, _BASIS[: c.size], strict=True):
         for j, poly in enumerate(polys):
             out[j] += ck * poly(tau) / T**j
-    return out[0], out[1], out[2]
+    return Swing(out[0], out[1], out[2])
 
 
 def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> FloatArray:

@@ -64,7 +64,7 @@ import time
 from collections.abc import Generator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
+from typing import Any, NamedTuple, cast
 
 import mujoco
 import numpy as np
@@ -81,6 +81,7 @@ __all__ = [
     "SWING_DAMPING_NUMERIC",
     "MultibodyResult",
     "RenderingUnavailableError",
+    "SwingAngles",
     "build_mjcf",
     "load_model",
     "render_frames",
@@ -506,9 +507,15 @@ def load_model(xml: str) -> mujoco.MjModel:
 # ----------------------------------------------------------------------------------------------
 
 
-def swing_angles(
-    d: ArrayLike, line_direction: ArrayLike
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+class SwingAngles(NamedTuple):
+    """Swing angles of cable vectors, rad, shape () or (M,) each."""
+
+    theta_in_plane: FloatArray
+    theta_out_of_plane: FloatArray
+    swing_total: FloatArray
+
+
+def swing_angles(d: ArrayLike, line_direction: ArrayLike) -> SwingAngles:
     """Swing angles of cable vectors ``d`` for the swing plane of ``line_direction``.
 
     Parameters
@@ -520,8 +527,9 @@ def swing_angles(
 
     Returns
     -------
-    theta_in_plane, theta_out_of_plane, swing_total : ndarray, shape () or (M,)
-        rad; see the module docstring for the definitions (``n = z x u``).
+    SwingAngles
+        ``theta_in_plane``, ``theta_out_of_plane``, ``swing_total``, rad; see the module
+        docstring for the definitions (``n = z x u``).
     """
     u = _horizontal_unit(line_direction)
     z = np.array([0.0, 0.0, 1.0])
@@ -531,7 +539,7 @@ def swing_angles(
     th_in = np.arctan2(du, -dz)
     th_out = np.arctan2(dn, np.hypot(du, dz))
     total = np.arctan2(np.hypot(du, dn), -dz)
-    return np.asarray(th_in), np.asarray(th_out), np.asarray(total)
+    return SwingAngles(np.asarray(th_in), np.asarray(th_out), np.asarray(total))
 
 
 def _horizontal_unit(line_direction: ArrayLike) -> FloatArray:
