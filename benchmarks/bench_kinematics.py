@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from antiswing import joint_trajectory, paper_crane, tcp_position
 from antiswing.kinematics import Crane
+from antiswing.trajectory import Quintic
 
 Arr = NDArray[np.float64]
 
@@ -38,12 +39,8 @@ MOVE = np.array([-3.0, 6.0, 0.0]) / math.sqrt(5.0)  # the corrected move (see do
 
 def quintic_line(r0: Arr, d: Arr, duration: float, n: int) -> tuple[Arr, Arr, Arr, Arr]:
     """t, r, v, a of the rest-to-rest quintic r0 -> r0 + d in ``duration`` s, n samples."""
-    t = np.linspace(0.0, duration, n)
-    s = t / duration
-    p = 10 * s**3 - 15 * s**4 + 6 * s**5
-    pd = 30 * s**2 * (1 - s) ** 2 / duration
-    pdd = 60 * s * (1 - s) * (1 - 2 * s) / duration**2
-    return t, r0 + p[:, None] * d, pd[:, None] * d, pdd[:, None] * d
+    prof = Quintic(1.0, duration).evaluate(np.linspace(0.0, duration, n))
+    return prof.t, r0 + prof.s[:, None] * d, prof.sd[:, None] * d, prof.sdd[:, None] * d
 
 
 # ----------------------------------------------------------------------------------------------

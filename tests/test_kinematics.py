@@ -45,6 +45,7 @@ from antiswing.kinematics import (
     singular_threshold,
     skew,
 )
+from antiswing.trajectory import Quintic
 
 Arr = NDArray[np.float64]
 
@@ -71,13 +72,9 @@ PROPERTY = settings(
 
 def quintic_line(r0: Arr, r1: Arr, duration: float, n: int) -> tuple[Arr, Arr, Arr, Arr]:
     """t, r, v, a of a rest-to-rest quintic along the straight line r0 -> r1."""
-    t = np.linspace(0.0, duration, n)
-    s = t / duration
-    p = 10 * s**3 - 15 * s**4 + 6 * s**5
-    pd = 30 * s**2 * (1 - s) ** 2 / duration
-    pdd = 60 * s * (1 - s) * (1 - 2 * s) / duration**2
+    prof = Quintic(1.0, duration).evaluate(np.linspace(0.0, duration, n))
     d = np.asarray(r1, dtype=float) - np.asarray(r0, dtype=float)
-    return t, r0 + p[:, None] * d, pd[:, None] * d, pdd[:, None] * d
+    return prof.t, r0 + prof.s[:, None] * d, prof.sd[:, None] * d, prof.sdd[:, None] * d
 
 
 def four_joint_crane() -> Crane:

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -414,9 +415,17 @@ def shortest_feasible_duration(
     lo = hi / 2.0
     while lo > 1e-3 and _exact_feasible(problem, lo, method):
         hi, lo = lo, lo / 2.0
+    return _bisect_shortest(lambda T: _exact_feasible(problem, T, method), lo, hi, resolution)
+
+
+def _bisect_shortest(
+    feasible: Callable[[float], bool], lo: float, hi: float, resolution: float
+) -> float:
+    """Shortest feasible duration (s) between an infeasible ``lo`` and a feasible ``hi``, by
+    bisection to ``resolution``, rounded up to a multiple of it."""
     while hi - lo > resolution:
         mid = 0.5 * (lo + hi)
-        if _exact_feasible(problem, mid, method):
+        if feasible(mid):
             hi = mid
         else:
             lo = mid
@@ -673,13 +682,7 @@ def _shortest_within_joint_limits(
             raise InfeasibleDurationError(
                 "no duration up to 10000 s meets the crane's joint limits", math.inf
             )
-    while hi - lo > resolution:
-        mid = 0.5 * (lo + hi)
-        if feasible(mid):
-            hi = mid
-        else:
-            lo = mid
-    return math.ceil(hi / resolution) * resolution
+    return _bisect_shortest(feasible, lo, hi, resolution)
 
 
 def plan(scenario: Scenario, method: Method | None = None) -> Plan:
