@@ -20,7 +20,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $@ $(VENV)/.installed
 
 demo: $(VENV)/.installed
-	$(BIN)/python -m antiswing.demo --out out/demo
+	$(BIN)/python -m antiswing.campaigns.demo --out out/demo
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests examples benchmarks
@@ -45,7 +45,7 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_planner.py
 
 docs: $(VENV)/.installed
-	$(BIN)/python -m antiswing.reproduction --out docs/reproduction.md
+	$(BIN)/python -m antiswing.campaigns.reproduction --out docs/reproduction.md
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

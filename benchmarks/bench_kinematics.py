@@ -1,6 +1,7 @@
 """Benchmark: IK + Eqs. (26)-(27) for the paper's move, against a plain per-sample reference.
 
-Times ``antiswing.kinematics.joint_trajectory`` (IK along the path, J q' = v, J q'' = a - J'q')
+Times ``antiswing.models.kinematics.joint_trajectory`` (IK along the path, J q' = v, J q'' = a -
+J'q')
 for N = 10,000 samples of the paper's move (a rest-to-rest quintic along the corrected straight
 line A -> A + (-3, 6, 0)/sqrt(5) m in 3 s), median over 50 repeats; goal: under 5 ms. In the same
 process it times a straightforward reference on the same samples: a Python loop over samples with
@@ -26,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antiswing import joint_trajectory, paper_crane, tcp_position
-from antiswing.kinematics import Crane
-from antiswing.trajectory import Quintic
+from antiswing.models.kinematics import Crane
+from antiswing.planning.profiles import Quintic
 
 Arr = NDArray[np.float64]
 

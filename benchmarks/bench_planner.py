@@ -1,6 +1,6 @@
 """Benchmark: plan the paper's case with every method, against a plain scipy ``paper`` method.
 
-For each method, times ``antiswing.planner.plan(scenario, method)`` followed by
+For each method, times ``antiswing.planning.planner.plan(scenario, method)`` followed by
 ``plan.joints_at(1000.0)`` (the 1 kHz joint references a controller would take), both inside the
 timed region, median over R repeats after one warm-up call per method (numba compiles or loads
 its cache then). Goal: every method under 10 ms.
@@ -35,8 +35,8 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from antiswing.errors import InfeasibleDurationError
-from antiswing.planner import METHODS, Method, plan, plan_line
-from antiswing.scenario import Scenario, load_scenario
+from antiswing.planning.planner import METHODS, Method, plan, plan_line
+from antiswing.planning.scenario import Scenario, load_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_kinematics import reference_joint_trajectory

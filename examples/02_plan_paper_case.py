@@ -6,10 +6,10 @@ Run: python examples/02_plan_paper_case.py
 from dataclasses import replace
 from pathlib import Path
 
-from antiswing.demo import comparison_table
+from antiswing.campaigns.demo import comparison_table
 from antiswing.errors import InfeasibleDurationError
-from antiswing.planner import METHODS, plan
-from antiswing.scenario import load_scenario
+from antiswing.planning.planner import METHODS, plan
+from antiswing.planning.scenario import load_scenario
 
 scenario = load_scenario(Path(__file__).with_name("paper.toml"))
 plans = []

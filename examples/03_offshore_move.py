@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from antiswing.errors import InfeasibleDurationError
-from antiswing.planner import plan
-from antiswing.scenario import load_scenario
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
 
 path = Path(__file__).with_name("offshore.toml")
 p = plan(load_scenario(path))

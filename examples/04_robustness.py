@@ -5,8 +5,8 @@ Run: python examples/04_robustness.py
 
 from pathlib import Path
 
-from antiswing.robustness import robustness
-from antiswing.scenario import load_scenario
+from antiswing.checks.robustness import robustness
+from antiswing.planning.scenario import load_scenario
 
 result = robustness(load_scenario(Path(__file__).with_name("paper.toml")))
 print(result.table())

@@ -5,9 +5,9 @@ Run: python examples/05_validate_in_mujoco.py
 
 from pathlib import Path
 
-from antiswing.planner import plan
-from antiswing.scenario import load_scenario
-from antiswing.validation import validate
+from antiswing.checks.validation import validate
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
 
 p = plan(load_scenario(Path(__file__).with_name("paper.toml")), "exact")
 v = validate(p)

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import yaml
 
-from antiswing.export import render_outputs, write_outputs
-from antiswing.planner import plan
-from antiswing.scenario import load_scenario
+from antiswing.outputs.export import render_outputs, write_outputs
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp())
 p = plan(load_scenario(Path(__file__).with_name("paper.toml")), "exact")

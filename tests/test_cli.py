@@ -18,9 +18,9 @@ import pytest
 import yaml
 
 from antiswing.cli import main
-from antiswing.cranes import paper_crane
-from antiswing.export import TRAJECTORY_COLUMNS
-from antiswing.kinematics import tcp_position
+from antiswing.models.cranes import paper_crane
+from antiswing.models.kinematics import tcp_position
+from antiswing.outputs.export import TRAJECTORY_COLUMNS
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = str(REPO / "examples" / "paper.toml")

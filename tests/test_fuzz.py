@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 
 from antiswing.cli import main
 from antiswing.errors import AntiswingError
-from antiswing.scenario import scenario_from_dict
+from antiswing.planning.scenario import scenario_from_dict
 
 LOADER_CASES = 6000
 CLI_CASES = 4000

@@ -1,10 +1,9 @@
 """antiswing: swing-free trajectory planning for offshore knuckle-boom cranes.
 
-The public API is small: crane kinematics (:mod:`antiswing.kinematics`), crane presets
-(:mod:`antiswing.cranes`) and the named errors (:mod:`antiswing.errors`).
+The public API is small: crane kinematics (:mod:`antiswing.models.kinematics`), crane presets
+(:mod:`antiswing.models.cranes`) and the named errors (:mod:`antiswing.errors`).
 """
 
-from antiswing.cranes import get_crane, offshore_crane, paper_crane
 from antiswing.errors import (
     AntiswingError,
     InfeasibleDurationError,
@@ -15,7 +14,8 @@ from antiswing.errors import (
     SingularPoseError,
     UnreachableError,
 )
-from antiswing.kinematics import (
+from antiswing.models.cranes import get_crane, offshore_crane, paper_crane
+from antiswing.models.kinematics import (
     Crane,
     JointTrajectory,
     fk,

@@ -20,8 +20,8 @@ import numpy as np
 from antiswing.errors import AntiswingError
 
 if TYPE_CHECKING:
-    from antiswing.robustness import RobustnessResult
-    from antiswing.scenario import Scenario
+    from antiswing.checks.robustness import RobustnessResult
+    from antiswing.planning.scenario import Scenario
 
 __all__ = ["main"]
 
@@ -61,8 +61,8 @@ def _print_json(doc: dict[str, Any]) -> None:
 
 
 def _cmd_fk(args: argparse.Namespace) -> int:
-    from antiswing.cranes import get_crane
-    from antiswing.kinematics import tcp_position
+    from antiswing.models.cranes import get_crane
+    from antiswing.models.kinematics import tcp_position
 
     crane = get_crane(args.crane)
     q = np.radians(_floats(args.q_deg, crane.n_joints, "--q-deg"))
@@ -71,8 +71,8 @@ def _cmd_fk(args: argparse.Namespace) -> int:
 
 
 def _cmd_ik(args: argparse.Namespace) -> int:
-    from antiswing.cranes import get_crane
-    from antiswing.kinematics import ik
+    from antiswing.models.cranes import get_crane
+    from antiswing.models.kinematics import ik
 
     crane = get_crane(args.crane)
     r = _floats(args.r, 3, "--r")
@@ -86,9 +86,9 @@ def _out_dir(args: argparse.Namespace, name: str) -> Path:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from antiswing.export import render_outputs, write_outputs
-    from antiswing.planner import plan
-    from antiswing.scenario import load_scenario
+    from antiswing.outputs.export import render_outputs, write_outputs
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
     p = plan(sc, args.method)
@@ -114,16 +114,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _robustness_study(sc: Scenario, quiet: bool) -> RobustnessResult:
     """The robustness study with a progress bar on a terminal (none with ``--quiet``)."""
+    from antiswing.checks.robustness import robustness
     from antiswing.progress import Progress
-    from antiswing.robustness import robustness
 
     with Progress("robustness", enabled=not quiet) as bar:
         return robustness(sc, progress=bar.update)
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from antiswing.export import atomic_write, figure_png
-    from antiswing.scenario import load_scenario
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.planning.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
     res = _robustness_study(sc, args.quiet)
@@ -141,10 +141,10 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 def _cmd_validate(args: argparse.Namespace) -> int:
     if args.video:
         os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
-    from antiswing.export import atomic_write, figure_png
-    from antiswing.planner import plan
-    from antiswing.scenario import load_scenario
-    from antiswing.validation import validate
+    from antiswing.checks.validation import validate
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
     if args.timestep is not None and not (0 < args.timestep <= 0.01):
@@ -155,7 +155,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     png = figure_png(res.plot())
     mjcf = None
     if args.mjcf:
-        from antiswing.multibody import build_mjcf
+        from antiswing.simulation.multibody import build_mjcf
 
         mjcf = build_mjcf(
             sc.crane,
@@ -170,7 +170,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         if path and Path(path).is_dir():
             raise AntiswingError(f"{flag} takes a file name, {path!r} is a directory")
     if args.video:  # rendered first (to a temporary name, then renamed): nothing else is
-        from antiswing.multibody import render_video  # written if it fails
+        from antiswing.simulation.multibody import render_video  # written if it fails
 
         # without antiswing (the plain quintic) first, then the planned move
         shown = [res.sim]
@@ -193,9 +193,9 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from antiswing.planner import plan
-    from antiswing.report import write_report
-    from antiswing.scenario import load_scenario
+    from antiswing.outputs.report import write_report
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
     try:
@@ -204,7 +204,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         rob = None  # no method plans: the report says why, method by method
     validation = None
     if not args.no_validation:
-        from antiswing.validation import validate
+        from antiswing.checks.validation import validate
 
         try:
             validation = validate(plan(sc)).report_dict()
@@ -238,7 +238,7 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``antiswing`` command."""
-    from antiswing.planner import METHODS
+    from antiswing.planning.planner import METHODS
 
     parser = _Parser(
         prog="antiswing",

@@ -1,0 +1,154 @@
+"""Named crane presets: the paper's laboratory crane and a full-size offshore knuckle-boom crane.
+
+Both share the layout reconstructed in ``shared/reference/geometry.md``: a slew joint about
+``-z``, a boom joint and a jib joint about ``+y``, the boom vertical and the jib horizontal
+along ``-x`` at ``q = 0``, and a knuckle offset perpendicular to the jib.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from antiswing.errors import ScenarioError
+from antiswing.models.kinematics import Crane
+
+__all__ = ["PRESETS", "get_crane", "knuckle_boom", "offshore_crane", "paper_crane"]
+
+
+def knuckle_boom(
+    name: str,
+    l0: float,
+    l1: float,
+    l2: float,
+    l3: float,
+    l4: float,
+    *,
+    q_min_deg: ArrayLike,
+    q_max_deg: ArrayLike,
+    qd_max_deg_s: ArrayLike,
+    qdd_max_deg_s2: ArrayLike,
+    description: str = "",
+) -> Crane:
+    """A knuckle-boom crane of the paper's layout from its five lengths (m).
+
+    Parameters
+    ----------
+    name : str
+    l0 : float
+        Horizontal offset of the boom foot (joint 2) from the slew axis, along ``-x``, m.
+    l1 : float
+        Height of joint 2 above the base, m.
+    l2 : float
+        Main boom, joint 2 to joint 3, vertical at ``q2 = 0``, m.
+    l3 : float
+        Knuckle offset, perpendicular to the jib, m.
+    l4 : float
+        Jib, horizontal along ``-x`` at ``q3 = 0``, m.
+    q_min_deg, q_max_deg, qd_max_deg_s, qdd_max_deg_s2 : array_like, shape (3,)
+        Joint limits in degrees (converted to radians here, at the edge).
+    description : str
+
+    Returns
+    -------
+    Crane
+    """
+    for key, val in (("l0", l0), ("l1", l1), ("l2", l2), ("l3", l3), ("l4", l4)):
+        if not np.isfinite(val) or val < 0 or (key in ("l2", "l4") and val == 0):
+            raise ValueError(f"{key} must be a finite length >= 0 (l2, l4 > 0), got {val}")
+    w = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
+    p = np.array([[0.0, 0.0, 0.0], [-l0, 0.0, l1], [-l0, 0.0, l1 + l2]])
+    M = np.eye(4)
+    M[:3, 3] = (-l0 - l4, 0.0, l1 + l2 + l3)
+    return Crane.from_axes(
+        name,
+        w,
+        p,
+        M,
+        q_min=np.radians(q_min_deg),
+        q_max=np.radians(q_max_deg),
+        qd_max=np.radians(qd_max_deg_s),
+        qdd_max=np.radians(qdd_max_deg_s2),
+        joint_names=("slew", "boom", "jib"),
+        description=description,
+    )
+
+
+def paper_crane() -> Crane:
+    """The paper's laboratory-size crane (Landsverk, Zhou, Hagen, Section IV.A).
+
+    Reconstructed, not printed in the paper: the layout (which length plays which role, the axis
+    directions and signs) is the unique one of ``geometry.md`` that reproduces the printed
+    ``r_A`` and ``q_B``: l0 = 0.35 m (boom-foot offset along -x), l1 = 0.83 m (column),
+    l2 = 1.16 m (boom, vertical at q2 = 0), l3 = 0.25 m (knuckle offset), l4 = 2.27 m (jib,
+    along -x at q3 = 0); w1 = -z (a positive q1 slews clockwise seen from above), w2 = w3 = +y.
+
+    Assumed, not in the paper: the orientation of the tool frame at q = 0 (identity), and every
+    joint limit: range slew [-180, 180], boom [-90, 110], jib [-160, 160] deg; speed 120 deg/s and
+    acceleration 600 deg/s^2 on every joint, of the order of an industrial robot arm such as the
+    Comau manipulator the paper plans to test on.
+    """
+    return knuckle_boom(
+        "paper",
+        0.35,
+        0.83,
+        1.16,
+        0.25,
+        2.27,
+        q_min_deg=(-180.0, -90.0, -160.0),
+        q_max_deg=(180.0, 110.0, 160.0),
+        qd_max_deg_s=(120.0, 120.0, 120.0),
+        qdd_max_deg_s2=(600.0, 600.0, 600.0),
+        description=(paper_crane.__doc__ or "").strip(),
+    )
+
+
+def offshore_crane() -> Crane:
+    """A full-size offshore knuckle-boom crane of about 20 m reach (the paper's layout, scaled).
+
+    Plausible dimensions, not a specific product: column (pedestal and king) 6.0 m above the
+    deck, boom foot 1.5 m from the slew axis, main boom 12.0 m, knuckle offset 1.0 m, jib
+    10.0 m; maximum outreach from the slew axis 20.5 m. These are of the size of the
+    knuckle-boom offshore cranes of 15-25 m outreach that vendors list (for example the
+    knuckle-boom cranes of NOV, MacGregor, Palfinger Marine, or Liebherr's RL-K ram-luffing
+    knuckle-boom cranes); no public datasheet giving the segment lengths was found, so these
+    are plausible values, not a product's.
+
+    Limits (assumed, typical of hydraulic offshore cranes): slew over +-180 deg at up to
+    12 deg/s (2 rpm) and 10 deg/s^2; boom [-30, 85] deg and jib [-150, 150] deg, each at up to
+    10 deg/s and 10 deg/s^2.
+    """
+    return knuckle_boom(
+        "offshore",
+        1.5,
+        6.0,
+        12.0,
+        1.0,
+        10.0,
+        q_min_deg=(-180.0, -30.0, -150.0),
+        q_max_deg=(180.0, 85.0, 150.0),
+        qd_max_deg_s=(12.0, 10.0, 10.0),
+        qdd_max_deg_s2=(10.0, 10.0, 10.0),
+        description=(offshore_crane.__doc__ or "").strip(),
+    )
+
+
+#: Preset name -> factory.
+PRESETS: dict[str, Callable[[], Crane]] = {"paper": paper_crane, "offshore": offshore_crane}
+
+
+def get_crane(name: str) -> Crane:
+    """Return the preset crane called ``name`` (one of :data:`PRESETS`).
+
+    Raises
+    ------
+    ScenarioError
+        If there is no such preset; the message lists the known ones.
+    """
+    try:
+        return PRESETS[name]()
+    except KeyError:
+        known = ", ".join(sorted(PRESETS))
+        raise ScenarioError(f"unknown crane {name!r}; known presets: {known}") from None

@@ -1,0 +1,275 @@
+"""The hanging payload: a planar pendulum driven by the TCP's motion along a straight line.
+
+Eq. (17) of the paper, ``l th'' + s'' cos th + g sin th = 0``, holds for a horizontal line. This
+module uses its generalisation to a line of elevation ``phi`` (gravity resolved along and across
+the line) and adds optional viscous damping of ratio ``zeta``::
+
+    l th'' + 2 zeta w0 l th' + s'' cos(th - phi) + g sin th = 0,    w0 = sqrt(g / l)
+
+which is Eq. (17) exactly for ``phi = 0``, ``zeta = 0``. ``th`` is the cable's angle from the
+downward vertical in the vertical plane that contains the line, positive towards the direction
+of travel; a forward acceleration (``s'' > 0``) swings the payload back (``th < 0``).
+
+The integrator is a fixed-step classical Runge-Kutta scheme (RK4) compiled with numba; the
+acceleration ``s''`` is either given (sampled at half steps) or, for the paper's method, the
+reference plus the antiswing feedback of Eq. (20), evaluated inside each stage.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from antiswing.errors import AntiswingError, SimulationDivergedError
+from antiswing.models.antiswing_law import AntiswingGains, _sdd_a
+
+__all__ = ["G", "LineSimulation", "Pendulum", "simulate_line"]
+
+FloatArray = NDArray[np.float64]
+
+#: Standard gravity used unless a scenario sets another, m/s^2.
+G = 9.81
+#: Most RK4 steps one simulation may take (its state history then takes 200 MB).
+MAX_STEPS = 5_000_000
+
+
+@dataclass(frozen=True)
+class Pendulum:
+    """Parameters of the payload pendulum.
+
+    Parameters
+    ----------
+    cable_length : float
+        Pendulum length ``l`` from the TCP to the payload's centre of mass, m (> 0).
+    damping_ratio : float
+        Viscous damping ratio ``zeta`` of small swings, dimensionless, in [0, 1). Default 0.
+    g : float
+        Gravitational acceleration, m/s^2 (> 0). Default 9.81.
+    elevation : float
+        Elevation ``phi`` of the TCP line above the horizontal, rad, in (-pi/2, pi/2).
+        Default 0 (the paper's horizontal line).
+    """
+
+    cable_length: float
+    damping_ratio: float = 0.0
+    g: float = G
+    elevation: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.cable_length) and self.cable_length > 0):
+            raise ValueError(f"cable length must be a finite length > 0 m, got {self.cable_length}")
+        if not (math.isfinite(self.damping_ratio) and 0 <= self.damping_ratio < 1):
+            raise ValueError(f"damping ratio must be in [0, 1), got {self.damping_ratio}")
+        if not (math.isfinite(self.g) and self.g > 0):
+            raise ValueError(f"g must be a finite acceleration > 0 m/s^2, got {self.g}")
+        if not (math.isfinite(self.elevation) and abs(self.elevation) < math.pi / 2):
+            raise ValueError(f"line elevation must be in (-90, 90) deg, got {self.elevation} rad")
+
+    @property
+    def omega0(self) -> float:
+        """Small-swing natural frequency ``sqrt(g / l)``, rad/s."""
+        return math.sqrt(self.g / self.cable_length)
+
+    @property
+    def period(self) -> float:
+        """Small-swing period ``2 pi sqrt(l / g)``, s."""
+        return 2 * math.pi / self.omega0
+
+    @property
+    def damped_period(self) -> float:
+        """Period of damped small swings ``period / sqrt(1 - zeta^2)``, s."""
+        return self.period / math.sqrt(1 - self.damping_ratio**2)
+
+    def theta_ddot(self, theta: ArrayLike, thetad: ArrayLike, sdd: ArrayLike) -> FloatArray:
+        """Swing acceleration ``th''`` (rad/s^2) from the model, vectorised."""
+        th = np.asarray(theta, dtype=float)
+        l, z = self.cable_length, self.damping_ratio
+        return np.asarray(
+            -2 * z * self.omega0 * np.asarray(thetad)
+            - (np.asarray(sdd) * np.cos(th - self.elevation) + self.g * np.sin(th)) / l
+        )
+
+    def energy(self, theta: ArrayLike, thetad: ArrayLike) -> FloatArray:
+        """Energy per unit mass of the free pendulum (TCP at rest), J/kg.
+
+        ``E = l^2 th'^2 / 2 + g l (1 - cos th)``; constant when ``zeta = 0`` and ``s'' = 0``.
+        """
+        th = np.asarray(theta, dtype=float)
+        l = self.cable_length
+        return np.asarray(0.5 * l * l * np.asarray(thetad) ** 2 + self.g * l * (1 - np.cos(th)))
+
+
+@dataclass(frozen=True, eq=False)
+class LineSimulation:
+    """States of a simulated move along the line, on a uniform grid.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Times ``k dt``, s.
+    s, sd, sdd : ndarray, shape (N,)
+        TCP position (m), speed (m/s) and acceleration (m/s^2) along the line.
+    theta, thetad : ndarray, shape (N,)
+        Swing angle (rad) and rate (rad/s).
+    """
+
+    t: FloatArray
+    s: FloatArray
+    sd: FloatArray
+    sdd: FloatArray
+    theta: FloatArray
+    thetad: FloatArray
+
+
+@njit(cache=True)
+def _accel(
+    sddr: float,
+    th: float,
+    thd: float,
+    length: float,
+    c: float,
+    g: float,
+    cphi: float,
+    sphi: float,
+    alpha: float,
+    beta: float,
+    gamma: float,
+) -> tuple[float, float]:
+    sth = math.sin(th)
+    cth = math.cos(th)
+    sdd = sddr
+    if gamma != 0.0:
+        sdd += gamma * _sdd_a(th, sth, cth, thd, length, g, alpha, beta)
+    # cos(th - phi) = cos th cos phi + sin th sin phi
+    thdd = -c * thd - (sdd * (cth * cphi + sth * sphi) + g * sth) / length
+    return sdd, thdd
+
+
+@njit(cache=True)
+def _rk4(
+    sdd_half: FloatArray,
+    dt: float,
+    length: float,
+    c: float,
+    g: float,
+    phi: float,
+    alpha: float,
+    beta: float,
+    gamma: float,
+    x0: FloatArray,
+) -> tuple[FloatArray, int]:
+    n = (sdd_half.shape[0] - 1) // 2
+    out = np.empty((n + 1, 5))
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
+    s, sd, th, thd = x0[0], x0[1], x0[2], x0[3]
+    h2 = 0.5 * dt
+    last = n
+    for k in range(n + 1):
+        a0, b0 = _accel(sdd_half[2 * k], th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
+        out[k, 0] = s
+        out[k, 1] = sd
+        out[k, 2] = th
+        out[k, 3] = thd
+        out[k, 4] = a0
+        if not (math.isfinite(s + sd + th + thd + a0) and abs(th) < 1.5):
+            return out, k
+        if k == last:
+            break
+        m = sdd_half[2 * k + 1]
+        e = sdd_half[2 * k + 2]
+        # stage 1: (sd, a0, thd, b0)
+        a1, b1 = _accel(
+            m, th + h2 * thd, thd + h2 * b0, length, c, g, cphi, sphi, alpha, beta, gamma
+        )
+        sd1 = sd + h2 * a0
+        thd1 = thd + h2 * b0
+        a2, b2 = _accel(
+            m, th + h2 * thd1, thd + h2 * b1, length, c, g, cphi, sphi, alpha, beta, gamma
+        )
+        sd2 = sd + h2 * a1
+        thd2 = thd + h2 * b1
+        a3, b3 = _accel(
+            e, th + dt * thd2, thd + dt * b2, length, c, g, cphi, sphi, alpha, beta, gamma
+        )
+        sd3 = sd + dt * a2
+        thd3 = thd + dt * b2
+        s += dt / 6.0 * (sd + 2 * sd1 + 2 * sd2 + sd3)
+        sd += dt / 6.0 * (a0 + 2 * a1 + 2 * a2 + a3)
+        th += dt / 6.0 * (thd + 2 * thd1 + 2 * thd2 + thd3)
+        thd += dt / 6.0 * (b0 + 2 * b1 + 2 * b2 + b3)
+    return out, -1
+
+
+def simulate_line(
+    pendulum: Pendulum,
+    sdd_half: ArrayLike,
+    dt: float,
+    *,
+    gains: AntiswingGains | None = None,
+    x0: ArrayLike = (0.0, 0.0, 0.0, 0.0),
+) -> LineSimulation:
+    """Integrate the TCP line motion and the payload swing with fixed-step RK4.
+
+    Parameters
+    ----------
+    pendulum : Pendulum
+    sdd_half : array_like, shape (2 n + 1,)
+        Reference acceleration ``s_ref''`` (m/s^2) at the half steps ``t = j dt / 2``.
+    dt : float
+        Step, s.
+    gains : AntiswingGains, optional
+        If given, the paper's antiswing term (Eqs. 18-20) is added inside the integration:
+        ``s'' = s_ref'' + gamma s_a''(th, th')``. If None, ``s'' = s_ref''`` (open loop).
+    x0 : array_like, shape (4,)
+        Initial ``(s, s', th, th')`` in m, m/s, rad, rad/s.
+
+    Returns
+    -------
+    LineSimulation
+        ``n + 1`` samples at ``t = k dt``.
+
+    Raises
+    ------
+    SimulationDivergedError
+        If the state becomes non-finite or the swing exceeds 1.5 rad (86 deg), where the model
+        of a taut cable and Eq. (19)'s division by ``cos th`` break down.
+    """
+    sh = np.ascontiguousarray(sdd_half, dtype=float)
+    if sh.ndim != 1 or sh.size < 3 or sh.size % 2 == 0:
+        raise ValueError("sdd_half must be a 1-D array of odd length >= 3 (samples at dt/2)")
+    if sh.size > 2 * MAX_STEPS + 1:
+        raise AntiswingError(
+            f"the swing simulation would need {(sh.size - 1) // 2:,} steps, more than "
+            f"{MAX_STEPS:,}: the move is too long for its cable's swing period or output rate"
+        )
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a finite step > 0 s, got {dt}")
+    x = np.ascontiguousarray(x0, dtype=float).reshape(4)
+    gn = gains if gains is not None else AntiswingGains(0.0, 0.0, 0.0)
+    c = 2 * pendulum.damping_ratio * pendulum.omega0
+    out, bad = _rk4(
+        sh,
+        float(dt),
+        float(pendulum.cable_length),
+        float(c),
+        float(pendulum.g),
+        float(pendulum.elevation),
+        float(gn.alpha),
+        float(gn.beta),
+        float(gn.gamma if gains is not None else 0.0),
+        x,
+    )
+    if bad >= 0:
+        raise SimulationDivergedError(
+            f"the swing simulation diverged at t = {bad * dt:.3f} s "
+            f"(swing {math.degrees(out[bad, 2]):.1f} deg): the payload model is not valid there"
+        )
+    t = np.arange(out.shape[0], dtype=float) * float(dt)
+    return LineSimulation(
+        t=t, s=out[:, 0], sd=out[:, 1], sdd=out[:, 4], theta=out[:, 2], thetad=out[:, 3]
+    )

@@ -1,0 +1,271 @@
+"""The ``exact`` method: a swing trajectory designed first, the TCP motion derived from it.
+
+The pendulum model (:mod:`antiswing.models.payload`) is solved for the TCP acceleration::
+
+    s'' = -(l th'' + 2 zeta w0 l th' + g sin th) / cos(th - phi)
+
+so any smooth swing history ``th(t)`` defines the one TCP acceleration that produces it, in the
+*nonlinear* model, with no approximation. We choose
+
+    th(t) = c1 b1(t / T) + c2 b2(t / T),
+    b1(tau) = tau^4 (1 - tau)^4 (1 - 2 tau),   b2(tau) = tau^5 (1 - tau)^5  (both scaled to peak 1)
+
+whose values and first three derivatives vanish at both ends. Then at ``t = 0`` and ``t = T``:
+``th = th' = th'' = 0`` and ``s'' = s''' = 0``, so the payload hangs still when the TCP stops:
+zero residual swing. The two coefficients are found by Newton's method so that the TCP stops
+(``s'(T) = int s'' dt = 0``) at the target (``s(T) = int (T - t) s'' dt = p``); the integrals are
+Gauss-Legendre quadratures of smooth integrands, exact to rounding. For the paper's undamped
+horizontal line ``b1`` alone suffices (``s''`` is then odd about ``T/2``), and ``c2 = 0``.
+
+The linearised solution is the well-known flat-output design: with the payload position
+``y = s + l th`` the linear model gives ``th = -y'' / g``; ``b1`` is ``y''`` of the degree-11
+rest-to-rest polynomial whose first five derivatives vanish at both ends.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.polynomial import Polynomial
+from numpy.typing import ArrayLike, NDArray
+
+from antiswing.models.payload import Pendulum
+
+__all__ = ["FlatMove", "Swing", "solve_flat_move"]
+
+FloatArray = NDArray[np.float64]
+
+_TAU = Polynomial([0.0, 1.0])
+_GRID = np.linspace(0.0, 1.0, 10001)
+
+
+def _scaled(poly: Polynomial) -> tuple[Polynomial, Polynomial, Polynomial]:
+    p = poly / float(np.abs(poly(_GRID)).max())
+    return p, p.deriv(1), p.deriv(2)
+
+
+_BUMP4 = _TAU**4 * (1 - _TAU) ** 4
+#: b1 (odd about 1/2), b2 (even); the robust design adds b3 (odd) and b4 (even).
+_BASIS = (
+    _scaled(_BUMP4 * (1 - 2 * _TAU)),
+    _scaled(_TAU**5 * (1 - _TAU) ** 5),
+    _scaled(_BUMP4 * (1 - 2 * _TAU) ** 3),
+    _scaled(_TAU**5 * (1 - _TAU) ** 5 * (1 - 2 * _TAU) ** 2),
+)
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(96)
+#: RK4 steps of the cable-length sensitivity equation (robust design).
+_SENSITIVITY_STEPS = 1000
+
+
+@dataclass(frozen=True, eq=False)
+class FlatMove:
+    """A designed swing ``th(t) = c1 b1 + c2 b2`` and the TCP acceleration that realises it.
+
+    Attributes
+    ----------
+    pendulum : Pendulum
+    distance : float
+        Displacement ``p``, m.
+    duration : float
+        Duration ``T``, s.
+    coefficients : ndarray, shape (2,) or (4,)
+        ``(c1, c2)``, rad, or ``(c1, .., c4)`` for the robust design.
+    residual : float
+        ``max(|s'(T)| (m/s), |s(T) - p| (m))`` from the quadrature at the solution.
+    iterations : int
+        Newton iterations used.
+    """
+
+    pendulum: Pendulum
+    distance: float
+    duration: float
+    coefficients: FloatArray
+    residual: float
+    iterations: int
+
+    @property
+    def robust(self) -> bool:
+        """True for the design that also zeroes the residual swing's sensitivity to ``l``."""
+        return bool(self.coefficients.size == 4)
+
+    def swing(self, t: ArrayLike) -> Swing:
+        """Designed ``th, th', th''`` (rad, rad/s, rad/s^2) at times ``t`` (s); zero outside."""
+        ta = np.atleast_1d(np.asarray(t, dtype=float))
+        return _swing(self.coefficients, self.duration, ta)
+
+    def acceleration(self, t: ArrayLike) -> FloatArray:
+        """TCP acceleration ``s''`` (m/s^2) at times ``t`` (s); zero outside ``[0, T]``."""
+        th, thd, thdd = self.swing(t)
+        return _sdd(self.pendulum, th, thd, thdd)
+
+
+class Swing(NamedTuple):
+    """A designed swing sampled at times ``t``: ``theta`` (rad), ``thetad`` (rad/s),
+    ``thetadd`` (rad/s^2), each shape (N,)."""
+
+    theta: FloatArray
+    thetad: FloatArray
+    thetadd: FloatArray
+
+
+def _swing(c: FloatArray, T: float, t: FloatArray) -> Swing:
+    tau = np.clip(t / T, 0.0, 1.0)
+    out = [np.zeros_like(tau) for _ in range(3)]
+    for ck, polys in zip(c, _BASIS[: c.size], strict=True):
+        for j, poly in enumerate(polys):
+            out[j] += ck * poly(tau) / T**j
+    return Swing(out[0], out[1], out[2])
+
+
+def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> FloatArray:
+    l = p.cable_length
+    num = l * thdd + 2 * p.damping_ratio * p.omega0 * l * thd + p.g * np.sin(th)
+    return np.asarray(-num / np.cos(th - p.elevation))
+
+
+@njit(cache=True)
+def _sensitivity_end(a: FloatArray, f: FloatArray, b: FloatArray, dt: float) -> tuple[float, float]:
+    """RK4 of ``eta'' = f - a eta - b eta'`` from rest; ``a, f, b`` at half steps.
+
+    Returns ``(eta(T), eta'(T))``.
+    """
+    n = (a.shape[0] - 1) // 2
+    e = 0.0
+    ed = 0.0
+    h2 = 0.5 * dt
+    for k in range(n):
+        i = 2 * k
+        k1x = ed
+        k1v = f[i] - a[i] * e - b[i] * ed
+        k2x = ed + h2 * k1v
+        k2v = f[i + 1] - a[i + 1] * (e + h2 * k1x) - b[i + 1] * k2x
+        k3x = ed + h2 * k2v
+        k3v = f[i + 1] - a[i + 1] * (e + h2 * k2x) - b[i + 1] * k3x
+        k4x = ed + dt * k3v
+        k4v = f[i + 2] - a[i + 2] * (e + dt * k3x) - b[i + 2] * k4x
+        e += dt / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x)
+        ed += dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    return e, ed
+
+
+def _length_sensitivity(p: Pendulum, c: FloatArray, T: float, grid: FloatArray) -> FloatArray:
+    """``(l eta(T), l T eta'(T))`` with ``eta = d th / d l`` for the TCP motion held fixed.
+
+    Differentiating ``L th'' + 2 zeta sqrt(g L) th' + s'' cos(th - phi) + g sin th = 0`` in the
+    true cable length ``L`` at ``L = l`` gives the sensitivity equation::
+
+        l eta'' + c eta' + (g cos th - s'' sin(th - phi)) eta = -(th'' + (c / 2l) th')
+
+    with ``c = 2 zeta sqrt(g l)`` and ``eta(0) = eta'(0) = 0``; both results in radians.
+    ``grid`` holds the basis and its derivatives at the half steps, shape (nb, 3, 2 n + 1).
+    """
+    l, g, phi = p.cable_length, p.g, p.elevation
+    n = (grid.shape[2] - 1) // 2
+    th, thd, thdd = np.tensordot(c, grid, axes=1)
+    sdd = _sdd(p, th, thd, thdd)
+    cd = 2 * p.damping_ratio * math.sqrt(g * l)
+    a = (g * np.cos(th) - sdd * np.sin(th - phi)) / l
+    f = -(thdd + cd / (2 * l) * thd) / l
+    e, ed = _sensitivity_end(a, f, np.full_like(a, cd / l), T / n)
+    return np.array([l * e, l * T * ed])
+
+
+def solve_flat_move(
+    pendulum: Pendulum,
+    distance: float,
+    duration: float,
+    *,
+    robust: bool = False,
+    tol: float = 1e-13,
+) -> FlatMove:
+    """Find the swing coefficients that stop the TCP at ``distance`` after ``duration``.
+
+    Parameters
+    ----------
+    pendulum : Pendulum
+    distance : float
+        Displacement ``p``, m.
+    duration : float
+        Duration ``T``, s (> 0).
+    robust : bool
+        Also zero the first-order sensitivity of the final swing state to the cable length
+        (two more basis functions and two more conditions; see ``docs/methods.md``).
+    tol : float
+        Convergence tolerance on the terminal conditions, relative to ``max(p, 1 m)``.
+
+    Returns
+    -------
+    FlatMove
+        Its ``residual`` says how well the terminal conditions hold; the caller checks it.
+    """
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be > 0 s, got {duration}")
+    T = float(duration)
+    t = 0.5 * T * (_GL_X + 1.0)
+    w = 0.5 * T * _GL_W
+    tau = t / T
+    nb = 4 if robust else 2
+
+    def sample(tau: FloatArray) -> FloatArray:
+        return np.array([[poly(tau) / T**j for j, poly in enumerate(ps)] for ps in _BASIS[:nb]])
+
+    basis = sample(tau)
+    grid = sample(np.linspace(0.0, 1.0, 2 * _SENSITIVITY_STEPS + 1)) if robust else basis
+    l, z, g, phi = pendulum.cable_length, pendulum.damping_ratio, pendulum.g, pendulum.elevation
+    cdamp = 2 * z * pendulum.omega0 * l
+    weights = np.stack([w, w * (T - t)])  # rows give s'(T) and s(T)
+    target = np.array([0.0, float(distance)])
+    c = np.zeros(nb)
+    scale = max(abs(distance), 1.0)
+    resid = np.inf
+    it = 0
+    sens_rows: FloatArray | None = None
+
+    def conditions(c: FloatArray) -> FloatArray:
+        th, thd, thdd = np.tensordot(c, basis, axes=1)
+        sdd = -(l * thdd + cdamp * thd + g * np.sin(th)) / np.cos(th - phi)
+        F = weights @ sdd - target
+        return np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)]) if robust else F
+
+    for _ in range(50):
+        it += 1
+        th, thd, thdd = np.tensordot(c, basis, axes=1)
+        num = l * thdd + cdamp * thd + g * np.sin(th)
+        den = np.cos(th - phi)
+        F = conditions(c)
+        resid = float(np.abs(F).max())
+        if resid <= tol * scale or not np.all(np.isfinite(F)):
+            break
+        # d sdd / d c_k = -(dnum_k den - num dden_k) / den^2
+        dnum = l * basis[:, 2] + cdamp * basis[:, 1] + g * np.cos(th) * basis[:, 0]
+        dden = -np.sin(th - phi) * basis[:, 0]
+        dsdd = -(dnum * den - num * dden) / den**2  # (nb, n)
+        Jm = weights @ dsdd.T
+        if robust:
+            # the sensitivity rows by forward differences; once the steps are small they
+            # change little, so they are kept (a chord iteration: fewer model evaluations)
+            if sens_rows is None or it <= 3:
+                h = 1e-7
+                cols = [(conditions(c + h * np.eye(nb)[j])[2:] - F[2:]) / h for j in range(nb)]
+                sens_rows = np.array(cols).T
+            Jm = np.vstack([Jm, sens_rows])
+        if not np.all(np.isfinite(Jm)):
+            resid = math.inf
+            break
+        step = np.linalg.lstsq(Jm, -F, rcond=None)[0]
+        # damp the step so that the swing stays well inside (-pi/2, pi/2)
+        while np.abs(c + step).sum() > 1.4 and np.abs(step).max() > 1e-12:
+            step *= 0.5
+        c = c + step
+    return FlatMove(
+        pendulum=pendulum,
+        distance=float(distance),
+        duration=T,
+        coefficients=c,
+        residual=resid,
+        iterations=it,
+    )

@@ -1,0 +1,704 @@
+"""Plan a swing-suppressing TCP move along a straight line and its joint references.
+
+Two layers, like the rest of the package:
+
+* :func:`plan_line` works on the line alone: a :class:`LineProblem` (payload pendulum,
+  distance, duration, limits, method parameters) in, a :class:`LinePlan` out (``s(t)`` and the
+  swing ``th(t)`` on a uniform grid, the residual swing after the move, the learning history).
+* :func:`plan` takes a :class:`~antiswing.planning.scenario.Scenario` (crane, start pose, line),
+plans
+  the line and turns it into joint references with Eqs. (26)-(27), checked against the crane's
+  limits. It returns a :class:`Plan` with its :class:`PlanMetrics`.
+
+Methods (``Literal`` names, see ``docs/methods.md``):
+
+``quintic``
+    The reference of Eq. (25) alone, no antiswing (the paper's dashed line).
+``paper``
+    Eqs. (18)-(24) exactly as written: quintic reference of displacement ``p_r(k)`` on
+    ``[0, T_f]``, at rest after ``T_f`` while the antiswing term keeps acting; the learning of
+    ``p_r``. The model decides when the motion ends (the TCP comes to rest).
+``zv``, ``zvd``
+    The quintic's acceleration convolved with a ZV or ZVD shaper at the pendulum's frequency.
+``exact``
+    Swing designed first and the TCP motion derived from the nonlinear model
+    (:mod:`antiswing.planning.flatness`): the paper's objective met exactly.
+``robust``
+    ``exact`` that also zeroes the first-order sensitivity of the residual swing to the cable
+    length; it needs a longer duration.
+
+Raising is for bad input and broken hard constraints (workspace, singularity, joint limits, the
+acceleration limit, a duration that is too short for ``exact``). A move that is valid but misses
+the control objective (the baselines) is returned with ``success = False`` and a ``message``
+that says what it misses.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
+from antiswing.models.kinematics import JointTrajectory
+from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
+from antiswing.planning.flatness import solve_flat_move
+from antiswing.planning.learning import LearningHistory, learn_displacement
+from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Method
+from antiswing.planning.profiles import make_profile
+from antiswing.planning.scenario import Scenario
+from antiswing.planning.shaping import ShapedProfile, make_shaper
+from antiswing.planning.trajectory import WorldTrajectory, joint_references
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "FLAT_METHODS",
+    "METHODS",
+    "LinePlan",
+    "LineProblem",
+    "LineState",
+    "Method",
+    "Plan",
+    "PlanMetrics",
+    "plan",
+    "plan_line",
+    "shortest_feasible_duration",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: The TCP counts as at rest when |s'| <= REST_SPEED (m/s) and |s''| <= REST_ACCEL (m/s^2).
+REST_SPEED = 1e-4
+REST_ACCEL = 1e-3
+#: The swing counts as settled (for the end of the paper's closed-loop motion) below this, rad.
+SETTLED_SWING = 1e-6
+#: Tolerances of the control objective used for ``success``.
+OBJECTIVE_POSITION_M = 1e-3
+OBJECTIVE_SPEED_M_S = 1e-3
+OBJECTIVE_SWING_DEG = 0.01
+#: Swing periods simulated after the motion, TCP held still, for the residual swing.
+RESIDUAL_PERIODS = 10
+#: Longest the paper's method may take to come to rest after T_f: max(20 s, 20 periods).
+PAPER_SETTLE_PERIODS = 20
+PAPER_SETTLE_MIN_S = 20.0
+#: Largest internal step, s.
+MAX_STEP = 1e-3
+
+
+@dataclass(frozen=True)
+class LineState:
+    """One sample of a line plan: time ``t`` (s), TCP position ``s`` (m) and speed ``sd``
+    (m/s) along the line, swing ``theta`` (rad)."""
+
+    t: float
+    s: float
+    sd: float
+    theta: float
+
+
+@dataclass(frozen=True, eq=False)
+class LinePlan:
+    """A planned move along the line (shapes: ``N`` grid samples from 0 to ``motion_end_s``).
+
+    Attributes
+    ----------
+    method : str
+    problem : LineProblem
+    dt : float
+        Grid step, s.
+    t, s, sd, sdd : ndarray, shape (N,)
+        Time (s), TCP position (m), speed (m/s), acceleration (m/s^2) along the line.
+    theta, thetad : ndarray, shape (N,)
+        Swing angle (rad) and rate (rad/s) in the nonlinear model.
+    motion_end_s : float
+        Time after which the planned TCP is at rest, s.
+    t_hold, theta_hold : ndarray, shape (M,)
+        After ``motion_end_s``, the TCP held still: time (s) and swing (rad).
+    learning : LearningHistory or None
+        Eqs. (23)-(24), where the method learns.
+    sdd_half : ndarray, shape (2 N - 1,)
+        ``s''`` at the half steps, m/s^2, to replay the move open loop on another payload
+        (for ``paper``, whose ``s''`` is closed loop, the midpoints are interpolated).
+    came_to_rest : bool
+        False if the TCP was still moving at the end of the simulated horizon.
+    """
+
+    method: Method
+    problem: LineProblem
+    dt: float
+    t: FloatArray
+    s: FloatArray
+    sd: FloatArray
+    sdd: FloatArray
+    theta: FloatArray
+    thetad: FloatArray
+    motion_end_s: float
+    t_hold: FloatArray
+    theta_hold: FloatArray
+    learning: LearningHistory | None
+    sdd_half: FloatArray
+    came_to_rest: bool = True
+
+    def at(self, time_s: float) -> LineState:
+        """The state at a grid-aligned time (nearest grid sample, clipped to the plan)."""
+        k = int(np.clip(round(time_s / self.dt), 0, self.t.size - 1))
+        return LineState(
+            float(self.t[k]), float(self.s[k]), float(self.sd[k]), float(self.theta[k])
+        )
+
+    @property
+    def residual_swing(self) -> float:
+        """Largest ``|th|`` (rad) over the hold after the motion."""
+        return float(np.abs(self.theta_hold).max())
+
+
+def _steps(x: float) -> int:
+    """``ceil(x)`` steps, refused (before anything is allocated) above ``MAX_STEPS``."""
+    if not x <= MAX_STEPS:
+        raise AntiswingError(
+            f"the swing simulation would need {x:.3g} steps, more than {MAX_STEPS:,}: the move "
+            "is too long for its cable's swing period, its output rate or its antiswing gains"
+        )
+    return max(1, math.ceil(x))
+
+
+def _grid(
+    problem: LineProblem, rate_hz: float | None, closed_loop: bool = False
+) -> tuple[float, int]:
+    """Step (s) and number of steps over ``T_f``: at most 1 ms, the output period, ``T_f / 200``
+    and a pendulum period / 200; for ``paper`` also within RK4's stability for its closed loop."""
+    duration = problem.duration
+    step = min(MAX_STEP, duration / 200.0, problem.pendulum.damped_period / 200.0)
+    if rate_hz is not None:
+        step = min(step, 1.0 / rate_hz)
+    if closed_loop:  # the paper's antiswing feedback inside the integration
+        gn, p = problem.gains, problem.pendulum
+        stiff = abs(gn.gamma) * (abs(gn.alpha) + abs(gn.beta) / p.cable_length) + p.omega0
+        step = min(step, 0.5 / stiff)
+    n = _steps(duration / step - 1e-9)
+    return duration / n, n
+
+
+def _half_times(dt: float, n: int) -> FloatArray:
+    return np.arange(2 * n + 1, dtype=float) * (0.5 * dt)
+
+
+def _midpoints(y: FloatArray) -> FloatArray:
+    out = np.empty(2 * y.size - 1)
+    out[0::2] = y
+    out[1::2] = 0.5 * (y[:-1] + y[1:])
+    return out
+
+
+#: Steps per pendulum period of the hold after the motion (at least the plan's own step).
+HOLD_STEPS_PER_PERIOD = 500
+
+
+def free_swing(pendulum: Pendulum, dt: float, theta: float, thetad: float) -> LineSimulation:
+    """The free swing after the motion, the TCP held still, over ``RESIDUAL_PERIODS``.
+
+    The step is the plan's, or ``period / HOLD_STEPS_PER_PERIOD`` where that is longer (RK4's
+    relative amplitude error is then below 1e-7; ``tests/test_planner.py`` checks it).
+    """
+    span = RESIDUAL_PERIODS * pendulum.damped_period
+    h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
+    n = _steps(span / h)
+    h = span / n
+    return simulate_line(pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad))
+
+
+def _open_loop(
+    method: Method, problem: LineProblem, sdd_half: FloatArray, dt: float, end: float
+) -> LinePlan:
+    sim = simulate_line(problem.pendulum, sdd_half, dt)
+    hold = free_swing(problem.pendulum, dt, sim.theta[-1], sim.thetad[-1])
+    return LinePlan(
+        method=method,
+        problem=problem,
+        dt=dt,
+        t=sim.t,
+        s=sim.s,
+        sd=sim.sd,
+        sdd=sim.sdd,
+        theta=sim.theta,
+        thetad=sim.thetad,
+        motion_end_s=end,
+        t_hold=hold.t + sim.t[-1],
+        theta_hold=hold.theta,
+        learning=None,
+        sdd_half=sdd_half,
+    )
+
+
+def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -> LinePlan:
+    ref = make_profile(problem.profile, problem.distance, problem.duration)
+    prof: Any = ref
+    if method in ("zv", "zvd"):
+        p = problem.pendulum
+        prof = ShapedProfile(ref, make_shaper(method, p.omega0, p.damping_ratio))
+    end = float(prof.duration)
+    dt, _ = _grid(problem, rate_hz)
+    n = _steps(end / dt - 1e-9)
+    sdd = prof.evaluate(_half_times(dt, n)).sdd
+    return _open_loop(method, problem, sdd, dt, end)
+
+
+def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
+    pend, T = problem.pendulum, problem.duration
+    dt, n = _grid(problem, rate_hz, closed_loop=True)
+    th = _half_times(dt, n)
+
+    # the reference is linear in its displacement: sample the unit profile once
+    unit = make_profile(problem.profile, 1.0, T).evaluate(th).sdd
+
+    def run(p_r: float, steps: int) -> LineSimulation:
+        sdd = np.zeros(2 * steps + 1)
+        sdd[: unit.size] = p_r * unit
+        return simulate_line(pend, sdd, dt, gains=problem.gains)
+
+    def final_position(p_r: float) -> float:
+        return float(simulate_line(pend, p_r * unit, dt, gains=problem.gains).s[-1])
+
+    hist = learn_displacement(final_position, problem.distance, problem.learning)
+    # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
+    # the swing have died out; the TCP speed left then stays for ever (the TCP drifts).
+    settle_max = max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * pend.damped_period)
+    chunk = min(settle_max, max(2.0, 2 * pend.damped_period))
+    while True:
+        m = _steps(n + chunk / dt)
+        sim = run(float(hist.p_r_m[-1]), m)
+        active = (np.abs(sim.sdd) > REST_ACCEL) | (np.abs(sim.theta) > SETTLED_SWING)
+        active[:n] = True  # the motion lasts at least until T_f
+        last = int(np.flatnonzero(active)[-1])
+        if last < m or chunk >= settle_max:
+            break
+        chunk = min(2 * chunk, settle_max)
+    k_end = min(last + 1, m)
+    came_to_rest = last < m and abs(float(sim.sd[k_end])) <= REST_SPEED
+    hold = free_swing(pend, dt, float(sim.theta[k_end]), float(sim.thetad[k_end]))
+    sl = slice(0, k_end + 1)
+    return LinePlan(
+        method="paper",
+        problem=problem,
+        dt=dt,
+        t=sim.t[sl],
+        s=sim.s[sl],
+        sd=sim.sd[sl],
+        sdd=sim.sdd[sl],
+        theta=sim.theta[sl],
+        thetad=sim.thetad[sl],
+        motion_end_s=float(sim.t[k_end]),
+        t_hold=hold.t + sim.t[k_end],
+        theta_hold=hold.theta,
+        learning=hist,
+        sdd_half=_midpoints(sim.sdd[sl]),
+        came_to_rest=came_to_rest,
+    )
+
+
+def _exact_violations(lp: LinePlan) -> list[str]:
+    out = []
+    if lp.sd.min() < -1e-9:
+        out.append(f"the TCP reverses (s' = {lp.sd.min():.4g} m/s)")
+    peak = float(np.abs(lp.sdd).max())
+    if peak > lp.problem.accel_limit:
+        out.append(f"|s''| reaches {peak:.4g} m/s^2 > limit {lp.problem.accel_limit:.4g} m/s^2")
+    if np.abs(lp.theta).max() > math.radians(60.0):
+        out.append("the designed swing exceeds 60 deg")
+    return out
+
+
+def _plan_exact_unchecked(
+    problem: LineProblem, rate_hz: float | None, method: Method = "exact"
+) -> LinePlan:
+    robust = method == "robust"
+    move = solve_flat_move(problem.pendulum, problem.distance, problem.duration, robust=robust)
+    if not move.residual < 1e-9 * max(problem.distance, 1.0):
+        raise InfeasibleDurationError(
+            f"no {method} move of {problem.distance:g} m in {problem.duration:g} s: the swing "
+            f"design did not converge (residual {move.residual:.3g})",
+            math.nan,
+        )
+    dt, n = _grid(problem, rate_hz)
+    sdd = move.acceleration(_half_times(dt, n))
+    return _open_loop(method, problem, sdd, dt, problem.duration)
+
+
+def _exact_feasible(problem: LineProblem, duration: float, method: Method) -> bool:
+    try:
+        lp = _plan_exact_unchecked(replace(problem, duration=duration), 200.0, method)
+    except (InfeasibleDurationError, ArithmeticError, ValueError):
+        return False
+    return not _exact_violations(lp)
+
+
+def shortest_feasible_duration(
+    problem: LineProblem, *, method: Method = "exact", resolution: float = 1e-3
+) -> float:
+    """Shortest duration (s) for which ``exact`` (or ``robust``) meets the line limits.
+
+    Found by bisection.
+
+    Raises
+    ------
+    ValueError
+        If ``method`` is not one of :data:`FLAT_METHODS` (the others take any duration).
+
+    Feasible means: no reversal (``s' >= 0``), ``|s''|`` within the limit, swing below 60 deg.
+    Joint limits are checked by :func:`plan` on top of this.
+    """
+    if method not in FLAT_METHODS:
+        raise ValueError(f"shortest_feasible_duration is for {FLAT_METHODS}, not {method!r}")
+    hi = max(problem.duration, 0.1)
+    while not _exact_feasible(problem, hi, method):
+        hi *= 2.0
+        if hi > 1e5:
+            raise InfeasibleDurationError("no feasible duration below 1e5 s", math.inf)
+    lo = hi / 2.0
+    while lo > 1e-3 and _exact_feasible(problem, lo, method):
+        hi, lo = lo, lo / 2.0
+    return _bisect_shortest(lambda T: _exact_feasible(problem, T, method), lo, hi, resolution)
+
+
+def _bisect_shortest(
+    feasible: Callable[[float], bool], lo: float, hi: float, resolution: float
+) -> float:
+    """Shortest feasible duration (s) between an infeasible ``lo`` and a feasible ``hi``, by
+    bisection to ``resolution``, rounded up to a multiple of it."""
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    return math.ceil(hi / resolution) * resolution
+
+
+def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = None) -> LinePlan:
+    """Plan the move along the line with one method.
+
+    Parameters
+    ----------
+    problem : LineProblem
+    method : {"quintic", "paper", "zv", "zvd", "exact", "robust"}
+    rate_hz : float, optional
+        Output rate the grid must resolve; the grid step is at most ``min(1 ms, 1 / rate_hz)``
+        and divides ``T_f``.
+
+    Returns
+    -------
+    LinePlan
+
+    Raises
+    ------
+    InfeasibleDurationError
+        ``exact`` and ``robust`` only: the duration is too short for the limits (the message
+        gives the shortest feasible one).
+    LimitViolationError
+        ``|s''|`` exceeds the acceleration limit.
+    LearningDivergedError, SimulationDivergedError
+        ``paper`` only: the learning or the closed loop blew up.
+    """
+    if method in FLAT_METHODS:
+        try:
+            lp = _plan_exact_unchecked(problem, rate_hz, method)
+            bad = _exact_violations(lp)
+        except InfeasibleDurationError as e:  # the swing design did not converge
+            bad = [str(e)]
+        if bad:
+            shortest = shortest_feasible_duration(problem, method=method)
+            if shortest <= problem.duration:  # the failure is not for lack of time
+                raise InfeasibleDurationError(bad[0], shortest)
+            raise InfeasibleDurationError(
+                f"duration {problem.duration:g} s is too short for the {method} method's move of "
+                f"{problem.distance:g} m with a {problem.pendulum.cable_length:g} m cable "
+                f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",
+                shortest,
+            )
+    elif method == "paper":
+        lp = _plan_paper(problem, rate_hz)
+    elif method in ("quintic", "zv", "zvd"):
+        lp = _plan_profile(method, problem, rate_hz)
+    else:
+        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    peak = float(np.abs(lp.sdd).max())
+    if peak > problem.accel_limit:
+        raise LimitViolationError(
+            f"method {method!r} needs |s''| up to {peak:.4g} m/s^2, above the limit "
+            f"{problem.accel_limit:.4g} m/s^2 (limits.max_accel); lengthen move.duration"
+        )
+    return lp
+
+
+# ----------------------------------------------------------------------------------------------
+# Cartesian plan and joint references
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PlanMetrics:
+    """What a plan achieves; the definitions are in ``docs/metrics.md``. SI units, angles in deg."""
+
+    method: Method
+    success: bool
+    message: str
+    cable_length_m: float
+    distance_m: float
+    duration_s: float
+    motion_end_s: float
+    final_position_error_m: float
+    rest_position_error_m: float
+    tcp_speed_at_tf_m_s: float
+    swing_at_tf_deg: float
+    max_swing_deg: float
+    residual_swing_deg: float
+    peak_tcp_accel_m_s2: float
+    overshoot_m: float
+    min_tcp_speed_m_s: float
+    plan_time_s: float
+    learning: dict[str, list[float]] | None
+    joints: dict[str, list[float]]
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict of every metric."""
+        from dataclasses import asdict
+
+        return asdict(self)
+
+
+def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
+    """Resample the grid at ``rate_hz`` from 0 to ``motion_end_s`` (cubic Hermite)."""
+    t_end = lp.motion_end_s
+    k = np.arange(math.floor(t_end * rate_hz + 1e-9) + 1)
+    t = k / rate_hz
+    if t_end - t[-1] > 1e-9:
+        t = np.append(t, t_end)
+    t = np.minimum(t, lp.t[-1])
+    x = t / lp.dt
+    i = np.clip(np.floor(x).astype(int), 0, lp.t.size - 2)
+    u = x - i
+    h = lp.dt
+
+    def herm(y: FloatArray, yd: FloatArray) -> FloatArray:
+        h00 = 2 * u**3 - 3 * u**2 + 1
+        h10 = u**3 - 2 * u**2 + u
+        h01 = -2 * u**3 + 3 * u**2
+        h11 = u**3 - u**2
+        return np.asarray(h00 * y[i] + h10 * h * yd[i] + h01 * y[i + 1] + h11 * h * yd[i + 1])
+
+    def lin(y: FloatArray) -> FloatArray:
+        return np.asarray((1 - u) * y[i] + u * y[i + 1])
+
+    thdd = lp.problem.pendulum.theta_ddot(lp.theta, lp.thetad, lp.sdd)
+    return {
+        "t": t,
+        "s": herm(lp.s, lp.sd),
+        "sd": herm(lp.sd, lp.sdd),
+        "sdd": lin(lp.sdd),
+        "theta": herm(lp.theta, lp.thetad),
+        "thetad": herm(lp.thetad, thdd),
+    }
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A planned, checked move: the line plan, its joint references and its metrics.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    line : LinePlan
+        The move along the line on the planner's grid (step ``line.dt`` <= 1 ms).
+    samples : dict of str to ndarray, shape (K,)
+        ``t, s, sd, sdd, theta, thetad`` at ``scenario.rate_hz`` from 0 to ``motion_end_s``.
+    trajectory : WorldTrajectory
+        The planned TCP motion in the world frame at the same ``K`` times.
+    joints : JointTrajectory
+        TCP path and joint references at the same ``K`` times.
+    metrics : PlanMetrics
+    success : bool
+        True iff the move meets the control objective (see ``docs/metrics.md``).
+    message : str
+        What the move misses, or ``"meets the control objective"``.
+    """
+
+    scenario: Scenario
+    line: LinePlan
+    samples: dict[str, FloatArray]
+    trajectory: WorldTrajectory
+    joints: JointTrajectory
+    metrics: PlanMetrics
+
+    @property
+    def success(self) -> bool:
+        """True iff the move meets the control objective."""
+        return self.metrics.success
+
+    @property
+    def message(self) -> str:
+        """What the move misses, or that it meets the objective."""
+        return self.metrics.message
+
+    @property
+    def method(self) -> str:
+        """The planning method."""
+        return self.line.method
+
+    def joints_at(self, rate_hz: float) -> JointTrajectory:
+        """Joint references resampled at another rate (e.g. 1 kHz for a controller)."""
+        return _joints(self.scenario, _sample(self.line, rate_hz))
+
+    def plot(self, kind: Literal["motion", "joints", "learning"] = "motion") -> Figure:
+        """A matplotlib figure of this plan (imported lazily); see
+        :mod:`antiswing.outputs.plots`."""
+        from antiswing.outputs import plots
+
+        return plots.plot_plan(self, kind)
+
+
+def _world(scenario: Scenario, smp: dict[str, FloatArray]) -> WorldTrajectory:
+    """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u``."""
+    return WorldTrajectory.along_line(
+        smp["t"], scenario.r_start, scenario.direction, smp["s"], smp["sd"], smp["sdd"]
+    )
+
+
+def _joints(scenario: Scenario, smp: dict[str, FloatArray]) -> JointTrajectory:
+    return joint_references(scenario.crane, _world(scenario, smp), scenario.q_start)
+
+
+def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
+    misses = []
+    if not lp.came_to_rest:
+        misses.append(
+            f"the TCP never comes to rest: {lp.motion_end_s - lp.problem.duration:.2f} s after "
+            f"T_f it still moves at {float(lp.sd[-1]):.3g} m/s"
+        )
+    if metrics["final_position_error_m"] > OBJECTIVE_POSITION_M:
+        misses.append(f"s(T_f) is {metrics['final_position_error_m']:.4g} m from the target")
+    if metrics["tcp_speed_at_tf_m_s"] > OBJECTIVE_SPEED_M_S:
+        misses.append(f"the TCP still moves at {metrics['tcp_speed_at_tf_m_s']:.4g} m/s at T_f")
+    if metrics["residual_swing_deg"] > OBJECTIVE_SWING_DEG:
+        misses.append(f"residual swing {metrics['residual_swing_deg']:.4g} deg")
+    if metrics["min_tcp_speed_m_s"] < -1e-9:
+        misses.append(f"the TCP reverses (s' down to {metrics['min_tcp_speed_m_s']:.4g} m/s)")
+    if metrics["overshoot_m"] > OBJECTIVE_POSITION_M:
+        misses.append(f"overshoot {metrics['overshoot_m']:.4g} m")
+    if not misses:
+        return True, "meets the control objective"
+    return False, "misses the control objective: " + "; ".join(misses)
+
+
+def line_metrics(lp: LinePlan) -> dict[str, float]:
+    """Scalar metrics of a line plan (see ``docs/metrics.md``)."""
+    pb = lp.problem
+    at_tf = lp.at(pb.duration)
+    s_tf, sd_tf, th_tf = at_tf.s, at_tf.sd, at_tf.theta
+    return {
+        "motion_end_s": lp.motion_end_s,
+        "final_position_error_m": abs(s_tf - pb.distance),
+        "rest_position_error_m": abs(float(lp.s[-1]) - pb.distance),
+        "tcp_speed_at_tf_m_s": abs(sd_tf),
+        "swing_at_tf_deg": math.degrees(abs(th_tf)),
+        "max_swing_deg": math.degrees(float(np.abs(lp.theta).max())),
+        "residual_swing_deg": math.degrees(lp.residual_swing),
+        "peak_tcp_accel_m_s2": float(np.abs(lp.sdd).max()),
+        "overshoot_m": max(0.0, float(lp.s.max()) - pb.distance),
+        "min_tcp_speed_m_s": float(lp.sd.min()),
+    }
+
+
+def _shortest_within_joint_limits(
+    scenario: Scenario, method: Method, resolution: float = 1e-3
+) -> float:
+    """Shortest duration (s) of an ``exact`` or ``robust`` move within the line and joint limits."""
+
+    def feasible(duration: float) -> bool:
+        sc = replace(scenario, duration=duration)
+        try:
+            lp = plan_line(sc.line_problem(), method, rate_hz=sc.rate_hz)
+            jt = _joints(sc, _sample(lp, sc.rate_hz))
+        except LimitViolationError:
+            return False
+        return not jt.limit_violations(sc.crane)
+
+    lo = scenario.duration
+    hi = 2.0 * lo
+    while not feasible(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > 1e4:
+            raise InfeasibleDurationError(
+                "no duration up to 10000 s meets the crane's joint limits", math.inf
+            )
+    return _bisect_shortest(feasible, lo, hi, resolution)
+
+
+def plan(scenario: Scenario, method: Method | None = None) -> Plan:
+    """Plan the scenario's move with its method (or ``method``) and check it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    method : str, optional
+        Overrides ``scenario.method``.
+
+    Returns
+    -------
+    Plan
+
+    Raises
+    ------
+    AntiswingError
+        Any hard constraint broken: unreachable or singular path, a joint limit, the
+        acceleration limit, an infeasible duration, diverging learning.
+    """
+    t0 = time.perf_counter()
+    m: Method = method or scenario.method
+    problem = scenario.line_problem()
+    lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
+    smp = _sample(lp, scenario.rate_hz)
+    traj = _world(scenario, smp)
+    jt = joint_references(scenario.crane, traj, scenario.q_start)
+    bad = jt.limit_violations(scenario.crane)
+    if bad and m in FLAT_METHODS:
+        shortest = _shortest_within_joint_limits(scenario, m)
+        raise InfeasibleDurationError(
+            f"duration {scenario.duration:g} s is too short for the crane's joint limits "
+            f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",
+            shortest,
+        )
+    jt.check_limits(scenario.crane)
+    lm = line_metrics(lp)
+    ok, msg = _objective(lp, lm)
+    metrics = PlanMetrics(
+        method=m,
+        success=ok,
+        message=msg,
+        cable_length_m=problem.pendulum.cable_length,
+        distance_m=problem.distance,
+        duration_s=problem.duration,
+        plan_time_s=time.perf_counter() - t0,
+        learning=None
+        if lp.learning is None
+        else {
+            "errors_m": lp.learning.errors_m.tolist(),
+            "p_r_m": lp.learning.p_r_m.tolist(),
+        },
+        joints={
+            "q_start_deg": np.degrees(jt.q[0]).tolist(),
+            "q_end_deg": np.degrees(jt.q[-1]).tolist(),
+            "max_abs_qd_deg_s": np.degrees(np.abs(jt.qd).max(axis=0)).tolist(),
+            "max_abs_qdd_deg_s2": np.degrees(np.abs(jt.qdd).max(axis=0)).tolist(),
+        },
+        **lm,
+    )
+    return Plan(
+        scenario=scenario, line=lp, samples=smp, trajectory=traj, joints=jt, metrics=metrics
+    )

@@ -1,0 +1,115 @@
+"""Tests of antiswing.checks.robustness: the residual swing when the cable is not as long as
+planned."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
+
+from antiswing.checks.robustness import RobustnessResult, replay_residual_swing, robustness
+from antiswing.planning.planner import METHODS, plan, plan_line
+from antiswing.planning.scenario import load_scenario
+
+PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
+
+
+@pytest.fixture(scope="module")
+def result() -> RobustnessResult:
+    return robustness(load_scenario(PAPER))
+
+
+def test_grid_is_minus_to_plus_twenty_percent_for_every_method(result: RobustnessResult) -> None:
+    np.testing.assert_allclose(result.errors_pct, np.linspace(-20.0, 20.0, 9))
+    # robust cannot plan the paper's 3 s (it needs 3.061 s): left out, with the reason
+    assert list(result.residual_swing_deg) == [m for m in METHODS if m != "robust"]
+    assert list(result.failed) == ["robust"]
+    assert "shortest feasible duration is 3.06" in result.failed["robust"]
+    for m in result.residual_swing_deg:
+        vals = result.residual_swing_deg[m]
+        assert vals.shape == (9,)
+        assert np.all(np.isfinite(vals))
+        assert np.all(vals >= 0)
+    assert result.nominal_cable_length_m == 1.0
+
+
+@pytest.mark.parametrize("method", ["quintic", "zv", "zvd", "exact"])
+def test_zero_error_equals_the_plans_residual(result: RobustnessResult, method: str) -> None:
+    p = plan(load_scenario(PAPER), method)  # type: ignore[arg-type]
+    at_zero = result.residual_swing_deg[method][4]
+    assert at_zero == pytest.approx(p.metrics.residual_swing_deg, rel=1e-9, abs=1e-12)
+
+
+def test_zero_error_is_close_to_the_plans_residual_for_paper(result: RobustnessResult) -> None:
+    """``paper`` is closed loop in the plan, replayed open loop from interpolated half steps:
+    the two residuals agree to the replay's interpolation error (about 1e-4 deg here), not to
+    rounding. Both are far below the objective's 0.01 deg."""
+    p = plan(load_scenario(PAPER), "paper")
+    at_zero = result.residual_swing_deg["paper"][4]
+    assert at_zero == pytest.approx(p.metrics.residual_swing_deg, abs=2e-4)
+    assert at_zero < 0.01
+
+
+def test_quintic_residual_is_large_and_the_shapers_beat_it(result: RobustnessResult) -> None:
+    r = result.residual_swing_deg
+    assert np.all(r["quintic"] > 5.0)
+    # at the nominal length every swing-suppressing method is far below the quintic
+    for m in ("paper", "zv", "zvd", "exact"):
+        assert r[m][4] < 0.1
+    # ZVD is the robust shaper: below ZV everywhere off nominal
+    off = np.arange(9) != 4
+    assert np.all(r["zvd"][off] < r["zv"][off])
+    # the residual grows with the error for the exact design (it cancels one length only)
+    assert np.all(np.diff(r["exact"][:5]) < 0)
+    assert np.all(np.diff(r["exact"][4:]) > 0)
+
+
+def test_replay_matches_an_independent_integration() -> None:
+    sc = load_scenario(PAPER)
+    lp = plan_line(sc.line_problem(), "exact")
+    true_length = 1.15
+    got = replay_residual_swing(lp, true_length)
+    g = 9.81
+    t_half = np.arange(lp.sdd_half.size) * (lp.dt / 2)
+    accel = CubicSpline(t_half, lp.sdd_half)
+
+    def rhs(t: float, x: np.ndarray) -> list[float]:
+        a = float(accel(t))
+        return [x[1], -(a * math.cos(x[0]) + g * math.sin(x[0])) / true_length]
+
+    sol = solve_ivp(rhs, (0.0, t_half[-1]), [0.0, 0.0], method="DOP853", rtol=1e-11, atol=1e-13)
+    th, thd = sol.y[:, -1]
+    # amplitude of the free pendulum from its energy
+    expect = math.acos(1 - (true_length * thd**2 / 2 + g * (1 - math.cos(th))) / g)
+    assert got == pytest.approx(expect, rel=1e-4)
+    assert math.degrees(got) > 1.0  # a 15 % error leaves a visible swing
+
+
+def test_custom_errors_and_methods_and_progress() -> None:
+    calls: list[tuple[int, int]] = []
+    res = robustness(
+        load_scenario(PAPER),
+        errors_pct=[-10.0, 0.0, 10.0],
+        methods=["quintic", "exact"],
+        progress=lambda done, total: calls.append((done, total)),
+    )
+    assert calls == [(k, 6) for k in range(1, 7)]
+    assert list(res.residual_swing_deg) == ["quintic", "exact"]
+    doc = json.loads(json.dumps(res.to_dict()))
+    assert doc["errors_pct"] == [-10.0, 0.0, 10.0]
+    assert len(doc["residual_swing_deg"]["exact"]) == 3
+    table = res.table().splitlines()
+    assert len(table) == 4
+    assert "quintic" in table[0]
+    assert "exact" in table[0]
+
+
+@pytest.mark.parametrize("errs", [[], [-100.0], [math.nan], [[1.0, 2.0]]])
+def test_bad_error_grids_raise(errs: list[float]) -> None:
+    with pytest.raises(ValueError, match="errors_pct"):
+        robustness(load_scenario(PAPER), errors_pct=errs, methods=["quintic"])

@@ -1,0 +1,110 @@
+"""MuJoCo against the planar model on the paper's case (the paper's Fig. 10 check)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from antiswing.checks.validation import ValidationResult, validate
+from antiswing.cli import main
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
+
+PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
+
+
+@pytest.fixture(scope="module")
+def exact() -> ValidationResult:
+    return validate(plan(load_scenario(PAPER), "exact"))
+
+
+def test_exact_plan_holds_in_mujoco(exact: ValidationResult) -> None:
+    d = exact.to_dict()
+    assert d["tcp_max_error_m"] < 1e-3
+    assert d["swing_max_error_deg"] < 0.2
+    assert d["out_of_plane_max_deg"] < 0.05
+    assert d["residual_swing_deg"] < 0.1
+    # the simulation covers the move and at least ten pendulum periods after it
+    period = load_scenario(PAPER).pendulum.period
+    assert d["sim_time_s"] >= d["motion_end_s"] + 10 * period - 1e-6
+    # the swing during the move is large, so agreement within 0.2 deg is not trivial
+    assert np.degrees(np.abs(exact.sim.theta_in_plane).max()) > 15.0
+
+
+def test_quintic_residual_swing_agrees_with_planar_model() -> None:
+    d = validate(plan(load_scenario(PAPER), "quintic")).to_dict()
+    assert d["model_residual_swing_deg"] > 5.0
+    rel = (
+        abs(d["residual_swing_deg"] - d["model_residual_swing_deg"]) / d["model_residual_swing_deg"]
+    )
+    assert rel < 0.05
+    assert rel == pytest.approx(d["residual_swing_relative_difference"])
+
+
+def test_paper_method_is_reported_as_it_is() -> None:
+    d = validate(plan(load_scenario(PAPER), "paper")).to_dict()
+    for key in ("tcp_max_error_m", "swing_max_error_deg", "out_of_plane_max_deg"):
+        assert np.isfinite(d[key])
+    assert d["tcp_max_error_m"] < 1e-3
+    assert d["method"] == "paper"
+
+
+def test_halving_the_timestep_changes_the_residual_swing_little(exact: ValidationResult) -> None:
+    fine = validate(exact.plan, timestep=5e-4)
+    assert fine.sim.timestep_s == pytest.approx(5e-4)
+    assert abs(fine.sim.residual_swing_deg - exact.sim.residual_swing_deg) < 0.01
+
+
+def test_validate_command_writes_json_figure_and_mjcf(tmp_path: Path) -> None:
+    out = tmp_path / "val"
+    mjcf = tmp_path / "crane.xml"
+    code = main(
+        ["validate", PAPER, "--method", "exact", "--out", str(out), "--mjcf", str(mjcf), "--quiet"]
+    )
+    assert code == 0
+    doc = json.loads((out / "validation.json").read_text())
+    for key in (
+        "tcp_max_error_m",
+        "swing_max_error_deg",
+        "out_of_plane_max_deg",
+        "residual_swing_deg",
+        "timestep_s",
+        "sim_time_s",
+        "wall_time_s",
+    ):
+        assert key in doc
+    assert (out / "fig10_validation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    model = mujoco.MjModel.from_xml_string(mjcf.read_text())
+    for name in ("slew", "boom", "jib", "payload"):
+        assert model.joint(name).id >= 0
+
+
+def test_validate_refuses_a_bad_timestep(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "val"
+    assert main(["validate", PAPER, "--timestep", "0", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "timestep" in err[0]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["move.duration=3.5", "payload.damping=0.1"],  # damping acts on the cable's world angle
+        ["payload.gravity=5", "limits.max_accel=5", "move.duration=4"],  # MuJoCo uses g too
+    ],
+    ids=["damped", "low-gravity"],
+)
+def test_damped_and_other_gravity_plans_hold_in_mujoco(overrides: list[str]) -> None:
+    sc = load_scenario(PAPER, [*overrides, "planner.method=exact"])
+    d = validate(plan(sc)).to_dict()
+    assert d["swing_max_error_deg"] < 0.05
+    assert d["out_of_plane_max_deg"] < 0.05
+    assert d["residual_swing_deg"] < 0.05

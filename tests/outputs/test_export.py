@@ -1,0 +1,146 @@
+"""Tests of antiswing.outputs.export: the trajectory table, ROS 2 message, in-memory rendering,
+atomic
+writes."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from antiswing.models.kinematics import tcp_position
+from antiswing.outputs.export import (
+    TRAJECTORY_COLUMNS,
+    atomic_write,
+    render_outputs,
+    ros_trajectory,
+    trajectory_table,
+    write_outputs,
+)
+from antiswing.planning.planner import Plan, plan
+from antiswing.planning.scenario import load_scenario
+
+PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
+
+
+@pytest.fixture(scope="module")
+def paper_plan() -> Plan:
+    return plan(load_scenario(PAPER), "paper")
+
+
+@pytest.fixture(scope="module")
+def exact_plan() -> Plan:
+    return plan(load_scenario(PAPER), "exact")
+
+
+def test_columns() -> None:
+    assert TRAJECTORY_COLUMNS == (
+        "t", "s", "sd", "sdd", "theta", "thetad", "x", "y", "z",
+        "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3",
+    )  # fmt: skip
+
+
+def test_trajectory_table_holds_the_plan(exact_plan: Plan) -> None:
+    table = trajectory_table(exact_plan)
+    col = {c: table[:, i] for i, c in enumerate(TRAJECTORY_COLUMNS)}
+    assert table.shape == (301, 18)
+    np.testing.assert_allclose(col["t"], np.arange(301) / 100.0, atol=1e-12)
+    sc = exact_plan.scenario
+    q = np.column_stack([col["q1"], col["q2"], col["q3"]])
+    xyz = np.column_stack([col["x"], col["y"], col["z"]])
+    np.testing.assert_allclose(tcp_position(sc.crane, q), xyz, atol=1e-9)
+    np.testing.assert_allclose(xyz, sc.r_start + col["s"][:, None] * sc.direction, atol=1e-12)
+    assert col["s"][-1] == pytest.approx(3.0, abs=1e-9)
+
+
+def test_non_finite_trajectory_is_refused(exact_plan: Plan) -> None:
+    smp = dict(exact_plan.samples)
+    smp["theta"] = smp["theta"].copy()
+    smp["theta"][5] = math.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        trajectory_table(replace(exact_plan, samples=smp))
+
+
+def test_ros_message_times_and_fields(paper_plan: Plan) -> None:
+    msg = ros_trajectory(paper_plan)
+    assert msg["joint_names"] == ["slew", "boom", "jib"]
+    assert msg["header"]["frame_id"] == "base"
+    pts = msg["points"]
+    jt = paper_plan.joints
+    assert len(pts) == jt.t.size
+    for k in (0, 1, 137, len(pts) - 1):
+        tfs = pts[k]["time_from_start"]
+        assert 0 <= tfs["nanosec"] < 1_000_000_000
+        assert tfs["sec"] + tfs["nanosec"] * 1e-9 == pytest.approx(jt.t[k], abs=1e-9)
+        assert pts[k]["positions"] == jt.q[k].tolist()
+        assert pts[k]["velocities"] == jt.qd[k].tolist()
+        assert pts[k]["accelerations"] == jt.qdd[k].tolist()
+        assert pts[k]["effort"] == []
+    # the last point is at the end of motion, 4.728 s: 4 s and 728 ms
+    assert pts[-1]["time_from_start"] == {"sec": 4, "nanosec": 728_000_000}
+
+
+def test_render_outputs_in_memory(paper_plan: Plan) -> None:
+    files = render_outputs(paper_plan, formats=("csv", "json", "ros", "csv"), figures=False)
+    assert set(files) == {
+        "metrics.json",
+        "trajectory.csv",
+        "trajectory.json",
+        "trajectory.ros.yaml",
+    }
+    metrics = json.loads(files["metrics.json"])
+    assert metrics == json.loads(json.dumps(paper_plan.metrics.to_dict()))
+    csv = np.loadtxt(io.BytesIO(files["trajectory.csv"]), delimiter=",", skiprows=1)
+    header = files["trajectory.csv"].decode().splitlines()[0].split(",")
+    assert tuple(header) == TRAJECTORY_COLUMNS
+    # %.17g: the CSV round-trips the floats exactly
+    np.testing.assert_array_equal(csv, trajectory_table(paper_plan))
+    doc = json.loads(files["trajectory.json"])
+    assert doc["columns"] == list(TRAJECTORY_COLUMNS)
+    for i, c in enumerate(TRAJECTORY_COLUMNS):
+        np.testing.assert_array_equal(doc["samples"][c], csv[:, i])
+    ros = yaml.safe_load(files["trajectory.ros.yaml"])
+    assert ros == ros_trajectory(paper_plan)
+
+
+def test_render_figures(paper_plan: Plan, exact_plan: Plan) -> None:
+    files = render_outputs(exact_plan, baseline=paper_plan)
+    for name in ("fig7_motion.png", "fig8_learning.png", "fig9_joints.png"):
+        assert files[name].startswith(b"\x89PNG\r\n\x1a\n")
+        assert len(files[name]) > 5000
+
+
+def test_unknown_format_raises(paper_plan: Plan) -> None:
+    with pytest.raises(ValueError, match="unknown format"):
+        render_outputs(paper_plan, formats=("xml",), figures=False)  # type: ignore[arg-type]
+
+
+def test_write_outputs_writes_every_file(tmp_path: Path) -> None:
+    files = {"a.txt": b"alpha", "b.bin": bytes(range(256))}
+    out = tmp_path / "new" / "dir"
+    paths = write_outputs(files, out)
+    assert paths == [out / "a.txt", out / "b.bin"]
+    assert (out / "a.txt").read_bytes() == b"alpha"
+    assert (out / "b.bin").read_bytes() == bytes(range(256))
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "b.bin"]
+
+
+def test_atomic_write_replaces_and_leaves_no_temporary(tmp_path: Path) -> None:
+    target = tmp_path / "m.json"
+    atomic_write(target, b"one")
+    atomic_write(target, b"two")
+    assert target.read_bytes() == b"two"
+    assert [p.name for p in tmp_path.iterdir()] == ["m.json"]
+
+
+def test_failed_atomic_write_leaves_nothing(tmp_path: Path) -> None:
+    target = tmp_path / "x.csv"
+    with pytest.raises(TypeError):
+        atomic_write(target, "not bytes")  # type: ignore[arg-type]
+    assert list(tmp_path.iterdir()) == []

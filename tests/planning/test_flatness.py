@@ -1,0 +1,179 @@
+"""Tests of antiswing.planning.flatness: the swing designed first, the TCP acceleration derived
+from it.
+
+The designed acceleration is fed to the pendulum model integrated independently here (scipy);
+the payload must follow the designed swing, and the TCP must stop at the target.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from antiswing.models.payload import Pendulum
+from antiswing.planning.flatness import solve_flat_move
+
+FloatArray = NDArray[np.float64]
+
+CASES = [
+    (Pendulum(1.0), 3.0, 3.0),
+    (Pendulum(4.5), 10.0, 6.0),
+    (Pendulum(2.0, damping_ratio=0.05), 5.0, 4.0),
+    (Pendulum(3.0, elevation=math.radians(20.0)), 6.0, 5.0),
+    (Pendulum(0.7, damping_ratio=0.1, g=9.5, elevation=math.radians(-30.0)), 2.0, 2.5),
+]
+IDS = ["paper", "long", "damped", "inclined", "all"]
+
+
+def _forward(pend: Pendulum, accel: object, T: float) -> object:
+    l, g, phi = pend.cable_length, pend.g, pend.elevation
+    c = 2 * pend.damping_ratio * math.sqrt(g / l)
+
+    def rhs(t: float, x: FloatArray) -> list[float]:
+        a = float(accel(t)[0])  # type: ignore[operator]
+        return [x[1], a, x[3], -c * x[3] - (a * math.cos(x[2] - phi) + g * math.sin(x[2])) / l]
+
+    sol = solve_ivp(
+        rhs, (0.0, T), [0.0] * 4, method="DOP853", rtol=1e-11, atol=1e-13, dense_output=True
+    )
+    assert sol.success
+    return sol
+
+
+@pytest.mark.parametrize(("pend", "p", "T"), CASES, ids=IDS)
+def test_designed_acceleration_produces_the_designed_swing_and_stops_at_the_target(
+    pend: Pendulum, p: float, T: float
+) -> None:
+    move = solve_flat_move(pend, p, T)
+    assert move.residual < 1e-12 * max(p, 1.0)
+    sol = _forward(pend, move.acceleration, T)
+    t = np.linspace(0.0, T, 301)
+    s, sd, th, thd = sol.sol(t)  # type: ignore[attr-defined]
+    th_d, thd_d, _ = move.swing(t)
+    np.testing.assert_allclose(th, th_d, atol=1e-8)
+    np.testing.assert_allclose(thd, thd_d, atol=1e-8)
+    assert s[-1] == pytest.approx(p, abs=1e-8)
+    assert abs(sd[-1]) < 1e-8
+    # the payload hangs still at T: nothing left to swing
+    assert abs(th[-1]) < 1e-9
+    assert abs(thd[-1]) < 1e-8
+
+
+@pytest.mark.parametrize(("pend", "p", "T"), CASES, ids=IDS)
+def test_swing_and_acceleration_vanish_smoothly_at_both_ends(
+    pend: Pendulum, p: float, T: float
+) -> None:
+    move = solve_flat_move(pend, p, T)
+    for t0 in (0.0, T):
+        th, thd, thdd = move.swing([t0])
+        # zero to rounding (the basis polynomials summed at tau = 1)
+        assert abs(th[0]) < 1e-13
+        assert abs(thd[0]) < 1e-11
+        assert abs(thdd[0]) < 1e-10
+        assert abs(move.acceleration([t0])[0]) < 1e-10
+    # the jerk vanishes at the ends too: s'' grows quadratically away from them (halving the
+    # distance to an end quarters s''; with s''' != 0 it would only halve)
+    h = 1e-3 * T
+    for t0, sign in ((0.0, 1.0), (T, -1.0)):
+        a1 = float(move.acceleration([t0 + sign * h])[0])
+        a2 = float(move.acceleration([t0 + sign * h / 2])[0])
+        assert a1 / a2 == pytest.approx(4.0, rel=1e-2)
+    # zero outside the move (to rounding: the basis is clipped to tau = 1, not masked)
+    np.testing.assert_allclose(move.acceleration([-1.0, T + 1.0]), [0.0, 0.0], atol=1e-10)
+
+
+def test_undamped_horizontal_move_needs_only_the_odd_basis_function() -> None:
+    move = solve_flat_move(Pendulum(2.0), 4.0, 3.5)
+    assert abs(move.coefficients[1]) < 1e-12
+    assert abs(move.coefficients[0]) > 1e-3
+    # and s'' is odd about T/2
+    t = np.linspace(0.0, 3.5, 201)
+    a = move.acceleration(t)
+    np.testing.assert_allclose(a, -a[::-1], atol=1e-10)
+
+
+def test_inclined_move_uses_both_basis_functions() -> None:
+    # cos(th - phi) breaks the symmetry about T/2 that makes b1 alone enough
+    move = solve_flat_move(Pendulum(2.0, elevation=math.radians(30.0)), 4.0, 3.5)
+    assert abs(move.coefficients[1]) > 1e-4
+    assert move.residual < 1e-12 * 4.0
+
+
+def test_longer_moves_swing_less() -> None:
+    pend = Pendulum(1.0)
+    peaks = [
+        float(np.abs(solve_flat_move(pend, 3.0, T).swing(np.linspace(0, T, 1001))[0]).max())
+        for T in (3.0, 6.0, 12.0)
+    ]
+    assert peaks[0] > peaks[1] > peaks[2] > 0
+    # linear theory: th = -y''/g scales as p / T^2
+    assert peaks[1] / peaks[2] == pytest.approx(4.0, rel=0.02)
+
+
+@pytest.mark.parametrize("T", [0.0, -1.0, math.nan])
+def test_bad_duration_raises(T: float) -> None:
+    with pytest.raises(ValueError, match="duration"):
+        solve_flat_move(Pendulum(1.0), 3.0, T)
+
+
+ROBUST_CASES = [
+    (Pendulum(1.0), 3.0, 3.5),
+    (Pendulum(2.0, damping_ratio=0.05), 5.0, 6.0),
+    (Pendulum(3.0, elevation=math.radians(15.0)), 6.0, 7.0),
+]
+
+
+def _final_swing(pend: Pendulum, accel: object, T: float, length: float) -> FloatArray:
+    """(th, th') at T of the nonlinear pendulum of another cable length, same TCP motion."""
+    from dataclasses import replace
+
+    sol = _forward(replace(pend, cable_length=length), accel, T)
+    return np.asarray(sol.y[2:, -1])  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize(("pend", "p", "T"), ROBUST_CASES, ids=["paper", "damped", "inclined"])
+def test_robust_design_meets_the_objective_and_is_insensitive_to_the_cable(
+    pend: Pendulum, p: float, T: float
+) -> None:
+    robust = solve_flat_move(pend, p, T, robust=True)
+    exact = solve_flat_move(pend, p, T)
+    assert robust.robust
+    assert not exact.robust
+    assert robust.residual < 1e-9
+    l = pend.cable_length
+    sol = _forward(pend, robust.acceleration, T)
+    s, sd, th, thd = sol.y[:, -1]  # type: ignore[attr-defined]
+    assert abs(s - p) < 1e-6
+    assert abs(sd) < 1e-6
+    assert abs(th) < 1e-6
+    assert abs(thd) < 1e-6
+    # with a 5 % wrong cable the robust design's final swing state is far smaller, and it
+    # shrinks quadratically (second order) where exact's shrinks linearly
+    for eps in (0.05, -0.05):
+        r_rob = np.abs(_final_swing(pend, robust.acceleration, T, l * (1 + eps))).max()
+        r_ex = np.abs(_final_swing(pend, exact.acceleration, T, l * (1 + eps))).max()
+        r_rob2 = np.abs(_final_swing(pend, robust.acceleration, T, l * (1 + eps / 2))).max()
+        assert r_rob < 0.25 * r_ex
+        assert r_rob / r_rob2 > 3.0  # about 4 for a second-order residual
+
+
+def test_cable_length_sensitivity_matches_finite_differences() -> None:
+    """The sensitivity equation of the robust design against a central difference in L."""
+    from antiswing.planning.flatness import _BASIS, _SENSITIVITY_STEPS, _length_sensitivity
+
+    pend, T = Pendulum(1.5, damping_ratio=0.03, elevation=math.radians(10.0)), 4.0
+    move = solve_flat_move(pend, 4.0, T)  # exact: its final swing is sensitive to L
+    tau = np.linspace(0.0, 1.0, 2 * _SENSITIVITY_STEPS + 1)
+    grid = np.array([[poly(tau) / T**j for j, poly in enumerate(ps)] for ps in _BASIS[:2]])
+    eta = _length_sensitivity(pend, move.coefficients, T, grid)
+    l, h = pend.cable_length, 1e-4
+    fd = (
+        _final_swing(pend, move.acceleration, T, l + h)
+        - _final_swing(pend, move.acceleration, T, l - h)
+    ) / (2 * h)
+    np.testing.assert_allclose(eta, [l * fd[0], l * T * fd[1]], rtol=1e-5, atol=1e-9)
+    assert np.abs(eta).max() > 1e-2  # a real sensitivity, not zero
