@@ -155,7 +155,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     png = figure_png(res.plot())
     mjcf = None
     if args.mjcf:
-        from antiswing.simulation.multibody import build_mjcf
+        from antiswing.simulation.mujoco import build_mjcf
 
         mjcf = build_mjcf(
             sc.crane,
@@ -170,7 +170,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         if path and Path(path).is_dir():
             raise AntiswingError(f"{flag} takes a file name, {path!r} is a directory")
     if args.video:  # rendered first (to a temporary name, then renamed): nothing else is
-        from antiswing.simulation.multibody import render_video  # written if it fails
+        from antiswing.simulation.mujoco import render_video  # written if it fails
 
         # without antiswing (the plain quintic) first, then the planned move
         shown = [res.sim]

@@ -1,7 +1,7 @@
 """The paper's Simscape check (Fig. 10), done in MuJoCo: drive the crane with the plan's joint
 references, let the payload move by physics, compare with the planar model.
 
-:func:`validate` runs :func:`antiswing.simulation.multibody.simulate` on a
+:func:`validate` runs :func:`antiswing.simulation.mujoco.simulate` on a
 :class:`~antiswing.planning.planner.Plan`
 through the motion and ``RESIDUAL_PERIODS`` pendulum periods after it, and compares the TCP with
 the planned TCP and the in-plane swing with the planar model's swing (the TCP held still after
@@ -22,7 +22,7 @@ from antiswing.planning.planner import RESIDUAL_PERIODS, Plan
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from antiswing.simulation.multibody import MultibodyResult
+    from antiswing.simulation.mujoco import MultibodyResult
 
 __all__ = ["ValidationResult", "validate"]
 
@@ -153,7 +153,7 @@ def validate(
     SimulationDivergedError
         If MuJoCo's state blows up.
     """
-    from antiswing.simulation.multibody import simulate
+    from antiswing.simulation.mujoco import simulate
 
     sc = plan.scenario
     jt = plan.joints_at(1.0 / timestep)
