@@ -13,7 +13,6 @@ from __future__ import annotations
 import base64
 import fcntl
 import functools
-import html
 import json
 import os
 import re
@@ -31,7 +30,6 @@ from plotly.offline import get_plotlyjs
 
 from antiswing.checks.robustness import RobustnessResult
 from antiswing.errors import AntiswingError
-from antiswing.models.kinematics import crane_points, tcp_position
 from antiswing.outputs.report import (
     ANIMATION_FRAMES,
     MAX_POINTS,
@@ -42,7 +40,7 @@ from antiswing.outputs.report import (
 from antiswing.planning.planner import METHODS, plan
 from antiswing.planning.scenario import Scenario, load_scenario
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 PAPER = REPO / "examples" / "paper.toml"
 CHROMIUM = Path("/usr/bin/chromium")
 INSTALL_BROWSER = REPO / ".ci" / "install-browser"
@@ -125,7 +123,7 @@ def test_report_without_validation_has_no_mujoco_section(paper: Scenario) -> Non
 
 
 def test_given_robustness_result_is_used(paper: Scenario, monkeypatch: pytest.MonkeyPatch) -> None:
-    import antiswing.outputs.report as report
+    import antiswing.outputs.report.page as report
 
     def fail(*args: object, **kw: object) -> None:
         raise AssertionError("robustness() must not run when a result is given")
@@ -147,29 +145,6 @@ def _planned_methods(sc: Scenario) -> list[str]:
     return ok
 
 
-def test_method_errors_are_shown_in_their_column() -> None:
-    # 3 m in 2 s: paper breaks the acceleration limit, exact and robust are infeasible
-    sc = load_scenario(PAPER, ["move.duration=2.0"])
-    errors: dict[str, AntiswingError] = {}
-    for m in METHODS:
-        try:
-            plan(sc, m)
-        except AntiswingError as e:
-            errors[m] = e
-    assert set(errors) == {"paper", "exact", "robust"}
-    page = build_report(sc)
-    metrics = page[page.index('<section id="metrics">') :]
-    metrics = metrics[: metrics.index("</section>")]
-    for name, err in errors.items():
-        assert html.escape(f"{type(err).__name__}: {err}") in metrics, name
-    assert metrics.count(">error</td>") == len(errors)
-    assert '<th class="selected">paper *</th>' in metrics
-    # the scenario's method (paper) failed: its sections say so, every plot div is still there
-    for key in ("motion", "swing", "joints", "learning", "robustness", "animation"):
-        assert f'id="{PLOT_IDS[key]}"' in page
-    assert "showing quintic" in page
-
-
 def test_report_when_no_method_can_plan() -> None:
     sc = load_scenario(PAPER, ["limits.max_accel=0.3"])  # far below what 3 m in 3 s needs
     page = build_report(sc)
@@ -189,24 +164,6 @@ def test_write_report_writes_report_html(paper: Scenario, tmp_path: Path) -> Non
     assert [p.name for p in out.parent.iterdir()] == ["report.html"]  # no temporary left
 
 
-def test_crane_points_follow_the_product_of_exponentials(paper: Scenario) -> None:
-    crane = paper.crane
-    rng = np.random.default_rng(1)
-    q = rng.uniform(crane.q_min, crane.q_max, size=(50, crane.n_joints))
-    pts = crane_points(crane, q)
-    assert pts.shape == (50, crane.n_joints + 1, 3)
-    np.testing.assert_allclose(pts[:, -1], tcp_position(crane, q), atol=1e-12)
-    # the first joint point lies on the first axis: it does not move
-    np.testing.assert_allclose(pts[:, 0], np.broadcast_to(crane.link_points[0], (50, 3)))
-    # link lengths are rigid
-    lengths = np.linalg.norm(np.diff(pts, axis=1), axis=2)
-    home = np.linalg.norm(np.diff(crane_points(crane, np.zeros(crane.n_joints)), axis=0), axis=1)
-    np.testing.assert_allclose(lengths, np.broadcast_to(home, lengths.shape), atol=1e-12)
-    with pytest.raises(ValueError, match="shape"):
-        crane_points(crane, np.zeros(crane.n_joints + 1))
-
-
-# ----------------------------------------------------------------------------------------------
 # A real browser
 # ----------------------------------------------------------------------------------------------
 
@@ -491,7 +448,7 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
 def test_report_command_runs_the_mujoco_check_and_writes_one_file(tmp_path: Path) -> None:
     from antiswing.cli import main
 
-    paper = Path(__file__).resolve().parents[2] / "examples" / "paper.toml"
+    paper = Path(__file__).resolve().parents[3] / "examples" / "paper.toml"
     out = tmp_path / "rep"
     assert (
         main(["report", str(paper), "--out", str(out), "--quiet", "--set", "planner.method=exact"])

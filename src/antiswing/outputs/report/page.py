@@ -1,0 +1,285 @@
+"""A self-contained interactive HTML report of a scenario: every method side by side.
+
+:func:`build_report` plans the scenario with every method of
+:data:`~antiswing.planning.planner.METHODS`
+and renders one HTML page that opens offline (plotly.js is embedded once, inline; the page
+loads nothing from the network):
+
+* the scenario (every resolved key of ``scenario.raw``) and the crane's joint limits, deg;
+* the metrics of every method in one table (a method that raises shows its error instead);
+* interactive plots: TCP displacement, speed and acceleration; swing angle, with the hold
+  after the motion; the joint references of the scenario's method; the learning error of
+  ``paper``; residual swing against cable-length error (:mod:`antiswing.checks.robustness`); the
+  multibody check, when its results are given;
+* a 3-D animation of the crane and its payload along the move, with a play button.
+
+Every plot lives in a ``<div>`` with a stable id (:data:`PLOT_IDS`). Traces are thinned to at
+most :data:`MAX_POINTS` points so that the page stays small (about 5 MB, most of it plotly.js).
+Degrees appear here, at the edge, for the reader.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from antiswing.checks.robustness import RobustnessResult, robustness
+from antiswing.errors import AntiswingError
+from antiswing.outputs.export import atomic_write
+from antiswing.outputs.report.figures import (
+    div,
+    empty,
+    fig_animation,
+    fig_joints,
+    fig_learning,
+    fig_motion,
+    fig_robustness,
+    fig_swing,
+    fig_validation,
+)
+from antiswing.outputs.report.tables import (
+    esc,
+    flatten,
+    fmt,
+    metrics_table,
+    scenario_tables,
+    table,
+    td,
+    th,
+)
+from antiswing.planning.planner import METHODS, Plan, plan
+from antiswing.progress import check_interrupt
+
+if TYPE_CHECKING:
+    from antiswing.planning.scenario import Scenario
+
+__all__ = ["PLOT_IDS", "REPORT_NAME", "build_report", "write_report"]
+
+#: File name written by :func:`write_report`.
+REPORT_NAME = "report.html"
+#: The id of each plot's ``<div>``; ``validation`` appears only with validation results.
+PLOT_IDS: dict[str, str] = {
+    "motion": "plot-motion",
+    "swing": "plot-swing",
+    "joints": "plot-joints",
+    "learning": "plot-learning",
+    "robustness": "plot-robustness",
+    "animation": "plot-animation",
+    "validation": "plot-validation",
+}
+
+_CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 0;
+       color: #222; background: #fafafa; }
+main { max-width: 1200px; margin: 0 auto; padding: 1em 2em 3em; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; }
+h2 { font-size: 1.25em; margin-top: 1.8em; border-bottom: 1px solid #ccc; }
+p.lead { color: #555; margin-top: 0; }
+nav a { margin-right: 1em; }
+table { border-collapse: collapse; font-size: 0.88em; margin: 0.5em 0; background: #fff; }
+th, td { border: 1px solid #ddd; padding: 0.25em 0.6em; text-align: left; vertical-align: top; }
+thead th { background: #eee; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.msg { max-width: 16em; font-size: 0.92em; }
+td.ok { color: #167a16; font-weight: 600; }
+td.bad { color: #b22222; font-weight: 600; }
+td.err { color: #b22222; }
+th.selected, td.selected { background: #fff8dc; }
+.tables { display: flex; flex-wrap: wrap; gap: 2em; align-items: flex-start; }
+.plot { background: #fff; border: 1px solid #ddd; margin: 0.5em 0; }
+.note { color: #555; font-size: 0.9em; }
+"""
+
+
+def _validation_section(validation: Mapping[str, Any]) -> str:
+    items = flatten(validation)
+    rows = [[td(k), td(fmt(v), "num" if not isinstance(v, str) else "msg")] for k, v in items]
+    parts = [table([th("key"), th("value")], rows)]
+    fig = fig_validation(items)
+    if fig is not None:
+        parts.append(div(fig, PLOT_IDS["validation"]))
+    else:
+        parts.append('<p class="note">No time series to plot (no array under "t").</p>')
+    return "\n".join(parts)
+
+
+def _plans(scenario: Scenario) -> dict[str, Plan | AntiswingError]:
+    out: dict[str, Plan | AntiswingError] = {}
+    for m in METHODS:
+        try:
+            out[m] = plan(scenario, m)
+        except AntiswingError as e:
+            out[m] = e
+    return out
+
+
+def _safe_point(done: int, total: int) -> None:
+    """Progress callback: lets a Ctrl-C of the CLI stop the report between simulations."""
+    check_interrupt()
+
+
+def _robustness(scenario: Scenario) -> tuple[RobustnessResult | None, dict[str, str]]:
+    """Robustness of every method that can be planned; the others with their error."""
+    try:
+        res = robustness(scenario, progress=_safe_point)
+    except AntiswingError as e:  # no method can plan the scenario
+        return None, {m: f"{type(e).__name__}: {e}" for m in METHODS}
+    return res, dict(res.failed)
+
+
+def _section(key: str, title: str, body: str, note: str = "") -> str:
+    n = f'<p class="note">{note}</p>' if note else ""
+    return f'<section id="{key}">\n<h2>{esc(title)}</h2>\n{n}\n{body}\n</section>'
+
+
+def build_report(
+    scenario: Scenario,
+    *,
+    validation: dict[str, Any] | None = None,
+    robustness_result: RobustnessResult | None = None,
+) -> str:
+    """One self-contained HTML page comparing every planning method on a scenario.
+
+    Plans the scenario with every method of :data:`~antiswing.planning.planner.METHODS`; a method
+    that
+    raises an :class:`~antiswing.errors.AntiswingError` shows the error in its column.
+    plotly.js is embedded once, inline: the page opens offline.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    validation : dict, optional
+        Results of a multibody check (any keys): shown as a table, and the values that are
+        arrays as long as the array under ``"t"`` (or ``"t_s"``, ``"time"``) are plotted
+        against it. Nested dicts are flattened to dotted keys.
+    robustness_result : RobustnessResult, optional
+        The robustness study to show; computed with :func:`antiswing.checks.robustness.robustness`
+        (default cable-length errors, every method that can be planned) if not given.
+
+    Returns
+    -------
+    str
+        The HTML page.
+    """
+    from plotly.offline import get_plotlyjs
+
+    plans = _plans(scenario)
+    ok = {m: p for m, p in plans.items() if isinstance(p, Plan)}
+    sections = [
+        _section("scenario", "Scenario and limits", scenario_tables(scenario)),
+        _section(
+            "metrics",
+            "Metrics of every method",
+            metrics_table(scenario, plans),
+            "* the scenario's method (planner.method). Definitions in docs/metrics.md.",
+        ),
+    ]
+    if ok:
+        motion, swing = fig_motion(scenario, ok), fig_swing(scenario, ok)
+    else:
+        motion = empty("TCP along the line", "no method could plan this move")
+        swing = empty("Swing angle", "no method could plan this move")
+    sections.append(_section("motion", "TCP motion", div(motion, PLOT_IDS["motion"])))
+    sections.append(_section("swing", "Swing angle", div(swing, PLOT_IDS["swing"])))
+
+    own = plans[scenario.method]
+    if isinstance(own, Plan):
+        joints = fig_joints(scenario, own)
+    else:
+        joints = empty("Joint references", f"{scenario.method}: {own}")
+    sections.append(
+        _section(
+            "joints",
+            f"Joint references ({scenario.method})",
+            div(joints, PLOT_IDS["joints"]),
+        )
+    )
+
+    pp = plans.get("paper")
+    learning = fig_learning(pp) if isinstance(pp, Plan) else empty("Learning error", f"paper: {pp}")
+    sections.append(_section("learning", "Learning (paper)", div(learning, PLOT_IDS["learning"])))
+
+    rob = robustness_result
+    rob_errors = {} if rob is None else dict(rob.failed)
+    if rob is None:
+        rob, rob_errors = _robustness(scenario)
+    if rob is not None and rob.residual_swing_deg:
+        rfig = fig_robustness(rob, rob_errors)
+    else:
+        rfig = empty("Robustness", "no method could be planned")
+    sections.append(
+        _section(
+            "robustness",
+            "Robustness to the cable length",
+            div(rfig, PLOT_IDS["robustness"]),
+            "Each method's planned s''(t) replayed open loop on a cable off by the error; "
+            "residual swing over ten periods after the motion.",
+        )
+    )
+
+    anim_plan = own if isinstance(own, Plan) else next(iter(ok.values()), None)
+    if anim_plan is not None:
+        afig = fig_animation(scenario, anim_plan)
+        note = "Press play; drag to rotate. The crane is drawn through its joint points."
+        if anim_plan is not own:
+            note += f" The scenario's method failed; showing {esc(anim_plan.method)}."
+    else:
+        afig, note = empty("Animation", "no method could plan this move"), ""
+    sections.append(_section("animation", "3-D animation", div(afig, PLOT_IDS["animation"]), note))
+
+    if validation is not None:
+        sections.append(_section("validation", "MuJoCo check", _validation_section(validation)))
+
+    nav = " ".join(
+        f'<a href="#{k}">{esc(k)}</a>'
+        for k in ("scenario", "metrics", "motion", "swing", "joints", "learning", "robustness")
+        + ("animation",)
+        + (("validation",) if validation is not None else ())
+    )
+    sc = scenario
+    lead = (
+        f"crane <code>{esc(sc.crane.name)}</code>, {sc.distance:g} m in {sc.duration:g} s "
+        f"along ({', '.join(f'{x:.3g}' for x in sc.direction)}), cable {sc.cable_length:g} m, "
+        f"method <b>{esc(sc.method)}</b>"
+    )
+    title = f"antiswing report: {sc.name}"
+    return (
+        "<!DOCTYPE html>\n"
+        '<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
+        f"<title>{esc(title)}</title>\n<style>{_CSS}</style>\n"
+        f'<script type="text/javascript">{get_plotlyjs()}</script>\n'
+        "</head>\n<body>\n<main>\n"
+        f'<h1>{esc(title)}</h1>\n<p class="lead">{lead}</p>\n<nav>{nav}</nav>\n'
+        + "\n".join(sections)
+        + "\n</main>\n</body>\n</html>\n"
+    )
+
+
+def write_report(
+    scenario: Scenario,
+    out_dir: str | Path,
+    *,
+    validation: dict[str, Any] | None = None,
+    robustness_result: RobustnessResult | None = None,
+) -> Path:
+    """Write :func:`build_report` to ``out_dir/report.html`` atomically.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    out_dir : str or Path
+        Created if missing.
+    validation, robustness_result
+        As for :func:`build_report`.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    page = build_report(scenario, validation=validation, robustness_result=robustness_result)
+    path = Path(out_dir) / REPORT_NAME
+    atomic_write(path, page.encode("utf-8"))
+    return path
