@@ -207,10 +207,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
         from antiswing.checks.validation import validate
 
         try:
-            validation = validate(plan(sc)).report_dict()
+            validation = validate(plan(sc, args.method))
         except AntiswingError:
-            validation = None  # the scenario's method cannot plan: the report says why
-    path = write_report(sc, _out_dir(args, sc.name), validation=validation, robustness_result=rob)
+            validation = None  # the method cannot plan: the report says why
+    out = _out_dir(args, sc.name)
+    path = write_report(sc, out, method=args.method, validation=validation, robustness_result=rob)
     if not args.quiet:
         print(f"wrote {path} (self-contained; open it in a browser, no network needed)")
     return 0
@@ -287,6 +288,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="write one self-contained report.html of the scenario")
     _add_scenario_args(p)
+    p.add_argument(
+        "--method", choices=METHODS, help="the method whose joints and MuJoCo check are shown"
+    )
     p.add_argument("--no-validation", action="store_true", help="skip the MuJoCo check")
     p.set_defaults(func=_cmd_report)
     return parser

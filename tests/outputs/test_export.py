@@ -111,9 +111,13 @@ def test_render_outputs_in_memory(paper_plan: Plan) -> None:
 
 def test_render_figures(paper_plan: Plan, exact_plan: Plan) -> None:
     files = render_outputs(exact_plan, baseline=paper_plan)
-    for name in ("fig7_motion.png", "fig8_learning.png", "fig9_joints.png"):
+    for name in ("fig7_motion.png", "fig9_joints.png"):
         assert files[name].startswith(b"\x89PNG\r\n\x1a\n")
         assert len(files[name]) > 5000
+    assert "fig8_learning.png" not in files  # exact does not learn: no learning figure
+    learned = render_outputs(paper_plan)["fig8_learning.png"]
+    assert learned.startswith(b"\x89PNG\r\n\x1a\n")
+    assert len(learned) > 5000
 
 
 def test_unknown_format_raises(paper_plan: Plan) -> None:

@@ -24,9 +24,12 @@ if TYPE_CHECKING:
 
     from antiswing.simulation.mujoco import MultibodyResult
 
-__all__ = ["ValidationResult", "validate"]
+__all__ = ["PLOT_PERIODS", "ValidationResult", "validate"]
 
 FloatArray = NDArray[np.float64]
+
+#: Swing periods after the motion that the figures show first.
+PLOT_PERIODS = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,7 +55,7 @@ class ValidationResult:
     @property
     def tcp_max_error_m(self) -> float:
         """Largest distance between MuJoCo's TCP and the planned TCP, m."""
-        return float(np.linalg.norm(self.sim.r_tcp - self.r_plan, axis=1).max())
+        return float(self.tcp_error_m.max())
 
     @property
     def swing_max_error_deg(self) -> float:
@@ -62,8 +65,7 @@ class ValidationResult:
         """
         ln = self.plan.line
         both = self.sim.t <= ln.t_hold[-1] + 1e-12
-        diff = self.sim.theta_in_plane[both] - self.theta_model[both]
-        return math.degrees(float(np.abs(diff).max()))
+        return math.degrees(float(np.abs(self.swing_error[both]).max()))
 
     def to_dict(self) -> dict[str, Any]:
         """The numbers of ``validation.json``."""
@@ -95,39 +97,67 @@ class ValidationResult:
             ),
         }
 
-    def report_dict(self, max_points: int = 1000) -> dict[str, Any]:
-        """:meth:`to_dict` plus time series for the report, thinned to ``max_points``."""
-        k = np.unique(np.linspace(0, self.sim.t.size - 1, max_points).astype(int))
-        err = np.linalg.norm(self.sim.r_tcp - self.r_plan, axis=1)
-        return {
-            **self.to_dict(),
-            "t": self.sim.t[k].tolist(),
-            "tcp_error_mm": (1e3 * err[k]).tolist(),
-            "swing_model_deg": np.degrees(self.theta_model[k]).tolist(),
-            "swing_mujoco_deg": np.degrees(self.sim.theta_in_plane[k]).tolist(),
-            "out_of_plane_mujoco_deg": np.degrees(self.sim.theta_out_of_plane[k]).tolist(),
-        }
+    @property
+    def tcp_error_m(self) -> FloatArray:
+        """Distance of MuJoCo's TCP from the planned TCP at ``sim.t``, m, shape (M,)."""
+        return np.asarray(np.linalg.norm(self.sim.r_tcp - self.r_plan, axis=1))
+
+    @property
+    def swing_error(self) -> FloatArray:
+        """MuJoCo's in-plane swing minus the planar model's at ``sim.t``, rad, shape (M,)."""
+        return np.asarray(self.sim.theta_in_plane - self.theta_model)
+
+    @property
+    def window_end_s(self) -> float:
+        """End of the time window the figures show first, s: the end of the motion plus
+        :data:`PLOT_PERIODS` swing periods (at most the end of the simulation)."""
+        period = self.plan.scenario.pendulum.damped_period
+        return min(float(self.sim.t[-1]), self.sim.motion_end_s + PLOT_PERIODS * period)
 
     def plot(self) -> Figure:
-        """Fig. 10: TCP x, y, z (upper) and swing angles (lower), model against MuJoCo."""
+        """Fig. 10: TCP x, y, z (upper), swing angles (middle), model against MuJoCo, and the
+        errors, MuJoCo minus model (lower: swing in deg, TCP distance in mm).
+
+        The time axis covers the move and :data:`PLOT_PERIODS` swing periods after it, not the
+        whole settling time that :func:`validate` simulates.
+        """
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(8.0, 5.6), layout="constrained")
-        ax1, ax2 = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2)
-        t = self.sim.t
+        fig = Figure(figsize=(8.0, 7.2), layout="constrained")
+        ax1 = fig.add_subplot(3, 1, 1)
+        ax2 = fig.add_subplot(3, 1, 2, sharex=ax1)
+        ax3 = fig.add_subplot(3, 1, 3, sharex=ax1)
+        keep = self.sim.t <= self.window_end_s + 1e-9
+        t = self.sim.t[keep]
         for i, c in enumerate("xyz"):
-            ax1.plot(t, self.r_plan[:, i], "-", lw=2.2, alpha=0.5, label=f"{c} model")
-            ax1.plot(t, self.sim.r_tcp[:, i], "--", label=f"{c} MuJoCo")
-        ax2.plot(t, np.degrees(self.theta_model), "-", lw=2.2, alpha=0.5, label="in-plane model")
-        ax2.plot(t, np.degrees(self.sim.theta_in_plane), "--", label="in-plane MuJoCo")
-        ax2.plot(t, np.degrees(self.sim.theta_out_of_plane), ":", label="out-of-plane MuJoCo")
+            ax1.plot(t, self.r_plan[keep, i], "-", lw=2.2, alpha=0.5, label=f"{c} model")
+            ax1.plot(t, self.sim.r_tcp[keep, i], "--", label=f"{c} MuJoCo")
+        th_model = np.degrees(self.theta_model[keep])
+        ax2.plot(t, th_model, "-", lw=2.2, alpha=0.5, label="in-plane model")
+        ax2.plot(t, np.degrees(self.sim.theta_in_plane[keep]), "--", label="in-plane MuJoCo")
+        out = np.degrees(self.sim.theta_out_of_plane[keep])
+        ax2.plot(t, out, ":", label="out-of-plane MuJoCo")
+        ax3.plot(t, np.degrees(self.swing_error[keep]), "-", color="C4", label="swing, deg")
+        ax3b = ax3.twinx()
+        ax3b.plot(t, 1e3 * self.tcp_error_m[keep], "-", color="C2", label="TCP, mm")
         ax1.set_ylabel("TCP position [m]")
         ax2.set_ylabel("swing angle [deg]")
-        ax2.set_xlabel("time [s]")
-        for ax in (ax1, ax2):
+        ax3.set_ylabel("swing error [deg]", color="C4")
+        ax3b.set_ylabel("TCP error [mm]", color="C2")
+        ax3.set_xlabel("time [s]")
+        ax1.set_xlim(float(t[0]), float(t[-1]))
+        for ax in (ax1, ax2, ax3):
+            ax.axvline(self.sim.motion_end_s, color="0.6", lw=0.8)
             ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=7, ncol=3)
-        ax1.set_title(f"MuJoCo check, method {self.plan.method}")
+        ax1.legend(fontsize=7, ncol=3)
+        ax2.legend(fontsize=7, ncol=3)
+        lines = ax3.get_lines()[:1] + ax3b.get_lines()
+        ax3.legend(lines, [str(ln.get_label()) for ln in lines], fontsize=7, ncol=2)
+        ax3.set_title("error, MuJoCo minus model", fontsize=9)
+        ax1.set_title(
+            f"MuJoCo check, method {self.plan.method}: the move and "
+            f"{self.window_end_s - self.sim.motion_end_s:.3g} s after it (grey: end of the motion)"
+        )
         return fig
 
 

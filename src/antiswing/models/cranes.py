@@ -80,7 +80,7 @@ def paper_crane() -> Crane:
     """The paper's laboratory-size crane (Landsverk, Zhou, Hagen, Section IV.A).
 
     Reconstructed, not printed in the paper: the layout (which length plays which role, the axis
-    directions and signs) is the unique one of ``geometry.md`` that reproduces the printed
+    directions and signs) is the unique one of docs/kinematics.md that reproduces the printed
     ``r_A`` and ``q_B``: l0 = 0.35 m (boom-foot offset along -x), l1 = 0.83 m (column),
     l2 = 1.16 m (boom, vertical at q2 = 0), l3 = 0.25 m (knuckle offset), l4 = 2.27 m (jib,
     along -x at q3 = 0); w1 = -z (a positive q1 slews clockwise seen from above), w2 = w3 = +y.

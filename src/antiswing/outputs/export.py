@@ -182,7 +182,8 @@ def render_outputs(
 
         shown = [plan] if baseline is None or baseline.method == plan.method else [plan, baseline]
         out["fig7_motion.png"] = figure_png(plots.plot_motion(shown))
-        out["fig8_learning.png"] = figure_png(plots.plot_learning(plan))
+        if plan.line.learning is not None:  # only a method that learns (paper) has Fig. 8
+            out["fig8_learning.png"] = figure_png(plots.plot_learning(plan))
         out["fig9_joints.png"] = figure_png(plots.plot_joints(plan))
     return out
 

@@ -27,8 +27,10 @@ from typing import Any
 import numpy as np
 import pytest
 from plotly.offline import get_plotlyjs
+from report_html import section, tables
 
 from antiswing.checks.robustness import RobustnessResult
+from antiswing.checks.validation import ValidationResult
 from antiswing.errors import AntiswingError
 from antiswing.outputs.report import (
     ANIMATION_FRAMES,
@@ -45,29 +47,8 @@ PAPER = REPO / "examples" / "paper.toml"
 CHROMIUM = Path("/usr/bin/chromium")
 INSTALL_BROWSER = REPO / ".ci" / "install-browser"
 SCREENSHOT = REPO / "out" / "report-screenshot.png"
-
-#: A stand-in for the multibody check's results: scalars, a nested table and time series.
-_T = np.linspace(0.0, 8.0, 4001)
-VALIDATION: dict[str, Any] = {
-    "success": True,
-    "message": "the TCP followed its reference",
-    "tcp_max_error_m": 1.2e-4,
-    "residual_swing_deg": 0.004,
-    "payload": {"mass_kg": 1.0, "cable_length_m": 1.0},
-    "t": _T,
-    "tcp_error_m": 1e-4 * np.abs(np.sin(_T)),
-    "swing_deg": np.column_stack([np.sin(_T), 0.1 * np.cos(_T)]),
-}
-
-
-@pytest.fixture(scope="module")
-def paper() -> Scenario:
-    return load_scenario(PAPER)
-
-
-@pytest.fixture(scope="module")
-def page(paper: Scenario) -> str:
-    return build_report(paper, validation=VALIDATION)
+#: Width of the browser window, CSS px: a common laptop screen.
+WIDTH = 1400
 
 
 def _without_plotlyjs(page: str) -> str:
@@ -90,8 +71,8 @@ def test_report_holds_every_method_and_plot(page: str) -> None:
         assert rest.count(f'id="{div_id}"') == 1, div_id
     for key in ("move.distance", "payload.cable_length", "planner.learning.eta", "slew", "jib"):
         assert key in rest
-    assert "MuJoCo check" in rest
-    assert "tcp_max_error_m" in rest
+    assert "MuJoCo check (paper)" in rest
+    assert "TCP error against the plan" in rest
 
 
 def test_report_is_offline(page: str) -> None:
@@ -112,6 +93,41 @@ def test_report_is_offline(page: str) -> None:
 def test_report_size_is_reasonable(page: str) -> None:
     assert len(page.encode()) < 8_000_000
     assert len(page.encode()) - len(get_plotlyjs().encode()) < 1_500_000
+
+
+#: A file-like reference in the page's text: path/name.ext.
+FILE_REF = re.compile(r"[\w./-]+\.(?:md|py|json|toml|csv|png|txt|yaml|html|xml)\b")
+
+
+def test_report_names_no_class_and_no_file_outside_the_repository(page: str) -> None:
+    rest = _without_plotlyjs(page)
+    assert not re.search(r"\b[A-Z]\w*(?:Error|Result|Plan|Scenario|Crane|Metrics)\b", rest)
+    assert "<class" not in rest
+    assert "array (" not in rest
+    refs = set(FILE_REF.findall(rest))
+    assert refs, "the page names at least its metric definitions"
+    for ref in refs:
+        assert (REPO / ref).is_file(), f"the report refers to {ref}, which is not in the repository"
+
+
+def test_method_selects_the_joints_animation_and_check_shown(
+    paper: Scenario, paper_validation: ValidationResult
+) -> None:
+    res = RobustnessResult(1.0, np.array([0.0, 10.0]), {"exact": np.array([0.0, 1.0])})
+    page = build_report(paper, method="exact", robustness_result=res)
+    assert '<th class="selected">exact *</th>' in section(page, "metrics")
+    assert "<h2>Joint references (exact)</h2>" in page
+    anim = section(page, "animation").encode().decode("unicode_escape")  # plotly's JSON escapes
+    assert "Crane and payload, <b>exact</b>" in anim
+    # the default: the scenario's method
+    default = build_report(paper, robustness_result=res)
+    assert '<th class="selected">paper *</th>' in section(default, "metrics")
+    assert "<h2>Joint references (paper)</h2>" in default
+    # a MuJoCo check of another method than the one shown is refused
+    with pytest.raises(AntiswingError, match="MuJoCo check is of method paper"):
+        build_report(paper, method="exact", validation=paper_validation, robustness_result=res)
+    with pytest.raises(AntiswingError, match="unknown method"):
+        build_report(paper, method="fast", robustness_result=res)  # type: ignore[arg-type]
 
 
 def test_report_without_validation_has_no_mujoco_section(paper: Scenario) -> None:
@@ -221,7 +237,7 @@ class DevTools:
             "--disable-quic",
             "--host-resolver-rules=MAP * ~NOTFOUND",  # no network, whatever the page asks for
             "--hide-scrollbars",
-            "--window-size=1280,2000",
+            f"--window-size={WIDTH},2000",
             f"--user-data-dir={profile}",
             "about:blank",
         ]
@@ -342,7 +358,15 @@ CHECK_JS = r"""
     await Plotly.animate(gd, [frames[0].name], opts);  // back to the start for the screenshot
     animation = {frame: last.name, before, after, expected};
   }
-  return {plots, animation, plotly: window.Plotly ? Plotly.version : null,
+  const boxes = {};
+  for (const t of document.querySelectorAll("table")) {
+    const box = t.parentElement;
+    boxes[t.id || "?"] = {table: t.scrollWidth, box: box.clientWidth,
+                          right: t.getBoundingClientRect().right};
+  }
+  const layout = {page: document.documentElement.scrollWidth, window: window.innerWidth,
+                  main: document.querySelector("main").getBoundingClientRect().right, boxes};
+  return {plots, animation, layout, plotly: window.Plotly ? Plotly.version : null,
           title: document.title};
 })()
 """
@@ -430,7 +454,16 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
     assert plots["plot-joints"]["traces"] == 9
     assert plots["plot-learning"]["points"] == [11]  # the paper's 11 iterations
     assert plots["plot-robustness"]["points"] == [9] * n
-    assert plots["plot-validation"]["traces"] == 3
+    assert plots["plot-validation"]["traces"] == 5  # model, MuJoCo, out of plane, 2 errors
+    # at 1400 px nothing overflows: not the page, and the metrics table fits its own box
+    lay = result["layout"]
+    assert lay["window"] == WIDTH, lay
+    assert lay["page"] <= WIDTH, lay
+    metrics = lay["boxes"]["metrics"]
+    assert metrics["table"] <= metrics["box"], metrics
+    assert metrics["right"] <= lay["main"] + 1, (metrics, lay)
+    for name, box in lay["boxes"].items():
+        assert box["right"] <= WIDTH, (name, box)
     anim = plots["plot-animation"]
     assert anim["webgl"], "the 3-D scene has no WebGL context"
     assert 30 <= anim["frames"] <= ANIMATION_FRAMES
@@ -450,12 +483,14 @@ def test_report_command_runs_the_mujoco_check_and_writes_one_file(tmp_path: Path
 
     paper = Path(__file__).resolve().parents[3] / "examples" / "paper.toml"
     out = tmp_path / "rep"
-    assert (
-        main(["report", str(paper), "--out", str(out), "--quiet", "--set", "planner.method=exact"])
-        == 0
-    )
+    assert main(["report", str(paper), "--out", str(out), "--quiet", "--method", "exact"]) == 0
     assert [p.name for p in out.iterdir()] == ["report.html"]
     page = (out / "report.html").read_text()
     assert 'id="plot-validation"' in page
-    assert "tcp_max_error_m" in page
-    assert "swing_mujoco_deg" in page
+    # --method, like plan and validate: exact's joints and MuJoCo check, not the scenario's paper
+    assert "<h2>MuJoCo check (exact)</h2>" in page
+    assert "<h2>Joint references (exact)</h2>" in page
+    assert '<th class="selected">exact *</th>' in section(page, "metrics")
+    rows = {r[0]: r for r in tables(page)["validation"][1:]}
+    assert float(rows["TCP error against the plan"][1]) < 1.0  # mm
+    assert rows["TCP error against the plan"][2] == "mm"

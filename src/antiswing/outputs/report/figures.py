@@ -6,7 +6,7 @@ appear here, at the edge, for the reader.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -14,10 +14,11 @@ from numpy.typing import NDArray
 
 from antiswing.checks.robustness import RobustnessResult
 from antiswing.models.kinematics import crane_points
-from antiswing.outputs.report.tables import esc, shorten
+from antiswing.outputs.report.tables import JointUsage, esc, shorten
 from antiswing.planning.planner import Plan
 
 if TYPE_CHECKING:
+    from antiswing.checks.validation import ValidationResult
     from antiswing.planning.scenario import Scenario
 
 __all__ = [
@@ -54,8 +55,6 @@ _COLORS = {
 }
 JOINT_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 _CONFIG = {"displaylogo": False, "responsive": True}
-_TIME_KEYS = ("t", "t_s", "time", "time_s")
-_MAX_VALIDATION_SERIES = 8
 
 
 def _horizontal_unit(direction: FloatArray) -> FloatArray:
@@ -100,6 +99,13 @@ def _layout(fig: Any, title: str, height: int) -> None:
     )
 
 
+def _axis_titles(fig: Any, *y_titles: str) -> None:
+    """Title the y axis of each row of a one-column figure, and the shared time axis below."""
+    for row, text in enumerate(y_titles, start=1):
+        fig.update_yaxes(title_text=text, row=row, col=1)
+    fig.update_xaxes(title_text="time [s]", row=len(y_titles), col=1)
+
+
 def empty(title: str, note: str) -> Any:
     go = _go()
     fig = go.Figure()
@@ -141,10 +147,7 @@ def fig_motion(scenario: Scenario, ok: dict[str, Plan]) -> Any:
     for row in (1, 2, 3):
         fig.add_vline(x=scenario.duration, line={"color": "#aaa", "width": 1}, row=row, col=1)
     fig.add_hline(y=scenario.distance, line={"color": "#aaa", "width": 1}, row=1, col=1)
-    fig.update_yaxes(title_text="s [m]", row=1, col=1)
-    fig.update_yaxes(title_text="s' [m/s]", row=2, col=1)
-    fig.update_yaxes(title_text="s'' [m/s^2]", row=3, col=1)
-    fig.update_xaxes(title_text="time [s]", row=3, col=1)
+    _axis_titles(fig, "s [m]", "s' [m/s]", "s'' [m/s^2]")
     _layout(fig, "TCP along the line (grey: T_f and p_d)", 760)
     return fig
 
@@ -165,7 +168,9 @@ def fig_swing(scenario: Scenario, ok: dict[str, Plan]) -> Any:
     return fig
 
 
-def fig_joints(scenario: Scenario, p: Plan) -> Any:
+def fig_joints(p: Plan, usage: Sequence[JointUsage]) -> Any:
+    """Joint angle, speed and acceleration references with each joint's limits (dotted, in the
+    joint's colour) and, in the legend, the share of each limit the plan uses."""
     from plotly.subplots import make_subplots
 
     jt = p.joints
@@ -177,25 +182,44 @@ def fig_joints(scenario: Scenario, p: Plan) -> Any:
         subplot_titles=("angle q", "speed q'", "acceleration q''"),
     )
     idx = thin(jt.t.size)
-    for j, name in enumerate(jt.joint_names):
+    for j, (name, u) in enumerate(zip(jt.joint_names, usage, strict=True)):
         color = JOINT_COLORS[j % len(JOINT_COLORS)]
-        for row, arr in enumerate((jt.q, jt.qd, jt.qdd), start=1):
+        used = (
+            f"{j + 1} {name}: position {_pct_text(u.position_pct)}, speed "
+            f"{_pct_text(u.speed_pct)}, acceleration {_pct_text(u.accel_pct)} of the limit"
+        )
+        limits = ((u.q_min_deg, u.q_max_deg), (u.qd_limit_deg_s,), (u.qdd_limit_deg_s2,))
+        for row, (arr, lims) in enumerate(zip((jt.q, jt.qd, jt.qdd), limits, strict=True), 1):
             fig.add_scatter(
                 x=jt.t[idx],
                 y=np.degrees(arr[idx, j]),
-                name=f"{j + 1} {name}",
+                name=used,
                 legendgroup=name,
                 showlegend=row == 1,
                 line={"color": color},
                 row=row,
                 col=1,
             )
-    fig.update_yaxes(title_text="q [deg]", row=1, col=1)
-    fig.update_yaxes(title_text="q' [deg/s]", row=2, col=1)
-    fig.update_yaxes(title_text="q'' [deg/s^2]", row=3, col=1)
-    fig.update_xaxes(title_text="time [s]", row=3, col=1)
-    _layout(fig, f"Joint references of <b>{esc(p.method)}</b> (Eqs. 26-27)", 760)
+            bounds = lims if row == 1 else (-lims[0], lims[0])
+            for y in bounds:
+                if np.isfinite(y):
+                    dotted = {"color": color, "width": 1, "dash": "dot"}
+                    fig.add_hline(y=y, line=dotted, row=row, col=1)
+    _axis_titles(fig, "q [deg]", "q' [deg/s]", "q'' [deg/s^2]")
+    _layout(
+        fig,
+        f"Joint references of <b>{esc(p.method)}</b> (Eqs. 26-27); dotted: each joint's limits",
+        820,
+    )
+    fig.update_layout(
+        legend={"orientation": "v", "y": 1.0, "yanchor": "bottom", "x": 0.0, "xanchor": "left"},
+        margin={"t": 130},
+    )
     return fig
+
+
+def _pct_text(x: float) -> str:
+    return f"{x:.3g} %" if np.isfinite(x) else "(no limit)"
 
 
 def fig_learning(p: Plan) -> Any:
@@ -449,71 +473,59 @@ def fig_animation(scenario: Scenario, p: Plan) -> Any:
     return fig
 
 
-def _as_series(v: Any, n: int) -> FloatArray | None:
-    """``v`` as a float array of shape (n,) or (n, k) with k <= 6, else None."""
-    if isinstance(v, str | bytes | Mapping) or v is None or isinstance(v, bool):
-        return None
-    try:
-        arr = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    if arr.ndim == 0 or arr.shape[0] != n or arr.ndim > 2:
-        return None
-    if arr.ndim == 2 and arr.shape[1] > 6:
-        return None
-    return arr
+def fig_validation(v: ValidationResult) -> Any:
+    """The MuJoCo check: model and MuJoCo swing on one plot, and the error panels below it.
 
-
-def _validation_time(items: list[tuple[str, Any]]) -> tuple[str, FloatArray] | None:
-    d = dict(items)
-    for k in _TIME_KEYS:
-        if k in d:
-            try:
-                t = np.asarray(d[k], dtype=float)
-            except (TypeError, ValueError):
-                continue
-            if t.ndim == 1 and t.size > 1:
-                return k, t
-    return None
-
-
-def fig_validation(items: list[tuple[str, Any]]) -> Any | None:
-    tk = _validation_time(items)
-    if tk is None:
-        return None
-    tkey, t = tk
-    series = [(k, a) for k, v in items if k != tkey and (a := _as_series(v, t.size)) is not None]
-    series = series[:_MAX_VALIDATION_SERIES]
-    if not series:
-        return None
+    Upper: in-plane swing of the planar model and of MuJoCo, and MuJoCo's out-of-plane swing
+    (deg). Middle: in-plane swing, MuJoCo minus model (deg). Lower: distance of MuJoCo's TCP
+    from the planned TCP (mm). The time axis first shows the move and a few swing periods
+    (:attr:`~antiswing.checks.validation.ValidationResult.window_end_s`); zoom out for the rest.
+    """
     from plotly.subplots import make_subplots
 
     fig = make_subplots(
-        rows=len(series),
+        rows=3,
         cols=1,
         shared_xaxes=True,
-        vertical_spacing=min(0.06, 0.3 / len(series)),
-        subplot_titles=[k for k, _ in series],
+        vertical_spacing=0.07,
+        row_heights=[0.5, 0.25, 0.25],
+        subplot_titles=(
+            "swing angle: planar model and MuJoCo",
+            "in-plane swing error, MuJoCo minus model",
+            "TCP error, |MuJoCo - plan|",
+        ),
     )
-    idx = thin(t.size)
-    n_traces = 0
-    for row, (k, a) in enumerate(series, start=1):
-        cols = a[:, None] if a.ndim == 1 else a
-        for j in range(cols.shape[1]):
-            color = JOINT_COLORS[n_traces % len(JOINT_COLORS)]
-            n_traces += 1
-            fig.add_scatter(
-                x=t[idx],
-                y=cols[idx, j],
-                name=k if cols.shape[1] == 1 else f"{k}[{j}]",
-                line={"color": color},
-                row=row,
-                col=1,
-            )
-        fig.update_yaxes(title_text=k, row=row, col=1)
-    fig.update_xaxes(title_text=f"{tkey} [s]", row=len(series), col=1)
-    _layout(fig, "Multibody (MuJoCo) check", 180 + 200 * len(series))
-    fig.update_layout(showlegend=True)
+    t = v.sim.t
+    keep = np.flatnonzero(t <= v.window_end_s + 1e-9)
+    idx = keep[thin(keep.size)]
+    series = (
+        (1, np.degrees(v.theta_model), "in-plane, model", {"color": "#7f7f7f", "width": 4}),
+        (
+            1,
+            np.degrees(v.sim.theta_in_plane),
+            "in-plane, MuJoCo",
+            {"color": "#d62728", "dash": "dash"},
+        ),
+        (
+            1,
+            np.degrees(v.sim.theta_out_of_plane),
+            "out-of-plane, MuJoCo",
+            {"color": "#1f77b4", "dash": "dot"},
+        ),
+        (2, np.degrees(v.swing_error), "swing error, MuJoCo - model", {"color": "#9467bd"}),
+        (3, 1e3 * v.tcp_error_m, "TCP error", {"color": "#2ca02c"}),
+    )
+    for row, y, name, line in series:
+        fig.add_scatter(x=t[idx], y=y[idx], name=name, line=line, row=row, col=1)
+    for row in (1, 2, 3):
+        fig.add_vline(x=v.sim.motion_end_s, line={"color": "#aaa", "width": 1}, row=row, col=1)
+    _axis_titles(fig, "swing [deg]", "error [deg]", "error [mm]")
+    _layout(
+        fig,
+        f"MuJoCo check of <b>{esc(v.plan.method)}</b>: the move and "
+        f"{v.window_end_s - v.sim.motion_end_s:.3g} s after it (grey: end of the motion)",
+        720,
+    )
     return fig
 
 

@@ -8,9 +8,10 @@ loads nothing from the network):
 * the scenario (every resolved key of ``scenario.raw``) and the crane's joint limits, deg;
 * the metrics of every method in one table (a method that raises shows its error instead);
 * interactive plots: TCP displacement, speed and acceleration; swing angle, with the hold
-  after the motion; the joint references of the scenario's method; the learning error of
-  ``paper``; residual swing against cable-length error (:mod:`antiswing.checks.robustness`); the
-  multibody check, when its results are given;
+  after the motion; the joint references of the method shown (the scenario's by default) with
+  its joint limits and the share of each it uses; the learning error of ``paper``; residual
+  swing against cable-length error (:mod:`antiswing.checks.robustness`); the multibody check
+  of the method shown, when given;
 * a 3-D animation of the crane and its payload along the move, with a play button.
 
 Every plot lives in a ``<div>`` with a stable id (:data:`PLOT_IDS`). Traces are thinned to at
@@ -20,9 +21,8 @@ Degrees appear here, at the edge, for the reader.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from antiswing.checks.robustness import RobustnessResult, robustness
 from antiswing.errors import AntiswingError
@@ -40,18 +40,18 @@ from antiswing.outputs.report.figures import (
 )
 from antiswing.outputs.report.tables import (
     esc,
-    flatten,
-    fmt,
+    joint_usage,
+    joint_usage_table,
     metrics_table,
     scenario_tables,
-    table,
-    td,
-    th,
+    validation_table,
 )
 from antiswing.planning.planner import METHODS, Plan, plan
 from antiswing.progress import check_interrupt
 
 if TYPE_CHECKING:
+    from antiswing.checks.validation import ValidationResult
+    from antiswing.planning.problem import Method
     from antiswing.planning.scenario import Scenario
 
 __all__ = ["PLOT_IDS", "REPORT_NAME", "build_report", "write_report"]
@@ -80,8 +80,14 @@ nav a { margin-right: 1em; }
 table { border-collapse: collapse; font-size: 0.88em; margin: 0.5em 0; background: #fff; }
 th, td { border: 1px solid #ddd; padding: 0.25em 0.6em; text-align: left; vertical-align: top; }
 thead th { background: #eee; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-td.msg { max-width: 16em; font-size: 0.92em; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.lines { white-space: pre-line; }
+td.msg { font-size: 0.92em; }
+td { overflow-wrap: anywhere; }
+.scroll { max-width: 100%; overflow-x: auto; }
+table#metrics { width: 100%; table-layout: fixed; }
+table#metrics th:first-child { width: 11em; }
+table#validation td:nth-child(4) { min-width: 20em; }
 td.ok { color: #167a16; font-weight: 600; }
 td.bad { color: #b22222; font-weight: 600; }
 td.err { color: #b22222; }
@@ -92,16 +98,13 @@ th.selected, td.selected { background: #fff8dc; }
 """
 
 
-def _validation_section(validation: Mapping[str, Any]) -> str:
-    items = flatten(validation)
-    rows = [[td(k), td(fmt(v), "num" if not isinstance(v, str) else "msg")] for k, v in items]
-    parts = [table([th("key"), th("value")], rows)]
-    fig = fig_validation(items)
-    if fig is not None:
-        parts.append(div(fig, PLOT_IDS["validation"]))
-    else:
-        parts.append('<p class="note">No time series to plot (no array under "t").</p>')
-    return "\n".join(parts)
+def _validation_section(v: ValidationResult) -> str:
+    note = (
+        '<p class="note">The plan\'s joint references driven in a MuJoCo multibody model of the '
+        "crane, the payload on a ball joint moving by physics only, compared with the planar "
+        "pendulum model the plan was made with.</p>"
+    )
+    return "\n".join([note, validation_table(v), div(fig_validation(v), PLOT_IDS["validation"])])
 
 
 def _plans(scenario: Scenario) -> dict[str, Plan | AntiswingError]:
@@ -124,7 +127,7 @@ def _robustness(scenario: Scenario) -> tuple[RobustnessResult | None, dict[str, 
     try:
         res = robustness(scenario, progress=_safe_point)
     except AntiswingError as e:  # no method can plan the scenario
-        return None, {m: f"{type(e).__name__}: {e}" for m in METHODS}
+        return None, {m: str(e) for m in METHODS}
     return res, dict(res.failed)
 
 
@@ -136,23 +139,27 @@ def _section(key: str, title: str, body: str, note: str = "") -> str:
 def build_report(
     scenario: Scenario,
     *,
-    validation: dict[str, Any] | None = None,
+    method: Method | None = None,
+    validation: ValidationResult | None = None,
     robustness_result: RobustnessResult | None = None,
 ) -> str:
     """One self-contained HTML page comparing every planning method on a scenario.
 
     Plans the scenario with every method of :data:`~antiswing.planning.planner.METHODS`; a method
-    that
-    raises an :class:`~antiswing.errors.AntiswingError` shows the error in its column.
+    that raises an :class:`~antiswing.errors.AntiswingError` shows the error in its column.
     plotly.js is embedded once, inline: the page opens offline.
 
     Parameters
     ----------
     scenario : Scenario
-    validation : dict, optional
-        Results of a multibody check (any keys): shown as a table, and the values that are
-        arrays as long as the array under ``"t"`` (or ``"t_s"``, ``"time"``) are plotted
-        against it. Nested dicts are flattened to dotted keys.
+    method : str, optional
+        The method whose joint references, animation and MuJoCo check are shown, marked ``*`` in
+        the metrics table: default the validation's method if ``validation`` is given, else
+        ``scenario.method``.
+    validation : ValidationResult, optional
+        The multibody check of ``method``'s plan
+        (:func:`antiswing.checks.validation.validate`): shown in labelled rows with units, and
+        plotted (model and MuJoCo swing on one plot, the errors below).
     robustness_result : RobustnessResult, optional
         The robustness study to show; computed with :func:`antiswing.checks.robustness.robustness`
         (default cable-length errors, every method that can be planned) if not given.
@@ -161,18 +168,35 @@ def build_report(
     -------
     str
         The HTML page.
+
+    Raises
+    ------
+    AntiswingError
+        If ``method`` is unknown or is not the method of ``validation``.
     """
     from plotly.offline import get_plotlyjs
 
+    default = validation.plan.method if validation is not None else scenario.method
+    shown: str = default if method is None else method
+    if shown not in METHODS:
+        raise AntiswingError(f"unknown method {shown!r}; expected one of {', '.join(METHODS)}")
+    if validation is not None and validation.plan.method != shown:
+        raise AntiswingError(
+            f"the MuJoCo check is of method {validation.plan.method}, the report shows {shown}: "
+            "validate the plan of the method shown"
+        )
     plans = _plans(scenario)
     ok = {m: p for m, p in plans.items() if isinstance(p, Plan)}
+    star = "the scenario's method (planner.method)" if shown == scenario.method else "shown below"
+    check = " and MuJoCo check" if validation is not None else ""
     sections = [
         _section("scenario", "Scenario and limits", scenario_tables(scenario)),
         _section(
             "metrics",
             "Metrics of every method",
-            metrics_table(scenario, plans),
-            "* the scenario's method (planner.method). Definitions in docs/metrics.md.",
+            metrics_table(scenario, plans, shown),
+            f"* {shown}, {star}: its joint references, animation{check} are shown below. "
+            "Definitions in docs/metrics.md.",
         ),
     ]
     if ok:
@@ -183,18 +207,19 @@ def build_report(
     sections.append(_section("motion", "TCP motion", div(motion, PLOT_IDS["motion"])))
     sections.append(_section("swing", "Swing angle", div(swing, PLOT_IDS["swing"])))
 
-    own = plans[scenario.method]
+    own = plans[shown]
     if isinstance(own, Plan):
-        joints = fig_joints(scenario, own)
-    else:
-        joints = empty("Joint references", f"{scenario.method}: {own}")
-    sections.append(
-        _section(
-            "joints",
-            f"Joint references ({scenario.method})",
-            div(joints, PLOT_IDS["joints"]),
+        usage = joint_usage(own)
+        joints_html = div(fig_joints(own, usage), PLOT_IDS["joints"]) + joint_usage_table(usage)
+        joints_note = (
+            "Dotted: each joint's limits. Used: the peak speed and acceleration over the limit; "
+            "position: the largest distance from the middle of the range over half the range "
+            "(100 % touches a limit)."
         )
-    )
+    else:
+        joints_html = div(empty("Joint references", f"{shown}: {own}"), PLOT_IDS["joints"])
+        joints_note = ""
+    sections.append(_section("joints", f"Joint references ({shown})", joints_html, joints_note))
 
     pp = plans.get("paper")
     learning = fig_learning(pp) if isinstance(pp, Plan) else empty("Learning error", f"paper: {pp}")
@@ -223,13 +248,15 @@ def build_report(
         afig = fig_animation(scenario, anim_plan)
         note = "Press play; drag to rotate. The crane is drawn through its joint points."
         if anim_plan is not own:
-            note += f" The scenario's method failed; showing {esc(anim_plan.method)}."
+            note += f" {esc(shown)} failed; showing {esc(anim_plan.method)}."
     else:
         afig, note = empty("Animation", "no method could plan this move"), ""
     sections.append(_section("animation", "3-D animation", div(afig, PLOT_IDS["animation"]), note))
 
     if validation is not None:
-        sections.append(_section("validation", "MuJoCo check", _validation_section(validation)))
+        sections.append(
+            _section("validation", f"MuJoCo check ({shown})", _validation_section(validation))
+        )
 
     nav = " ".join(
         f'<a href="#{k}">{esc(k)}</a>'
@@ -241,7 +268,7 @@ def build_report(
     lead = (
         f"crane <code>{esc(sc.crane.name)}</code>, {sc.distance:g} m in {sc.duration:g} s "
         f"along ({', '.join(f'{x:.3g}' for x in sc.direction)}), cable {sc.cable_length:g} m, "
-        f"method <b>{esc(sc.method)}</b>"
+        f"method <b>{esc(shown)}</b>"
     )
     title = f"antiswing report: {sc.name}"
     return (
@@ -261,7 +288,8 @@ def write_report(
     scenario: Scenario,
     out_dir: str | Path,
     *,
-    validation: dict[str, Any] | None = None,
+    method: Method | None = None,
+    validation: ValidationResult | None = None,
     robustness_result: RobustnessResult | None = None,
 ) -> Path:
     """Write :func:`build_report` to ``out_dir/report.html`` atomically.
@@ -271,7 +299,7 @@ def write_report(
     scenario : Scenario
     out_dir : str or Path
         Created if missing.
-    validation, robustness_result
+    method, validation, robustness_result
         As for :func:`build_report`.
 
     Returns
@@ -279,7 +307,9 @@ def write_report(
     Path
         The written file.
     """
-    page = build_report(scenario, validation=validation, robustness_result=robustness_result)
+    page = build_report(
+        scenario, method=method, validation=validation, robustness_result=robustness_result
+    )
     path = Path(out_dir) / REPORT_NAME
     atomic_write(path, page.encode("utf-8"))
     return path
