@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from antiswing.checks.validation import ValidationResult, validate
+from antiswing.checks.validation import PLOT_PERIODS, ValidationResult, validate
 from antiswing.cli import main
 from antiswing.planning.planner import plan
 from antiswing.planning.scenario import load_scenario
@@ -108,3 +108,30 @@ def test_damped_and_other_gravity_plans_hold_in_mujoco(overrides: list[str]) -> 
     assert d["swing_max_error_deg"] < 0.05
     assert d["out_of_plane_max_deg"] < 0.05
     assert d["residual_swing_deg"] < 0.05
+
+
+def test_fig10_shows_the_move_and_a_few_periods_with_an_error_panel(
+    exact: ValidationResult,
+) -> None:
+    fig = exact.plot()
+    ax_tcp, ax_swing, ax_err, ax_err_mm = fig.axes  # the last: the TCP error's twin axis
+    period = exact.plan.scenario.pendulum.damped_period
+    end = exact.sim.motion_end_s + PLOT_PERIODS * period
+    assert exact.window_end_s == pytest.approx(end)
+    # the time axis fits the move plus a few periods, not the whole ten-period settle
+    lo, hi = ax_tcp.get_xlim()
+    assert lo == pytest.approx(0.0)
+    assert hi == pytest.approx(end, abs=exact.sim.timestep_s)
+    assert hi < float(exact.sim.t[-1]) - 5 * period
+    assert ax_swing.get_xlim() == ax_err.get_xlim() == (lo, hi)
+    # the error panel: MuJoCo minus model, in deg, and the TCP distance from the plan, in mm
+    keep = exact.sim.t <= end + 1e-9
+    swing_err = ax_err.get_lines()[0].get_ydata()
+    diff = np.degrees(exact.sim.theta_in_plane - exact.theta_model)[keep]
+    np.testing.assert_allclose(swing_err, diff)
+    tcp_mm = ax_err_mm.get_lines()[0].get_ydata()
+    np.testing.assert_allclose(
+        tcp_mm, 1e3 * np.linalg.norm(exact.sim.r_tcp - exact.r_plan, axis=1)[keep]
+    )
+    assert "mm" in ax_err_mm.get_ylabel()
+    assert "deg" in ax_err.get_ylabel()
