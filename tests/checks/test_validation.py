@@ -43,6 +43,8 @@ def test_quintic_residual_swing_agrees_with_planar_model() -> None:
     )
     assert rel < 0.05
     assert rel == pytest.approx(d["residual_swing_relative_difference"])
+    diff = d["residual_swing_deg"] - d["model_residual_swing_deg"]
+    assert d["residual_swing_difference_deg"] == pytest.approx(diff)
 
 
 def test_paper_method_is_reported_as_it_is() -> None:

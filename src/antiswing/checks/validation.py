@@ -68,7 +68,13 @@ class ValidationResult:
         return math.degrees(float(np.abs(self.swing_error[both]).max()))
 
     def to_dict(self) -> dict[str, Any]:
-        """The numbers of ``validation.json``."""
+        """The numbers of ``validation.json``: SI units, angles in deg, as the key says.
+
+        ``residual_swing_difference_deg`` is MuJoCo's residual swing minus the model's;
+        ``residual_swing_relative_difference`` divides its magnitude by the model's residual,
+        which says little when that residual is itself near zero (the ``exact`` method's is
+        ~1e-10 deg): compare the difference with the largest swing of the move instead.
+        """
         sim = self.sim
         model_resid = math.degrees(self.plan.line.residual_swing)
         return {
@@ -80,6 +86,7 @@ class ValidationResult:
             "out_of_plane_max_deg": sim.out_of_plane_max_deg,
             "residual_swing_deg": sim.residual_swing_deg,
             "model_residual_swing_deg": model_resid,
+            "residual_swing_difference_deg": sim.residual_swing_deg - model_resid,
             "residual_swing_relative_difference": (
                 abs(sim.residual_swing_deg - model_resid) / model_resid
                 if model_resid > 1e-9

@@ -99,6 +99,20 @@ def _layout(fig: Any, title: str, height: int) -> None:
     )
 
 
+def _legend_below(fig: Any, vertical: bool = False) -> None:
+    """Put the legend under the time axis, where a long title cannot collide with it."""
+    fig.update_layout(
+        legend={
+            "orientation": "v" if vertical else "h",
+            "y": -0.09,
+            "yanchor": "top",
+            "x": 0.0,
+            "xanchor": "left",
+        },
+        margin={"b": 150 if vertical else 110},
+    )
+
+
 def _axis_titles(fig: Any, *y_titles: str) -> None:
     """Title the y axis of each row of a one-column figure, and the shared time axis below."""
     for row, text in enumerate(y_titles, start=1):
@@ -211,10 +225,7 @@ def fig_joints(p: Plan, usage: Sequence[JointUsage]) -> Any:
         f"Joint references of <b>{esc(p.method)}</b> (Eqs. 26-27); dotted: each joint's limits",
         820,
     )
-    fig.update_layout(
-        legend={"orientation": "v", "y": 1.0, "yanchor": "bottom", "x": 0.0, "xanchor": "left"},
-        margin={"t": 130},
-    )
+    _legend_below(fig, vertical=True)
     return fig
 
 
@@ -524,8 +535,9 @@ def fig_validation(v: ValidationResult) -> Any:
         fig,
         f"MuJoCo check of <b>{esc(v.plan.method)}</b>: the move and "
         f"{v.window_end_s - v.sim.motion_end_s:.3g} s after it (grey: end of the motion)",
-        720,
+        760,
     )
+    _legend_below(fig)
     return fig
 
 
