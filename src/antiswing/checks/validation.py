@@ -1,7 +1,7 @@
 """The paper's Simscape check (Fig. 10), done in MuJoCo: drive the crane with the plan's joint
 references, let the payload move by physics, compare with the planar model.
 
-:func:`validate` runs :func:`antiswing.simulation.multibody.simulate` on a
+:func:`validate` runs :func:`antiswing.simulation.mujoco.simulate` on a
 :class:`~antiswing.planning.planner.Plan`
 through the motion and ``RESIDUAL_PERIODS`` pendulum periods after it, and compares the TCP with
 the planned TCP and the in-plane swing with the planar model's swing (the TCP held still after
@@ -22,11 +22,14 @@ from antiswing.planning.planner import RESIDUAL_PERIODS, Plan
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from antiswing.simulation.multibody import MultibodyResult
+    from antiswing.simulation.mujoco import MultibodyResult
 
-__all__ = ["ValidationResult", "validate"]
+__all__ = ["PLOT_PERIODS", "ValidationResult", "validate"]
 
 FloatArray = NDArray[np.float64]
+
+#: Swing periods after the motion that the figures show first.
+PLOT_PERIODS = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,7 +55,7 @@ class ValidationResult:
     @property
     def tcp_max_error_m(self) -> float:
         """Largest distance between MuJoCo's TCP and the planned TCP, m."""
-        return float(np.linalg.norm(self.sim.r_tcp - self.r_plan, axis=1).max())
+        return float(self.tcp_error_m.max())
 
     @property
     def swing_max_error_deg(self) -> float:
@@ -62,11 +65,16 @@ class ValidationResult:
         """
         ln = self.plan.line
         both = self.sim.t <= ln.t_hold[-1] + 1e-12
-        diff = self.sim.theta_in_plane[both] - self.theta_model[both]
-        return math.degrees(float(np.abs(diff).max()))
+        return math.degrees(float(np.abs(self.swing_error[both]).max()))
 
     def to_dict(self) -> dict[str, Any]:
-        """The numbers of ``validation.json``."""
+        """The numbers of ``validation.json``: SI units, angles in deg, as the key says.
+
+        ``residual_swing_difference_deg`` is MuJoCo's residual swing minus the model's;
+        ``residual_swing_relative_difference`` divides its magnitude by the model's residual,
+        which says little when that residual is itself near zero (the ``exact`` method's is
+        ~1e-10 deg): compare the difference with the largest swing of the move instead.
+        """
         sim = self.sim
         model_resid = math.degrees(self.plan.line.residual_swing)
         return {
@@ -78,6 +86,7 @@ class ValidationResult:
             "out_of_plane_max_deg": sim.out_of_plane_max_deg,
             "residual_swing_deg": sim.residual_swing_deg,
             "model_residual_swing_deg": model_resid,
+            "residual_swing_difference_deg": sim.residual_swing_deg - model_resid,
             "residual_swing_relative_difference": (
                 abs(sim.residual_swing_deg - model_resid) / model_resid
                 if model_resid > 1e-9
@@ -95,39 +104,67 @@ class ValidationResult:
             ),
         }
 
-    def report_dict(self, max_points: int = 1000) -> dict[str, Any]:
-        """:meth:`to_dict` plus time series for the report, thinned to ``max_points``."""
-        k = np.unique(np.linspace(0, self.sim.t.size - 1, max_points).astype(int))
-        err = np.linalg.norm(self.sim.r_tcp - self.r_plan, axis=1)
-        return {
-            **self.to_dict(),
-            "t": self.sim.t[k].tolist(),
-            "tcp_error_mm": (1e3 * err[k]).tolist(),
-            "swing_model_deg": np.degrees(self.theta_model[k]).tolist(),
-            "swing_mujoco_deg": np.degrees(self.sim.theta_in_plane[k]).tolist(),
-            "out_of_plane_mujoco_deg": np.degrees(self.sim.theta_out_of_plane[k]).tolist(),
-        }
+    @property
+    def tcp_error_m(self) -> FloatArray:
+        """Distance of MuJoCo's TCP from the planned TCP at ``sim.t``, m, shape (M,)."""
+        return np.asarray(np.linalg.norm(self.sim.r_tcp - self.r_plan, axis=1))
+
+    @property
+    def swing_error(self) -> FloatArray:
+        """MuJoCo's in-plane swing minus the planar model's at ``sim.t``, rad, shape (M,)."""
+        return np.asarray(self.sim.theta_in_plane - self.theta_model)
+
+    @property
+    def window_end_s(self) -> float:
+        """End of the time window the figures show first, s: the end of the motion plus
+        :data:`PLOT_PERIODS` swing periods (at most the end of the simulation)."""
+        period = self.plan.scenario.pendulum.damped_period
+        return min(float(self.sim.t[-1]), self.sim.motion_end_s + PLOT_PERIODS * period)
 
     def plot(self) -> Figure:
-        """Fig. 10: TCP x, y, z (upper) and swing angles (lower), model against MuJoCo."""
+        """Fig. 10: TCP x, y, z (upper), swing angles (middle), model against MuJoCo, and the
+        errors, MuJoCo minus model (lower: swing in deg, TCP distance in mm).
+
+        The time axis covers the move and :data:`PLOT_PERIODS` swing periods after it, not the
+        whole settling time that :func:`validate` simulates.
+        """
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(8.0, 5.6), layout="constrained")
-        ax1, ax2 = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2)
-        t = self.sim.t
+        fig = Figure(figsize=(8.0, 7.2), layout="constrained")
+        ax1 = fig.add_subplot(3, 1, 1)
+        ax2 = fig.add_subplot(3, 1, 2, sharex=ax1)
+        ax3 = fig.add_subplot(3, 1, 3, sharex=ax1)
+        keep = self.sim.t <= self.window_end_s + 1e-9
+        t = self.sim.t[keep]
         for i, c in enumerate("xyz"):
-            ax1.plot(t, self.r_plan[:, i], "-", lw=2.2, alpha=0.5, label=f"{c} model")
-            ax1.plot(t, self.sim.r_tcp[:, i], "--", label=f"{c} MuJoCo")
-        ax2.plot(t, np.degrees(self.theta_model), "-", lw=2.2, alpha=0.5, label="in-plane model")
-        ax2.plot(t, np.degrees(self.sim.theta_in_plane), "--", label="in-plane MuJoCo")
-        ax2.plot(t, np.degrees(self.sim.theta_out_of_plane), ":", label="out-of-plane MuJoCo")
+            ax1.plot(t, self.r_plan[keep, i], "-", lw=2.2, alpha=0.5, label=f"{c} model")
+            ax1.plot(t, self.sim.r_tcp[keep, i], "--", label=f"{c} MuJoCo")
+        th_model = np.degrees(self.theta_model[keep])
+        ax2.plot(t, th_model, "-", lw=2.2, alpha=0.5, label="in-plane model")
+        ax2.plot(t, np.degrees(self.sim.theta_in_plane[keep]), "--", label="in-plane MuJoCo")
+        out = np.degrees(self.sim.theta_out_of_plane[keep])
+        ax2.plot(t, out, ":", label="out-of-plane MuJoCo")
+        ax3.plot(t, np.degrees(self.swing_error[keep]), "-", color="C4", label="swing, deg")
+        ax3b = ax3.twinx()
+        ax3b.plot(t, 1e3 * self.tcp_error_m[keep], "-", color="C2", label="TCP, mm")
         ax1.set_ylabel("TCP position [m]")
         ax2.set_ylabel("swing angle [deg]")
-        ax2.set_xlabel("time [s]")
-        for ax in (ax1, ax2):
+        ax3.set_ylabel("swing error [deg]", color="C4")
+        ax3b.set_ylabel("TCP error [mm]", color="C2")
+        ax3.set_xlabel("time [s]")
+        ax1.set_xlim(float(t[0]), float(t[-1]))
+        for ax in (ax1, ax2, ax3):
+            ax.axvline(self.sim.motion_end_s, color="0.6", lw=0.8)
             ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=7, ncol=3)
-        ax1.set_title(f"MuJoCo check, method {self.plan.method}")
+        ax1.legend(fontsize=7, ncol=3)
+        ax2.legend(fontsize=7, ncol=3)
+        lines = ax3.get_lines()[:1] + ax3b.get_lines()
+        ax3.legend(lines, [str(ln.get_label()) for ln in lines], fontsize=7, ncol=2)
+        ax3.set_title("error, MuJoCo minus model", fontsize=9)
+        ax1.set_title(
+            f"MuJoCo check, method {self.plan.method}: the move and "
+            f"{self.window_end_s - self.sim.motion_end_s:.3g} s after it (grey: end of the motion)"
+        )
         return fig
 
 
@@ -153,7 +190,7 @@ def validate(
     SimulationDivergedError
         If MuJoCo's state blows up.
     """
-    from antiswing.simulation.multibody import simulate
+    from antiswing.simulation.mujoco import simulate
 
     sc = plan.scenario
     jt = plan.joints_at(1.0 / timestep)
