@@ -1,0 +1,214 @@
+"""Long-crested irregular seas: the JONSWAP spectrum and its random-phase realisation.
+
+The spectrum is the one of DNV-RP-C205 (2021), Sec. 3.5.5:
+
+.. math::
+
+    S_J(\\omega) = A_\\gamma \\, \\frac{5}{16} H_s^2 \\omega_p^4 \\omega^{-5}
+    \\exp\\left(-\\frac54 (\\omega/\\omega_p)^{-4}\\right)
+    \\gamma^{\\exp\\left(-\\frac{(\\omega - \\omega_p)^2}{2 \\sigma^2 \\omega_p^2}\\right)},
+    \\quad A_\\gamma = 1 - 0.287 \\ln\\gamma,
+
+``sigma = 0.07`` below the peak and ``0.09`` above, ``omega_p = 2 pi / T_p``; ``gamma = 1`` is the
+Pierson-Moskowitz spectrum. The default peak enhancement follows DNV-RP-C205 3.5.5.5 from
+``T_p / sqrt(H_s)`` (:func:`dnv_gamma`). DNV's normalisation ``A_gamma`` is an approximation
+(within 0.3 % for ``gamma <= 5``, 1.8 % low at ``gamma = 7``); here ``A_gamma`` is computed by
+quadrature instead, so that ``m_0 = H_s^2 / 16`` holds exactly (``H_s = 4 sqrt(m_0)`` is the
+definition); :attr:`JonswapSpectrum.normalisation` holds it.
+
+Why this module and not a library: ``wavespectra`` (xarray, dask, netCDF) and ``mhkit`` (pandas,
+xarray, netCDF4, and dozens more) both provide JONSWAP, but as a side of a heavy data stack;
+the spectrum itself is the ten lines below, checked in ``tests/models/test_waves.py`` against
+its zeroth moment, its peak and the closed-form Pierson-Moskowitz moments. A realisation is a
+sum of cosines of random phase (the standard random-phase method, e.g. Faltinsen, *Sea Loads on
+Ships and Offshore Structures*, 1990, Sec. 2.3), with one frequency drawn at random inside each
+of ``n`` equal bins so that the elevation does not repeat with period ``2 pi / d_omega``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "JonswapSpectrum",
+    "WaveComponents",
+    "dnv_gamma",
+    "realise",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Band of the realisation, as multiples of the peak frequency: below 0.5 omega_p the spectrum is
+#: below exp(-20) of its peak, above 5 omega_p lies 0.2 % of its variance.
+BAND_LOW = 0.5
+BAND_HIGH = 5.0
+#: Default number of wave components of a realisation.
+N_COMPONENTS = 400
+
+
+def dnv_gamma(hs_m: float, tp_s: float) -> float:
+    """Peak enhancement factor of DNV-RP-C205 3.5.5.5 from ``T_p / sqrt(H_s)``.
+
+    ``5`` for ``T_p / sqrt(H_s) <= 3.6``, ``exp(5.75 - 1.15 T_p / sqrt(H_s))`` up to ``5``,
+    ``1`` (Pierson-Moskowitz) above (``T_p`` in s, ``H_s`` in m).
+    """
+    if not (hs_m > 0 and tp_s > 0):
+        raise ValueError(f"H_s and T_p must be > 0, got {hs_m!r} m and {tp_s!r} s")
+    x = tp_s / math.sqrt(hs_m)
+    if x <= 3.6:
+        return 5.0
+    if x < 5.0:
+        return math.exp(5.75 - 1.15 * x)
+    return 1.0
+
+
+@dataclass(frozen=True)
+class JonswapSpectrum:
+    """A long-crested JONSWAP wave spectrum (DNV-RP-C205 3.5.5).
+
+    Parameters
+    ----------
+    hs_m : float
+        Significant wave height ``H_s``, m, > 0.
+    tp_s : float
+        Peak period ``T_p``, s, > 0.
+    gamma : float or None
+        Peak enhancement factor, 1..7 (the range of the normalisation ``A_gamma``); None means
+        :func:`dnv_gamma`.
+    """
+
+    hs_m: float
+    tp_s: float
+    gamma: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.hs_m) and self.hs_m > 0):
+            raise ValueError(f"the significant wave height must be > 0 m, got {self.hs_m!r}")
+        if not (math.isfinite(self.tp_s) and self.tp_s > 0):
+            raise ValueError(f"the peak period must be > 0 s, got {self.tp_s!r}")
+        if self.gamma is not None and not (1.0 <= self.gamma <= 7.0):
+            raise ValueError(f"the JONSWAP gamma must be in [1, 7], got {self.gamma!r}")
+
+    @property
+    def peak_enhancement(self) -> float:
+        """``gamma`` as used: the given one or the DNV default."""
+        return dnv_gamma(self.hs_m, self.tp_s) if self.gamma is None else float(self.gamma)
+
+    @property
+    def omega_p(self) -> float:
+        """Peak frequency ``2 pi / T_p``, rad/s."""
+        return 2.0 * math.pi / self.tp_s
+
+    def density(self, omega: ArrayLike) -> FloatArray:
+        """Spectral density ``S(omega)``, m^2 s/rad, of the elevation (one-sided).
+
+        Parameters
+        ----------
+        omega : array_like, shape (F,)
+            Frequencies, rad/s; ``S = 0`` at ``omega <= 0``.
+        """
+        w = np.asarray(omega, dtype=float)
+        wp, g = self.omega_p, self.peak_enhancement
+        out = np.zeros_like(w)
+        pos = w > 0
+        x = w[pos]
+        pm = 5.0 / 16.0 * self.hs_m**2 * wp**4 * x**-5.0 * np.exp(-1.25 * (x / wp) ** -4.0)
+        sigma = np.where(x <= wp, 0.07, 0.09)
+        peak = g ** np.exp(-0.5 * ((x - wp) / (sigma * wp)) ** 2)
+        out[pos] = self.normalisation * pm * peak
+        return out
+
+    @cached_property
+    def normalisation(self) -> float:
+        """``A_gamma``, making ``m_0 = H_s^2 / 16`` (DNV: ``1 - 0.287 ln(gamma)``)."""
+        from scipy.integrate import quad
+
+        g = self.peak_enhancement
+
+        def shape(x: float) -> float:  # S_PM * peak factor for H_s = 4 (m_0 = 1), x = w / wp
+            sigma = 0.07 if x <= 1.0 else 0.09
+            pm = 5.0 * x**-5.0 * math.exp(-1.25 * x**-4.0)
+            return float(pm * g ** math.exp(-0.5 * ((x - 1.0) / sigma) ** 2))
+
+        m0 = quad(shape, 0.05, 1.0, epsabs=0, epsrel=1e-12)[0]
+        m0 += quad(shape, 1.0, np.inf, epsabs=0, epsrel=1e-12)[0]
+        return float(1.0 / m0)
+
+    def moment(self, n: int, n_points: int = 20001) -> float:
+        """Spectral moment ``m_n = int omega^n S(omega) d omega``, m^2 (rad/s)^n.
+
+        Simpson's rule on ``(0, 20 omega_p]``, plus the tail above in closed form (there the
+        peak factor is 1 to 1e-80 and the exponential 1 to 1e-5: ``S = A (5/16) H_s^2 omega_p^4
+        omega^-5``), for ``n < 4``.
+        """
+        from scipy.integrate import simpson
+
+        if not 0 <= n < 4:
+            raise ValueError(f"the JONSWAP spectrum has moments of order 0..3, not {n}")
+        wp = self.omega_p
+        w = np.linspace(1e-6 * wp, 20.0 * wp, n_points)
+        tail = self.normalisation * 5 / 16 * self.hs_m**2 * wp**4 * (20 * wp) ** (n - 4) / (4 - n)
+        return float(simpson(w**n * self.density(w), x=w)) + tail
+
+
+@dataclass(frozen=True, eq=False)
+class WaveComponents:
+    """The harmonic components of a realisation: ``eta(t) = sum_i a_i cos(omega_i t + phi_i)``.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (F,)
+        Frequencies, rad/s, increasing.
+    amplitude : ndarray, shape (F,)
+        Amplitudes ``a_i = sqrt(2 S(omega_i) d_omega)``, m.
+    phase : ndarray, shape (F,)
+        Phases ``phi_i``, rad, uniform on [0, 2 pi).
+    """
+
+    omega: FloatArray
+    amplitude: FloatArray
+    phase: FloatArray
+
+    def elevation(self, t: ArrayLike) -> FloatArray:
+        """Elevation ``eta(t)`` at the reference point, m, shape (N,)."""
+        ta = np.asarray(t, dtype=float).reshape(-1, 1)
+        return np.asarray(np.cos(ta * self.omega + self.phase) @ self.amplitude, dtype=float)
+
+    @property
+    def variance(self) -> float:
+        """Variance of the elevation over a long time, ``sum a_i^2 / 2``, m^2."""
+        return float(0.5 * np.sum(self.amplitude**2))
+
+
+def realise(
+    spectrum: JonswapSpectrum, seed: int, n_components: int = N_COMPONENTS
+) -> WaveComponents:
+    """A seeded random-phase realisation of ``spectrum``.
+
+    The band ``[BAND_LOW, BAND_HIGH] omega_p`` is cut into ``n_components`` equal bins; each
+    bin gets one frequency drawn uniformly inside it, the amplitude of its bin's variance
+    ``sqrt(2 S(omega_i) d_omega)`` and a uniform random phase.
+
+    Parameters
+    ----------
+    spectrum : JonswapSpectrum
+    seed : int
+        Seed of ``numpy.random.default_rng``: the same seed gives the same sea.
+    n_components : int
+        Number of components, >= 10.
+    """
+    if n_components < 10:
+        raise ValueError(f"a realisation needs at least 10 components, got {n_components}")
+    rng = np.random.default_rng(seed)
+    wp = spectrum.omega_p
+    edges = np.linspace(BAND_LOW * wp, BAND_HIGH * wp, n_components + 1)
+    dw = float(edges[1] - edges[0])
+    omega = edges[:-1] + dw * rng.uniform(size=n_components)
+    amplitude = np.sqrt(2.0 * spectrum.density(omega) * dw)
+    phase = rng.uniform(0.0, 2.0 * math.pi, size=n_components)
+    return WaveComponents(omega=omega, amplitude=amplitude, phase=phase)
