@@ -216,6 +216,22 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_motion(args: argparse.Namespace) -> int:
+    from antiswing.outputs.export import write_outputs
+    from antiswing.outputs.vessel_motion import render_motion
+    from antiswing.planning.scenario import load_scenario
+
+    sc = load_scenario(args.scenario, args.set or [])
+    files = render_motion(sc, args.duration)
+    out = _out_dir(args, sc.name)
+    write_outputs(files, out)
+    if not args.quiet:
+        print(
+            f"{sc.name}: vessel motion {sc.vessel.motion.kind}; wrote {', '.join(files)} to {out}/"
+        )
+    return 0
+
+
 def _robustness_csv(res: RobustnessResult) -> str:
     methods = list(res.residual_swing_deg)
     lines = ["error_pct," + ",".join(f"{m}_residual_swing_deg" for m in methods)]
@@ -284,6 +300,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mjcf", metavar="FILE", help="also write the generated MuJoCo model (MJCF)")
     p.add_argument("--video", metavar="FILE.mp4", help="render the move offscreen to a video")
     p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("motion", help="write the vessel motion (motion.csv) and its plot")
+    _add_scenario_args(p)
+    p.add_argument(
+        "--duration", type=float, metavar="S", help="seconds (default move.duration + hold_s)"
+    )
+    p.set_defaults(func=_cmd_motion)
 
     p = sub.add_parser("report", help="write one self-contained report.html of the scenario")
     _add_scenario_args(p)

@@ -53,7 +53,7 @@ from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Metho
 from antiswing.planning.profiles import make_profile
 from antiswing.planning.scenario import Scenario
 from antiswing.planning.shaping import ShapedProfile, make_shaper
-from antiswing.planning.trajectory import WorldTrajectory, joint_references
+from antiswing.planning.trajectory import WorldTrajectory, joint_references, world_tcp
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -465,12 +465,17 @@ class PlanMetrics:
     plan_time_s: float
     learning: dict[str, list[float]] | None
     joints: dict[str, list[float]]
+    tcp_world_max_error_m: float | None = None  # only with a moving vessel (docs/vessel.md)
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict of every metric."""
+        """A JSON-ready dict of every metric (``tcp_world_max_error_m`` only where a vessel
+        moves)."""
         from dataclasses import asdict
 
-        return asdict(self)
+        d = asdict(self)
+        if d["tcp_world_max_error_m"] is None:
+            del d["tcp_world_max_error_m"]
+        return d
 
 
 def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
@@ -566,12 +571,24 @@ class Plan:
 def _world(scenario: Scenario, smp: dict[str, FloatArray]) -> WorldTrajectory:
     """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u``."""
     return WorldTrajectory.along_line(
-        smp["t"], scenario.r_start, scenario.direction, smp["s"], smp["sd"], smp["sdd"]
+        smp["t"], scenario.r_start_world, scenario.direction, smp["s"], smp["sd"], smp["sdd"]
     )
 
 
-def _joints(scenario: Scenario, smp: dict[str, FloatArray]) -> JointTrajectory:
-    return joint_references(scenario.crane, _world(scenario, smp), scenario.q_start)
+def _joints(
+    scenario: Scenario, smp: dict[str, FloatArray], traj: WorldTrajectory | None = None
+) -> JointTrajectory:
+    """Joint references of the line; on a moving vessel with feedforward compensation, of the
+    world line in the base frame; without compensation, of the same line in base axes."""
+    traj = _world(scenario, smp) if traj is None else traj
+    vessel, crane, q0 = scenario.vessel, scenario.crane, scenario.q_start
+    if not vessel.moves:
+        return joint_references(crane, traj, q0)
+    if scenario.control.compensation == "feedforward":
+        return joint_references(crane, traj, q0, vessel.base_state(traj.t))
+    d = scenario.direction
+    line = WorldTrajectory.along_line(traj.t, scenario.r_start, d, smp["s"], smp["sd"], smp["sdd"])
+    return joint_references(crane, line, q0)
 
 
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
@@ -640,6 +657,15 @@ def _shortest_within_joint_limits(
     return _bisect_shortest(feasible, lo, hi, resolution)
 
 
+def _world_error(scenario: Scenario, traj: WorldTrajectory, jt: JointTrajectory) -> float | None:
+    """Largest distance (m) of the world TCP ``b + R FK(q)`` from the planned world line at
+    equal times; None on a still vessel."""
+    if not scenario.vessel.moves:
+        return None
+    rw = world_tcp(scenario.crane, jt.q, scenario.vessel.base_state(traj.t))
+    return float(np.linalg.norm(rw - traj.r, axis=1).max())
+
+
 def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     """Plan the scenario's move with its method (or ``method``) and check it.
 
@@ -665,8 +691,13 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
     traj = _world(scenario, smp)
-    jt = joint_references(scenario.crane, traj, scenario.q_start)
+    jt = _joints(scenario, smp, traj)
     bad = jt.limit_violations(scenario.crane)
+    if bad and scenario.vessel.moves:
+        raise LimitViolationError(
+            f"with compensation {scenario.control.compensation!r} of the vessel motion, "
+            f"{bad[0]}" + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
+        )
     if bad and m in FLAT_METHODS:
         shortest = _shortest_within_joint_limits(scenario, m)
         raise InfeasibleDurationError(
@@ -697,6 +728,7 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
             "max_abs_qd_deg_s": np.degrees(np.abs(jt.qd).max(axis=0)).tolist(),
             "max_abs_qdd_deg_s2": np.degrees(np.abs(jt.qdd).max(axis=0)).tolist(),
         },
+        tcp_world_max_error_m=_world_error(scenario, traj, jt),
         **lm,
     )
     return Plan(

@@ -24,9 +24,17 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import PRESETS, get_crane
 from antiswing.models.kinematics import Crane, tcp_position
 from antiswing.models.payload import G, Pendulum
+from antiswing.models.vessel import Vessel
 from antiswing.planning.learning import LearningParams
 from antiswing.planning.problem import METHODS, LineProblem, Method
 from antiswing.planning.profiles import ProfileKind
+from antiswing.planning.vessel_config import (
+    CONTROL_DEFAULTS,
+    VESSEL_DEFAULTS,
+    ControlConfig,
+    control_from,
+    vessel_from,
+)
 
 __all__ = ["DEFAULTS", "Scenario", "apply_override", "load_scenario", "scenario_from_dict"]
 
@@ -47,6 +55,8 @@ DEFAULTS: dict[str, Any] = {
     },
     "limits": {"max_accel": None, "deck_height": None},
     "output": {"rate_hz": 100.0},
+    "vessel": VESSEL_DEFAULTS,  # docs/vessel.md
+    "control": CONTROL_DEFAULTS,
 }
 _CRANE_TABLE_KEYS = {
     "name",
@@ -272,6 +282,10 @@ class Scenario:
         Output rate of the joint references, Hz.
     raw : dict
         The resolved scenario (defaults filled in), as read.
+    vessel : Vessel
+        The vessel carrying the crane (``docs/vessel.md``); still by default.
+    control : ControlConfig
+        Compensation of the vessel motion and the hold after the move.
     """
 
     name: str
@@ -292,11 +306,21 @@ class Scenario:
     deck_height: float | None
     rate_hz: float
     raw: dict[str, Any] = field(default_factory=dict)
+    vessel: Vessel = field(default_factory=Vessel)
+    control: ControlConfig = field(default_factory=lambda: ControlConfig("none"))
 
     @property
     def r_start(self) -> FloatArray:
         """TCP at the start (point A), m, shape (3,)."""
         return np.asarray(tcp_position(self.crane, self.q_start))
+
+    @property
+    def r_start_world(self) -> FloatArray:
+        """Point A in the world, ``b(0) + R(0) FK(q_A)``, m, shape (3,); ``r_start`` on a still
+        vessel."""
+        if not self.vessel.moves:
+            return self.r_start
+        return np.asarray(self.vessel.base_state([0.0]).to_world(self.r_start)[0], dtype=float)
 
     @property
     def r_end(self) -> FloatArray:
@@ -330,8 +354,13 @@ class Scenario:
         return replace(self, method=method)
 
 
-def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario:
+def scenario_from_dict(
+    data: dict[str, Any], name: str = "scenario", base_dir: Path | None = None
+) -> Scenario:
     """Validate a raw scenario dict (as from TOML) into a :class:`Scenario`.
+
+    ``base_dir`` is where relative file paths of the scenario (``vessel.file``, ``vessel.raos``)
+    start: the scenario file's folder.
 
     Raises
     ------
@@ -389,6 +418,7 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
     max_accel = _num(d, "limits.max_accel", lo=0.0, hi=1e3, unit="m/s^2", allow_none=True)
     deck = _num(d, "limits.deck_height", unit="m", allow_none=True, **bound)
     rate = _need(d, "output.rate_hz", lo=0.0, hi=MAX_RATE_HZ, unit="Hz")
+    vessel = vessel_from(d, _need, _vec, base_dir)
     sc = Scenario(
         name=nm,
         crane=crane,
@@ -408,6 +438,8 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
         deck_height=deck,
         rate_hz=rate,
         raw=d,
+        vessel=vessel,
+        control=control_from(d, _need, vessel, duration),
     )
     _check_physics(sc)
     return sc
@@ -461,4 +493,4 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
         raise ScenarioError(f"cannot read scenario file {str(p)!r}: {e.strerror}") from None
     for ov in overrides:
         data = apply_override(data, ov)
-    return scenario_from_dict(data, name=p.stem)
+    return scenario_from_dict(data, name=p.stem, base_dir=p.parent)

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from antiswing.models.kinematics import Crane, JointTrajectory, joint_trajectory
+from antiswing.models.kinematics import Crane, JointTrajectory, joint_trajectory, tcp_position
+from antiswing.models.vessel import BaseState
 
-__all__ = ["WorldTrajectory", "joint_references"]
+__all__ = ["BaseFramePath", "WorldTrajectory", "joint_references", "to_base_frame", "world_tcp"]
 
 FloatArray = NDArray[np.float64]
 
@@ -109,7 +110,52 @@ class WorldTrajectory:
         return cls(t=np.asarray(t, dtype=float), r=r0 + s_ * u, v=sd_ * u, a=sdd_ * u)
 
 
-def joint_references(crane: Crane, traj: WorldTrajectory, q_start: ArrayLike) -> JointTrajectory:
+@dataclass(frozen=True, eq=False)
+class BaseFramePath:
+    """A TCP motion seen from a moving crane base: position, velocity and acceleration, m, m/s,
+    m/s^2, base-frame components, shape (N, 3) each (the derivatives are taken in the base
+    frame: ``v_b = d r_b / dt``)."""
+
+    r: FloatArray
+    v: FloatArray
+    a: FloatArray
+
+
+def to_base_frame(traj: WorldTrajectory, base: BaseState) -> BaseFramePath:
+    """A world-frame TCP motion in the frame of a moving base (``docs/vessel.md``).
+
+    With ``rho = r - b`` (world components), ``r_b = R^T rho``,
+    ``v_b = R^T (rho' - omega x rho)`` and
+    ``a_b = R^T (rho'' - alpha x rho - omega x (omega x rho) - 2 omega x (R v_b))``.
+
+    Parameters
+    ----------
+    traj : WorldTrajectory
+    base : BaseState
+        At the times ``traj.t``.
+
+    Raises
+    ------
+    ValueError
+        If ``base`` is not sampled at ``traj.t``.
+    """
+    if base.t.shape != traj.t.shape or not np.allclose(base.t, traj.t, rtol=0, atol=1e-9):
+        raise ValueError("the base state must be sampled at the trajectory's times")
+    RT = np.swapaxes(base.R, 1, 2)
+    rho, rhod, rhodd = traj.r - base.b, traj.v - base.bd, traj.a - base.bdd
+    w, al = base.omega, base.alpha
+    rel_v = rhod - np.cross(w, rho)  # R v_b
+    rel_a = rhodd - np.cross(al, rho) - np.cross(w, np.cross(w, rho)) - 2.0 * np.cross(w, rel_v)
+    return BaseFramePath(
+        r=np.einsum("nij,nj->ni", RT, rho),
+        v=np.einsum("nij,nj->ni", RT, rel_v),
+        a=np.einsum("nij,nj->ni", RT, rel_a),
+    )
+
+
+def joint_references(
+    crane: Crane, traj: WorldTrajectory, q_start: ArrayLike, base: BaseState | None = None
+) -> JointTrajectory:
     """Joint references ``q, q', q''`` (Eqs. 26-27) that realise a world-frame TCP trajectory.
 
     Parameters
@@ -119,15 +165,30 @@ def joint_references(crane: Crane, traj: WorldTrajectory, q_start: ArrayLike) ->
     traj : WorldTrajectory
         The TCP motion, world frame (the base frame with the base at rest).
     q_start : array_like, shape (3,)
-        Configuration at ``traj.r[0]``, rad; selects the IK branch.
+        Configuration at the first sample, rad; selects the IK branch.
+    base : BaseState, optional
+        The moving base at ``traj.t`` (a vessel): the world motion is taken to the base frame
+        (:func:`to_base_frame`) before IK, so the references compensate the base motion
+        (feedforward). None: the inertial base.
 
     Returns
     -------
     JointTrajectory
+        Its ``r, v, a`` are the TCP path in the base frame.
 
     Raises
     ------
     UnreachableError, SingularPoseError
         As :func:`antiswing.models.kinematics.joint_trajectory`.
     """
-    return joint_trajectory(crane, traj.t, traj.r, traj.v, traj.a, q_start)
+    if base is None:
+        return joint_trajectory(crane, traj.t, traj.r, traj.v, traj.a, q_start)
+    p = to_base_frame(traj, base)
+    return joint_trajectory(crane, traj.t, p.r, p.v, p.a, q_start)
+
+
+def world_tcp(crane: Crane, q: ArrayLike, base: BaseState | None = None) -> FloatArray:
+    """The world TCP that joint angles ``q`` (rad, shape (N, 3)) realise: ``b + R FK(q)``, m,
+    shape (N, 3); ``FK(q)`` on the inertial base."""
+    r = np.asarray(tcp_position(crane, q), dtype=float)
+    return r if base is None else base.to_world(r)

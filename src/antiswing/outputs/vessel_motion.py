@@ -1,0 +1,96 @@
+"""``antiswing motion``: the vessel motion of a scenario as ``motion.csv`` and a figure.
+
+``motion.csv`` has the columns :data:`MOTION_COLUMNS` at ``output.rate_hz`` from 0 to the
+duration: time (s), the wave elevation at the reference point (m; zero unless a sea state), the
+six DOFs (m, rad) and the crane base position ``b`` (m, world frame).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from antiswing.errors import AntiswingError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from antiswing.planning.scenario import Scenario
+
+__all__ = ["MOTION_COLUMNS", "motion_table", "plot_vessel_motion", "render_motion"]
+
+MOTION_COLUMNS = (
+    "t", "eta", "surge", "sway", "heave", "roll", "pitch", "yaw", "base_x", "base_y", "base_z",
+)  # fmt: skip
+#: Longest motion record, s.
+MAX_DURATION_S = 24 * 3600.0
+
+FloatTable = np.ndarray[Any, np.dtype[np.float64]]
+
+
+def motion_table(scenario: Scenario, duration: float | None = None) -> FloatTable:
+    """The samples of ``motion.csv``, shape (K, 11), columns :data:`MOTION_COLUMNS`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    duration : float, optional
+        Seconds to record; default the move and the hold (``move.duration + control.hold_s``).
+
+    Raises
+    ------
+    AntiswingError
+        A duration that is not positive or longer than a motion log.
+    """
+    span = scenario.duration + scenario.control.hold_s if duration is None else duration
+    if not (math.isfinite(span) and 0 < span <= MAX_DURATION_S):
+        raise AntiswingError(f"--duration must be in (0, {MAX_DURATION_S:g}] s, got {span!r}")
+    t = np.arange(math.floor(span * scenario.rate_hz + 1e-9) + 1) / scenario.rate_hz
+    vessel = scenario.vessel
+    base = vessel.base_state(t)
+    eta = vessel.motion.elevation(t)
+    return np.column_stack([t, eta, base.dofs.x, base.b])
+
+
+def plot_vessel_motion(table: FloatTable, title: str = "") -> Figure:
+    """Elevation and heave (m), roll, pitch, yaw (deg) and the base position (m) over time."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8.0, 7.0), layout="constrained")
+    ax = [fig.add_subplot(3, 1, i + 1) for i in range(3)]
+    t = table[:, 0]
+    ax[0].plot(t, table[:, 1], label="wave elevation")
+    for j, name in enumerate(("surge", "sway", "heave")):
+        ax[0].plot(t, table[:, 2 + j], label=name)
+    ax[0].set_ylabel("m")
+    for j, name in enumerate(("roll", "pitch", "yaw")):
+        ax[1].plot(t, np.degrees(table[:, 5 + j]), label=name)
+    ax[1].set_ylabel("deg")
+    for j, name in enumerate(("base x", "base y", "base z")):
+        ax[2].plot(t, table[:, 8 + j], label=name)
+    ax[2].set_ylabel("m")
+    ax[2].set_xlabel("t (s)")
+    for a in ax:
+        a.legend(loc="upper right", fontsize=8, ncols=4)
+        a.grid(True, alpha=0.3)
+    if title:
+        ax[0].set_title(title)
+    return fig
+
+
+def render_motion(scenario: Scenario, duration: float | None = None) -> dict[str, bytes]:
+    """``motion.csv`` and ``motion.png`` in memory: file name -> bytes."""
+    from antiswing.outputs.export import figure_png
+
+    table = motion_table(scenario, duration)
+    if not np.all(np.isfinite(table)):
+        raise AntiswingError("the vessel motion holds a non-finite value; nothing written")
+    buf = io.StringIO()
+    buf.write(",".join(MOTION_COLUMNS) + "\n")
+    np.savetxt(buf, table, delimiter=",", fmt="%.12g")
+    kind = scenario.vessel.motion.kind
+    png = figure_png(plot_vessel_motion(table, f"{scenario.name}: vessel motion ({kind})"))
+    return {"motion.csv": buf.getvalue().encode(), "motion.png": png}

@@ -1,0 +1,199 @@
+"""The ``[vessel]`` and ``[control]`` tables of a scenario (``docs/vessel.md``).
+
+:data:`VESSEL_DEFAULTS` and :data:`CONTROL_DEFAULTS` are merged into the scenario's defaults;
+:func:`vessel_from` and :func:`control_from` validate the resolved tables into a
+:class:`~antiswing.models.vessel.Vessel` and a :class:`ControlConfig`. ``vessel.motion = "none"``
+(the default) is the inertial base: every fixed-base result is unchanged.
+
+The other ``control`` keys of the closed loop (``rate_hz``, ``latency_s``, ``noise.*``,
+``feedback``, ``true_cable_length``) are reserved for ``antiswing simulate``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal, get_args
+
+import numpy as np
+from numpy.typing import NDArray
+
+from antiswing.errors import AntiswingError, ScenarioError
+from antiswing.models.vessel import (
+    RAO_PRESETS,
+    FileMotion,
+    HarmonicMotion,
+    MotionKind,
+    RaoTable,
+    SeaMotion,
+    StillMotion,
+    Vessel,
+    VesselMotion,
+)
+from antiswing.models.waves import JonswapSpectrum
+
+__all__ = [
+    "CONTROL_DEFAULTS",
+    "VESSEL_DEFAULTS",
+    "Compensation",
+    "ControlConfig",
+    "control_from",
+    "vessel_from",
+]
+
+FloatArray = NDArray[np.float64]
+Compensation = Literal["feedforward", "none"]
+
+#: Keys of ``[vessel]`` with their defaults (angles in deg, lengths in m, times in s).
+VESSEL_DEFAULTS: dict[str, Any] = {
+    "motion": "none",
+    "crane_position": [0.0, 0.0, 0.0],
+    "harmonic": {
+        "amplitude": [0.0] * 6,
+        "period_s": [10.0] * 6,
+        "phase_deg": [0.0] * 6,
+    },
+    "sea": {"hs_m": 2.5, "tp_s": 8.0, "gamma": None, "heading_deg": 180.0, "seed": 0},
+    "raos": "supply",
+    "file": "",
+}
+#: Keys of ``[control]`` of part A; ``compensation`` None means feedforward when the vessel moves.
+CONTROL_DEFAULTS: dict[str, Any] = {"compensation": None, "hold_s": 20.0}
+#: Longest hold after the move, s.
+MAX_HOLD_S = 3600.0
+#: Largest wave height (m) and peak period (s) a scenario may ask for.
+MAX_HS_M = 30.0
+MAX_TP_S = 40.0
+
+Need = Callable[..., float]
+Vec = Callable[[Any, str, int], FloatArray]
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """How the joint references treat the vessel motion.
+
+    Parameters
+    ----------
+    compensation : {"feedforward", "none"}
+        ``feedforward``: ``q(t) = IK(base frame of r(t))``, the TCP follows the world line;
+        ``none``: the fixed-base references, the vessel carries the TCP off the line.
+    hold_s : float
+        Hold after the move, s (``antiswing simulate``; the vessel motion must cover it).
+    """
+
+    compensation: Compensation = "feedforward"
+    hold_s: float = 20.0
+
+    def __post_init__(self) -> None:
+        if self.compensation not in get_args(Compensation):
+            raise ScenarioError(
+                f"control.compensation must be 'feedforward' or 'none', got {self.compensation!r}"
+            )
+        if not (math.isfinite(self.hold_s) and 0 <= self.hold_s <= MAX_HOLD_S):
+            raise ScenarioError(f"control.hold_s must be in [0, {MAX_HOLD_S:g}] s")
+
+
+def _path(value: Any, key: str, base_dir: Path | None) -> Path:
+    if not isinstance(value, str) or not value:
+        raise ScenarioError(f"{key} must be the path of a CSV file, got {value!r}")
+    p = Path(value)
+    return p if p.is_absolute() or base_dir is None else base_dir / p
+
+
+def _spectrum(d: dict[str, Any], need: Need) -> JonswapSpectrum:
+    hs = need(d, "vessel.sea.hs_m", lo=0.0, hi=MAX_HS_M, unit="m")
+    tp = need(d, "vessel.sea.tp_s", lo=0.0, hi=MAX_TP_S, unit="s")
+    gamma = d["vessel"]["sea"]["gamma"]
+    if gamma is not None:
+        gamma = need(d, "vessel.sea.gamma", lo=1.0, lo_open=False, hi=7.0)
+    return JonswapSpectrum(hs, tp, gamma)
+
+
+def _sea(d: dict[str, Any], need: Need, base_dir: Path | None) -> SeaMotion:
+    spectrum = _spectrum(d, need)
+    heading = need(d, "vessel.sea.heading_deg", lo=-360.0, lo_open=False, hi=360.0, unit="deg")
+    seed = d["vessel"]["sea"]["seed"]
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise ScenarioError(f"vessel.sea.seed must be an integer >= 0, got {seed!r}")
+    raos = d["vessel"]["raos"]
+    if not isinstance(raos, str):
+        raise ScenarioError(f"vessel.raos must be a preset name or a CSV path, got {raos!r}")
+    if raos.lower().endswith(".csv") and raos not in RAO_PRESETS:
+        table = RaoTable.from_csv(_path(raos, "vessel.raos", base_dir))
+    else:
+        table = RaoTable.preset(raos)  # or the unknown-preset error
+    return SeaMotion(spectrum, math.radians(heading), seed, table)
+
+
+def vessel_from(d: dict[str, Any], need: Need, vec: Vec, base_dir: Path | None = None) -> Vessel:
+    """The scenario's vessel from its resolved keys.
+
+    Parameters
+    ----------
+    d : dict
+        The resolved scenario (defaults filled in), with a ``vessel`` table.
+    need, vec : callable
+        The scenario's validators of a number (dotted key, range) and of a list of numbers.
+    base_dir : Path, optional
+        Folder of the scenario file: relative ``vessel.file`` and ``vessel.raos`` paths start
+        there.
+
+    Raises
+    ------
+    ScenarioError
+        A bad key, in one line.
+    """
+    v = d["vessel"]
+    kind = v["motion"]
+    if kind not in get_args(MotionKind):
+        raise ScenarioError(
+            f"vessel.motion must be one of {', '.join(get_args(MotionKind))}, got {kind!r}"
+        )
+    c = vec(v["crane_position"], "vessel.crane_position", 3)
+    h = v["harmonic"]
+    amp = vec(h["amplitude"], "vessel.harmonic.amplitude", 6)
+    per = vec(h["period_s"], "vessel.harmonic.period_s", 6)
+    phase = np.radians(vec(h["phase_deg"], "vessel.harmonic.phase_deg", 6))
+    if np.any(per <= 0):
+        i = int(np.argmax(per <= 0))
+        raise ScenarioError(f"vessel.harmonic.period_s[{i}] must be > 0 s, got {per[i]:g}")
+    amp[3:] = np.radians(amp[3:])
+    _spectrum(d, need)  # the sea keys are checked whatever the motion
+    motion: VesselMotion = StillMotion()
+    try:
+        if kind == "sea":
+            motion = _sea(d, need, base_dir)
+        elif kind == "harmonic":
+            motion = HarmonicMotion(amp, per, phase)
+        elif kind == "file":
+            motion = FileMotion.from_csv(_path(v["file"], "vessel.file", base_dir))
+        return Vessel(motion, c)
+    except ScenarioError:
+        raise
+    except AntiswingError as e:
+        raise ScenarioError(f"vessel: {e}") from None
+
+
+def control_from(d: dict[str, Any], need: Need, vessel: Vessel, duration: float) -> ControlConfig:
+    """The ``[control]`` table, checked against the vessel motion.
+
+    Raises
+    ------
+    ScenarioError
+        A bad key, or a motion log shorter than the move (``duration``, s) and the hold.
+    """
+    comp = d["control"]["compensation"]
+    if comp is None:
+        comp = "feedforward" if vessel.moves else "none"
+    hold = need(d, "control.hold_s", lo=0.0, lo_open=False, hi=MAX_HOLD_S, unit="s")
+    cfg = ControlConfig(comp, hold)
+    end = vessel.motion.t_end
+    if end < duration + hold:
+        raise ScenarioError(
+            f"the vessel motion file covers {end:g} s, shorter than the move and hold "
+            f"({duration:g} s + control.hold_s {hold:g} s)"
+        )
+    return cfg

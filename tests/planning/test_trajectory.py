@@ -1,0 +1,85 @@
+"""World to base frame on a moving base, and joint references that compensate it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from antiswing.models.cranes import get_crane
+from antiswing.models.kinematics import tcp_position
+from antiswing.models.vessel import HarmonicMotion, Vessel
+from antiswing.planning.trajectory import (
+    WorldTrajectory,
+    joint_references,
+    to_base_frame,
+    world_tcp,
+)
+
+VESSEL = Vessel(
+    HarmonicMotion(
+        np.array([0.05, 0.04, 0.08, math.radians(3), math.radians(2), math.radians(1.5)]),
+        np.array([6.0, 7.0, 5.0, 8.0, 4.0, 9.0]),
+        np.radians([0, 40, 80, 120, 160, 200]),
+    ),
+    crane_position=np.array([1.5, -0.5, 0.8]),
+)
+
+
+def _world_line(t: np.ndarray, r0: np.ndarray) -> WorldTrajectory:
+    # a quintic of 1.5 m along (-1, 2, 0)/sqrt(5) over [0, 3] s
+    u = np.array([-1.0, 2.0, 0.0]) / math.sqrt(5)
+    x = np.clip(t / 3.0, 0, 1)
+    s = 1.5 * (10 * x**3 - 15 * x**4 + 6 * x**5)
+    sd = 1.5 / 3.0 * (30 * x**2 - 60 * x**3 + 30 * x**4)
+    sdd = 1.5 / 9.0 * (60 * x - 180 * x**2 + 120 * x**3)
+    return WorldTrajectory.along_line(t, r0, u, s, sd, sdd)
+
+
+def test_base_frame_path_against_finite_differences() -> None:
+    t = np.linspace(0.2, 2.8, 27)
+    h = 1e-5
+    r0 = np.array([1.0, 1.2, 0.9])
+    paths = [to_base_frame(_world_line(tt, r0), VESSEL.base_state(tt)) for tt in (t, t + h, t - h)]
+    p, pp, pm = paths
+    np.testing.assert_allclose((pp.r - pm.r) / (2 * h), p.v, atol=1e-8)
+    np.testing.assert_allclose((pp.v - pm.v) / (2 * h), p.a, atol=1e-6)
+    # and back: b + R r_b is the world point
+    np.testing.assert_allclose(VESSEL.base_state(t).to_world(p.r), _world_line(t, r0).r)
+
+
+def test_still_base_changes_nothing() -> None:
+    t = np.linspace(0.0, 3.0, 31)
+    tr = _world_line(t, np.array([1.0, 1.2, 0.9]))
+    p = to_base_frame(tr, Vessel().base_state(t))
+    np.testing.assert_array_equal(p.r, tr.r)
+    np.testing.assert_array_equal(p.v, tr.v)
+    np.testing.assert_array_equal(p.a, tr.a)
+
+
+def test_feedforward_references_hold_the_world_line() -> None:
+    crane = get_crane("paper")
+    q0 = np.radians([-50.0, 60.0, -60.0])
+    t = np.linspace(0.0, 3.0, 3001)
+    base = VESSEL.base_state(t)
+    r_a = base.to_world(np.broadcast_to(tcp_position(crane, q0), (t.size, 3)))[0]
+    tr = _world_line(t, r_a)
+    jt = joint_references(crane, tr, q0, base=base)
+    # independent check: forward kinematics and the base pose give back the world line
+    rw = world_tcp(crane, jt.q, base)
+    assert np.abs(rw - tr.r).max() < 1e-9
+    # the joint speeds integrate to the joint angles, accelerations to the speeds
+    dt = t[1] - t[0]
+    np.testing.assert_allclose(np.gradient(jt.q, dt, axis=0)[1:-1], jt.qd[1:-1], atol=2e-5)
+    np.testing.assert_allclose(np.gradient(jt.qd, dt, axis=0)[1:-1], jt.qdd[1:-1], atol=2e-4)
+    # without the base, the same joints would carry the TCP off the line
+    fixed = joint_references(crane, _world_line(t, tcp_position(crane, q0)), q0)
+    off = np.linalg.norm(world_tcp(crane, fixed.q, base) - tr.r, axis=1).max()
+    assert off > 0.05
+
+
+def test_base_at_other_times_is_refused() -> None:
+    t = np.linspace(0.0, 3.0, 31)
+    with pytest.raises(ValueError, match="sampled at the trajectory"):
+        to_base_frame(_world_line(t, np.ones(3)), VESSEL.base_state(t + 0.1))
