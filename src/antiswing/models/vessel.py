@@ -41,7 +41,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError, ScenarioError
-from antiswing.models.waves import N_COMPONENTS, JonswapSpectrum, WaveComponents, realise
+from antiswing.models.waves import CHUNK, N_COMPONENTS, JonswapSpectrum, WaveComponents, realise
 
 __all__ = [
     "DOF_NAMES",
@@ -411,14 +411,14 @@ class SeaMotion(VesselMotion):
 
     def dofs(self, t: ArrayLike) -> MotionDofs:
         """Analytic DOFs and derivatives, shape (N, 6)."""
-        ta = _times(t)[:, None]
+        ta = _times(t)
         w = self.components.omega
-        e = np.exp(1j * w * ta)  # (N, F)
         z = self._response
-        x = (e @ z).real
-        xd = (e @ (1j * w[:, None] * z)).real
-        xdd = (e @ (-(w[:, None] ** 2) * z)).real
-        return MotionDofs(np.asarray(x), np.asarray(xd), np.asarray(xdd))
+        zz = np.concatenate([z, 1j * w[:, None] * z, -(w[:, None] ** 2) * z], axis=1)  # (F, 18)
+        out = np.empty((ta.size, 18))
+        for k in range(0, ta.size, CHUNK):  # (chunk, F) at a time: bounded memory
+            out[k : k + CHUNK] = (np.exp(1j * np.outer(ta[k : k + CHUNK], w)) @ zz).real
+        return MotionDofs(out[:, :6], out[:, 6:12], out[:, 12:])
 
 
 @dataclass(frozen=True, eq=False)

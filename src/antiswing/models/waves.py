@@ -49,6 +49,8 @@ BAND_LOW = 0.5
 BAND_HIGH = 5.0
 #: Default number of wave components of a realisation.
 N_COMPONENTS = 400
+#: Samples evaluated at once by a sum of waves (bounds the (samples, components) matrix).
+CHUNK = 4096
 
 
 def dnv_gamma(hs_m: float, tp_s: float) -> float:
@@ -176,8 +178,12 @@ class WaveComponents:
 
     def elevation(self, t: ArrayLike) -> FloatArray:
         """Elevation ``eta(t)`` at the reference point, m, shape (N,)."""
-        ta = np.asarray(t, dtype=float).reshape(-1, 1)
-        return np.asarray(np.cos(ta * self.omega + self.phase) @ self.amplitude, dtype=float)
+        ta = np.asarray(t, dtype=float).reshape(-1)
+        out = np.empty(ta.size)
+        for k in range(0, ta.size, CHUNK):  # (chunk, F) at a time: bounded memory
+            arg = np.outer(ta[k : k + CHUNK], self.omega) + self.phase
+            out[k : k + CHUNK] = np.cos(arg) @ self.amplitude
+        return out
 
     @property
     def variance(self) -> float:

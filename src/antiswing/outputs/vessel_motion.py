@@ -27,6 +27,8 @@ MOTION_COLUMNS = (
 )  # fmt: skip
 #: Longest motion record, s.
 MAX_DURATION_S = 24 * 3600.0
+#: Most rows of motion.csv.
+MAX_SAMPLES = 2_000_000
 
 FloatTable = np.ndarray[Any, np.dtype[np.float64]]
 
@@ -48,7 +50,13 @@ def motion_table(scenario: Scenario, duration: float | None = None) -> FloatTabl
     span = scenario.duration + scenario.control.hold_s if duration is None else duration
     if not (math.isfinite(span) and 0 < span <= MAX_DURATION_S):
         raise AntiswingError(f"--duration must be in (0, {MAX_DURATION_S:g}] s, got {span!r}")
-    t = np.arange(math.floor(span * scenario.rate_hz + 1e-9) + 1) / scenario.rate_hz
+    n = math.floor(span * scenario.rate_hz + 1e-9) + 1
+    if n > MAX_SAMPLES:
+        raise AntiswingError(
+            f"{span:g} s at output.rate_hz {scenario.rate_hz:g} is {n:,} samples, more than "
+            f"{MAX_SAMPLES:,}; shorten --duration or lower output.rate_hz"
+        )
+    t = np.arange(n) / scenario.rate_hz
     vessel = scenario.vessel
     base = vessel.base_state(t)
     eta = vessel.motion.elevation(t)
