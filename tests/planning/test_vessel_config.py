@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from antiswing.errors import LimitViolationError, ScenarioError
 from antiswing.models.vessel import FileMotion, HarmonicMotion, SeaMotion, StillMotion
 from antiswing.outputs.export import TRAJECTORY_COLUMNS, VESSEL_COLUMNS, render_outputs
 from antiswing.planning.planner import plan
-from antiswing.planning.scenario import load_scenario
+from antiswing.planning.scenario import load_scenario, scenario_from_dict
 from antiswing.planning.trajectory import world_tcp
 
 REPO = Path(__file__).resolve().parents[2]
@@ -161,3 +164,59 @@ def test_north_sea_feedforward_and_without() -> None:
     assert ff.metrics.tcp_world_max_error_m < 1e-3
     assert none.metrics.tcp_world_max_error_m > 0.5
     assert math.isfinite(ff.metrics.residual_swing_deg)
+
+
+_VESSEL_KEYS = [
+    ("vessel", "motion"),
+    ("vessel", "crane_position"),
+    ("vessel", "harmonic", "amplitude"),
+    ("vessel", "harmonic", "period_s"),
+    ("vessel", "harmonic", "phase_deg"),
+    ("vessel", "sea", "hs_m"),
+    ("vessel", "sea", "tp_s"),
+    ("vessel", "sea", "gamma"),
+    ("vessel", "sea", "heading_deg"),
+    ("vessel", "sea", "seed"),
+    ("vessel", "raos"),
+    ("vessel", "file"),
+    ("control", "compensation"),
+    ("control", "hold_s"),
+    ("vessel", "bogus"),
+]
+_scalar = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-(10**20), 10**20),
+    st.booleans(),
+    st.text(max_size=8),
+    st.sampled_from(["none", "harmonic", "sea", "file", "supply", "feedforward", "x.csv"]),
+)
+_value = st.one_of(
+    _scalar,
+    st.lists(_scalar, max_size=7),
+    st.dictionaries(st.text(max_size=3), _scalar, max_size=2),
+)
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.sampled_from(["none", "harmonic", "sea"]),
+    st.lists(st.tuples(st.sampled_from(_VESSEL_KEYS), _value), max_size=4),
+)
+def test_fuzz_vessel_keys_load_or_fail_with_a_scenario_error(
+    motion: str, edits: list[tuple[tuple[str, ...], Any]]
+) -> None:
+    raw: dict[str, Any] = {"vessel": {"motion": motion}}
+    for path, value in edits:
+        node = raw
+        for k in path[:-1]:
+            node = node.setdefault(k, {}) if isinstance(node.get(k, {}), dict) else {}
+        node[path[-1]] = value
+    message = ""
+    try:
+        sc = scenario_from_dict(raw)
+    except ScenarioError as e:
+        message = str(e)
+    if message:
+        assert "\n" not in message
+    else:
+        assert sc.vessel.base_state([0.0, 1.0]).b.shape == (2, 3)
