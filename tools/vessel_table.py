@@ -28,6 +28,10 @@ def _motion_std(sc_path: Path) -> str:
     )
 
 
+def _metres(x: float | None) -> str:
+    return "< 1e-9 (round-off)" if x is not None and x < 1e-9 else f"{x:.3g}"
+
+
 def examples_table() -> str:
     rows = [
         "| example | motion | compensation | world TCP off the line, max (m) | "
@@ -42,7 +46,7 @@ def examples_table() -> str:
             use = np.abs(p.joints.qd).max(axis=0) / sc.crane.qd_max
             err = p.metrics.tcp_world_max_error_m
             rows.append(
-                f"| {name} | {_motion_std(path)} | {comp} | {err:.3g} | "
+                f"| {name} | {_motion_std(path)} | {comp} | {_metres(err)} | "
                 + ", ".join(f"{u:.2f}" for u in use)
                 + " |"
             )

@@ -693,10 +693,10 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     traj = _world(scenario, smp)
     jt = _joints(scenario, smp, traj)
     bad = jt.limit_violations(scenario.crane)
-    if bad and scenario.vessel.moves:
-        raise LimitViolationError(
-            f"with compensation {scenario.control.compensation!r} of the vessel motion, "
-            f"{bad[0]}" + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
+    if bad and scenario.vessel.moves and scenario.control.compensation == "feedforward":
+        raise LimitViolationError(  # a longer move does not help: the vessel sets the speed
+            f"compensating the vessel motion (feedforward), {bad[0]}"
+            + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
         )
     if bad and m in FLAT_METHODS:
         shortest = _shortest_within_joint_limits(scenario, m)
