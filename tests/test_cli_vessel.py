@@ -52,8 +52,9 @@ def test_plan_with_vessel_writes_world_error(
     for comp in ("feedforward", "none"):
         out = tmp_path / comp
         argv = ["plan", STEWART, "--set", f'control.compensation="{comp}"', "--no-figures"]
-        code, _, err = _run([*argv, "--out", str(out), "--quiet"], capsys)
+        code, text, err = _run([*argv, "--out", str(out)], capsys)
         assert code == 0, err
+        assert f"compensation {comp}: the world TCP leaves the planned line by up to" in text
         m = json.loads((out / "metrics.json").read_text())
         if comp == "feedforward":
             assert m["tcp_world_max_error_m"] < 1e-3

@@ -108,6 +108,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             f"residual swing {m.residual_swing_deg:.3g} deg, motion ends at "
             f"{m.motion_end_s:.3f} s; {p.message}"
         )
+        if m.tcp_world_max_error_m is not None:  # a moving vessel (docs/vessel.md)
+            print(
+                f"vessel motion {sc.vessel.motion.kind}, compensation "
+                f"{sc.control.compensation}: the world TCP leaves the planned line by up to "
+                f"{m.tcp_world_max_error_m:.3g} m"
+            )
         print(f"wrote {len(files)} files to {out}/")
     return 0
 
