@@ -2,13 +2,14 @@
 
 The RAOs of a box-shaped hull of the main dimensions of a typical offshore supply vessel,
 computed with the linear potential-flow panel code Capytaine (https://capytaine.org; BEM, Nemoh's
-Green function), zero forward speed, deep water, 0.2-1.4 rad/s (below the box's first irregular
-frequency, about 1.5 rad/s; above 1.4 rad/s, waves shorter than 31 m, the motions of an 80 m
-hull are small and the table holds its last values):
+Green function, the irregular frequencies (the first near 1.49 rad/s) removed by a lid on the
+interior waterplane), zero forward speed, deep water, 0.2-2.6 rad/s (waves down to 9 m; the
+panels, 1.7 m x 1.5 m x 1.5 m, resolve 1/8 of that wavelength; above 2.6 rad/s the table
+holds its last, small values):
 
 * length 80 m, beam 18 m, draught 6 m (displacement 8856 t in sea water, 1025 kg/m^3);
-* centre of gravity at midship on the centre line, 6.0 m above the keel (GM_T 1.43 m by
-  Capytaine's hydrostatics; natural roll period 12.4 s with the added mass);
+* centre of gravity at midship on the centre line, 6.0 m above the keel (GM_T 1.47 m by
+  Capytaine's hydrostatics; natural roll period 12.2 s with the added mass);
 * radii of gyration 0.35 B (roll), 0.25 L (pitch), 0.26 L (yaw);
 * a linear viscous roll damping of 8 % of critical at the roll natural frequency (potential flow
   alone under-damps roll; 5-10 % is the usual range for a ship hull with bilge keels);
@@ -18,7 +19,7 @@ The motion reference point (the rotation centre of the RAOs) is the centre of gr
 on the centre line and, with KG = T, on the waterline. ``vessel.crane_position`` is measured
 from it (``docs/vessel.md``).
 
-Run (needs ``pip install capytaine``, about 2 min on 2 cores)::
+Run (needs ``pip install capytaine``, about 5 min on 2 cores)::
 
     python tools/supply_raos.py
 
@@ -37,7 +38,7 @@ L, B, T = 80.0, 18.0, 6.0
 KG = 6.0
 RHO, G = 1025.0, 9.81
 ZETA_ROLL = 0.08
-OMEGA = np.round(np.arange(0.20, 1.4001, 0.05), 3)
+OMEGA = np.round(np.concatenate([np.arange(0.20, 1.5001, 0.05), np.arange(1.6, 2.6001, 0.1)]), 3)
 HEADINGS_DEG = np.arange(0.0, 180.1, 30.0)
 OUT = Path(__file__).resolve().parents[1] / "src/antiswing/models/data/supply_raos.csv"
 
@@ -47,12 +48,14 @@ def main() -> None:
     import xarray as xr
 
     mesh = cpt.mesh_parallelepiped(
-        size=(L, B, T), center=(0, 0, -T / 2), resolution=(32, 8, 3), missing_sides={"top"}
+        size=(L, B, T), center=(0, 0, -T / 2), resolution=(48, 12, 4), missing_sides={"top"}
     )
+    lid = mesh.generate_lid(z=mesh.lowest_lid_position(float(OMEGA.max())))
     cog = np.array([0.0, 0.0, KG - T])
     mass = RHO * L * B * T
     body = cpt.FloatingBody(
         mesh=mesh,
+        lid_mesh=lid,
         dofs=cpt.rigid_body_dofs(rotation_center=cog),
         center_of_mass=cog,
         mass=mass,
