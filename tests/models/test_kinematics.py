@@ -374,7 +374,7 @@ def test_printed_move_sign_is_not_the_papers_move() -> None:
     unreachable = []
     for si, ri in zip(s, line, strict=True):
         try:
-            ik(PAPER, ri, q_near=Q_A)
+            ik(PAPER, ri, q_near=Q_A, within_limits=False)  # the geometry, not the limits
         except UnreachableError as err:
             unreachable.append((si, err.distance_outside))
     # 1. some point of the line is unreachable
@@ -387,7 +387,7 @@ def test_printed_move_sign_is_not_the_papers_move() -> None:
         joint_trajectory(PAPER, *quintic_line(r_a, r_end, 3.0, 301), Q_A)
 
     # 2. and the end point, which is reachable, does not give the paper's q_B
-    q_end = ik(PAPER, r_end, q_near=Q_A)
+    q_end = ik(PAPER, r_end, q_near=Q_A, within_limits=False)  # boom 153.6 deg > its limit
     np.testing.assert_allclose(tcp_position(PAPER, q_end), r_end, atol=1e-12)
     assert np.max(np.abs(np.degrees(q_end) - Q_B_PRINTED_DEG)) > 10.0
     np.testing.assert_allclose(np.degrees(q_end), [-78.153, 153.626, -34.847], atol=1e-3)
@@ -476,7 +476,7 @@ def test_ik_inverts_fk(cq: tuple[Crane, Arr]) -> None:
     assume(pose.safe())
     assume(pose.X > 0)
     r = tcp_position(crane, q)
-    q_back = ik(crane, r, q_near=q)
+    q_back = ik(crane, r, q_near=q, within_limits=False)  # q is any angle, not within limits
     np.testing.assert_allclose(q_back, q, atol=1e-9, rtol=0)
     # every branch ik_all returns for such a target reaches it, and q is among them
     sols = ik_all(crane, r).q[:, 0]
@@ -493,7 +493,7 @@ def test_ik_inverts_fk_over_the_top(cq: tuple[Crane, Arr]) -> None:
     pose = arm_pose(crane, q)
     assume(pose.safe())
     assume(pose.X < 0)
-    q_back = ik(crane, tcp_position(crane, q), q_near=q)
+    q_back = ik(crane, tcp_position(crane, q), q_near=q, within_limits=False)
     np.testing.assert_allclose(q_back, q, atol=1e-9, rtol=0)
 
 
@@ -668,7 +668,7 @@ def test_distance_outside_beyond_full_stretch(
     rho_in = reach - 1e-6
     X, Z = l0 + rho_in * np.cos(elev), l1 + rho_in * np.sin(elev)
     inside = np.array([-X * np.cos(slew), X * np.sin(slew), Z])
-    q_in = ik(crane, inside, q_near=[slew, 0.0, 0.0])  # q1 = slew on the reach+ side
+    q_in = ik(crane, inside, q_near=[slew, 0.0, 0.0], within_limits=False)  # reach+ side
     np.testing.assert_allclose(tcp_position(crane, q_in), inside, atol=1e-9)
 
 

@@ -61,6 +61,7 @@ def test_overrides_parse_toml_values() -> None:
         [
             "payload.cable_length=4.5",
             "move.direction=[1, 1, 0]",
+            "move.distance=0.5",  # the line stays in the workspace
             "planner.method=exact",  # a bare word
             'planner.profile="cycloidal"',
             "planner.learning.iterations=3",
@@ -158,7 +159,7 @@ def test_bad_overrides_raise_scenario_error(overrides: list[str], match: str) ->
         ({"move": 3}, "'move' must be a table"),
         ({"payload": {"cable_length": {"a": 1}}}, "must be a value, not a table"),
         ({"bogus": 1}, "unknown key 'bogus'"),
-        ({"crane": PAPER_CRANE_TABLE | {"color": "red"}}, "unknown crane key"),
+        ({"crane": PAPER_CRANE_TABLE | {"color": "red"}}, "unknown key 'crane.color'"),
         ({"crane": {k: v for k, v in PAPER_CRANE_TABLE.items() if k != "tcp"}}, "misses"),
         ({"crane": PAPER_CRANE_TABLE | {"w": [[0, 0, 0], [0, 1, 0], [0, 1, 0]]}}, "non-zero"),
         ({"crane": PAPER_CRANE_TABLE | {"w": [[0, 0, 1]]}}, "same number"),

@@ -7,7 +7,9 @@ along ``-x`` at ``q = 0``, and a knuckle offset perpendicular to the jib.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -15,7 +17,15 @@ from numpy.typing import ArrayLike
 from antiswing.errors import ScenarioError
 from antiswing.models.kinematics import Crane
 
-__all__ = ["PRESETS", "get_crane", "knuckle_boom", "offshore_crane", "paper_crane"]
+__all__ = [
+    "PRESETS",
+    "PRESET_TABLES",
+    "get_crane",
+    "knuckle_boom",
+    "offshore_crane",
+    "paper_crane",
+    "preset_table",
+]
 
 
 def knuckle_boom(
@@ -30,6 +40,7 @@ def knuckle_boom(
     q_max_deg: ArrayLike,
     qd_max_deg_s: ArrayLike,
     qdd_max_deg_s2: ArrayLike,
+    joint_names: tuple[str, ...] = ("slew", "boom", "jib"),
     description: str = "",
 ) -> Crane:
     """A knuckle-boom crane of the paper's layout from its five lengths (m).
@@ -49,6 +60,8 @@ def knuckle_boom(
         Jib, horizontal along ``-x`` at ``q3 = 0``, m.
     q_min_deg, q_max_deg, qd_max_deg_s, qdd_max_deg_s2 : array_like, shape (3,)
         Joint limits in degrees (converted to radians here, at the edge).
+    joint_names : tuple of 3 str
+        Default ``("slew", "boom", "jib")``; they name the joints in the ROS export.
     description : str
 
     Returns
@@ -71,9 +84,60 @@ def knuckle_boom(
         q_max=np.radians(q_max_deg),
         qd_max=np.radians(qd_max_deg_s),
         qdd_max=np.radians(qdd_max_deg_s2),
-        joint_names=("slew", "boom", "jib"),
+        joint_names=joint_names,
         description=description,
     )
+
+
+#: Each preset as the crane table of a scenario file (``crane.lengths`` form, limits in deg):
+#: what ``--set crane.KEY=VALUE`` starts from when the scenario names a preset.
+PRESET_TABLES: dict[str, dict[str, Any]] = {
+    "paper": {
+        "name": "paper",
+        "lengths": [0.35, 0.83, 1.16, 0.25, 2.27],
+        "q_min_deg": [-180.0, -90.0, -160.0],
+        "q_max_deg": [180.0, 110.0, 160.0],
+        "qd_max_deg_s": [120.0, 120.0, 120.0],
+        "qdd_max_deg_s2": [600.0, 600.0, 600.0],
+        "joint_names": ["slew", "boom", "jib"],
+    },
+    "offshore": {
+        "name": "offshore",
+        "lengths": [1.5, 6.0, 12.0, 1.0, 10.0],
+        "q_min_deg": [-180.0, -30.0, -150.0],
+        "q_max_deg": [180.0, 85.0, 150.0],
+        "qd_max_deg_s": [12.0, 10.0, 10.0],
+        "qdd_max_deg_s2": [10.0, 10.0, 10.0],
+        "joint_names": ["slew", "boom", "jib"],
+    },
+}
+
+
+def _from_table(t: dict[str, Any], description: str) -> Crane:
+    return knuckle_boom(
+        t["name"],
+        *t["lengths"],
+        q_min_deg=t["q_min_deg"],
+        q_max_deg=t["q_max_deg"],
+        qd_max_deg_s=t["qd_max_deg_s"],
+        qdd_max_deg_s2=t["qdd_max_deg_s2"],
+        joint_names=tuple(t["joint_names"]),
+        description=description,
+    )
+
+
+def preset_table(name: str) -> dict[str, Any]:
+    """A fresh copy of the crane table of the preset ``name`` (see :data:`PRESET_TABLES`).
+
+    Raises
+    ------
+    ScenarioError
+        If there is no such preset.
+    """
+    if name not in PRESET_TABLES:
+        known = ", ".join(sorted(PRESETS))
+        raise ScenarioError(f"unknown crane {name!r}; known presets: {known}")
+    return copy.deepcopy(PRESET_TABLES[name])
 
 
 def paper_crane() -> Crane:
@@ -90,19 +154,7 @@ def paper_crane() -> Crane:
     acceleration 600 deg/s^2 on every joint, of the order of an industrial robot arm such as the
     Comau manipulator the paper plans to test on.
     """
-    return knuckle_boom(
-        "paper",
-        0.35,
-        0.83,
-        1.16,
-        0.25,
-        2.27,
-        q_min_deg=(-180.0, -90.0, -160.0),
-        q_max_deg=(180.0, 110.0, 160.0),
-        qd_max_deg_s=(120.0, 120.0, 120.0),
-        qdd_max_deg_s2=(600.0, 600.0, 600.0),
-        description=(paper_crane.__doc__ or "").strip(),
-    )
+    return _from_table(PRESET_TABLES["paper"], (paper_crane.__doc__ or "").strip())
 
 
 def offshore_crane() -> Crane:
@@ -120,19 +172,7 @@ def offshore_crane() -> Crane:
     12 deg/s (2 rpm) and 10 deg/s^2; boom [-30, 85] deg and jib [-150, 150] deg, each at up to
     10 deg/s and 10 deg/s^2.
     """
-    return knuckle_boom(
-        "offshore",
-        1.5,
-        6.0,
-        12.0,
-        1.0,
-        10.0,
-        q_min_deg=(-180.0, -30.0, -150.0),
-        q_max_deg=(180.0, 85.0, 150.0),
-        qd_max_deg_s=(12.0, 10.0, 10.0),
-        qdd_max_deg_s2=(10.0, 10.0, 10.0),
-        description=(offshore_crane.__doc__ or "").strip(),
-    )
+    return _from_table(PRESET_TABLES["offshore"], (offshore_crane.__doc__ or "").strip())
 
 
 #: Preset name -> factory.

@@ -424,6 +424,9 @@ def _knuckle_geometry(crane: Crane) -> _KnuckleGeometry:
     # the axes' own offsets along b drop out; only the TCP's offset along b from the slew axis
     y_off = float(np.dot(crane.M[:3, 3] - p1, b))
     dA, dB = P3 - P2, P4 - P3
+    for what, d in (("boom (joint 2 to joint 3)", dA), ("jib (joint 3 to the TCP)", dB)):
+        if np.hypot(*d) < 1e-9:  # the law of cosines would divide by it
+            raise ValueError(f"crane {crane.name!r}: the {what} has no length in the arm plane")
     return _KnuckleGeometry(
         p1=p1,
         a=a,
@@ -549,8 +552,23 @@ def _nearest(q: FloatArray, q_near: FloatArray) -> FloatArray:
     return q_near + _wrap(q - q_near)
 
 
-def ik(crane: Crane, r: ArrayLike, q_near: ArrayLike | None = None) -> FloatArray:
-    """Inverse kinematics: the branch nearest ``q_near``.
+def _within_range(q: FloatArray, q_near: FloatArray, crane: Crane) -> FloatArray:
+    """Each angle of ``q`` (shape (B, n)) shifted by whole turns into ``[q_min, q_max]``, the
+    representative nearest ``q_near``; NaN where no representative lies in the range."""
+    tol = 1e-9
+    turn = 2.0 * np.pi
+    k_lo = np.ceil((crane.q_min - tol - q) / turn)
+    k_hi = np.floor((crane.q_max + tol - q) / turn)
+    k = np.clip(np.round((q_near - q) / turn), k_lo, k_hi)
+    out = q + k * turn
+    out[~(k_lo <= k_hi)] = np.nan
+    return np.asarray(out, dtype=float)
+
+
+def ik(
+    crane: Crane, r: ArrayLike, q_near: ArrayLike | None = None, *, within_limits: bool = True
+) -> FloatArray:
+    """Inverse kinematics: the branch nearest ``q_near`` (within the joint ranges by default).
 
     Parameters
     ----------
@@ -558,20 +576,55 @@ def ik(crane: Crane, r: ArrayLike, q_near: ArrayLike | None = None) -> FloatArra
     r : array_like, shape (3,)
         TCP target, m.
     q_near : array_like, shape (3,), optional
-        Reference configuration, rad (default zeros). Each angle of the result is the
-        representative nearest to it (not wrapped to [-pi, pi)).
+        Reference configuration, rad (default zeros).
+    within_limits : bool
+        True (default): only branches with every angle inside the crane's joint range
+        ``[q_min, q_max]`` count, each angle the representative (modulo whole turns) inside the
+        range nearest ``q_near``. False: every branch that reaches the target counts, each angle
+        the representative nearest ``q_near`` (not wrapped). :func:`ik_all` gives all branches.
 
     Returns
     -------
     ndarray, shape (3,)
         Joint angles, rad.
+
+    Raises
+    ------
+    UnreachableError
+        The target is outside the workspace.
+    LimitViolationError
+        ``within_limits`` and every branch that reaches the target breaks a joint range; the
+        message lists each branch's first joint outside its range.
     """
     qn = np.zeros(3) if q_near is None else np.asarray(q_near, dtype=float).reshape(-1)
     if qn.shape != (3,) or not np.all(np.isfinite(qn)):
         raise ValueError(f"q_near must be 3 finite angles, got {qn.tolist()}")
-    sols = ik_all(crane, np.asarray(r, dtype=float).reshape(1, 3)).q[:, 0, :]
-    cand = _nearest(sols, qn)
-    return np.asarray(cand[int(np.nanargmin(np.linalg.norm(cand - qn, axis=1)))])
+    ra = np.asarray(r, dtype=float).reshape(1, 3)
+    sols = ik_all(crane, ra).q[:, 0, :]
+    cand = _within_range(sols, qn, crane) if within_limits else _nearest(sols, qn)
+    ok = np.all(np.isfinite(cand), axis=1)
+    if not np.any(ok):
+        raise LimitViolationError(_no_branch_within_limits(crane, ra[0], sols))
+    dist = np.where(ok, np.linalg.norm(np.where(ok[:, None], cand - qn, 0.0), axis=1), np.inf)
+    return np.asarray(cand[int(np.argmin(dist))])
+
+
+def _no_branch_within_limits(crane: Crane, r: FloatArray, sols: FloatArray) -> str:
+    why = []
+    for name, q in zip(_BRANCH_NAMES, sols, strict=True):
+        if not np.all(np.isfinite(q)):
+            continue  # this branch does not reach the target
+        lo, hi = np.degrees(crane.q_min), np.degrees(crane.q_max)
+        qd = np.degrees(q)
+        i = int(np.argmax((qd < lo - 1e-7) | (qd > hi + 1e-7)))
+        why.append(
+            f"{name} needs {crane.joint_names[i]} = {qd[i]:.1f} deg (range "
+            f"[{lo[i]:.4g}, {hi[i]:.4g}])"
+        )
+    return (
+        f"no IK branch to r = ({r[0]:.4g}, {r[1]:.4g}, {r[2]:.4g}) m is within the joint ranges "
+        f"of crane {crane.name!r}: " + "; ".join(why)
+    )
 
 
 def ik_path(crane: Crane, r: ArrayLike, q_start: ArrayLike) -> FloatArray:

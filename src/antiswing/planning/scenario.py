@@ -9,8 +9,10 @@ converted to radians here, at the edge. Overrides use dotted keys with TOML valu
 from __future__ import annotations
 
 import copy
+import difflib
 import math
 import re
+import reprlib
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -19,16 +21,24 @@ from typing import Any, get_args
 import numpy as np
 from numpy.typing import NDArray
 
-from antiswing.errors import ScenarioError
+from antiswing.errors import ScenarioError, UnreachableError
 from antiswing.models.antiswing_law import AntiswingGains
-from antiswing.models.cranes import PRESETS, get_crane
-from antiswing.models.kinematics import Crane, tcp_position
+from antiswing.models.cranes import PRESETS, get_crane, knuckle_boom, preset_table
+from antiswing.models.kinematics import Crane, ik_all, tcp_position
 from antiswing.models.payload import G, Pendulum
 from antiswing.planning.learning import LearningParams
 from antiswing.planning.problem import METHODS, LineProblem, Method
 from antiswing.planning.profiles import ProfileKind
 
-__all__ = ["DEFAULTS", "Scenario", "apply_override", "load_scenario", "scenario_from_dict"]
+__all__ = [
+    "DEFAULTS",
+    "Scenario",
+    "apply_override",
+    "crane_from_value",
+    "load_crane",
+    "load_scenario",
+    "scenario_from_dict",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -48,17 +58,18 @@ DEFAULTS: dict[str, Any] = {
     "limits": {"max_accel": None, "deck_height": None},
     "output": {"rate_hz": 100.0},
 }
-_CRANE_TABLE_KEYS = {
-    "name",
-    "w",
-    "p",
-    "tcp",
-    "q_min_deg",
-    "q_max_deg",
-    "qd_max_deg_s",
-    "qdd_max_deg_s2",
-}
+_CRANE_LIMIT_KEYS = ("q_min_deg", "q_max_deg", "qd_max_deg_s", "qdd_max_deg_s2")
+_CRANE_SCREW_KEYS = ("w", "p", "tcp")
+#: Keys of a crane table: the lengths form (``lengths``, as :func:`knuckle_boom`) or the screw
+#: form (``w``, ``p``, ``tcp``), the four limits, and optionally ``name`` and ``joint_names``.
+_CRANE_TABLE_KEYS = {"name", "joint_names", "lengths", *_CRANE_SCREW_KEYS, *_CRANE_LIMIT_KEYS}
 _NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}")
+_NAME_RULE = "1-64 letters, digits, '_', '-' or '.', not starting with '.'"
+#: Deepest nesting of tables and arrays a scenario may have (the deepest legal key is 3 levels,
+#: a crane's axis list 3).
+MAX_NESTING = 8
+#: Longest rendering of a bad value in an error message, characters.
+MAX_SHOWN = 200
 #: Largest move duration (s), cable length (m) and output rate (Hz) a scenario may ask for.
 MAX_DURATION_S = 600.0
 MAX_CABLE_M = 200.0
@@ -86,6 +97,46 @@ def _flat_keys(d: dict[str, Any], prefix: str = "") -> list[str]:
 
 
 _KNOWN = sorted(_flat_keys(DEFAULTS))
+#: Keys ``--set`` accepts: the scenario's keys and every crane table key.
+_SETTABLE = sorted({*_KNOWN, *(f"crane.{k}" for k in _CRANE_TABLE_KEYS)})
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 3, 8, 8, 60, 60
+
+
+def _show(v: Any) -> str:
+    """``repr(v)`` shortened to at most :data:`MAX_SHOWN` characters (an ellipsis marks a cut)."""
+    text = _REPR.repr(v)
+    return text if len(text) <= MAX_SHOWN else text[: MAX_SHOWN - 3] + "..."
+
+
+def _unknown(key: str, known: list[str]) -> ScenarioError:
+    """An unknown-key error with a "did you mean" suggestion (difflib) or the known keys."""
+    close = difflib.get_close_matches(key, known, n=3, cutoff=0.6)
+    if not close:  # a misspelt last part: compare it with the last parts of the known keys
+        tail = key.rsplit(".", 1)[-1]
+        close = [k for k in known if difflib.get_close_matches(tail, [k.rsplit(".", 1)[-1]])]
+    if close:
+        return ScenarioError(
+            f"unknown key {_show(key)}; did you mean {' or '.join(map(repr, close[:3]))}?"
+        )
+    return ScenarioError(f"unknown key {_show(key)}; known keys: {', '.join(known)}")
+
+
+def _check_nesting(data: Any, what: str) -> None:
+    """Refuse tables or arrays nested deeper than :data:`MAX_NESTING` (iteratively: no
+    recursion limit to hit)."""
+    stack: list[tuple[Any, int]] = [(data, 0)]
+    while stack:
+        v, depth = stack.pop()
+        if isinstance(v, dict | list):
+            if depth >= MAX_NESTING:
+                raise ScenarioError(
+                    f"{what} nests tables or arrays more than {MAX_NESTING} levels deep; "
+                    "a scenario needs at most 3"
+                )
+            children = v.values() if isinstance(v, dict) else v
+            stack.extend((c, depth + 1) for c in children)
 
 
 def _merge(base: dict[str, Any], over: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -93,7 +144,7 @@ def _merge(base: dict[str, Any], over: dict[str, Any], prefix: str = "") -> dict
     for k, v in over.items():
         key = f"{prefix}{k}"
         if k not in base:
-            raise ScenarioError(f"unknown key {key!r}; known keys: {', '.join(_KNOWN)}")
+            raise _unknown(key, _KNOWN)
         if isinstance(base[k], dict):
             if not isinstance(v, dict):
                 raise ScenarioError(f"{key!r} must be a table, got {type(v).__name__}")
@@ -112,10 +163,18 @@ def _parse_value(text: str) -> Any:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text  # a bare word such as a method name
+    except RecursionError:
+        raise ScenarioError(
+            f"--set value nests arrays or tables more than {MAX_NESTING} levels deep"
+        ) from None
 
 
 def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
     """Apply one ``KEY=VALUE`` override (dotted key, TOML value) to a raw scenario dict.
+
+    A ``crane.KEY`` override of a scenario that names a preset starts from the preset's table
+    (:func:`antiswing.models.cranes.preset_table`), so ``--set crane.qd_max_deg_s=[5,5,5]``
+    changes one limit of ``paper`` and keeps the rest.
 
     Raises
     ------
@@ -126,11 +185,15 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
     key = key.strip()
     if not sep or not key:
         raise ScenarioError(
-            f"--set takes KEY=VALUE (e.g. payload.cable_length=4.5), got {assignment!r}"
+            f"--set takes KEY=VALUE (e.g. payload.cable_length=4.5), got {_show(assignment)}"
         )
-    if key not in _KNOWN:
-        raise ScenarioError(f"unknown key {key!r}; known keys: {', '.join(_KNOWN)}")
+    if key not in _SETTABLE:
+        raise _unknown(key, _SETTABLE)
+    _check_nesting(raw, "the scenario")
     out = copy.deepcopy(raw)
+    if key.startswith("crane."):
+        crane = out.get("crane", DEFAULTS["crane"])
+        out["crane"] = preset_table(crane) if isinstance(crane, str) else crane
     node = out
     parts = key.split(".")
     for p in parts[:-1]:
@@ -166,14 +229,14 @@ def _num(
         rng += f"{' and' if rng else ''} <= {hi:g}"
     want = f"a finite number{rng}{' ' + unit if unit else ''}"
     if isinstance(v, bool) or not isinstance(v, int | float):
-        raise ScenarioError(f"{key} must be {want}, got {v!r}")
+        raise ScenarioError(f"{key} must be {want}, got {_show(v)}")
     x = float(v)
     if (
         not math.isfinite(x)
         or (lo is not None and (x <= lo if lo_open else x < lo))
         or (hi is not None and x > hi)
     ):
-        raise ScenarioError(f"{key} must be {want}, got {v!r}")
+        raise ScenarioError(f"{key} must be {want}, got {_show(v)}")
     return x
 
 
@@ -186,7 +249,7 @@ def _need(d: dict[str, Any], key: str, **kw: Any) -> float:
 
 def _vec(v: Any, key: str, n: int) -> FloatArray:
     if not isinstance(v, list) or len(v) != n:
-        raise ScenarioError(f"{key} must be a list of {n} numbers, got {v!r}")
+        raise ScenarioError(f"{key} must be a list of {n} numbers, got {_show(v)}")
     for x in v:
         if (
             isinstance(x, bool)
@@ -196,26 +259,105 @@ def _vec(v: Any, key: str, n: int) -> FloatArray:
         ):
             raise ScenarioError(
                 f"{key} must be a list of {n} finite numbers of magnitude at most "
-                f"{MAX_VECTOR_ENTRY:g}, got {v!r}"
+                f"{MAX_VECTOR_ENTRY:g}, got {_show(v)}"
             )
     return np.array(v, dtype=float)
 
 
-def _crane_from(v: Any) -> Crane:
+def crane_from_value(v: Any) -> Crane:
+    """The crane of a scenario's ``crane`` value: a preset name or a crane table.
+
+    A table has either ``lengths = [l0, l1, l2, l3, l4]`` (m, the knuckle-boom layout of
+    :func:`antiswing.models.cranes.knuckle_boom`) or the screw form ``w``, ``p``, ``tcp``; the
+    four limits ``q_min_deg``, ``q_max_deg``, ``qd_max_deg_s``, ``qdd_max_deg_s2``; and
+    optionally ``name`` and ``joint_names`` (see ``docs/scenario.md``).
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the key at fault.
+    """
     if isinstance(v, str):
         if v not in PRESETS:
-            raise ScenarioError(f"unknown crane {v!r}; known presets: {', '.join(sorted(PRESETS))}")
+            raise ScenarioError(
+                f"unknown crane {_show(v)}; known presets: {', '.join(sorted(PRESETS))}"
+            )
         return get_crane(v)
     if not isinstance(v, dict):
-        raise ScenarioError(f"crane must be a preset name or a table, got {v!r}")
-    unknown = set(v) - _CRANE_TABLE_KEYS
+        raise ScenarioError(f"crane must be a preset name or a table, got {_show(v)}")
+    _check_nesting(v, "crane")
+    unknown = sorted(set(v) - _CRANE_TABLE_KEYS)
     if unknown:
+        raise _unknown(f"crane.{unknown[0]}", sorted(f"crane.{k}" for k in _CRANE_TABLE_KEYS))
+    name = v.get("name", "custom")
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        raise ScenarioError(f"crane.name must be {_NAME_RULE}, got {_show(name)}")
+    screw = [k for k in _CRANE_SCREW_KEYS if k in v]
+    if "lengths" in v and screw:
         raise ScenarioError(
-            f"unknown crane key(s) {sorted(unknown)}; known: {', '.join(sorted(_CRANE_TABLE_KEYS))}"
+            f"crane takes either lengths or w, p, tcp, not both (got lengths and {screw[0]})"
         )
-    missing = _CRANE_TABLE_KEYS - {"name"} - set(v)
+    shape = ["lengths"] if "lengths" in v or not screw else list(_CRANE_SCREW_KEYS)
+    missing = sorted(set(shape) - set(v)) + [k for k in _CRANE_LIMIT_KEYS if k not in v]
     if missing:
-        raise ScenarioError(f"crane table misses {sorted(missing)}")
+        raise ScenarioError(
+            f"crane table misses {', '.join(missing)} (a table needs lengths = [l0, l1, l2, l3, "
+            "l4] or w, p, tcp, and the four limits)"
+        )
+    n = 3 if "lengths" in v else len(v["w"]) if isinstance(v["w"], list) else 0
+    names = v.get("joint_names", ["slew", "boom", "jib"] if n == 3 else None)
+    if names is not None and (
+        not isinstance(names, list)
+        or len(names) != n
+        or not all(isinstance(x, str) and _NAME.fullmatch(x) for x in names)
+        or len(set(names)) != n
+    ):
+        raise ScenarioError(
+            f"crane.joint_names must be {n} distinct names of {_NAME_RULE}, got {_show(names)}"
+        )
+    joint_names = tuple(names) if names is not None else ()
+    try:
+        with np.errstate(all="raise"):
+            if "lengths" in v:
+                return _knuckle_from_lengths(name, v, joint_names)
+            return _crane_from_screws(name, v, joint_names)
+    except ScenarioError:
+        raise
+    except (ValueError, FloatingPointError) as e:
+        raise ScenarioError(f"crane: {_one_line_short(str(e))}") from None
+
+
+def _one_line_short(text: str) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= 2 * MAX_SHOWN else text[: 2 * MAX_SHOWN - 3] + "..."
+
+
+def _limits(v: dict[str, Any], n: int) -> dict[str, FloatArray]:
+    keys = {"q_min_deg": "q_min", "q_max_deg": "q_max", "qd_max_deg_s": "qd_max"}
+    keys["qdd_max_deg_s2"] = "qdd_max"
+    return {arg: np.radians(_vec(v[k], f"crane.{k}", n)) for k, arg in keys.items()}
+
+
+def _knuckle_from_lengths(name: str, v: dict[str, Any], joint_names: tuple[str, ...]) -> Crane:
+    ls = _vec(v["lengths"], "crane.lengths", 5)
+    if np.any(ls < 0) or ls[2] <= 0 or ls[4] <= 0:
+        raise ScenarioError(
+            "crane.lengths [l0, l1, l2, l3, l4] must be >= 0 m with the boom l2 and the jib l4 "
+            f"> 0, got {_show(v['lengths'])}"
+        )
+    lim = {k: np.degrees(a) for k, a in _limits(v, 3).items()}
+    return knuckle_boom(
+        name,
+        *(float(x) for x in ls),
+        q_min_deg=lim["q_min"],
+        q_max_deg=lim["q_max"],
+        qd_max_deg_s=lim["qd_max"],
+        qdd_max_deg_s2=lim["qdd_max"],
+        joint_names=joint_names,
+    )
+
+
+def _crane_from_screws(name: str, v: dict[str, Any], joint_names: tuple[str, ...]) -> Crane:
     w, p = v["w"], v["p"]
     if not isinstance(w, list) or not isinstance(p, list) or len(w) != len(p) or not w:
         raise ScenarioError("crane.w and crane.p must be lists of the same number of 3-vectors")
@@ -227,21 +369,32 @@ def _crane_from(v: Any) -> Crane:
         raise ScenarioError("every crane.w axis must be a non-zero vector")
     M = np.eye(4)
     M[:3, 3] = _vec(v["tcp"], "crane.tcp", 3)
-    try:
-        return Crane.from_axes(
-            str(v.get("name", "custom")),
-            W / norms[:, None],
-            P,
-            M,
-            q_min=np.radians(_vec(v["q_min_deg"], "crane.q_min_deg", n)),
-            q_max=np.radians(_vec(v["q_max_deg"], "crane.q_max_deg", n)),
-            qd_max=np.radians(_vec(v["qd_max_deg_s"], "crane.qd_max_deg_s", n)),
-            qdd_max=np.radians(_vec(v["qdd_max_deg_s2"], "crane.qdd_max_deg_s2", n)),
-        )
-    except ScenarioError:
-        raise
-    except ValueError as e:
-        raise ScenarioError(f"crane: {e}") from None
+    lim = _limits(v, n)
+    crane = Crane.from_axes(
+        name,
+        W / norms[:, None],
+        P,
+        M,
+        q_min=lim["q_min"],
+        q_max=lim["q_max"],
+        qd_max=lim["qd_max"],
+        qdd_max=lim["qdd_max"],
+        joint_names=joint_names,
+    )
+    if n == 3:
+        _check_links(crane)
+    return crane
+
+
+def _check_links(crane: Crane) -> None:
+    """Refuse a 3-joint crane whose boom or jib has (almost) no length: its IK divides by it."""
+    pts = np.vstack([crane.link_points, crane.M[:3, 3]])
+    boom, jib = np.linalg.norm(pts[2] - pts[1]), np.linalg.norm(pts[3] - pts[2])
+    for what, length in (("boom (joint 2 to joint 3)", boom), ("jib (joint 3 to the TCP)", jib)):
+        if length < 1e-6:
+            raise ScenarioError(
+                f"crane: the {what} is {length:.3g} m long; a crane needs a boom and a jib"
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -340,13 +493,12 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
     """
     if not isinstance(data, dict):
         raise ScenarioError("a scenario must be a table of keys")
+    _check_nesting(data, "the scenario")
     d = _merge(DEFAULTS, data)
     nm = d["name"] or (re.sub(r"[^A-Za-z0-9_.-]", "_", name).lstrip(".")[:64] or "scenario")
     if not isinstance(nm, str) or not _NAME.fullmatch(nm):
-        raise ScenarioError(
-            f"name must be 1-64 letters, digits, '_', '-' or '.', not starting with '.', got {nm!r}"
-        )
-    crane = _crane_from(d["crane"])
+        raise ScenarioError(f"name must be {_NAME_RULE}, got {_show(nm)}")
+    crane = crane_from_value(d["crane"])
     n = crane.n_joints
     if n != 3:
         raise ScenarioError(f"planning needs a 3-joint knuckle-boom crane, got {n} joints")
@@ -374,17 +526,21 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
     gravity = _need(d, "payload.gravity", lo=MIN_GRAVITY, lo_open=False, hi=100.0, unit="m/s^2")
     method = d["planner"]["method"]
     if method not in METHODS:
-        raise ScenarioError(f"planner.method must be one of {', '.join(METHODS)}, got {method!r}")
+        raise ScenarioError(
+            f"planner.method must be one of {', '.join(METHODS)}, got {_show(method)}"
+        )
     profile = d["planner"]["profile"]
     if profile not in get_args(ProfileKind):
-        raise ScenarioError(f"planner.profile must be 'quintic' or 'cycloidal', got {profile!r}")
+        raise ScenarioError(
+            f"planner.profile must be 'quintic' or 'cycloidal', got {_show(profile)}"
+        )
     bound: dict[str, Any] = {"lo": -MAX_VECTOR_ENTRY, "lo_open": False, "hi": MAX_VECTOR_ENTRY}
     a = {k: _need(d, f"planner.antiswing.{k}", **bound) for k in ("alpha", "beta", "gamma")}
     eta = _need(d, "planner.learning.eta", **bound)
     iters = d["planner"]["learning"]["iterations"]
     if isinstance(iters, bool) or not isinstance(iters, int) or not 1 <= iters <= 1000:
         raise ScenarioError(
-            f"planner.learning.iterations must be an integer 1..1000, got {iters!r}"
+            f"planner.learning.iterations must be an integer 1..1000, got {_show(iters)}"
         )
     max_accel = _num(d, "limits.max_accel", lo=0.0, hi=1e3, unit="m/s^2", allow_none=True)
     deck = _num(d, "limits.deck_height", unit="m", allow_none=True, **bound)
@@ -423,6 +579,7 @@ def _check_physics(sc: Scenario) -> None:
             f"{crane.joint_names[i]}'s range [{math.degrees(crane.q_min[i]):.2f}, "
             f"{math.degrees(crane.q_max[i]):.2f}] deg"
         )
+    _check_workspace(sc)
     if sc.deck_height is not None:
         clearance = min(float(sc.r_start[2]), float(sc.r_end[2])) - sc.deck_height
         if sc.cable_length >= clearance:
@@ -430,6 +587,86 @@ def _check_physics(sc: Scenario) -> None:
                 f"payload.cable_length {sc.cable_length:g} m is longer than the TCP's lowest "
                 f"height above the deck on this move, {clearance:.3f} m"
             )
+
+
+#: Points checked along the line A-B for reachability (before any planning).
+_WORKSPACE_SAMPLES = 201
+
+
+def _check_workspace(sc: Scenario) -> None:
+    """Refuse a move whose end B, or a point of the straight line A-B, the crane cannot reach.
+
+    Checked here, before planning, so that an unreachable target is reported as such and not as
+    the acceleration or swing that planning a long move would need first.
+    """
+    s = np.linspace(0.0, sc.distance, _WORKSPACE_SAMPLES)
+    r = sc.r_start + s[:, None] * sc.direction
+    try:
+        ik_all(sc.crane, r[[-1]])
+    except UnreachableError as e:
+        raise UnreachableError(
+            f"move.distance {sc.distance:g} m along move.direction puts the target B outside the "
+            f"workspace: {e}",
+            e.distance_outside,
+        ) from None
+    try:
+        ik_all(sc.crane, r)
+    except UnreachableError as e:
+        raise UnreachableError(
+            f"the straight line from A to B leaves the workspace: {e}", e.distance_outside
+        ) from None
+
+
+def _read_toml(p: Path, what: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(p.read_bytes().decode("utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(f"{what} file {str(p)!r} does not exist") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{what} {str(p)!r} is a directory, not a TOML file") from None
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"{what} file {str(p)!r} is not UTF-8 text ({e.reason})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{what} file {str(p)!r} is not valid TOML: {e}") from None
+    except RecursionError:
+        raise ScenarioError(
+            f"{what} file {str(p)!r} nests tables or arrays too deeply (at most {MAX_NESTING})"
+        ) from None
+    except OSError as e:
+        raise ScenarioError(f"cannot read {what} file {str(p)!r}: {e.strerror}") from None
+
+
+def load_crane(spec: str | Path) -> Crane:
+    """A crane from a preset name, a crane table file, or a scenario file (its ``crane``).
+
+    Parameters
+    ----------
+    spec : str or Path
+        ``"paper"``, ``"offshore"``, or the path of a TOML file: either a scenario (its
+        ``crane`` key, a preset name or a table; default ``"paper"``) or a crane table on its
+        own (the keys of ``[crane]`` at the top level).
+
+    Raises
+    ------
+    ScenarioError
+        If the preset is unknown, the file cannot be read, or the crane is invalid.
+    """
+    text = str(spec)
+    if text in PRESETS:
+        return get_crane(text)
+    p = Path(text)
+    if not p.suffix == ".toml" and not p.exists():
+        raise ScenarioError(
+            f"unknown crane {_show(text)}; give a preset ({', '.join(sorted(PRESETS))}) or a "
+            "TOML file (a crane table or a scenario)"
+        )
+    data = _read_toml(p, "crane")
+    _check_nesting(data, "the crane file")
+    if set(data) & (_CRANE_TABLE_KEYS - {"name"}):  # a crane table on its own
+        return crane_from_value(data)
+    if "crane" not in data:
+        _merge(DEFAULTS, data)  # an unknown key is an error, as in a scenario
+    return crane_from_value(data.get("crane", DEFAULTS["crane"]))
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
@@ -447,18 +684,7 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
         If the file cannot be read or parsed, or any key is unknown or invalid.
     """
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_bytes().decode("utf-8"))
-    except FileNotFoundError:
-        raise ScenarioError(f"scenario file {str(p)!r} does not exist") from None
-    except IsADirectoryError:
-        raise ScenarioError(f"scenario {str(p)!r} is a directory, not a TOML file") from None
-    except UnicodeDecodeError as e:
-        raise ScenarioError(f"scenario file {str(p)!r} is not UTF-8 text ({e.reason})") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"scenario file {str(p)!r} is not valid TOML: {e}") from None
-    except OSError as e:
-        raise ScenarioError(f"cannot read scenario file {str(p)!r}: {e.strerror}") from None
+    data = _read_toml(p, "scenario")
     for ov in overrides:
         data = apply_override(data, ov)
     return scenario_from_dict(data, name=p.stem)
