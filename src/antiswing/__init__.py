@@ -1,33 +1,84 @@
 """antiswing: swing-free trajectory planning for offshore knuckle-boom cranes.
 
-The public API is small: crane kinematics (:mod:`antiswing.models.kinematics`), crane presets
-(:mod:`antiswing.models.cranes`) and the named errors (:mod:`antiswing.errors`).
+The public API: scenarios (:func:`load_scenario`, :func:`scenario_from_dict`), planning
+(:func:`plan`), the MuJoCo check (:func:`validate`), crane kinematics
+(:mod:`antiswing.models.kinematics`), crane presets (:mod:`antiswing.models.cranes`) and the
+named errors (:mod:`antiswing.errors`). See ``docs/tutorial.md``.
+
+Every name is imported on first use (a module ``__getattr__``), so ``import antiswing`` loads
+neither numpy nor MuJoCo: ``validate`` imports MuJoCo only when called for, and the command line
+starts fast and can be interrupted cleanly during start-up.
 """
 
-from antiswing.errors import (
-    AntiswingError,
-    InfeasibleDurationError,
-    LearningDivergedError,
-    LimitViolationError,
-    ScenarioError,
-    SimulationDivergedError,
-    SingularPoseError,
-    UnreachableError,
-)
-from antiswing.models.cranes import get_crane, offshore_crane, paper_crane
-from antiswing.models.kinematics import (
-    Crane,
-    JointTrajectory,
-    fk,
-    ik,
-    ik_all,
-    jacobian,
-    jdot_qdot,
-    joint_trajectory,
-    tcp_position,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from antiswing.checks.validation import validate
+    from antiswing.errors import (
+        AntiswingError,
+        InfeasibleDurationError,
+        LearningDivergedError,
+        LimitViolationError,
+        ScenarioError,
+        SimulationDivergedError,
+        SingularPoseError,
+        UnreachableError,
+    )
+    from antiswing.models.cranes import get_crane, offshore_crane, paper_crane
+    from antiswing.models.kinematics import (
+        Crane,
+        JointTrajectory,
+        fk,
+        ik,
+        ik_all,
+        jacobian,
+        jdot_qdot,
+        joint_trajectory,
+        tcp_position,
+    )
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario, scenario_from_dict
 
 __version__ = "0.1.0"
+
+#: Public name -> the module that defines it.
+_WHERE = {
+    **dict.fromkeys(
+        (
+            "AntiswingError",
+            "InfeasibleDurationError",
+            "LearningDivergedError",
+            "LimitViolationError",
+            "ScenarioError",
+            "SimulationDivergedError",
+            "SingularPoseError",
+            "UnreachableError",
+        ),
+        "antiswing.errors",
+    ),
+    **dict.fromkeys(("get_crane", "offshore_crane", "paper_crane"), "antiswing.models.cranes"),
+    **dict.fromkeys(
+        (
+            "Crane",
+            "JointTrajectory",
+            "fk",
+            "ik",
+            "ik_all",
+            "jacobian",
+            "jdot_qdot",
+            "joint_trajectory",
+            "tcp_position",
+        ),
+        "antiswing.models.kinematics",
+    ),
+    "load_scenario": "antiswing.planning.scenario",
+    "scenario_from_dict": "antiswing.planning.scenario",
+    "plan": "antiswing.planning.planner",
+    "validate": "antiswing.checks.validation",
+}
 
 __all__ = [
     "AntiswingError",
@@ -48,7 +99,24 @@ __all__ = [
     "jacobian",
     "jdot_qdot",
     "joint_trajectory",
+    "load_scenario",
     "offshore_crane",
     "paper_crane",
+    "plan",
+    "scenario_from_dict",
     "tcp_position",
+    "validate",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name on first use (PEP 562)."""
+    if name in _WHERE:
+        value = getattr(importlib.import_module(_WHERE[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'antiswing' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_WHERE})

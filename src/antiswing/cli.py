@@ -2,6 +2,16 @@
 
 Every error caused by the input (a bad file, an unknown key, an unreachable target, a broken
 limit, a diverging learning) prints one line on stderr and exits with code 2; nothing is written.
+``plan --strict`` exits with code 3 when the plan misses the control objective. An interrupt
+(Ctrl-C, SIGTERM, SIGHUP) prints one line and exits with 128 + the signal number (130 for
+Ctrl-C); the result directory is then as it was before the command.
+
+Each command writes one result directory, as a whole (:func:`antiswing.outputs.export.result_dir`):
+by default ``out/<name>/<method>/`` (plan), ``out/<name>/<method>/validation/`` (validate),
+``out/<name>/robustness/`` and ``out/<name>/report/``; ``--out DIR`` names it instead.
+
+This module imports nothing heavy at import time (not even numpy), so that an interrupt during
+start-up is caught by :func:`main` like any other.
 """
 
 from __future__ import annotations
@@ -9,13 +19,13 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import os
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
-
-import numpy as np
 
 from antiswing.errors import AntiswingError
 
@@ -23,15 +33,23 @@ if TYPE_CHECKING:
     from antiswing.checks.robustness import RobustnessResult
     from antiswing.planning.scenario import Scenario
 
-__all__ = ["main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_MISSED_OBJECTIVE", "build_parser", "main"]
 
 EXIT_BAD_INPUT = 2
+#: ``plan --strict``: the plan was written but misses the control objective.
+EXIT_MISSED_OBJECTIVE = 3
+#: Ctrl-C; SIGTERM and SIGHUP give 128 + their number (143, 129).
 EXIT_INTERRUPTED = 130
+#: Longest error message printed, characters (a value in it is already shortened).
+MAX_MESSAGE = 1000
 
 
 def _one_line(text: str) -> str:
-    """``text`` on one printable line: whitespace runs folded, control characters escaped."""
+    """``text`` on one printable line: whitespace runs folded, control characters escaped, at
+    most :data:`MAX_MESSAGE` characters."""
     folded = " ".join(text.split())
+    if len(folded) > MAX_MESSAGE:
+        folded = folded[: MAX_MESSAGE - 3] + "..."
     return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in folded)
 
 
@@ -49,7 +67,7 @@ def _floats(values: Sequence[str], n: int, what: str) -> list[float]:
         out = [float(v) for v in values]
     except ValueError:
         raise AntiswingError(f"{what} takes {n} numbers, got {' '.join(values)!r}") from None
-    if not all(np.isfinite(out)) or max(abs(x) for x in out) > 1e6:
+    if not all(math.isfinite(x) for x in out) or max(abs(x) for x in out) > 1e6:
         raise AntiswingError(
             f"{what} takes {n} finite numbers of magnitude at most 1e6, got {' '.join(values)!r}"
         )
@@ -61,32 +79,45 @@ def _print_json(doc: dict[str, Any]) -> None:
 
 
 def _cmd_fk(args: argparse.Namespace) -> int:
-    from antiswing.models.cranes import get_crane
-    from antiswing.models.kinematics import tcp_position
+    import numpy as np
 
-    crane = get_crane(args.crane)
+    from antiswing.models.kinematics import tcp_position
+    from antiswing.planning.scenario import load_crane
+
+    crane = load_crane(args.crane)
     q = np.radians(_floats(args.q_deg, crane.n_joints, "--q-deg"))
     _print_json({"r": tcp_position(crane, q).tolist()})
     return 0
 
 
 def _cmd_ik(args: argparse.Namespace) -> int:
-    from antiswing.models.cranes import get_crane
-    from antiswing.models.kinematics import ik
+    import numpy as np
 
-    crane = get_crane(args.crane)
+    from antiswing.models.kinematics import ik
+    from antiswing.planning.scenario import load_crane
+
+    crane = load_crane(args.crane)
     r = _floats(args.r, 3, "--r")
     near = None if args.near_deg is None else np.radians(_floats(args.near_deg, 3, "--near-deg"))
     _print_json({"q_deg": np.degrees(ik(crane, r, near)).tolist()})
     return 0
 
 
-def _out_dir(args: argparse.Namespace, name: str) -> Path:
-    return Path(args.out) if args.out else Path("out") / name
+def _out_dir(args: argparse.Namespace, *default: str) -> Path:
+    """``--out``, or ``out/<default...>``."""
+    return Path(args.out) if args.out else Path("out").joinpath(*default)
+
+
+def _wrote(out: Path, names: Sequence[str], elsewhere: Sequence[Path] = ()) -> str:
+    """The final line: every file written."""
+    text = f"wrote {out}/: {', '.join(names)}"
+    if elsewhere:
+        text += f"; and {', '.join(map(str, elsewhere))}"
+    return text
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from antiswing.outputs.export import render_outputs, write_outputs
+    from antiswing.outputs.export import render_outputs, write_result
     from antiswing.planning.planner import plan
     from antiswing.planning.scenario import load_scenario
 
@@ -99,8 +130,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         except AntiswingError:
             baseline = None  # e.g. the quintic breaks a joint limit that the plan meets
     files = render_outputs(p, formats=args.format, baseline=baseline, figures=not args.no_figures)
-    out = _out_dir(args, sc.name)
-    write_outputs(files, out)
+    out = _out_dir(args, sc.name, p.method)
+    write_result(files, out)
     if not args.quiet:
         m = p.metrics
         print(
@@ -108,52 +139,114 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             f"residual swing {m.residual_swing_deg:.3g} deg, motion ends at "
             f"{m.motion_end_s:.3f} s; {p.message}"
         )
-        print(f"wrote {len(files)} files to {out}/")
-    return 0
+        print(_wrote(out, list(files)))
+    return EXIT_MISSED_OBJECTIVE if args.strict and not p.success else 0
 
 
-def _robustness_study(sc: Scenario, quiet: bool) -> RobustnessResult:
+def _robustness_study(
+    sc: Scenario,
+    quiet: bool,
+    *,
+    methods: Sequence[str] | None = None,
+    errors_pct: Sequence[float] | None = None,
+) -> RobustnessResult:
     """The robustness study with a progress bar on a terminal (none with ``--quiet``)."""
     from antiswing.checks.robustness import robustness
     from antiswing.progress import Progress
 
+    kw: dict[str, Any] = {}
+    if methods:
+        kw["methods"] = list(dict.fromkeys(methods))
+    if errors_pct is not None:
+        kw["errors_pct"] = errors_pct
     with Progress("robustness", enabled=not quiet) as bar:
-        return robustness(sc, progress=bar.update)
+        return robustness(sc, progress=bar.update, **kw)
+
+
+#: Most cable-length errors one robustness study takes.
+MAX_ERRORS = 201
+
+
+def _errors_pct(text: str) -> list[float]:
+    """``--errors-pct``: ``LO:HI:N`` (N evenly spaced values) or a comma-separated list, %."""
+    bad = AntiswingError(
+        f"--errors-pct takes LO:HI:N (e.g. -20:20:9, N from 1 to {MAX_ERRORS}) or a list "
+        f"such as -10,0,10, each > -100 %, got {text!r}"
+    )
+    parts = text.split(":")
+    try:
+        if len(parts) == 3:
+            lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if not 1 <= n <= MAX_ERRORS or not lo <= hi:
+                raise bad
+            vals = [lo] if n == 1 else [lo + (hi - lo) * i / (n - 1) for i in range(n)]
+        elif len(parts) == 1:
+            vals = [float(x) for x in text.split(",")]
+        else:
+            raise bad
+    except ValueError:
+        raise bad from None
+    if not vals or len(vals) > MAX_ERRORS:
+        raise bad
+    if not all(math.isfinite(v) and -100 < v <= 1000 for v in vals):
+        raise bad
+    return vals
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.outputs.export import figure_png, write_result
     from antiswing.planning.scenario import load_scenario
 
+    errors = None if args.errors_pct is None else _errors_pct(args.errors_pct)
     sc = load_scenario(args.scenario, args.set or [])
-    res = _robustness_study(sc, args.quiet)
-    png = figure_png(res.plot())
-    out = _out_dir(args, sc.name)
-    atomic_write(out / "robustness.json", (json.dumps(res.to_dict(), indent=2) + "\n").encode())
-    atomic_write(out / "robustness.csv", _robustness_csv(res).encode())
-    atomic_write(out / "robustness.png", png)
+    res = _robustness_study(sc, args.quiet, methods=args.methods, errors_pct=errors)
+    files = {
+        "robustness.json": (json.dumps(res.to_dict(), indent=2) + "\n").encode(),
+        "robustness.csv": _robustness_csv(res).encode(),
+        "robustness.png": figure_png(res.plot()),
+    }
+    out = _out_dir(args, sc.name, "robustness")
+    write_result(files, out)
     if not args.quiet:
         print(res.table())
-        print(f"wrote robustness.json, robustness.csv, robustness.png to {out}/")
+        print(_wrote(out, list(files)))
     return 0
+
+
+def _placed(flag: str, value: str | None) -> tuple[str | None, Path | None]:
+    """Where ``--mjcf``/``--video`` go: a bare file name inside the result directory (first),
+    a path with a directory there (second)."""
+    if not value:
+        return None, None
+    if value.endswith(("/", os.sep)) or Path(value).is_dir():
+        raise AntiswingError(f"{flag} takes a file name, {value!r} is a directory")
+    if os.path.dirname(value):
+        return None, Path(value)
+    if value in (".", ".."):
+        raise AntiswingError(f"{flag} takes a file name, got {value!r}")
+    return value, None
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     if args.video:
         os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
     from antiswing.checks.validation import validate
-    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.outputs.export import atomic_write, figure_png, result_dir
     from antiswing.planning.planner import plan
     from antiswing.planning.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
     if args.timestep is not None and not (0 < args.timestep <= 0.01):
         raise AntiswingError(f"--timestep must be in (0, 0.01] s, got {args.timestep}")
+    mjcf_name, mjcf_path = _placed("--mjcf", args.mjcf)
+    video_name, video_path = _placed("--video", args.video)
     p = plan(sc, args.method)
     res = validate(p, timestep=args.timestep)
     doc = res.to_dict()
-    png = figure_png(res.plot())
-    mjcf = None
+    files = {
+        "validation.json": (json.dumps(doc, indent=2) + "\n").encode(),
+        "fig10_validation.png": figure_png(res.plot()),
+    }
     if args.mjcf:
         from antiswing.simulation.multibody import build_mjcf
 
@@ -164,23 +257,28 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             damping_ratio=sc.damping,
             timestep=args.timestep,
             gravity=sc.gravity,
-        )
-    out = _out_dir(args, sc.name)
-    for flag, path in (("--mjcf", args.mjcf), ("--video", args.video)):
-        if path and Path(path).is_dir():
-            raise AntiswingError(f"{flag} takes a file name, {path!r} is a directory")
-    if args.video:  # rendered first (to a temporary name, then renamed): nothing else is
-        from antiswing.simulation.multibody import render_video  # written if it fails
+        ).encode()
+        if mjcf_name:
+            files[mjcf_name] = mjcf
+    out = _out_dir(args, sc.name, p.method, "validation")
+    elsewhere = []
+    with result_dir(out) as tmp:
+        if args.video:  # rendered first: nothing is written if it fails
+            from antiswing.simulation.multibody import render_video
 
-        # without antiswing (the plain quintic) first, then the planned move
-        shown = [res.sim]
-        with contextlib.suppress(AntiswingError):  # if the quintic breaks a limit: the plan alone
-            shown.insert(0, validate(plan(sc, "quintic"), timestep=args.timestep).sim)
-        render_video(sc.crane, shown, Path(args.video), fps=20.0, tail=3.0)
-    if mjcf is not None:
-        atomic_write(Path(args.mjcf), mjcf.encode())
-    atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
-    atomic_write(out / "fig10_validation.png", png)
+            # without antiswing (the plain quintic) first, then the planned move
+            shown = [res.sim]
+            with contextlib.suppress(AntiswingError):  # a quintic beyond a limit: the plan alone
+                shown.insert(0, validate(plan(sc, "quintic"), timestep=args.timestep).sim)
+            video = video_path or tmp / str(video_name)
+            render_video(sc.crane, shown, video, fps=20.0, tail=3.0)
+            if video_path is not None:
+                elsewhere.append(video_path)
+        for name, data in files.items():
+            atomic_write(tmp / name, data)
+    if mjcf_path is not None:
+        atomic_write(mjcf_path, mjcf)
+        elsewhere.append(mjcf_path)
     if not args.quiet:
         print(
             f"{sc.name}, method {p.method}: TCP error {doc['tcp_max_error_m'] * 1e3:.4f} mm, "
@@ -188,11 +286,13 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             f"{doc['out_of_plane_max_deg']:.4f} deg, residual swing {doc['residual_swing_deg']:.4g}"
             f" deg (model {doc['model_residual_swing_deg']:.4g} deg)"
         )
-        print(f"wrote validation.json, fig10_validation.png to {out}/")
+        names = [*files, *([video_name] if video_name else [])]
+        print(_wrote(out, names, elsewhere))
     return 0
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    from antiswing.outputs.export import result_dir
     from antiswing.outputs.report import write_report
     from antiswing.planning.planner import plan
     from antiswing.planning.scenario import load_scenario
@@ -210,9 +310,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
             validation = validate(plan(sc)).report_dict()
         except AntiswingError:
             validation = None  # the scenario's method cannot plan: the report says why
-    path = write_report(sc, _out_dir(args, sc.name), validation=validation, robustness_result=rob)
+    out = _out_dir(args, sc.name, "report")
+    with result_dir(out) as tmp:
+        name = write_report(sc, tmp, validation=validation, robustness_result=rob).name
     if not args.quiet:
-        print(f"wrote {path} (self-contained; open it in a browser, no network needed)")
+        print(f"{_wrote(out, [name])} (self-contained; open it in a browser, no network needed)")
     return 0
 
 
@@ -224,44 +326,60 @@ def _robustness_csv(res: RobustnessResult) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _add_scenario_args(p: argparse.ArgumentParser) -> None:
+def _add_scenario_args(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("scenario", help="scenario TOML file, e.g. examples/paper.toml")
     p.add_argument(
         "--set",
         action="append",
         metavar="KEY=VALUE",
-        help="override a scenario key with a TOML value, e.g. payload.cable_length=4.5",
+        help="override a scenario key with a TOML value, e.g. payload.cable_length=4.5 or "
+        "crane.qd_max_deg_s=[10,10,10]",
     )
-    p.add_argument("--out", metavar="DIR", help="output folder (default out/<scenario name>)")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help=f"result directory, replaced as a whole (default {default_out})",
+    )
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``antiswing`` command."""
-    from antiswing.planning.planner import METHODS
+    from antiswing import __version__
+    from antiswing.planning.problem import METHODS
 
     parser = _Parser(
         prog="antiswing",
         description="Swing-free TCP moves for knuckle-boom cranes: plan, export, validate.",
+        epilog="Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), "
+        "3 plan --strict missed the control objective, 130 interrupted (143 SIGTERM, 129 SIGHUP).",
     )
-    from antiswing import __version__
-
     parser.add_argument("--version", action="version", version=f"antiswing {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    crane_help = "crane preset (paper, offshore) or a TOML file: a crane table or a scenario"
 
     p = sub.add_parser("fk", help="forward kinematics: TCP position (m) of joint angles (deg)")
-    p.add_argument("--crane", default="paper", help="crane preset (paper, offshore)")
+    p.add_argument("--crane", default="paper", help=crane_help)
     p.add_argument("--q-deg", nargs="+", required=True, metavar="Q", help="joint angles, deg")
     p.set_defaults(func=_cmd_fk)
 
-    p = sub.add_parser("ik", help="inverse kinematics: joint angles (deg) of a TCP position (m)")
-    p.add_argument("--crane", default="paper", help="crane preset (paper, offshore)")
+    p = sub.add_parser(
+        "ik",
+        help="inverse kinematics: joint angles (deg) of a TCP position (m), within the joint "
+        "ranges",
+    )
+    p.add_argument("--crane", default="paper", help=crane_help)
     p.add_argument("--r", nargs="+", required=True, metavar="X", help="TCP target x y z, m")
-    p.add_argument("--near-deg", nargs="+", metavar="Q", help="pick the branch nearest this, deg")
+    p.add_argument(
+        "--near-deg",
+        nargs="+",
+        metavar="Q",
+        help="pick the branch nearest this, deg (default 0 0 0)",
+    )
     p.set_defaults(func=_cmd_ik)
 
     p = sub.add_parser("plan", help="plan a scenario and write metrics, trajectory, figures")
-    _add_scenario_args(p)
+    _add_scenario_args(p, "out/<name>/<method>")
     p.add_argument("--method", choices=METHODS, help="override planner.method")
     p.add_argument(
         "--format",
@@ -271,46 +389,88 @@ def build_parser() -> argparse.ArgumentParser:
         help="trajectory formats: csv, json, ros (ROS 2 JointTrajectory YAML); default csv",
     )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit with code 3 if the plan misses the control objective (the files are "
+        "written all the same); for batch use",
+    )
     p.set_defaults(func=_cmd_plan)
 
-    p = sub.add_parser("robustness", help="residual swing against cable-length error, -20..+20 %")
-    _add_scenario_args(p)
+    p = sub.add_parser(
+        "robustness",
+        help="residual swing against cable-length error (default -20..+20 %%, 9 values)",
+    )
+    _add_scenario_args(p, "out/<name>/robustness")
+    p.add_argument(
+        "--methods",
+        nargs="+",
+        choices=METHODS,
+        metavar="METHOD",
+        help=f"methods to compare (default all: {', '.join(METHODS)})",
+    )
+    p.add_argument(
+        "--errors-pct",
+        metavar="LO:HI:N",
+        help="cable-length errors, %% of the planned length: N evenly spaced from LO to HI "
+        "(default -20:20:9), or a list such as -10,0,10",
+    )
     p.set_defaults(func=_cmd_robustness)
 
     p = sub.add_parser("validate", help="run the plan in MuJoCo and compare it with the model")
-    _add_scenario_args(p)
+    _add_scenario_args(p, "out/<name>/<method>/validation")
     p.add_argument("--method", choices=METHODS, help="override planner.method")
     p.add_argument("--timestep", type=float, default=1e-3, help="MuJoCo step, s (default 1e-3)")
-    p.add_argument("--mjcf", metavar="FILE", help="also write the generated MuJoCo model (MJCF)")
-    p.add_argument("--video", metavar="FILE.mp4", help="render the move offscreen to a video")
+    p.add_argument(
+        "--mjcf",
+        metavar="FILE",
+        help="also write the generated MuJoCo model (MJCF); a bare name goes into the result "
+        "directory",
+    )
+    p.add_argument(
+        "--video",
+        metavar="FILE.mp4",
+        help="render the move offscreen to a video; a bare name goes into the result directory",
+    )
     p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("report", help="write one self-contained report.html of the scenario")
-    _add_scenario_args(p)
+    _add_scenario_args(p, "out/<name>/report")
     p.add_argument("--no-validation", action="store_true", help="skip the MuJoCo check")
     p.set_defaults(func=_cmd_report)
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit code (0 success, 2 bad input, 130 interrupted)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    from antiswing.progress import deferred_interrupts
+def _interrupted(e: BaseException) -> int:
+    signum = int(getattr(e, "signum", signal.SIGINT))
+    name = signal.Signals(signum).name
+    how = "interrupted" if signum == signal.SIGINT else f"interrupted by {name}"
+    print(f"antiswing: {how}; no partial files were left", file=sys.stderr)
+    return EXIT_INTERRUPTED if signum == signal.SIGINT else 128 + signum
 
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code.
+
+    0 success, 2 bad input, 3 ``plan --strict`` missed the objective, 130 interrupted by
+    Ctrl-C (128 + the signal number for SIGTERM and SIGHUP).
+    """
     try:
+        from antiswing.progress import deferred_interrupts, immediate_interrupts
+
+        with immediate_interrupts():  # start-up: imports, parsing
+            parser = build_parser()
+            args = parser.parse_args(argv)
         with deferred_interrupts():
             code: int = args.func(args)
     except (ValueError, OSError) as e:  # AntiswingError is a ValueError
         print(f"antiswing: error: {_one_line(str(e))}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("antiswing: interrupted; no partial files were left", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as e:
+        return _interrupted(e)
     except SystemError as e:  # a second Ctrl-C inside compiled code
         if isinstance(e.__cause__, KeyboardInterrupt):
-            print("antiswing: interrupted; no partial files were left", file=sys.stderr)
-            return EXIT_INTERRUPTED
+            return _interrupted(e.__cause__)
         raise
     return code
 

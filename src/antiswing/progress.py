@@ -1,10 +1,13 @@
-"""Long commands: a progress bar on a terminal, and Ctrl-C handled at safe points.
+"""Long commands: a progress bar on a terminal, and Ctrl-C (SIGINT), SIGTERM and SIGHUP handled
+at safe points.
 
 A Ctrl-C that lands inside compiled code (numba, MuJoCo) can surface as a ``SystemError``
 rather than a ``KeyboardInterrupt``. So while :func:`deferred_interrupts` is active (the CLI
-wraps every command in it) the first Ctrl-C only sets a flag, and :func:`check_interrupt` raises
-``KeyboardInterrupt`` at the next safe point: each progress update and each file about to be
-written. A second Ctrl-C interrupts at once.
+wraps every command in it) the first SIGINT, SIGTERM or SIGHUP only sets a flag, and
+:func:`check_interrupt` raises :class:`Interrupted` (a ``KeyboardInterrupt``) at the next safe
+point: each progress update and each file about to be written. A second signal interrupts at
+once. :func:`signals_blocked` holds all three back around a step that must not be cut in two
+(moving a result directory into place).
 """
 
 from __future__ import annotations
@@ -17,37 +20,114 @@ from contextlib import contextmanager
 from types import FrameType, TracebackType
 from typing import Any, TextIO
 
-__all__ = ["Progress", "check_interrupt", "deferred_interrupts"]
+__all__ = [
+    "HANDLED_SIGNALS",
+    "Interrupted",
+    "Progress",
+    "check_interrupt",
+    "deferred_interrupts",
+    "immediate_interrupts",
+    "signals_blocked",
+]
+
+#: The signals that stop a command cleanly: Ctrl-C, ``kill`` and a closed terminal.
+HANDLED_SIGNALS: tuple[signal.Signals, ...] = tuple(
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
 
 _INTERRUPTED = threading.Event()
+_RECEIVED: list[int] = []  # the signal of the pending interrupt
+
+
+class Interrupted(KeyboardInterrupt):
+    """A ``KeyboardInterrupt`` that says which signal caused it.
+
+    Attributes
+    ----------
+    signum : int
+        ``signal.SIGINT``, ``SIGTERM`` or ``SIGHUP``.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = int(signum)
 
 
 def check_interrupt() -> None:
-    """Raise ``KeyboardInterrupt`` if a Ctrl-C arrived under :func:`deferred_interrupts`."""
+    """Raise :class:`Interrupted` if a signal arrived under :func:`deferred_interrupts`."""
     if _INTERRUPTED.is_set():
-        raise KeyboardInterrupt
+        raise Interrupted(_RECEIVED[0] if _RECEIVED else signal.SIGINT)
+
+
+def _in_main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+@contextmanager
+def _handlers(handler: Any) -> Iterator[None]:
+    old = {s: signal.signal(s, handler) for s in HANDLED_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+@contextmanager
+def immediate_interrupts() -> Iterator[None]:
+    """SIGTERM and SIGHUP raise :class:`Interrupted` at once, as SIGINT does by default.
+
+    For start-up (imports), before :func:`deferred_interrupts` takes over. Main thread only;
+    elsewhere a no-op.
+    """
+    if not _in_main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        raise Interrupted(signum)
+
+    with _handlers(handler):
+        yield
 
 
 @contextmanager
 def deferred_interrupts() -> Iterator[None]:
-    """Defer SIGINT to the next :func:`check_interrupt` (main thread only; else a no-op)."""
-    if threading.current_thread() is not threading.main_thread():
+    """Defer SIGINT, SIGTERM and SIGHUP to the next :func:`check_interrupt` (main thread only;
+    elsewhere a no-op)."""
+    if not _in_main_thread():
         yield
         return
 
     def handler(signum: int, frame: FrameType | None) -> None:
         if _INTERRUPTED.is_set():
-            raise KeyboardInterrupt
+            raise Interrupted(signum)
+        _RECEIVED[:] = [signum]
         _INTERRUPTED.set()
 
     _INTERRUPTED.clear()
-    old = signal.signal(signal.SIGINT, handler)
+    _RECEIVED.clear()
+    try:
+        with _handlers(handler):
+            yield
+            check_interrupt()
+    finally:
+        _INTERRUPTED.clear()
+        _RECEIVED.clear()
+
+
+@contextmanager
+def signals_blocked() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP back (``pthread_sigmask``) until the block ends; a signal
+    that arrives meanwhile is delivered then. Main thread on POSIX only; elsewhere a no-op."""
+    if not _in_main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, HANDLED_SIGNALS)
     try:
         yield
-        check_interrupt()
     finally:
-        signal.signal(signal.SIGINT, old)
-        _INTERRUPTED.clear()
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 class Progress:

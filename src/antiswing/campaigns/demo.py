@@ -1,6 +1,8 @@
 """``make demo``: the paper's case with every method, a comparison table, where the files are.
 
-Run as ``python -m antiswing.campaigns.demo [SCENARIO] [--out DIR]``.
+Run as ``python -m antiswing.campaigns.demo [SCENARIO] [--out DIR]``. A method for which the
+scenario's duration is too short (``robust`` on the paper's 3 s) is planned at its shortest
+feasible duration, marked ``*`` in the tables and explained below them.
 """
 
 from __future__ import annotations
@@ -10,20 +12,21 @@ import json
 import math
 import sys
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError
-from antiswing.outputs.export import figure_png, render_outputs, write_outputs
+from antiswing.outputs.export import figure_png, render_outputs, write_result
 from antiswing.planning.planner import METHODS, Plan, plan
-from antiswing.planning.scenario import load_scenario
+from antiswing.planning.scenario import Scenario, load_scenario
 
-__all__ = ["comparison_table", "main", "poses_table"]
+__all__ = ["DemoPlans", "comparison_table", "main", "plan_every_method", "poses_table"]
 
 _COLUMNS = (
     ("method", "{:<8}", lambda p: p.method),
+    ("T_f s", "{:>6.3f}", lambda p: p.scenario.duration),
     ("s(Tf) err m", "{:>11.4g}", lambda p: p.metrics.final_position_error_m),
     ("v(Tf) m/s", "{:>10.4g}", lambda p: p.metrics.tcp_speed_at_tf_m_s),
     ("end s", "{:>7.3f}", lambda p: p.metrics.motion_end_s),
@@ -36,16 +39,65 @@ _COLUMNS = (
 )
 
 
-def comparison_table(plans: Sequence[Plan]) -> str:
-    """Plain-text table of the key metrics, one row per plan."""
+def comparison_table(plans: Sequence[Plan], notes: dict[str, str] | None = None) -> str:
+    """Plain-text table of the key metrics, one row per plan; the methods in ``notes`` are
+    marked ``*`` and their note printed below."""
+    notes = notes or {}
     head = " ".join(
         f"{name:>{len(fmt.format(f(plans[0])))}}" if ">" in fmt else f"{name:<8}"
         for name, fmt, f in _COLUMNS
     )
     rows = [head]
     for p in plans:
-        rows.append(" ".join(fmt.format(f(p)) for _, fmt, f in _COLUMNS))
+        cells = [fmt.format(f(p)) for _, fmt, f in _COLUMNS]
+        if p.method in notes:
+            cells[0] = f"{p.method + '*':<8}"
+        rows.append(" ".join(cells))
+    rows += [f"* {m}: {note}" for m, note in notes.items()]
     return "\n".join(rows)
+
+
+@dataclass(frozen=True)
+class DemoPlans:
+    """Every method's plan of one scenario.
+
+    Attributes
+    ----------
+    plans : list of Plan
+        In the order of :data:`METHODS`; a method whose scenario duration is too short is
+        planned at its shortest feasible duration (its ``plan.scenario.duration``).
+    notes : dict of str to str
+        The methods planned at another duration, and why.
+    failed : dict of str to str
+        The methods that could not plan at all, with the reason.
+    """
+
+    plans: list[Plan]
+    notes: dict[str, str] = field(default_factory=dict)
+    failed: dict[str, str] = field(default_factory=dict)
+
+
+def plan_every_method(sc: Scenario) -> DemoPlans:
+    """Plan ``sc`` with every method; one too short is planned at its shortest duration."""
+    plans: list[Plan] = []
+    notes: dict[str, str] = {}
+    failed: dict[str, str] = {}
+    for m in METHODS:
+        try:
+            try:
+                plans.append(plan(sc, m))
+            except InfeasibleDurationError as err:  # e.g. robust needs a longer move
+                t_min = err.shortest_feasible_s
+                if not (math.isfinite(t_min) and t_min > sc.duration):
+                    raise
+                plans.append(plan(replace(sc, duration=t_min), m))
+                notes[m] = (
+                    f"planned at its shortest feasible duration, {t_min:.3f} s; the scenario's "
+                    f"{sc.duration:g} s is too short for it ({err})"
+                )
+        except AntiswingError as err:
+            failed[m] = str(err)
+    return DemoPlans(plans, notes, failed)
 
 
 def poses_table(p: Plan) -> str:
@@ -69,44 +121,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         sc = load_scenario(args.scenario)
-        plans, failed, longer = [], {}, []
-        for m in METHODS:
-            try:
-                plans.append(plan(sc, m))
-            except InfeasibleDurationError as err:  # e.g. robust needs a longer move
-                failed[m] = str(err)
-                if math.isfinite(err.shortest_feasible_s):
-                    longer.append(plan(replace(sc, duration=err.shortest_feasible_s), m))
-            except AntiswingError as err:
-                failed[m] = str(err)
+        every = plan_every_method(sc)
+        plans = every.plans
         if not plans:
             raise AntiswingError("no method could plan the scenario")
         baseline = plans[0]
-        out = Path(args.out)
-        for p in plans:
-            files = render_outputs(p, formats=("csv", "json", "ros"), baseline=baseline)
-            write_outputs(files, out / p.method)
+        rendered = {
+            p.method: render_outputs(p, formats=("csv", "json", "ros"), baseline=baseline)
+            for p in plans
+        }
     except AntiswingError as e:
         print(f"antiswing demo: error: {e}", file=sys.stderr)
         return 2
+    out = Path(args.out)
     print(poses_table(next((p for p in plans if p.success), plans[-1])))
     print()
     print(
         f"scenario {sc.name}: {sc.distance:g} m in {sc.duration:g} s along "
         f"({', '.join(f'{x:.3f}' for x in sc.direction)}), cable {sc.cable_length:g} m"
     )
-    print(comparison_table(plans))
+    print(comparison_table(plans, every.notes))
     print()
     for p in plans:
         if not p.success:
             print(f"{p.method}: {p.message}")
-    for m, why in failed.items():
+    for m, why in every.failed.items():
         print(f"{m}: not planned: {why}")
-    for p in longer:
-        print(f"\n{p.method} at its shortest feasible duration, {p.scenario.duration:g} s:")
-        print(comparison_table([p]))
     print("\nMuJoCo check (the paper's Fig. 10): joint references driven in a multibody model")
-    print(validation_table(plans, out))
+    print(validation_table(plans, out, rendered, every.notes))
     print(
         f"\noutputs: {out.resolve()}/<method>/ (metrics.json, trajectory.csv/.json/.ros.yaml, "
         "fig7_motion.png, fig8_learning.png, fig9_joints.png, validation.json, "
@@ -115,10 +157,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def validation_table(plans: Sequence[Plan], out: Path) -> str:
-    """Validate each plan in MuJoCo, write its files under ``out/<method>``, tabulate."""
+def validation_table(
+    plans: Sequence[Plan],
+    out: Path,
+    rendered: dict[str, dict[str, bytes]] | None = None,
+    notes: dict[str, str] | None = None,
+) -> str:
+    """Validate each plan in MuJoCo, write its result directory ``out/<method>`` (its
+    ``rendered`` plan files and the validation's), tabulate (``*``: see ``notes``)."""
     from antiswing.checks.validation import validate
 
+    rendered = rendered or {}
+    notes = notes or {}
     rows = [
         f"{'method':<8} {'TCP err mm':>10} {'swing err deg':>13} {'out-of-plane deg':>16} "
         f"{'residual deg':>12} {'model resid deg':>15} {'wall s':>7}"
@@ -126,15 +176,17 @@ def validation_table(plans: Sequence[Plan], out: Path) -> str:
     for p in plans:
         v = validate(p)
         d = v.to_dict()
-        write_outputs(
+        write_result(
             {
+                **rendered.get(p.method, {}),
                 "validation.json": (json.dumps(d, indent=2) + "\n").encode(),
                 "fig10_validation.png": figure_png(v.plot()),
             },
             out / p.method,
         )
+        name = p.method + ("*" if p.method in notes else "")
         rows.append(
-            f"{p.method:<8} {d['tcp_max_error_m'] * 1e3:>10.4f} {d['swing_max_error_deg']:>13.4f} "
+            f"{name:<8} {d['tcp_max_error_m'] * 1e3:>10.4f} {d['swing_max_error_deg']:>13.4f} "
             f"{d['out_of_plane_max_deg']:>16.4f} {d['residual_swing_deg']:>12.4g} "
             f"{d['model_residual_swing_deg']:>15.4g} {d['wall_time_s']:>7.2f}"
         )

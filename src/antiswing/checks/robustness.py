@@ -4,6 +4,10 @@ Each method's planned TCP acceleration ``s''(t)`` is replayed open loop (the pap
 an open-loop method too: its antiswing term and learning run on the model, offline) on a payload
 whose cable is ``(1 + error)`` times the planned length; the residual swing is the largest
 ``|th|`` over ten periods of the true pendulum after the motion, the TCP held still.
+
+A method that needs a longer move than the scenario's (``robust`` on the paper's 3 s) is planned
+at its shortest feasible duration instead of being left out; the result says so
+(:attr:`RobustnessResult.durations_s`, :attr:`RobustnessResult.notes`, the table).
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from antiswing.errors import AntiswingError
+from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.models.payload import simulate_line
 from antiswing.planning.planner import METHODS, LinePlan, Method, free_swing, plan_line
 
@@ -48,13 +52,21 @@ class RobustnessResult:
     residual_swing_deg : dict of str to ndarray, shape (E,)
         Per method that could plan the scenario, deg.
     failed : dict of str to str
-        The methods that could not plan the scenario, with the reason.
+        The methods that could not plan the scenario at all, with the reason.
+    durations_s : dict of str to float
+        The move duration each method of ``residual_swing_deg`` was planned for, s: the
+        scenario's, or the method's shortest feasible one where the scenario's is too short.
+    notes : dict of str to str
+        For each method not planned at the scenario's duration: what was done and why (one
+        line, for tables and reports).
     """
 
     nominal_cable_length_m: float
     errors_pct: NDArray[np.float64]
     residual_swing_deg: dict[str, NDArray[np.float64]]
     failed: dict[str, str] = field(default_factory=dict)
+    durations_s: dict[str, float] = field(default_factory=dict)
+    notes: dict[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready dict."""
@@ -63,16 +75,26 @@ class RobustnessResult:
             "errors_pct": self.errors_pct.tolist(),
             "residual_swing_deg": {m: v.tolist() for m, v in self.residual_swing_deg.items()},
             "failed": dict(self.failed),
+            "durations_s": dict(self.durations_s),
+            "notes": dict(self.notes),
         }
 
     def table(self) -> str:
-        """A plain-text table: one row per error, one column per method (deg)."""
+        """A plain-text table with a title: one row per cable-length error (%), one column per
+        method (residual swing, deg); a method marked ``*`` is explained below the table."""
         methods = list(self.residual_swing_deg)
-        head = f"{'error %':>8} " + " ".join(f"{m:>10}" for m in methods)
-        rows = [head]
+        names = [f"{m}*" if m in self.notes else m for m in methods]
+        width = max([10, *(len(n) for n in names)])
+        title = (
+            f"Residual swing (deg) after the move, planned for a {self.nominal_cable_length_m:g}"
+            " m cable and replayed on a cable off by the error (% of the planned length)"
+        )
+        head = f"{'error %':>8} " + " ".join(f"{n:>{width}}" for n in names)
+        rows = [title, head]
         for i, e in enumerate(self.errors_pct):
-            vals = " ".join(f"{self.residual_swing_deg[m][i]:10.4f}" for m in methods)
+            vals = " ".join(f"{self.residual_swing_deg[m][i]:{width}.4f}" for m in methods)
             rows.append(f"{e:8.1f} {vals}")
+        rows += [f"* {m}: {note}" for m, note in self.notes.items()]
         rows += [f"{m}: not planned: {why}" for m, why in self.failed.items()]
         return "\n".join(rows)
 
@@ -105,8 +127,10 @@ def robustness(
     progress : callable, optional
         Called as ``progress(done, total)`` after each simulation.
 
-    A method that cannot plan the scenario (e.g. ``robust`` with too short a duration) is left
-    out and listed in ``failed``; if none can, this raises the reasons.
+    A method for which the scenario's duration is too short (e.g. ``robust`` on the paper's
+    case) is planned at its shortest feasible duration, recorded in ``durations_s`` and
+    ``notes``. A method that cannot plan the scenario otherwise is left out and listed in
+    ``failed``; if none can, this raises the reasons.
     """
     errs = np.asarray(errors_pct, dtype=float)
     if errs.ndim != 1 or errs.size == 0 or np.any(~np.isfinite(errs)) or np.any(errs <= -100):
@@ -115,9 +139,22 @@ def robustness(
     total, done = len(methods) * errs.size, 0
     out: dict[str, NDArray[np.float64]] = {}
     failed: dict[str, str] = {}
+    durations: dict[str, float] = {}
+    notes: dict[str, str] = {}
     for m in methods:
+        problem = scenario.line_problem()
         try:
-            lp = plan_line(scenario.line_problem(), m, rate_hz=scenario.rate_hz)
+            try:
+                lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
+            except InfeasibleDurationError as short:
+                t_min = short.shortest_feasible_s
+                if not (math.isfinite(t_min) and t_min > problem.duration):
+                    raise
+                lp = plan_line(replace(problem, duration=t_min), m, rate_hz=scenario.rate_hz)
+                notes[m] = (
+                    f"planned at its shortest feasible duration, {t_min:.3f} s; the scenario's "
+                    f"{problem.duration:g} s is too short for it"
+                )
         except AntiswingError as why:
             failed[m] = str(why)
             done += errs.size
@@ -131,8 +168,14 @@ def robustness(
             if progress is not None:
                 progress(done, total)
         out[m] = np.array(vals)
+        durations[m] = lp.problem.duration
     if not out:
         raise AntiswingError("no method could plan this scenario: " + "; ".join(failed.values()))
     return RobustnessResult(
-        nominal_cable_length_m=l0, errors_pct=errs, residual_swing_deg=out, failed=failed
+        nominal_cable_length_m=l0,
+        errors_pct=errs,
+        residual_swing_deg=out,
+        failed=failed,
+        durations_s=durations,
+        notes=notes,
     )

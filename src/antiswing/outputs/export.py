@@ -1,24 +1,31 @@
 """Writing a plan to disk: metrics, trajectories (CSV, JSON, ROS 2 YAML) and figures.
 
-Everything is rendered in memory first; each file is then written atomically (to a temporary
-name in the same folder, flushed, then renamed), so an interrupted run never leaves a
-half-written file that looks whole, and a failed plan writes nothing.
+Everything is rendered in memory first. The files of one result are then written together into
+a temporary sibling directory, flushed, and the directory is moved into place in one step
+(:func:`result_dir`), replacing an earlier result as a whole: an interrupted or failed run
+leaves the earlier result as it was and no partial files, and a new run leaves no stale file of
+an old one. A single file (:func:`atomic_write`) is written to a temporary name and renamed.
 """
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import io
 import json
 import math
 import os
+import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from antiswing.progress import check_interrupt
+from antiswing.errors import AntiswingError
+from antiswing.progress import check_interrupt, signals_blocked
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -26,14 +33,17 @@ if TYPE_CHECKING:
     from antiswing.planning.planner import Plan
 
 __all__ = [
+    "RESULT_FILE_NAMES",
     "TRAJECTORY_COLUMNS",
     "ExportFormat",
     "atomic_write",
     "figure_png",
     "render_outputs",
+    "result_dir",
     "ros_trajectory",
     "trajectory_table",
     "write_outputs",
+    "write_result",
 ]
 
 ExportFormat = Literal["csv", "json", "ros"]
@@ -43,6 +53,159 @@ TRAJECTORY_COLUMNS = (
     "t", "s", "sd", "sdd", "theta", "thetad", "x", "y", "z",
     "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3",
 )  # fmt: skip
+
+
+#: Every file name antiswing writes into a result directory (plan, validate, robustness, report);
+#: with :data:`_RESULT_SUFFIXES` (the ``--mjcf`` and ``--video`` files), what may be replaced.
+RESULT_FILE_NAMES = frozenset(
+    {
+        "metrics.json",
+        "trajectory.csv",
+        "trajectory.json",
+        "trajectory.ros.yaml",
+        "fig7_motion.png",
+        "fig8_learning.png",
+        "fig9_joints.png",
+        "validation.json",
+        "fig10_validation.png",
+        "robustness.json",
+        "robustness.csv",
+        "robustness.png",
+        "report.html",
+    }
+)
+_RESULT_SUFFIXES = (".mp4", ".xml", ".mjcf")
+_RESULT_SUBDIRS = ("validation",)
+
+
+def _foreign_entry(d: Path, depth: int = 0) -> Path | None:
+    """The first entry of ``d`` that antiswing would not have written there, or None."""
+    for entry in sorted(d.iterdir()):
+        if entry.is_symlink():
+            return entry
+        if entry.is_dir():
+            inner = _foreign_entry(entry, depth + 1) if depth < 2 else entry
+            if inner is not None:
+                return inner
+        elif entry.name not in RESULT_FILE_NAMES and entry.suffix not in _RESULT_SUFFIXES:
+            return entry
+    return None
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two directories atomically (Linux ``renameat2(RENAME_EXCHANGE)``); False if the
+    system cannot."""
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError, TypeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    rc = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
+    return bool(rc == 0)
+
+
+def _fsync_dir(d: Path) -> None:
+    fd = os.open(d, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+@contextmanager
+def result_dir(out_dir: str | Path) -> Iterator[Path]:
+    """Write a result directory as a whole: yields a temporary sibling to write into.
+
+    When the block ends normally the temporary directory is flushed and moved into place in one
+    step (an existing ``out_dir`` is atomically exchanged with it where the system allows,
+    else renamed aside first, then deleted); signals are held back meanwhile. If the block
+    raises (or is interrupted), the temporary directory is removed and ``out_dir`` is left as it
+    was.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        The result directory. An existing one is replaced only if it holds nothing but files
+        antiswing writes (:data:`RESULT_FILE_NAMES`, ``*.mp4``, ``*.xml``, ``*.mjcf``), so that
+        ``--out`` cannot wipe a folder of other files.
+
+    Raises
+    ------
+    AntiswingError
+        ``out_dir`` is a file, the file system root, or a directory holding other files.
+    """
+    final = Path(os.path.abspath(out_dir))
+    if not final.name:
+        raise AntiswingError(f"the output directory must not be the root {str(final)!r}")
+    if final.exists() or final.is_symlink():
+        if final.is_symlink() or not final.is_dir():
+            raise AntiswingError(f"output directory {str(out_dir)!r} exists and is not a folder")
+        foreign = _foreign_entry(final)
+        if foreign is not None:
+            raise AntiswingError(
+                f"output directory {str(out_dir)!r} holds {str(foreign.relative_to(final))!r}, "
+                "which antiswing did not write; it replaces a result directory as a whole, so "
+                "give a new or empty directory"
+            )
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=".part", dir=final.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    try:
+        os.chmod(tmp, 0o777 & ~umask)
+        yield tmp
+        check_interrupt()
+        for f in tmp.rglob("*"):
+            if f.is_dir():
+                _fsync_dir(f)
+        _fsync_dir(tmp)
+        with signals_blocked():
+            if final.exists() and _exchange(tmp, final):
+                shutil.rmtree(tmp)  # now the old result
+            else:
+                if final.exists():
+                    old = tmp.with_name(tmp.name[: -len(".part")] + ".old")
+                    os.rename(final, old)
+                    os.rename(tmp, final)
+                    shutil.rmtree(old)
+                else:
+                    os.rename(tmp, final)
+            _fsync_dir(final.parent)
+    except BaseException:
+        with signals_blocked():
+            shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _write_file(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` (inside a :func:`result_dir`), flushed to disk."""
+    check_interrupt()
+    with open(path, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def write_result(files: dict[str, bytes], out_dir: str | Path) -> list[Path]:
+    """Write ``files`` (name -> bytes) as the whole result directory ``out_dir``.
+
+    Names may contain ``/`` for a subdirectory. See :func:`result_dir`: all files or none, an
+    earlier result replaced as a whole.
+
+    Returns
+    -------
+    list of Path
+        The final path of each file, in the order of ``files``.
+    """
+    with result_dir(out_dir) as tmp:
+        for name, data in files.items():
+            p = tmp / name
+            p.parent.mkdir(parents=True, exist_ok=True)
+            _write_file(p, data)
+    final = Path(out_dir)
+    return [final / name for name in files]
 
 
 def atomic_write(path: Path, data: bytes) -> None:
@@ -188,11 +351,8 @@ def render_outputs(
 
 
 def write_outputs(files: dict[str, bytes], out_dir: str | Path) -> list[Path]:
-    """Write rendered files into ``out_dir`` atomically; return their paths."""
-    d = Path(out_dir)
-    paths = []
-    for name, data in files.items():
-        p = d / name
-        atomic_write(p, data)
-        paths.append(p)
-    return paths
+    """Write rendered files as the result directory ``out_dir``; return their paths.
+
+    The same as :func:`write_result`: all files or none, an earlier result replaced as a whole.
+    """
+    return write_result(files, out_dir)

@@ -112,7 +112,8 @@ def _show(v: Any) -> str:
 
 def _unknown(key: str, known: list[str]) -> ScenarioError:
     """An unknown-key error with a "did you mean" suggestion (difflib) or the known keys."""
-    close = difflib.get_close_matches(key, known, n=3, cutoff=0.6)
+    close = difflib.get_close_matches(key, known, n=3, cutoff=0.8)
+    close = close or difflib.get_close_matches(key, known, n=1, cutoff=0.6)
     if not close:  # a misspelt last part: compare it with the last parts of the known keys
         tail = key.rsplit(".", 1)[-1]
         close = [k for k in known if difflib.get_close_matches(tail, [k.rsplit(".", 1)[-1]])]
