@@ -6,6 +6,7 @@ and write nothing into ``--out``.
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -284,7 +285,25 @@ def _files(tmp_path: Path) -> dict[str, Path]:
     slow.write_text('name = "slow"\n[planner]\nmethod = "quintic"\n' + CRANE_TABLE)
     singular = tmp_path / "singular.toml"
     singular.write_text(SINGULAR)
-    return {"bad": bad, "latin": latin, "unknown": unknown, "slow": slow, "singular": singular}
+    misspelt = tmp_path / "misspelt.toml"
+    misspelt.write_text("[planner]\nmetod = 'exact'\n")
+    deep = tmp_path / "deep.toml"
+    deep.write_text("name = " + "[" * 3000 + "1" + "]" * 3000 + "\n")
+    deepcrane = tmp_path / "deepcrane.toml"
+    deepcrane.write_text("crane = " + "{a=" * 50 + "1" + "}" * 50 + "\n")
+    zerojib = tmp_path / "zerojib.toml"  # the TCP on the jib joint's axis
+    zerojib.write_text(CRANE_TABLE.replace("[-2.62, 0.0, 2.24]", "[-0.35, 0.0, 1.99]"))
+    return {
+        "bad": bad,
+        "latin": latin,
+        "unknown": unknown,
+        "slow": slow,
+        "singular": singular,
+        "misspelt": misspelt,
+        "deep": deep,
+        "deepcrane": deepcrane,
+        "zerojib": zerojib,
+    }
 
 
 ERROR_CASES = [
@@ -298,7 +317,27 @@ ERROR_CASES = [
     ("nan", ["{paper}", "--set", "payload.cable_length=nan"], "cable_length must be"),
     ("inf", ["{paper}", "--set", "move.duration=inf"], "move.duration must be"),
     ("negative-cable", ["{paper}", "--set", "payload.cable_length=-1"], "cable_length must be"),
-    ("distance-50", ["{paper}", "--set", "move.distance=50"], "diverged"),
+    # the workspace is checked before planning: not "needs |s''| up to 145.8 m/s^2" (issue 8)
+    ("distance-30", ["{paper}", "--set", "move.distance=30"], "puts the target B outside the"),
+    ("distance-50", ["{paper}", "--set", "move.distance=50"], "outside the workspace"),
+    ("line-leaves", ["{paper}", "--set", "move.direction=[1,1,0]"], "line from A to B leaves"),
+    ("misspelt-key", ["{paper}", "--set", "payload.cable_lenght=2"], "did you mean"),
+    ("misspelt-in-file", ["{misspelt}"], "did you mean 'planner.method'?"),
+    ("deep-toml", ["{deep}"], "nests tables or arrays too deeply"),
+    ("deep-crane-table", ["{deepcrane}"], "more than 8 levels deep"),
+    ("deep-set", ["{paper}", "--set", "crane=" + "[" * 3000 + "]" * 3000], "levels deep"),
+    ("zero-jib", ["{zerojib}"], "the jib (joint 3 to the TCP) is 0 m long"),
+    ("crane-name", ["{paper}", "--set", 'crane.name="a<b"'], "crane.name must be"),
+    ("both-forms", ["{paper}", "--set", "crane.tcp=[0,0,1]"], "either lengths or w, p, tcp"),
+    ("short-lengths", ["{paper}", "--set", "crane.lengths=[1,2,3]"], "crane.lengths must be"),
+    ("zero-jib-lengths", ["{paper}", "--set", "crane.lengths=[0,1,1,0,0]"], "jib l4 > 0"),
+    ("joint-names", ["{paper}", "--set", 'crane.joint_names=["a","a","b"]'], "joint_names"),
+    ("crane-speed", ["{paper}", "--set", "crane.qd_max_deg_s=[5,5,5]"], "limit 5.00 deg/s"),
+    (
+        "crane-range",
+        ["{paper}", "--method", "quintic", "--set", "crane.q_max_deg=[180,60.5,160]"],
+        "boom",
+    ),
     (
         "unreachable",
         ["{paper}", "--method", "exact", "--set", "move.distance=50", "--set", "move.duration=100"],
@@ -425,3 +464,341 @@ def test_validate_refuses_a_directory_for_mjcf_and_writes_nothing(
     assert code == 2
     assert "directory" in capsys.readouterr().err
     assert not out.exists()
+
+
+# ----------------------------------------------------------------------------------------------
+# --help, for the program and every subcommand (issue 8, user 1)
+# ----------------------------------------------------------------------------------------------
+
+
+def _subcommands() -> list[str]:
+    from antiswing.cli import build_parser
+
+    parser = build_parser()
+    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    assert len(subs) == 1
+    return sorted(subs[0].choices)
+
+
+def test_every_subcommand_is_covered_by_the_help_test() -> None:
+    assert {"fk", "ik", "plan", "robustness", "validate", "report"} <= set(_subcommands())
+
+
+@pytest.mark.parametrize("flag", ["--help", "-h"])
+@pytest.mark.parametrize("command", [None, *_subcommands()])
+def test_help_prints_usage_and_exits_0(
+    command: str | None, flag: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as info:
+        main([flag] if command is None else [command, flag])
+    assert info.value.code == 0
+    out, err = capsys.readouterr()
+    assert out.startswith("usage: antiswing")
+    assert err == ""
+
+
+# ----------------------------------------------------------------------------------------------
+# Real cranes: crane.lengths, --crane FILE, --set crane.*, crane.joint_names (issue 8, user 2)
+# ----------------------------------------------------------------------------------------------
+
+LENGTHS_CRANE = """
+[crane]
+name = "yard-crane"
+lengths = [0.35, 0.83, 1.16, 0.25, 2.27]
+q_min_deg = [-180.0, -90.0, -160.0]
+q_max_deg = [180.0, 110.0, 160.0]
+qd_max_deg_s = [120.0, 120.0, 120.0]
+qdd_max_deg_s2 = [600.0, 600.0, 600.0]
+joint_names = ["swing", "main_boom", "knuckle_jib"]
+"""
+
+
+def test_crane_by_lengths_is_the_screw_form_crane(tmp_path: Path) -> None:
+    from antiswing.planning.scenario import load_scenario
+
+    by_lengths = tmp_path / "lengths.toml"
+    by_lengths.write_text(LENGTHS_CRANE)
+    by_screws = tmp_path / "screws.toml"
+    by_screws.write_text(CRANE_TABLE.replace("[1.0, 1.0, 1.0]", "[120.0, 120.0, 120.0]"))
+    a, b = load_scenario(by_lengths).crane, load_scenario(by_screws).crane
+    assert a.name == "yard-crane"
+    assert a.joint_names == ("swing", "main_boom", "knuckle_jib")
+    np.testing.assert_allclose(a.Slist, b.Slist, atol=1e-12)
+    np.testing.assert_allclose(a.M, b.M, atol=1e-12)
+    for key in ("q_min", "q_max", "qd_max", "qdd_max"):
+        np.testing.assert_allclose(getattr(a, key), getattr(b, key), atol=1e-12)
+
+
+def test_fk_and_ik_take_a_crane_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    table = tmp_path / "table.toml"  # a crane table on its own
+    table.write_text(LENGTHS_CRANE.replace("[crane]\n", ""))
+    scen = tmp_path / "scen.toml"  # a scenario with a crane table
+    scen.write_text(LENGTHS_CRANE.replace("0.35, 0.83", "0.5, 1.0"))
+    preset = tmp_path / "preset.toml"  # a scenario naming a preset
+    preset.write_text('crane = "offshore"\n')
+    expected = {
+        table: tcp_position(paper_crane(), np.radians([10.0, 20.0, 30.0])),
+        scen: None,
+        preset: None,
+    }
+    rs = {}
+    for path, want in expected.items():
+        code, out, err = run(["fk", "--crane", str(path), "--q-deg", "10", "20", "30"], capsys)
+        assert code == 0, err
+        rs[path] = np.array(json.loads(out)["r"])
+        if want is not None:
+            np.testing.assert_allclose(rs[path], want, atol=1e-12)
+        code, out, err = run(
+            ["ik", "--crane", str(path), "--r", *map(repr, rs[path].tolist())], capsys
+        )
+        assert code == 0, err
+        np.testing.assert_allclose(json.loads(out)["q_deg"], [10.0, 20.0, 30.0], atol=1e-9)
+    assert np.linalg.norm(rs[preset]) > 10.0  # the offshore crane
+    assert not np.allclose(rs[scen], rs[table])
+    code, _, err = run(["fk", "--crane", str(tmp_path / "nope.toml"), "--q-deg", "0"], capsys)
+    assert code == 2
+    assert "does not exist" in err
+
+
+def test_set_crane_keys_on_a_preset(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "o"
+    argv = ["plan", PAPER, "--method", "exact", "--no-figures", "--format", "ros", "--out"]
+    argv += [str(out), "--quiet", "--set", 'crane.joint_names=["s","b","j"]']
+    argv += ["--set", "crane.qd_max_deg_s=[70,70,70]", "--set", "crane.q_max_deg=[180,100,160]"]
+    code, _, err = run(argv, capsys)
+    assert code == 0, err
+    doc = yaml.safe_load((out / "trajectory.ros.yaml").read_text())
+    assert doc["joint_names"] == ["s", "b", "j"]
+    # the limit was applied: the same move breaks a 50 deg/s speed limit
+    code, _, err = run([*argv, "--set", "crane.qd_max_deg_s=[50,50,50]"], capsys)
+    assert code == 2
+    assert "above its limit 50.00 deg/s" in err
+
+
+# ----------------------------------------------------------------------------------------------
+# ik: only branches within the joint ranges, angles wrapped into them (issue 8, adversarial 5)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_ik_refuses_when_no_branch_is_within_the_ranges(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code, out, err = run(["ik", "--r", "0", "0", "2.24"], capsys)
+    assert code == 2
+    assert out == ""
+    assert len(err.splitlines()) == 1
+    assert "no IK branch" in err
+    assert "boom = 135.4 deg (range [-90, 110])" in err
+
+
+def test_ik_wraps_into_the_joint_range(capsys: pytest.CaptureFixture[str]) -> None:
+    r = tcp_position(paper_crane(), np.radians([135.0, 30.0, -40.0]))
+    argv = ["ik", "--r", *map(repr, r.tolist()), "--near-deg", "1e6", "0", "0"]
+    code, out, err = run(argv, capsys)
+    assert code == 0, err
+    q = np.array(json.loads(out)["q_deg"])
+    np.testing.assert_allclose(q, [135.0, 30.0, -40.0], atol=1e-9)  # not 1000035 deg
+
+
+# ----------------------------------------------------------------------------------------------
+# plan --strict (issue 8, user 3)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_strict_exits_3_on_a_missed_objective(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "o"
+    base = ["plan", PAPER, "--no-figures", "--out", str(out), "--strict"]
+    code, text, _ = run([*base, "--method", "paper"], capsys)  # the paper's case misses it
+    assert code == 3
+    assert "misses the control objective" in text
+    assert (out / "metrics.json").exists()  # written all the same
+    assert run([*base, "--method", "exact"], capsys)[0] == 0
+    assert run([*base[:-1], "--method", "paper"], capsys)[0] == 0  # without --strict
+
+
+# ----------------------------------------------------------------------------------------------
+# Result directories: own default place, replaced as a whole, every file named (issue 8, user 5)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_default_places_do_not_collide(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, text, err = run(["plan", PAPER, "--method", "exact"], capsys)
+    assert code == 0, err
+    exact = tmp_path / "out" / "paper" / "exact"
+    names = sorted(p.name for p in exact.iterdir())
+    assert names == sorted(
+        [
+            "metrics.json",
+            "trajectory.csv",
+            "fig7_motion.png",
+            "fig8_learning.png",
+            "fig9_joints.png",
+        ]
+    )
+    last = text.strip().splitlines()[-1]
+    assert last.startswith(f"wrote {Path('out/paper/exact')}/: ")
+    assert sorted(last.split(": ", 1)[1].split(", ")) == names  # every file, by name
+    assert run(["plan", PAPER, "--method", "zv", "--quiet"], capsys)[0] == 0
+    assert (tmp_path / "out" / "paper" / "zv" / "metrics.json").exists()
+    assert json.loads((exact / "metrics.json").read_text())["method"] == "exact"
+    # a second run with fewer files leaves none of the first run's
+    assert run(["plan", PAPER, "--method", "exact", "--no-figures", "--quiet"], capsys)[0] == 0
+    assert sorted(p.name for p in exact.iterdir()) == ["metrics.json", "trajectory.csv"]
+    assert sorted(p.name for p in (tmp_path / "out" / "paper").iterdir()) == ["exact", "zv"]
+
+
+def test_out_names_the_result_directory_and_refuses_foreign_files(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep me")
+    code, _, err = run(["plan", PAPER, "--method", "exact", "--out", str(mine)], capsys)
+    assert code == 2
+    assert "notes.txt" in err
+    assert "did not write" in err
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+    assert [p.name for p in tmp_path.iterdir()] == ["mine"]  # no temporary left
+
+
+def test_a_failure_after_the_first_file_leaves_the_old_result(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from antiswing.outputs import export
+
+    out = tmp_path / "o"
+    argv = ["plan", PAPER, "--method", "exact", "--no-figures", "--out", str(out), "--quiet"]
+    assert run(argv, capsys)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    real = export._write_file
+    for failure in (OSError(28, "No space left on device"), KeyboardInterrupt()):
+        calls: list[Path] = []
+
+        def failing(
+            path: Path, data: bytes, failure: BaseException = failure, calls: list[Path] = calls
+        ) -> None:
+            calls.append(path)
+            if len(calls) == 2:  # after the first file
+                raise failure
+            real(path, data)
+
+        monkeypatch.setattr(export, "_write_file", failing)
+        code, _, err = run([*argv[:-1], "--format", "csv", "json"], capsys)
+        assert len(calls) == 2
+        assert code == (2 if isinstance(failure, OSError) else 130)
+        assert len(err.splitlines()) == 1
+        assert "No space left" in err or "no partial files were left" in err
+        assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+        assert [p.name for p in tmp_path.iterdir()] == ["o"]  # no temporary left
+
+
+def test_validate_writes_the_mjcf_under_out(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "val"
+    argv = ["validate", PAPER, "--method", "exact", "--out", str(out), "--mjcf", "crane.xml"]
+    code, text, err = run(argv, capsys)
+    assert code == 0, err
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["crane.xml", "fig10_validation.png", "validation.json"]
+    assert (out / "crane.xml").read_text().lstrip().startswith("<mujoco")
+    assert sorted(text.strip().splitlines()[-1].split(": ", 1)[1].split(", ")) == names
+    assert [p.name for p in tmp_path.iterdir()] == ["val"]
+
+
+# ----------------------------------------------------------------------------------------------
+# robustness: methods, error range, a table with a title and units (issue 8, user 4 and 8)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_robustness_methods_and_error_range(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "rob"
+    argv = ["robustness", PAPER, "--out", str(out), "--methods", "robust", "zv"]
+    code, text, err = run([*argv, "--errors-pct", "-10:10:3"], capsys)
+    assert code == 0, err
+    doc = json.loads((out / "robustness.json").read_text())
+    assert doc["errors_pct"] == [-10.0, 0.0, 10.0]
+    assert list(doc["residual_swing_deg"]) == ["robust", "zv"]
+    assert doc["durations_s"]["robust"] == pytest.approx(3.061, abs=1e-3)
+    assert doc["durations_s"]["zv"] == 3.0
+    assert "shortest feasible duration" in doc["notes"]["robust"]
+    lines = text.splitlines()
+    assert lines[0].startswith("Residual swing (deg)")
+    assert "robust*" in lines[1]
+    assert "error %" in lines[1]
+    assert any(line.startswith("* robust: planned at its shortest feasible") for line in lines)
+    code, _, _ = run([*argv, "--errors-pct", "-10,0,10"], capsys)
+    assert code == 0
+    for bad in ("-10:10", "20:-20:3", "-10:10:0", "-150:0:3", "a,b", "-10:10:100000"):
+        code, _, err = run([*argv, "--errors-pct", bad], capsys)
+        assert code == 2, bad
+        assert "--errors-pct takes LO:HI:N" in err
+
+
+# ----------------------------------------------------------------------------------------------
+# Messages: long values shortened (issue 8, adversarial 4)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_a_huge_value_is_shortened_in_the_message(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    big = tmp_path / "big.toml"
+    big.write_text("[move]\ndistance = [" + "1," * 1_000_000 + "1]\n")
+    out = tmp_path / "out"
+    code, _, err = run(["plan", str(big), "--out", str(out)], capsys)
+    assert_clean_failure(code, err, out)
+    assert "move.distance must be" in err
+    assert len(err) < 400
+    assert "..." in err
+
+
+def test_degenerate_crane_gives_no_numpy_warning(tmp_path: Path) -> None:
+    """Run as a process: pytest turns warnings into errors, a user sees them printed."""
+    scen = tmp_path / "zero.toml"
+    scen.write_text(CRANE_TABLE.replace("[-2.62, 0.0, 2.24]", "[-0.35, 0.0, 1.99]"))
+    env = os.environ | {"PYTHONPATH": str(REPO / "src"), "MPLBACKEND": "Agg"}
+    plan_argv = ["plan", str(scen), "--out", str(tmp_path / "o")]
+    for argv in (plan_argv, ["fk", "--crane", str(scen), "--q-deg", "0", "0", "0"]):
+        proc = subprocess.run(
+            [sys.executable, "-m", "antiswing", *argv],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=120,
+            check=False,
+        )
+        assert proc.returncode == 2, proc.stderr
+        assert proc.stderr.count("\n") == 1, proc.stderr
+        assert "Warning" not in proc.stderr
+
+
+# ----------------------------------------------------------------------------------------------
+# The package API (issue 8, user 9)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_import_antiswing_exposes_the_api_without_mujoco() -> None:
+    code = (
+        "import sys, antiswing\n"
+        "assert 'mujoco' not in sys.modules and 'numpy' not in sys.modules\n"
+        "v = antiswing.validate\n"
+        "assert 'mujoco' not in sys.modules, 'validate imported mujoco'\n"
+        "sc = antiswing.scenario_from_dict({'planner': {'method': 'exact'}}, name='api')\n"
+        "p = antiswing.plan(sc)\n"
+        "assert p.success and antiswing.load_scenario and v\n"
+        "print(sorted(set(antiswing.__all__) - set(dir(antiswing))))\n"
+    )
+    env = os.environ | {"PYTHONPATH": str(REPO / "src")}
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"

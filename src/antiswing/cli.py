@@ -449,6 +449,20 @@ def _interrupted(e: BaseException) -> int:
     return EXIT_INTERRUPTED if signum == signal.SIGINT else 128 + signum
 
 
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--errors-pct -20:20:9`` as ``--errors-pct=-20:20:9`` (argparse would take the value,
+    which starts with ``-`` but is not a number, for an option)."""
+    out: list[str] = []
+    it = iter(argv)
+    for a in it:
+        if a == "--errors-pct":
+            nxt = next(it, None)
+            out.append(a if nxt is None else f"{a}={nxt}")
+        else:
+            out.append(a)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit code.
 
@@ -460,7 +474,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         with immediate_interrupts():  # start-up: imports, parsing
             parser = build_parser()
-            args = parser.parse_args(argv)
+            args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
         with deferred_interrupts():
             code: int = args.func(args)
     except (ValueError, OSError) as e:  # AntiswingError is a ValueError

@@ -26,10 +26,12 @@ def result() -> RobustnessResult:
 
 def test_grid_is_minus_to_plus_twenty_percent_for_every_method(result: RobustnessResult) -> None:
     np.testing.assert_allclose(result.errors_pct, np.linspace(-20.0, 20.0, 9))
-    # robust cannot plan the paper's 3 s (it needs 3.061 s): left out, with the reason
-    assert list(result.residual_swing_deg) == [m for m in METHODS if m != "robust"]
-    assert list(result.failed) == ["robust"]
-    assert "shortest feasible duration is 3.06" in result.failed["robust"]
+    # robust cannot plan the paper's 3 s: planned at its shortest feasible 3.061 s, and said so
+    assert list(result.residual_swing_deg) == list(METHODS)
+    assert result.failed == {}
+    assert result.durations_s == {m: 3.0 for m in METHODS if m != "robust"} | {"robust": 3.061}
+    assert list(result.notes) == ["robust"]
+    assert "planned at its shortest feasible duration, 3.061 s" in result.notes["robust"]
     for m in result.residual_swing_deg:
         vals = result.residual_swing_deg[m]
         assert vals.shape == (9,)
@@ -104,9 +106,30 @@ def test_custom_errors_and_methods_and_progress() -> None:
     assert doc["errors_pct"] == [-10.0, 0.0, 10.0]
     assert len(doc["residual_swing_deg"]["exact"]) == 3
     table = res.table().splitlines()
-    assert len(table) == 4
-    assert "quintic" in table[0]
-    assert "exact" in table[0]
+    assert len(table) == 5
+    assert table[0].startswith("Residual swing (deg)")  # a title with the units
+    assert "1 m cable" in table[0]
+    assert "error %" in table[1]
+    assert "quintic" in table[1]
+    assert "exact" in table[1]
+    assert doc["notes"] == {}
+
+
+def test_robust_at_its_shortest_duration_is_the_plan_at_that_duration(
+    result: RobustnessResult,
+) -> None:
+    """The robust column is the replay of the robust plan of a 3.061 s move (not of 3 s)."""
+    sc = load_scenario(PAPER, ["move.duration=3.061"])
+    lp = plan_line(sc.line_problem(), "robust")
+    for i, e in enumerate(result.errors_pct):
+        got = math.degrees(replay_residual_swing(lp, 1.0 + e / 100.0))
+        assert result.residual_swing_deg["robust"][i] == pytest.approx(got, rel=1e-12)
+    # robust is the flattest across the errors of the methods that cancel the nominal swing
+    spread = {m: float(np.ptp(v)) for m, v in result.residual_swing_deg.items()}
+    assert spread["robust"] < spread["exact"]
+    table = result.table()
+    assert "robust*" in table
+    assert "* robust: planned at its shortest feasible duration, 3.061 s" in table
 
 
 @pytest.mark.parametrize("errs", [[], [-100.0], [math.nan], [[1.0, 2.0]]])
