@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -38,3 +39,72 @@ def test_ctrl_c_leaves_no_traceback_and_no_files(command: str, tmp_path: Path) -
     assert "interrupted" in err
     leftovers = list(out.rglob("*")) if out.exists() else []
     assert leftovers == []
+
+
+ENV = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": str(PAPER.parents[1] / "src")}
+
+
+def _wait_for(pred: Callable[[], bool], proc: subprocess.Popen[str], timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and proc.poll() is None:
+        if pred():
+            return True
+        time.sleep(0.002)
+    return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
+def test_sigterm_and_sighup_mid_write_leave_the_old_result(sig: int, tmp_path: Path) -> None:
+    """The signal arrives while the files are being written (their temporary directory
+    exists): the earlier result stays as it was, no temporary is left, one line, 128 + sig."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "metrics.json").write_text('{"earlier": true}\n')
+    # large files: 120 s at 2000 Hz, CSV and JSON (~150 MB), so that writing takes a while
+    args = [sys.executable, "-m", "antiswing", "plan", str(PAPER), "--out", str(out)]
+    args += ["--method", "exact", "--no-figures", "--format", "csv", "json"]
+    args += ["--set", "move.duration=120", "--set", "output.rate_hz=2000"]
+    args += ["--set", "payload.cable_length=5"]
+    with subprocess.Popen(
+        args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV
+    ) as proc:
+        writing = _wait_for(lambda: any(tmp_path.glob(".out.*.part")), proc, 240)
+        assert writing, "the command ended before it wrote"
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + sig, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines() == [
+        f"antiswing: interrupted by {signal.Signals(sig).name}; no partial files were left"
+    ]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no temporary directory
+    assert [p.name for p in out.iterdir()] == ["metrics.json"]
+    assert (out / "metrics.json").read_text() == '{"earlier": true}\n'
+
+
+def test_ctrl_c_during_start_up_prints_one_line(tmp_path: Path) -> None:
+    """SIGINT while the command still imports numpy (seen in the process's memory maps)."""
+    maps = Path("/proc/self/maps")
+    if not maps.exists():
+        pytest.skip("needs /proc (Linux)")
+    out = tmp_path / "out"
+    args = [sys.executable, "-m", "antiswing", "plan", str(PAPER), "--out", str(out)]
+    with subprocess.Popen(
+        args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV
+    ) as proc:
+        proc_maps = Path(f"/proc/{proc.pid}/maps")
+
+        def has_numpy() -> bool:
+            try:
+                return "numpy" in proc_maps.read_text()
+            except OSError:  # the process just ended
+                return False
+
+        importing = _wait_for(has_numpy, proc, 60)
+        assert importing, "the command ended before it imported numpy"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines() == ["antiswing: interrupted; no partial files were left"]
+    assert not out.exists()
