@@ -172,3 +172,22 @@ def test_knuckle_boom_allows_zero_offsets() -> None:
     np.testing.assert_allclose(tcp_position(c, [0.0, 0.0, 0.0]), [-1.0, 0.0, 1.0])
     with pytest.raises(ValueError, match="q_min must be smaller"):
         knuckle_boom("x", 0.1, 1.0, 1.0, 0.1, 1.0, **{**_LIMITS, "q_max_deg": (-180.0, 0.0, 0.0)})
+
+
+def test_preset_tables_describe_the_presets() -> None:
+    """The crane table of each preset (what ``--set crane.KEY`` starts from) builds the
+    preset, through the scenario loader's crane parser."""
+    from antiswing.models.cranes import PRESET_TABLES, preset_table
+    from antiswing.planning.scenario import crane_from_value
+
+    assert sorted(PRESET_TABLES) == sorted(PRESETS)
+    for name in PRESETS:
+        table = preset_table(name)
+        table["lengths"][0] = 99.0  # a copy: the preset is untouched
+        a, b = crane_from_value(preset_table(name)), get_crane(name)
+        assert a.name == b.name == name
+        assert a.joint_names == b.joint_names
+        for key in ("Slist", "M", "q_min", "q_max", "qd_max", "qdd_max", "link_points"):
+            np.testing.assert_allclose(getattr(a, key), getattr(b, key), atol=0)
+    with pytest.raises(ScenarioError, match="known presets: offshore, paper"):
+        preset_table("crawler")

@@ -911,3 +911,50 @@ def test_fused_joint_rates_match_the_vectorised_jacobian_and_jdot() -> None:
     np.testing.assert_allclose(np.einsum("nij,nj->ni", J, jt.qd), v, atol=1e-10)
     acc = np.einsum("nij,nj->ni", J, jt.qdd) + jdot_qdot(PAPER, jt.q, jt.qd)
     np.testing.assert_allclose(acc, a, atol=1e-9)
+
+
+# ----------------------------------------------------------------------------------------------
+# ik keeps to the joint ranges; ik_all gives every branch (issue 8, adversarial 5)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_ik_refuses_a_target_reached_only_outside_the_ranges() -> None:
+    """(0, 0, 2.24) is reachable, but every branch needs the boom beyond [-90, 110] deg."""
+    r = np.array([0.0, 0.0, 2.24])
+    sols = ik_all(PAPER, r).q[:, 0]
+    reach = np.all(np.isfinite(sols), axis=1)
+    assert reach.any()
+    np.testing.assert_allclose(
+        tcp_position(PAPER, sols[reach]), np.tile(r, (reach.sum(), 1)), atol=1e-9
+    )
+    boom = np.degrees(sols[reach, 1])
+    assert np.all((boom < -90.0) | (boom > 110.0))
+    assert np.any(np.isclose(boom, 135.403, atol=1e-3))  # ik_all is unchanged: every branch
+    with pytest.raises(LimitViolationError, match=r"no IK branch .* boom = 135\.4 deg"):
+        ik(PAPER, r)
+    q = ik(PAPER, r, within_limits=False)  # the old behaviour, on request
+    np.testing.assert_allclose(tcp_position(PAPER, q), r, atol=1e-9)
+
+
+def _within(crane: Crane, q: Arr) -> bool:
+    return bool(np.all(q >= crane.q_min - 1e-9) and np.all(q <= crane.q_max + 1e-9))
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    crane=st.sampled_from([PAPER, OFFSHORE]),
+    u=st.lists(st.floats(0.0, 1.0), min_size=3, max_size=3),
+    near=st.lists(st.floats(-1e3, 1e3), min_size=3, max_size=3),
+)
+def test_ik_answers_within_the_ranges_for_any_q_near(
+    crane: Crane, u: list[float], near: list[float]
+) -> None:
+    """For q drawn within the ranges, ik(fk(q)) is within the ranges and reaches the target,
+    whatever q_near (even 1e3 rad away: no unwrapped angles); with q_near = q it is q."""
+    q = crane.q_min + np.array(u) * (crane.q_max - crane.q_min)
+    r = tcp_position(crane, q)
+    assume(np.hypot(r[0], r[1]) > 1e-3)  # off the slew axis, where q1 is undefined
+    got = ik(crane, r, q_near=near)
+    assert _within(crane, got)
+    np.testing.assert_allclose(tcp_position(crane, got), r, atol=1e-8)
+    np.testing.assert_allclose(ik(crane, r, q_near=q), q, atol=1e-8)

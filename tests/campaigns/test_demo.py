@@ -1,0 +1,35 @@
+"""The demo plans every method; one that needs a longer move is planned at its shortest
+feasible duration and said so (issue 8, user 4)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from antiswing.campaigns.demo import comparison_table, plan_every_method
+from antiswing.planning.planner import METHODS, plan
+from antiswing.planning.scenario import load_scenario
+
+PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
+
+
+def test_robust_is_planned_at_its_shortest_feasible_duration() -> None:
+    every = plan_every_method(load_scenario(PAPER))
+    assert [p.method for p in every.plans] == list(METHODS)
+    assert every.failed == {}
+    durations = {p.method: p.scenario.duration for p in every.plans}
+    assert durations == {m: 3.0 for m in METHODS if m != "robust"} | {"robust": 3.061}
+    assert list(every.notes) == ["robust"]
+    assert "shortest feasible duration, 3.061 s" in every.notes["robust"]
+    assert "too short" in every.notes["robust"]
+    robust = every.plans[-1]
+    assert robust.success  # it meets the objective at that duration
+    # it is the plan of the 3.061 s move
+    again = plan(load_scenario(PAPER, ["move.duration=3.061"]), "robust")
+    assert robust.metrics.residual_swing_deg == pytest.approx(again.metrics.residual_swing_deg)
+    table = comparison_table(every.plans, every.notes).splitlines()
+    assert "T_f s" in table[0]
+    assert table[-2].startswith("robust*")
+    assert " 3.061 " in table[-2]
+    assert table[-1].startswith("* robust: planned at its shortest feasible duration")
