@@ -55,8 +55,8 @@ def _wait_for(pred: Callable[[], bool], proc: subprocess.Popen[str], timeout: fl
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
 def test_sigterm_and_sighup_mid_write_leave_the_old_result(sig: int, tmp_path: Path) -> None:
-    """The signal arrives while the files are being written (their temporary directory
-    exists): the earlier result stays as it was, no temporary is left, one line, 128 + sig."""
+    """The signal arrives while the files are being written (a temporary ``*.part`` exists):
+    the earlier result stays as it was, no temporary is left, one line, exit 128 + sig."""
     out = tmp_path / "out"
     out.mkdir()
     (out / "metrics.json").write_text('{"earlier": true}\n')
@@ -68,7 +68,14 @@ def test_sigterm_and_sighup_mid_write_leave_the_old_result(sig: int, tmp_path: P
     with subprocess.Popen(
         args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV
     ) as proc:
-        writing = _wait_for(lambda: any(tmp_path.glob(".out.*.part")), proc, 240)
+
+        def writing_started() -> bool:  # a temporary file or directory (*.part) exists
+            try:
+                return any(p.name.endswith(".part") for p in tmp_path.rglob(".*"))
+            except OSError:  # it vanished while listed
+                return False
+
+        writing = _wait_for(writing_started, proc, 240)
         assert writing, "the command ended before it wrote"
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=120)
