@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 
 from antiswing.cli import main
 from antiswing.errors import AntiswingError
+from antiswing.models.cranes import preset_table
 from antiswing.planning.scenario import scenario_from_dict
 
 LOADER_CASES = 6000
@@ -59,7 +60,18 @@ KEYS = [
     ("output", "rate_hz"),
     ("bogus",),
     ("move", "bogus"),
+    # crane table keys: they mutate the table of BASE_TABLE (a string crane has no keys)
+    ("crane", "name"),
+    ("crane", "lengths"),
+    ("crane", "q_min_deg"),
+    ("crane", "q_max_deg"),
+    ("crane", "qd_max_deg_s"),
+    ("crane", "joint_names"),
+    ("crane", "w"),
+    ("crane", "tcp"),
 ]
+#: BASE with the paper crane as a table (lengths form), for the crane.* mutations.
+BASE_TABLE: dict[str, Any] = BASE | {"crane": preset_table("paper")}
 
 special = st.sampled_from(
     [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e308, -1e308, 1e-300, 0, -5, 10**30]
@@ -82,6 +94,15 @@ values = st.one_of(
     st.lists(scalars, max_size=4),
     st.dictionaries(st.text(max_size=6), scalars, max_size=3),
     st.none(),
+    # nested arrays and tables, some deeper than the loader's limit of 8 levels
+    st.recursive(
+        numbers,
+        lambda inner: st.one_of(
+            st.lists(inner, min_size=1, max_size=2),
+            st.dictionaries(st.sampled_from(["a", "w"]), inner, min_size=1, max_size=1),
+        ),
+        max_leaves=12,
+    ),
 )
 mutation = st.tuples(st.sampled_from(KEYS), values, st.booleans())
 
@@ -146,10 +167,10 @@ def test_fuzz_scenario_loader(capsys: pytest.CaptureFixture[str]) -> None:
         database=None,
         suppress_health_check=list(HealthCheck),
     )
-    @given(st.lists(mutation, max_size=5))
-    def run(muts: list[tuple[tuple[str, ...], Any, bool]]) -> None:
+    @given(st.sampled_from([BASE, BASE_TABLE]), st.lists(mutation, max_size=5))
+    def run(base: dict[str, Any], muts: list[tuple[tuple[str, ...], Any, bool]]) -> None:
         tally.cases += 1
-        data = _mutate(BASE, muts)
+        data = _mutate(base, muts)
         try:
             sc = scenario_from_dict(data)
         except AntiswingError as e:
@@ -229,7 +250,9 @@ argument = st.one_of(
         ["--crane", "paper", "offshore", "--q-deg", "--r", "--near-deg", "--set", "--out",
          "--method", "exact", "zv", "--format", "csv", "json", "ros", "--no-figures", "--quiet",
          "-50", "60", "-60", "1e309", "nan", "inf", "-", "--", "=", "move.distance=1e9",
-         "payload.cable_length=-1", "planner.method=paper", "move.duration=0"]
+         "payload.cable_length=-1", "planner.method=paper", "move.duration=0",
+         "--strict", "--methods", "--errors-pct", "-20:20:9", "crane.lengths=[1,2,3,4,5]",
+         "crane.qd_max_deg_s=[1,1,1]", 'crane.name="x<y"', "crane.joint_names=[1,2]"]
     ),
     st.text(max_size=8),
     st.floats(allow_nan=True).map(repr),
@@ -288,6 +311,8 @@ def test_fuzz_cli(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
                 tally.crashes.append(f"stderr not one line for {argv!r}: {err!r}")
             if out_dir.exists() and any(out_dir.iterdir()):
                 tally.crashes.append(f"files written on error for {argv!r}")
+        elif code == 3 and cmd == "plan" and "--strict" in argv:
+            tally.ok += 1  # written, but the objective missed
         else:
             tally.crashes.append(f"exit code {code} for {argv!r}: {err!r}")
 
