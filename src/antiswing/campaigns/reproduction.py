@@ -88,7 +88,11 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
     rho_c, out_c, _, _ = _line_reach((-3.0, 6.0, 0.0))
     try:
         q_b_printed = _fmt(
-            np.degrees(ik(crane, r_a + np.array([3.0, 6.0, 0.0]) / math.sqrt(5), q_a)), 2
+            # the branch nearest q_A, whatever the joint ranges (its boom is out of range)
+            np.degrees(
+                ik(crane, r_a + np.array([3.0, 6.0, 0.0]) / math.sqrt(5), q_a, within_limits=False)
+            ),
+            2,
         )
     except AntiswingError as e:
         q_b_printed = f"unreachable ({e})"
