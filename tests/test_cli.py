@@ -326,6 +326,7 @@ ERROR_CASES = [
     ("deep-toml", ["{deep}"], "nests tables or arrays too deeply"),
     ("deep-crane-table", ["{deepcrane}"], "more than 8 levels deep"),
     ("deep-set", ["{paper}", "--set", "crane=" + "[" * 3000 + "]" * 3000], "levels deep"),
+    ("deep-set-key", ["{paper}", "--set", ".".join(["a"] * 3000) + "=1"], "unknown key 'a.a"),
     ("zero-jib", ["{zerojib}"], "the jib (joint 3 to the TCP) is 0 m long"),
     ("crane-name", ["{paper}", "--set", 'crane.name="a<b"'], "crane.name must be"),
     ("both-forms", ["{paper}", "--set", "crane.tcp=[0,0,1]"], "either lengths or w, p, tcp"),

@@ -1,6 +1,5 @@
 """Tests of antiswing.outputs.export: the trajectory table, ROS 2 message, in-memory rendering,
-atomic
-writes."""
+atomic writes and result directories written as a whole."""
 
 from __future__ import annotations
 
@@ -144,3 +143,58 @@ def test_failed_atomic_write_leaves_nothing(tmp_path: Path) -> None:
     with pytest.raises(TypeError):
         atomic_write(target, "not bytes")  # type: ignore[arg-type]
     assert list(tmp_path.iterdir()) == []
+
+
+# ----------------------------------------------------------------------------------------------
+# A result directory is written as a whole (issue 8, user 5 and adversarial 2)
+# ----------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("exchange", [True, False], ids=["renameat2", "two-renames"])
+def test_write_result_replaces_the_directory_as_a_whole(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, exchange: bool
+) -> None:
+    from antiswing.outputs import export
+
+    if not exchange:  # the fallback where the system cannot exchange two directories
+        monkeypatch.setattr(export, "_exchange", lambda a, b: False)
+    out = tmp_path / "res"
+    export.write_result({"metrics.json": b"1", "validation/validation.json": b"v"}, out)
+    export.write_result({"metrics.json": b"2", "trajectory.csv": b"t"}, out)
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "trajectory.csv"]
+    assert (out / "metrics.json").read_bytes() == b"2"
+    assert [p.name for p in tmp_path.iterdir()] == ["res"]  # no temporary, no old copy
+
+
+def test_result_dir_keeps_the_old_result_on_a_failure(tmp_path: Path) -> None:
+    from antiswing.outputs.export import result_dir, write_result
+
+    out = tmp_path / "res"
+    write_result({"metrics.json": b"old"}, out)
+
+    def fail_midway() -> None:
+        with result_dir(out) as tmp:
+            (tmp / "metrics.json").write_bytes(b"new")
+            raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError, match="boom"):
+        fail_midway()
+    assert [p.name for p in tmp_path.iterdir()] == ["res"]
+    assert (out / "metrics.json").read_bytes() == b"old"
+
+
+def test_result_dir_refuses_what_is_not_a_result(tmp_path: Path) -> None:
+    from antiswing.errors import AntiswingError
+    from antiswing.outputs.export import write_result
+
+    (tmp_path / "a-file").write_text("x")
+    with pytest.raises(AntiswingError, match="is not a folder"):
+        write_result({"metrics.json": b"1"}, tmp_path / "a-file")
+    (tmp_path / "src" / "deep").mkdir(parents=True)
+    (tmp_path / "src" / "deep" / "code.py").write_text("x")
+    with pytest.raises(AntiswingError, match=r"holds 'deep/code.py', which antiswing did not"):
+        write_result({"metrics.json": b"1"}, tmp_path / "src")
+    with pytest.raises(AntiswingError, match="root"):
+        write_result({"metrics.json": b"1"}, "/")
+    assert (tmp_path / "src" / "deep" / "code.py").read_text() == "x"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "src"]

@@ -10,7 +10,6 @@ an old one. A single file (:func:`atomic_write`) is written to a temporary name 
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import io
 import json
 import math
@@ -95,10 +94,8 @@ def _foreign_entry(d: Path, depth: int = 0) -> Path | None:
 def _exchange(a: Path, b: Path) -> bool:
     """Swap two directories atomically (Linux ``renameat2(RENAME_EXCHANGE)``); False if the
     system cannot."""
-    name = ctypes.util.find_library("c")
-    try:
-        libc = ctypes.CDLL(name, use_errno=True)
-        renameat2 = libc.renameat2
+    try:  # the C library's symbols, already loaded (no find_library: it runs ldconfig)
+        renameat2 = ctypes.CDLL(None, use_errno=True).renameat2
     except (OSError, AttributeError, TypeError):
         return False
     at_fdcwd, rename_exchange = -100, 2
