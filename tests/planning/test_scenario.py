@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from antiswing.errors import ScenarioError
+from antiswing.errors import ScenarioError, UnreachableError
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import tcp_position
 from antiswing.planning.scenario import apply_override, load_scenario, scenario_from_dict
@@ -201,3 +201,28 @@ def test_file_name_is_the_default_name(tmp_path: Path) -> None:
     sc = load_scenario(f)
     assert sc.name == "my_move"
     assert sc.distance == 2.0
+
+
+def test_a_crane_off_the_knuckle_boom_layout_is_refused_at_load() -> None:
+    tilted = {
+        "w": [[0, 0, 1], [0, 1, 0], [1, 0, 0]],  # joint 3 not parallel to joint 2
+        "p": [[0, 0, 0], [0, 0, 1], [0, 0, 2]],
+        "tcp": [1, 0, 2],
+        "q_min_deg": [-90] * 3,
+        "q_max_deg": [90] * 3,
+        "qd_max_deg_s": [10] * 3,
+        "qdd_max_deg_s2": [10] * 3,
+    }
+    data = {"crane": tilted, "start": {"q_deg": [0, 0, 0]}, "move": {"distance": 0.1}}
+    with pytest.raises(ScenarioError, match="crane: analytic IK needs the knuckle-boom layout"):
+        scenario_from_dict(data)
+
+
+def test_the_workspace_is_checked_before_planning() -> None:
+    """A 30 m move of the paper crane: its target is outside the workspace, said at load."""
+    with pytest.raises(UnreachableError, match="puts the target B outside the workspace") as e:
+        load_scenario(PAPER, ["move.distance=30"])
+    assert e.value.distance_outside > 20.0
+    # the end reachable, the line not: it passes the slew axis, inside the inner radius
+    with pytest.raises(UnreachableError, match="line from A to B leaves the workspace"):
+        load_scenario(PAPER, ["move.direction=[1,1,0]"])

@@ -21,7 +21,7 @@ from typing import Any, get_args
 import numpy as np
 from numpy.typing import NDArray
 
-from antiswing.errors import ScenarioError, UnreachableError
+from antiswing.errors import AntiswingError, ScenarioError, UnreachableError
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import PRESETS, get_crane, knuckle_boom, preset_table
 from antiswing.models.kinematics import Crane, ik_all, tcp_position
@@ -610,12 +610,18 @@ def _check_workspace(sc: Scenario) -> None:
             f"workspace: {e}",
             e.distance_outside,
         ) from None
+    except ValueError:
+        pass  # said below
     try:
         ik_all(sc.crane, r)
     except UnreachableError as e:
         raise UnreachableError(
             f"the straight line from A to B leaves the workspace: {e}", e.distance_outside
         ) from None
+    except AntiswingError:
+        raise
+    except ValueError as e:  # not the knuckle-boom layout that planning needs
+        raise ScenarioError(f"crane: {e}") from None
 
 
 def _read_toml(p: Path, what: str) -> dict[str, Any]:
