@@ -651,6 +651,19 @@ def test_default_places_do_not_collide(
     assert run(["plan", PAPER, "--method", "exact", "--no-figures", "--quiet"], capsys)[0] == 0
     assert sorted(p.name for p in exact.iterdir()) == ["metrics.json", "trajectory.csv"]
     assert sorted(p.name for p in (tmp_path / "out" / "paper").iterdir()) == ["exact", "zv"]
+    # robustness and validate have their own places too
+    argv = ["robustness", PAPER, "--methods", "exact", "--errors-pct", "0", "--quiet"]
+    assert run(argv, capsys)[0] == 0
+    rob = tmp_path / "out" / "paper" / "robustness"
+    assert sorted(p.name for p in rob.iterdir()) == [
+        "robustness.csv",
+        "robustness.json",
+        "robustness.png",
+    ]
+    assert run(["validate", PAPER, "--method", "exact", "--quiet"], capsys)[0] == 0
+    val = exact / "validation"
+    assert sorted(p.name for p in val.iterdir()) == ["fig10_validation.png", "validation.json"]
+    assert (exact / "metrics.json").exists()  # the plan beside it is untouched
 
 
 def test_out_names_the_result_directory_and_refuses_foreign_files(
