@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from antiswing.errors import ScenarioError
+from antiswing.errors import ScenarioError, UnreachableError
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import tcp_position
 from antiswing.planning.scenario import apply_override, load_scenario, scenario_from_dict
@@ -61,6 +61,7 @@ def test_overrides_parse_toml_values() -> None:
         [
             "payload.cable_length=4.5",
             "move.direction=[1, 1, 0]",
+            "move.distance=0.5",  # the line stays in the workspace
             "planner.method=exact",  # a bare word
             'planner.profile="cycloidal"',
             "planner.learning.iterations=3",
@@ -158,7 +159,7 @@ def test_bad_overrides_raise_scenario_error(overrides: list[str], match: str) ->
         ({"move": 3}, "'move' must be a table"),
         ({"payload": {"cable_length": {"a": 1}}}, "must be a value, not a table"),
         ({"bogus": 1}, "unknown key 'bogus'"),
-        ({"crane": PAPER_CRANE_TABLE | {"color": "red"}}, "unknown crane key"),
+        ({"crane": PAPER_CRANE_TABLE | {"color": "red"}}, "unknown key 'crane.color'"),
         ({"crane": {k: v for k, v in PAPER_CRANE_TABLE.items() if k != "tcp"}}, "misses"),
         ({"crane": PAPER_CRANE_TABLE | {"w": [[0, 0, 0], [0, 1, 0], [0, 1, 0]]}}, "non-zero"),
         ({"crane": PAPER_CRANE_TABLE | {"w": [[0, 0, 1]]}}, "same number"),
@@ -200,3 +201,28 @@ def test_file_name_is_the_default_name(tmp_path: Path) -> None:
     sc = load_scenario(f)
     assert sc.name == "my_move"
     assert sc.distance == 2.0
+
+
+def test_a_crane_off_the_knuckle_boom_layout_is_refused_at_load() -> None:
+    tilted = {
+        "w": [[0, 0, 1], [0, 1, 0], [1, 0, 0]],  # joint 3 not parallel to joint 2
+        "p": [[0, 0, 0], [0, 0, 1], [0, 0, 2]],
+        "tcp": [1, 0, 2],
+        "q_min_deg": [-90] * 3,
+        "q_max_deg": [90] * 3,
+        "qd_max_deg_s": [10] * 3,
+        "qdd_max_deg_s2": [10] * 3,
+    }
+    data = {"crane": tilted, "start": {"q_deg": [0, 0, 0]}, "move": {"distance": 0.1}}
+    with pytest.raises(ScenarioError, match="crane: analytic IK needs the knuckle-boom layout"):
+        scenario_from_dict(data)
+
+
+def test_the_workspace_is_checked_before_planning() -> None:
+    """A 30 m move of the paper crane: its target is outside the workspace, said at load."""
+    with pytest.raises(UnreachableError, match="puts the target B outside the workspace") as e:
+        load_scenario(PAPER, ["move.distance=30"])
+    assert e.value.distance_outside > 20.0
+    # the end reachable, the line not: it passes the slew axis, inside the inner radius
+    with pytest.raises(UnreachableError, match="line from A to B leaves the workspace"):
+        load_scenario(PAPER, ["move.direction=[1,1,0]"])
