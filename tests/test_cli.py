@@ -637,7 +637,6 @@ def test_default_places_do_not_collide(
             "metrics.json",
             "trajectory.csv",
             "fig7_motion.png",
-            "fig8_learning.png",
             "fig9_joints.png",
         ]
     )

@@ -300,7 +300,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from antiswing.outputs.export import result_dir
     from antiswing.outputs.report import write_report
-    from antiswing.planning.planner import plan
+    from antiswing.planning.planner import plan_feasible
     from antiswing.planning.scenario import load_scenario
 
     sc = load_scenario(args.scenario, args.set or [])
@@ -313,7 +313,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         from antiswing.checks.validation import validate
 
         try:
-            validation = validate(plan(sc, args.method))
+            validation = validate(plan_feasible(sc, args.method).plan)
         except AntiswingError:
             validation = None  # the method cannot plan: the report says why
     out = _out_dir(args, sc.name, "report")

@@ -9,17 +9,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from antiswing.errors import AntiswingError, InfeasibleDurationError
+from antiswing.errors import AntiswingError
 from antiswing.outputs.export import figure_png, render_outputs, write_result
-from antiswing.planning.planner import METHODS, Plan, plan
+from antiswing.planning.planner import METHODS, Plan, plan_feasible
 from antiswing.planning.scenario import Scenario, load_scenario
 
 __all__ = ["DemoPlans", "comparison_table", "main", "plan_every_method", "poses_table"]
@@ -84,19 +83,13 @@ def plan_every_method(sc: Scenario) -> DemoPlans:
     failed: dict[str, str] = {}
     for m in METHODS:
         try:
-            try:
-                plans.append(plan(sc, m))
-            except InfeasibleDurationError as err:  # e.g. robust needs a longer move
-                t_min = err.shortest_feasible_s
-                if not (math.isfinite(t_min) and t_min > sc.duration):
-                    raise
-                plans.append(plan(replace(sc, duration=t_min), m))
-                notes[m] = (
-                    f"planned at its shortest feasible duration, {t_min:.3f} s; the scenario's "
-                    f"{sc.duration:g} s is too short for it ({err})"
-                )
+            fp = plan_feasible(sc, m)
         except AntiswingError as err:
             failed[m] = str(err)
+            continue
+        plans.append(fp.plan)
+        if fp.note is not None:
+            notes[m] = fp.note
     return DemoPlans(plans, notes, failed)
 
 

@@ -22,7 +22,14 @@ from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.models.payload import simulate_line
-from antiswing.planning.planner import METHODS, LinePlan, Method, free_swing, plan_line
+from antiswing.planning.planner import (
+    METHODS,
+    LinePlan,
+    Method,
+    free_swing,
+    plan_line,
+    shortest_note,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -151,10 +158,7 @@ def robustness(
                 if not (math.isfinite(t_min) and t_min > problem.duration):
                     raise
                 lp = plan_line(replace(problem, duration=t_min), m, rate_hz=scenario.rate_hz)
-                notes[m] = (
-                    f"planned at its shortest feasible duration, {t_min:.3f} s; the scenario's "
-                    f"{problem.duration:g} s is too short for it"
-                )
+                notes[m] = shortest_note(t_min, problem.duration)
         except AntiswingError as why:
             failed[m] = str(why)
             done += errs.size

@@ -734,3 +734,46 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     return Plan(
         scenario=scenario, line=lp, samples=smp, trajectory=traj, joints=jt, metrics=metrics
     )
+
+
+@dataclass(frozen=True, eq=False)
+class FeasiblePlan:
+    """A plan at the scenario's duration or, where that is too short, at the shortest feasible.
+
+    Attributes
+    ----------
+    plan : Plan
+        Its ``plan.scenario.duration`` is the duration planned for.
+    note : str or None
+        Why another duration was used (None when the scenario's was).
+    """
+
+    plan: Plan
+    note: str | None = None
+
+
+def shortest_note(shortest_s: float, duration_s: float) -> str:
+    """The note of a method planned at its shortest feasible duration instead of the scenario's."""
+    return (
+        f"planned at its shortest feasible duration, {shortest_s:.3f} s; the scenario's "
+        f"{duration_s:g} s is too short for it"
+    )
+
+
+def plan_feasible(scenario: Scenario, method: Method | None = None) -> FeasiblePlan:
+    """:func:`plan`, or where the duration is too short for the method (``robust`` on the paper's
+    3 s), the same move at its shortest feasible duration, saying so.
+
+    Raises
+    ------
+    AntiswingError
+        As :func:`plan`, for any other reason than a too-short duration.
+    """
+    try:
+        return FeasiblePlan(plan(scenario, method))
+    except InfeasibleDurationError as err:
+        t_min = err.shortest_feasible_s
+        if not (math.isfinite(t_min) and t_min > scenario.duration):
+            raise
+        p = plan(replace(scenario, duration=t_min), method)
+        return FeasiblePlan(p, f"{shortest_note(t_min, scenario.duration)} ({err})")

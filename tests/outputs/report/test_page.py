@@ -39,7 +39,7 @@ from antiswing.outputs.report import (
     build_report,
     write_report,
 )
-from antiswing.planning.planner import METHODS, plan
+from antiswing.planning.planner import FLAT_METHODS, METHODS, plan
 from antiswing.planning.scenario import Scenario, load_scenario
 
 REPO = Path(__file__).resolve().parents[3]
@@ -161,11 +161,14 @@ def _planned_methods(sc: Scenario) -> list[str]:
     return ok
 
 
-def test_report_when_no_method_can_plan() -> None:
+def test_report_when_no_method_can_plan_in_time() -> None:
+    """The fixed-shape methods break the limit and show their error; the flat ones are planned
+    at their shortest feasible duration, and the page says so."""
     sc = load_scenario(PAPER, ["limits.max_accel=0.3"])  # far below what 3 m in 3 s needs
     page = build_report(sc)
-    assert page.count(">error</td>") == len(METHODS)
-    assert page.count("no method could plan this move") >= 2
+    assert page.count(">error</td>") == len(METHODS) - len(FLAT_METHODS)
+    for m in FLAT_METHODS:
+        assert f"{m}: planned at its shortest feasible duration" in page
     for key in ("motion", "swing", "joints", "learning", "robustness", "animation"):
         assert f'id="{PLOT_IDS[key]}"' in page
 
@@ -446,8 +449,8 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
         assert min(info["points"]) > 0, f"{div_id} has an empty trace: {info['points']}"
         assert max(info["points"]) <= MAX_POINTS, div_id
         assert info["height"] > 200, div_id
-    n = len(_planned_methods(load_scenario(PAPER)))  # robust needs more than the paper's 3 s
-    assert n == len(METHODS) - 1
+    n = len(METHODS)  # robust, too short at the paper's 3 s, at its shortest feasible duration
+    assert len(_planned_methods(load_scenario(PAPER))) == n - 1
     assert plots["plot-motion"]["traces"] == 3 * n
     assert plots["plot-swing"]["traces"] == n
     assert min(plots["plot-swing"]["points"]) > 100

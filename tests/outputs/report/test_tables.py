@@ -11,7 +11,7 @@ import pytest
 from report_html import tables
 
 from antiswing.checks.validation import ValidationResult
-from antiswing.errors import AntiswingError
+from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.outputs.report import PLOT_IDS, build_report
 from antiswing.outputs.report.tables import (
     fmt,
@@ -27,7 +27,7 @@ PAPER = Path(__file__).resolve().parents[3] / "examples" / "paper.toml"
 
 
 def test_method_errors_are_shown_in_their_column() -> None:
-    # 3 m in 2 s: paper breaks the acceleration limit, exact and robust are infeasible
+    # 3 m in 2 s: paper breaks the acceleration limit, exact and robust are too short
     sc = load_scenario(PAPER, ["move.duration=2.0"])
     errors: dict[str, AntiswingError] = {}
     for m in METHODS:
@@ -39,6 +39,12 @@ def test_method_errors_are_shown_in_their_column() -> None:
     page = build_report(sc)
     metrics = page[page.index('<section id="metrics">') :]
     metrics = metrics[: metrics.index("</section>")]
+    # the flat methods are planned at their shortest feasible duration, and the page says so
+    for m in ("exact", "robust"):
+        short = errors.pop(m)
+        assert isinstance(short, InfeasibleDurationError)
+        assert f"{m}: planned at its shortest feasible duration, " in metrics
+        assert f"{short.shortest_feasible_s:.3f} s" in metrics
     for name, err in errors.items():
         assert f">{html.escape(str(err))}</td>" in metrics, name  # the message alone
         assert type(err).__name__ not in page, name  # no Python class name anywhere

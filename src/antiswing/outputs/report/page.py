@@ -46,7 +46,7 @@ from antiswing.outputs.report.tables import (
     scenario_tables,
     validation_table,
 )
-from antiswing.planning.planner import METHODS, Plan, plan
+from antiswing.planning.planner import METHODS, Plan, plan_feasible
 from antiswing.progress import check_interrupt
 
 if TYPE_CHECKING:
@@ -107,14 +107,25 @@ def _validation_section(v: ValidationResult) -> str:
     return "\n".join([note, validation_table(v), div(fig_validation(v), PLOT_IDS["validation"])])
 
 
-def _plans(scenario: Scenario) -> dict[str, Plan | AntiswingError]:
+def _plans(scenario: Scenario) -> tuple[dict[str, Plan | AntiswingError], dict[str, str]]:
+    """Every method's plan (or its error), and the notes of those planned at another duration
+    (a method for which the scenario's duration is too short is planned at its shortest)."""
     out: dict[str, Plan | AntiswingError] = {}
+    notes: dict[str, str] = {}
     for m in METHODS:
         try:
-            out[m] = plan(scenario, m)
+            fp = plan_feasible(scenario, m)
         except AntiswingError as e:
             out[m] = e
-    return out
+            continue
+        out[m] = fp.plan
+        if fp.note is not None:
+            notes[m] = fp.note.split(" (")[0]
+    return out, notes
+
+
+def _notes(notes: dict[str, str]) -> str:
+    return "".join(f" {esc(m)}: {esc(n)}." for m, n in notes.items())
 
 
 def _safe_point(done: int, total: int) -> None:
@@ -185,7 +196,7 @@ def build_report(
             f"the MuJoCo check is of method {validation.plan.method}, the report shows {shown}: "
             "validate the plan of the method shown"
         )
-    plans = _plans(scenario)
+    plans, notes = _plans(scenario)
     ok = {m: p for m, p in plans.items() if isinstance(p, Plan)}
     star = "the scenario's method (planner.method)" if shown == scenario.method else "shown below"
     check = " and MuJoCo check" if validation is not None else ""
@@ -196,7 +207,7 @@ def build_report(
             "Metrics of every method",
             metrics_table(scenario, plans, shown),
             f"* {shown}, {star}: its joint references, animation{check} are shown below. "
-            "Definitions in docs/metrics.md.",
+            "Definitions in docs/metrics.md." + _notes(notes),
         ),
     ]
     if ok:
@@ -239,7 +250,8 @@ def build_report(
             "Robustness to the cable length",
             div(rfig, PLOT_IDS["robustness"]),
             "Each method's planned s''(t) replayed open loop on a cable off by the error; "
-            "residual swing over ten periods after the motion.",
+            "residual swing over ten periods after the motion."
+            + ("" if rob is None else _notes(dict(rob.notes))),
         )
     )
 
