@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from antiswing.errors import InfeasibleDurationError, LimitViolationError
+from antiswing.errors import InfeasibleDurationError, LimitViolationError, SimulationDivergedError
 from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import Pendulum
 from antiswing.planning.planner import (
@@ -361,3 +361,62 @@ def test_line_problem_validation(kwargs: dict[str, float]) -> None:
     args: dict[str, float] = {"distance": 3.0, "duration": 3.0} | kwargs
     with pytest.raises(ValueError, match=r"distance|duration|max_accel"):
         LineProblem(Pendulum(1.0), **args)  # type: ignore[arg-type]
+
+
+# ----------------------------------------------------------------------------------------------
+# Joint limits between the output samples (issue 8, adversarial 1)
+# ----------------------------------------------------------------------------------------------
+
+
+def _slow_slew(sc: Scenario, qd_max_deg_s: float) -> Scenario:
+    qd_max = sc.crane.qd_max.copy()
+    qd_max[0] = math.radians(qd_max_deg_s)
+    return replace(sc, crane=replace(sc.crane, qd_max=qd_max))
+
+
+@pytest.mark.parametrize("rate_hz", [100.0, 0.5])
+def test_joint_limits_are_checked_whatever_the_output_rate(rate_hz: float) -> None:
+    # the paper's quintic slews at up to 64 deg/s: 60 % above a 40 deg/s limit. At 0.5 Hz the
+    # two output samples (t = 0, 2 s) see 24 deg/s, which once let the move through.
+    sc = _slow_slew(replace(load_scenario(PAPER), rate_hz=rate_hz), 40.0)
+    with pytest.raises(LimitViolationError, match=r"joint slew reaches speed 64\.0"):
+        plan(sc, "quintic")
+
+
+def test_joint_maxima_in_the_metrics_do_not_depend_on_the_output_rate() -> None:
+    sc = load_scenario(PAPER)
+    fine, coarse = plan(sc, "quintic"), plan(replace(sc, rate_hz=0.5), "quintic")
+    assert coarse.joints.t.size == 3  # t = 0, 2, 3 s
+    for key in ("max_abs_qd_deg_s", "max_abs_qdd_deg_s2"):
+        np.testing.assert_allclose(coarse.metrics.joints[key], fine.metrics.joints[key], rtol=1e-9)
+    # the true peaks: a 10 kHz reference of the same plan sees no more than 1e-5 above them
+    dense = fine.joints_at(10_000.0)
+    np.testing.assert_allclose(
+        np.degrees(np.abs(dense.qd).max(axis=0)), fine.metrics.joints["max_abs_qd_deg_s"],
+        rtol=1e-5,
+    )  # fmt: skip
+    # the output samples are unchanged by the check: the same as their own IK pass
+    plain = fine.joints_at(sc.rate_hz)
+    for name in ("t", "q", "qd", "qdd", "r"):
+        np.testing.assert_array_equal(getattr(plain, name), getattr(fine.joints, name))
+
+
+def test_shortest_duration_within_joint_limits_does_not_depend_on_the_output_rate() -> None:
+    sc = _offshore([0.0, 30.0, -30.0], [0.0, 1.0, 0.0], 5.0, 3.0)
+    sc = replace(sc, duration=shortest_feasible_duration(sc.line_problem()))
+    found = []
+    for rate_hz in (100.0, 0.5):
+        with pytest.raises(InfeasibleDurationError, match="joint limits") as info:
+            plan(replace(sc, rate_hz=rate_hz))
+        found.append(info.value.shortest_feasible_s)
+    assert found[0] == pytest.approx(found[1], abs=1e-3)
+
+
+def test_a_divergence_in_the_hold_is_timed_from_the_start_of_the_move() -> None:
+    # 3 m in 1.8 s on a 1 m cable: the quintic leaves so much swing that the free swing after
+    # the move passes 86 deg (where the model stops); the time is on the move's clock
+    sc = replace(load_scenario(PAPER), duration=1.8)
+    with pytest.raises(SimulationDivergedError) as info:
+        plan(sc, "quintic")
+    t = float(str(info.value).split("t = ")[1].split(" s")[0])
+    assert 1.8 < t < 1.8 + 10 * Pendulum(1.0).period

@@ -32,7 +32,7 @@ def replay_residual_swing(lp: LinePlan, cable_length: float) -> float:
     """Residual swing (rad) of a line plan replayed open loop with another cable length (m)."""
     pend = replace(lp.problem.pendulum, cable_length=cable_length)
     sim = simulate_line(pend, lp.sdd_half, lp.dt)
-    hold = free_swing(pend, lp.dt, float(sim.theta[-1]), float(sim.thetad[-1]))
+    hold = free_swing(pend, lp.dt, float(sim.theta[-1]), float(sim.thetad[-1]), float(sim.t[-1]))
     return float(np.abs(hold.theta).max())
 
 

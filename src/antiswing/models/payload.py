@@ -212,6 +212,7 @@ def simulate_line(
     *,
     gains: AntiswingGains | None = None,
     x0: ArrayLike = (0.0, 0.0, 0.0, 0.0),
+    t_start: float = 0.0,
 ) -> LineSimulation:
     """Integrate the TCP line motion and the payload swing with fixed-step RK4.
 
@@ -227,6 +228,9 @@ def simulate_line(
         ``s'' = s_ref'' + gamma s_a''(th, th')``. If None, ``s'' = s_ref''`` (open loop).
     x0 : array_like, shape (4,)
         Initial ``(s, s', th, th')`` in m, m/s, rad, rad/s.
+    t_start : float
+        Time of ``x0`` on the caller's clock, s (e.g. the end of the motion for the free swing
+        after it); only the message of a divergence uses it. Default 0.
 
     Returns
     -------
@@ -266,7 +270,7 @@ def simulate_line(
     )
     if bad >= 0:
         raise SimulationDivergedError(
-            f"the swing simulation diverged at t = {bad * dt:.3f} s "
+            f"the swing simulation diverged at t = {t_start + bad * dt:.3f} s "
             f"(swing {math.degrees(out[bad, 2]):.1f} deg): the payload model is not valid there"
         )
     t = np.arange(out.shape[0], dtype=float) * float(dt)

@@ -38,8 +38,8 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, Literal
+from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -201,8 +201,13 @@ def _midpoints(y: FloatArray) -> FloatArray:
 HOLD_STEPS_PER_PERIOD = 500
 
 
-def free_swing(pendulum: Pendulum, dt: float, theta: float, thetad: float) -> LineSimulation:
+def free_swing(
+    pendulum: Pendulum, dt: float, theta: float, thetad: float, t_start: float = 0.0
+) -> LineSimulation:
     """The free swing after the motion, the TCP held still, over ``RESIDUAL_PERIODS``.
+
+    ``t_start`` (s) is when the hold begins (the end of the motion); the times of the result
+    still count from the hold's start, but a divergence is reported on the move's clock.
 
     The step is the plan's, or ``period / HOLD_STEPS_PER_PERIOD`` where that is longer (RK4's
     relative amplitude error is then below 1e-7; ``tests/test_planner.py`` checks it).
@@ -211,14 +216,16 @@ def free_swing(pendulum: Pendulum, dt: float, theta: float, thetad: float) -> Li
     h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
     n = _steps(span / h)
     h = span / n
-    return simulate_line(pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad))
+    return simulate_line(
+        pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad), t_start=t_start
+    )
 
 
 def _open_loop(
     method: Method, problem: LineProblem, sdd_half: FloatArray, dt: float, end: float
 ) -> LinePlan:
     sim = simulate_line(problem.pendulum, sdd_half, dt)
-    hold = free_swing(problem.pendulum, dt, sim.theta[-1], sim.thetad[-1])
+    hold = free_swing(problem.pendulum, dt, sim.theta[-1], sim.thetad[-1], float(sim.t[-1]))
     return LinePlan(
         method=method,
         problem=problem,
@@ -282,7 +289,9 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
         chunk = min(2 * chunk, settle_max)
     k_end = min(last + 1, m)
     came_to_rest = last < m and abs(float(sim.sd[k_end])) <= REST_SPEED
-    hold = free_swing(pend, dt, float(sim.theta[k_end]), float(sim.thetad[k_end]))
+    hold = free_swing(
+        pend, dt, float(sim.theta[k_end]), float(sim.thetad[k_end]), float(sim.t[k_end])
+    )
     sl = slice(0, k_end + 1)
     return LinePlan(
         method="paper",
@@ -574,6 +583,58 @@ def _joints(scenario: Scenario, smp: dict[str, FloatArray]) -> JointTrajectory:
     return joint_references(scenario.crane, _world(scenario, smp), scenario.q_start)
 
 
+class CheckedJoints(NamedTuple):
+    """The joint references at the output rate and the limit check on the planning grid.
+
+    Attributes
+    ----------
+    joints : JointTrajectory
+        At the output samples (``K`` of them).
+    checked : JointTrajectory
+        At the output samples and every planning-grid sample between them (time-sorted): what
+        the joint limits and the metrics' maxima are taken over, whatever the output rate.
+    """
+
+    joints: JointTrajectory
+    checked: JointTrajectory
+
+
+def _take(jt: JointTrajectory, k: NDArray[np.intp]) -> JointTrajectory:
+    """The samples ``k`` of ``jt``."""
+    arrays = {f.name: getattr(jt, f.name)[k] for f in fields(jt) if f.name != "joint_names"}
+    return replace(jt, **arrays)
+
+
+def _checked_joints(scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray]) -> CheckedJoints:
+    """Joint references at the output samples ``smp`` and on the planning grid, in one pass.
+
+    The limits hold between the output samples too: the planning grid (step ``lp.dt`` <= 1 ms,
+    fixed by the move and the pendulum, not by the output rate) is merged with the output
+    times (a grid sample within 1 ns of an output sample is left out), and the IK and
+    Eqs. (26)-(27) run once along the merged path. The output samples' values are those of
+    the output path alone.
+    """
+    t_out = smp["t"]
+    keep = lp.t <= t_out[-1] + 1e-12
+    t_grid = lp.t[keep]
+    near = np.searchsorted(t_out, t_grid)
+    lo = np.abs(t_grid - t_out[np.clip(near - 1, 0, t_out.size - 1)])
+    hi = np.abs(t_grid - t_out[np.clip(near, 0, t_out.size - 1)])
+    grid = np.flatnonzero(np.minimum(lo, hi) > 1e-9)
+    t_all = np.concatenate([t_out, t_grid[grid]])
+    order = np.argsort(t_all, kind="stable")
+    cols = [
+        np.concatenate([smp[key], lp_col[keep][grid]])[order]
+        for key, lp_col in (("s", lp.s), ("sd", lp.sd), ("sdd", lp.sdd))
+    ]
+    merged = WorldTrajectory.along_line(t_all[order], scenario.r_start, scenario.direction, *cols)
+    checked = joint_references(scenario.crane, merged, scenario.q_start)
+    out = np.empty(t_out.size, dtype=np.intp)
+    out_pos = np.flatnonzero(order < t_out.size)
+    out[order[out_pos]] = out_pos
+    return CheckedJoints(_take(checked, out), checked)
+
+
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
     misses = []
     if not lp.came_to_rest:
@@ -624,7 +685,7 @@ def _shortest_within_joint_limits(
         sc = replace(scenario, duration=duration)
         try:
             lp = plan_line(sc.line_problem(), method, rate_hz=sc.rate_hz)
-            jt = _joints(sc, _sample(lp, sc.rate_hz))
+            jt = _checked_joints(sc, lp, _sample(lp, sc.rate_hz)).checked
         except LimitViolationError:
             return False
         return not jt.limit_violations(sc.crane)
@@ -665,8 +726,8 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
     traj = _world(scenario, smp)
-    jt = joint_references(scenario.crane, traj, scenario.q_start)
-    bad = jt.limit_violations(scenario.crane)
+    jt, checked = _checked_joints(scenario, lp, smp)
+    bad = checked.limit_violations(scenario.crane)
     if bad and m in FLAT_METHODS:
         shortest = _shortest_within_joint_limits(scenario, m)
         raise InfeasibleDurationError(
@@ -674,7 +735,7 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
             f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",
             shortest,
         )
-    jt.check_limits(scenario.crane)
+    checked.check_limits(scenario.crane)
     lm = line_metrics(lp)
     ok, msg = _objective(lp, lm)
     metrics = PlanMetrics(
@@ -694,8 +755,8 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         joints={
             "q_start_deg": np.degrees(jt.q[0]).tolist(),
             "q_end_deg": np.degrees(jt.q[-1]).tolist(),
-            "max_abs_qd_deg_s": np.degrees(np.abs(jt.qd).max(axis=0)).tolist(),
-            "max_abs_qdd_deg_s2": np.degrees(np.abs(jt.qdd).max(axis=0)).tolist(),
+            "max_abs_qd_deg_s": np.degrees(np.abs(checked.qd).max(axis=0)).tolist(),
+            "max_abs_qdd_deg_s2": np.degrees(np.abs(checked.qdd).max(axis=0)).tolist(),
         },
         **lm,
     )
