@@ -11,7 +11,8 @@ import pytest
 
 from antiswing.checks.validation import ValidationResult, validate
 from antiswing.cli import main
-from antiswing.planning.planner import plan
+from antiswing.errors import AntiswingError
+from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import load_scenario
 
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
@@ -108,3 +109,22 @@ def test_damped_and_other_gravity_plans_hold_in_mujoco(overrides: list[str]) -> 
     assert d["swing_max_error_deg"] < 0.05
     assert d["out_of_plane_max_deg"] < 0.05
     assert d["residual_swing_deg"] < 0.05
+
+
+def test_validate_refuses_a_tiny_timestep_before_allocating(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # 1e-9 s over the 25 s of the check would be 2.5e10 steps (22 GiB of references alone);
+    # the bound must refuse it before the references are even sampled
+    def never(self: Plan, rate_hz: float) -> None:
+        raise AssertionError(f"joint references sampled at {rate_hz:g} Hz")
+
+    monkeypatch.setattr(Plan, "joints_at", never)
+    with pytest.raises(AntiswingError, match=r"more than 1,000,000: use a timestep of at least"):
+        validate(plan(load_scenario(PAPER), "exact"), timestep=1e-9)
+    out = tmp_path / "val"
+    assert main(["validate", PAPER, "--timestep", "1e-9", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "2.48e+10 steps" in err[0]
+    assert not out.exists()

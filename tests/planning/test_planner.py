@@ -23,9 +23,16 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from antiswing.errors import InfeasibleDurationError, LimitViolationError, SimulationDivergedError
+from antiswing.errors import (
+    AntiswingError,
+    InfeasibleDurationError,
+    LimitViolationError,
+    SimulationDivergedError,
+)
+from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import Pendulum
+from antiswing.planning import planner
 from antiswing.planning.planner import (
     METHODS,
     LinePlan,
@@ -420,3 +427,46 @@ def test_a_divergence_in_the_hold_is_timed_from_the_start_of_the_move() -> None:
         plan(sc, "quintic")
     t = float(str(info.value).split("t = ")[1].split(" s")[0])
     assert 1.8 < t < 1.8 + 10 * Pendulum(1.0).period
+
+
+# ----------------------------------------------------------------------------------------------
+# Sizes bounded before anything is allocated (issue 8, adversarial 3)
+# ----------------------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def nothing_planned(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Fail if the line is planned at all: a refusal must come first."""
+
+    def never(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the line was planned")
+
+    monkeypatch.setattr(planner, "plan_line", never)
+
+
+@pytest.mark.usefixtures("nothing_planned")
+def test_too_many_output_samples_are_refused_before_planning() -> None:
+    sc = replace(load_scenario(PAPER), duration=600.0, rate_hz=2000.0)
+    with pytest.raises(AntiswingError, match=r"1,200,002 output samples .* to 333 Hz or less"):
+        plan(sc, "exact")
+
+
+@pytest.mark.usefixtures("nothing_planned")
+def test_too_much_memory_is_refused_before_planning() -> None:
+    # stiff antiswing gains force a 0.13 ms closed-loop step: 4.8 million steps over 600 s
+    sc = replace(load_scenario(PAPER), duration=600.0, gains=AntiswingGains(2000.0, 2000.0, 1.0))
+    size = planner.plan_size(sc, "paper")
+    assert size.grid_steps > 4_000_000
+    assert size.bytes > planner.MAX_PLAN_BYTES
+    with pytest.raises(AntiswingError, match=r"GiB .* more than 1 GiB"):
+        plan(sc, "paper")
+
+
+def test_the_size_bound_is_an_upper_bound() -> None:
+    sc = load_scenario(PAPER)
+    for method in METHODS[:5]:
+        p = plan(sc, method)
+        size = planner.plan_size(sc, method)
+        assert p.line.t.size + p.line.t_hold.size <= size.grid_steps + 2
+        assert p.joints.t.size <= size.output_samples
+        assert p.metrics.motion_end_s <= size.motion_s + 1e-9

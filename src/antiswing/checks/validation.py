@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from antiswing.errors import AntiswingError
 from antiswing.planning.planner import RESIDUAL_PERIODS, Plan
 
 if TYPE_CHECKING:
@@ -24,9 +25,13 @@ if TYPE_CHECKING:
 
     from antiswing.simulation.multibody import MultibodyResult
 
-__all__ = ["ValidationResult", "validate"]
+__all__ = ["MAX_VALIDATION_STEPS", "ValidationResult", "validate"]
 
 FloatArray = NDArray[np.float64]
+
+#: Most MuJoCo steps one validation may take: about a minute of computed-torque stepping and,
+#: with the references sampled at every step, under 1 GB (about 900 bytes per step).
+MAX_VALIDATION_STEPS = 1_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,14 +155,26 @@ def validate(
 
     Raises
     ------
+    AntiswingError
+        If the timestep is not a finite time > 0 s, or the check would take more than
+        ``MAX_VALIDATION_STEPS`` steps (refused before anything is allocated).
     SimulationDivergedError
         If MuJoCo's state blows up.
     """
     from antiswing.simulation.multibody import simulate
 
     sc = plan.scenario
-    jt = plan.joints_at(1.0 / timestep)
+    if not (math.isfinite(timestep) and timestep > 0):
+        raise AntiswingError(f"the MuJoCo timestep must be a finite time > 0 s, got {timestep}")
     settle = settle_periods * sc.pendulum.damped_period
+    span = plan.line.motion_end_s + settle
+    if not span / timestep <= MAX_VALIDATION_STEPS:  # before anything is allocated
+        raise AntiswingError(
+            f"the MuJoCo check would take {span / timestep:.3g} steps ({span:.4g} s at a "
+            f"timestep of {timestep:g} s), more than {MAX_VALIDATION_STEPS:,}: use a timestep "
+            f"of at least {span / MAX_VALIDATION_STEPS:.2g} s"
+        )
+    jt = plan.joints_at(1.0 / timestep)
     sim = simulate(
         sc.crane,
         jt.t,

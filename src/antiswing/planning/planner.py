@@ -67,8 +67,10 @@ __all__ = [
     "Method",
     "Plan",
     "PlanMetrics",
+    "PlanSize",
     "plan",
     "plan_line",
+    "plan_size",
     "shortest_feasible_duration",
 ]
 
@@ -90,6 +92,15 @@ PAPER_SETTLE_PERIODS = 20
 PAPER_SETTLE_MIN_S = 20.0
 #: Largest internal step, s.
 MAX_STEP = 1e-3
+#: Most output samples one plan may hold (600 s at 333 Hz, 100 s at 2000 Hz): each becomes a
+#: row of every trajectory file written.
+MAX_OUTPUT_SAMPLES = 200_000
+#: Most memory one plan may take, bytes, estimated before anything is allocated from
+#: ``PLAN_BYTES_PER_STEP`` per planning-grid step and ``PLAN_BYTES_PER_SAMPLE`` per output
+#: sample (the peak measured with tracemalloc: about 460 and 140 bytes; ``docs/metrics.md``).
+MAX_PLAN_BYTES = 2**30
+PLAN_BYTES_PER_STEP = 600
+PLAN_BYTES_PER_SAMPLE = 200
 
 
 @dataclass(frozen=True)
@@ -701,6 +712,70 @@ def _shortest_within_joint_limits(
     return _bisect_shortest(feasible, lo, hi, resolution)
 
 
+class PlanSize(NamedTuple):
+    """Upper bounds of a plan's sizes, known before it is computed.
+
+    Attributes
+    ----------
+    motion_s : float
+        Longest the motion may last, s (``paper``: ``T_f`` plus its longest settling time).
+    grid_steps : int
+        Planning-grid steps over ``motion_s``.
+    output_samples : int
+        Output samples over ``motion_s`` at the output rate.
+    bytes : int
+        Estimated peak memory of :func:`plan`, bytes.
+    """
+
+    motion_s: float
+    grid_steps: int
+    output_samples: int
+    bytes: int
+
+
+def plan_size(scenario: Scenario, method: Method | None = None) -> PlanSize:
+    """Bounds of the sizes :func:`plan` would allocate, computed without allocating them."""
+    m: Method = method or scenario.method
+    problem = scenario.line_problem()
+    p = problem.pendulum
+    motion = problem.duration
+    if m == "paper":
+        motion += max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * p.damped_period)
+    elif m in ("zv", "zvd"):
+        motion += (0.5 if m == "zv" else 1.0) * p.damped_period
+    dt, _ = _grid(problem, scenario.rate_hz, closed_loop=m == "paper")
+    steps = math.ceil(motion / dt) + math.ceil(
+        RESIDUAL_PERIODS * p.damped_period / max(dt, p.damped_period / HOLD_STEPS_PER_PERIOD)
+    )
+    samples = math.floor(motion * scenario.rate_hz) + 2
+    size = steps * PLAN_BYTES_PER_STEP + samples * PLAN_BYTES_PER_SAMPLE
+    return PlanSize(motion, steps, samples, size)
+
+
+def _check_output_samples(motion_s: float, rate_hz: float) -> None:
+    samples = math.floor(motion_s * rate_hz) + 2
+    if samples > MAX_OUTPUT_SAMPLES:
+        raise AntiswingError(
+            f"the plan would hold {samples:,} output samples ({motion_s:.4g} s at "
+            f"{rate_hz:g} Hz), more than {MAX_OUTPUT_SAMPLES:,}: lower output.rate_hz to "
+            f"{math.floor((MAX_OUTPUT_SAMPLES - 2) / motion_s):g} Hz or less, or shorten the move"
+        )
+
+
+def _check_size(scenario: Scenario, method: Method) -> None:
+    """Refuse, before allocating, a plan whose memory bound exceeds ``MAX_PLAN_BYTES``."""
+    size = plan_size(scenario, method)
+    if size.bytes > MAX_PLAN_BYTES:
+        raise AntiswingError(
+            f"the {method} plan would take about {size.bytes / 2**30:.3g} GiB "
+            f"({size.grid_steps:,} planning steps, {size.output_samples:,} output samples over "
+            f"up to {size.motion_s:.4g} s), more than {MAX_PLAN_BYTES / 2**30:g} GiB: lower "
+            "output.rate_hz, shorten the move or lengthen the cable"
+        )
+    if method != "paper":  # the paper's motion end is known after the plan (checked then)
+        _check_output_samples(size.motion_s, scenario.rate_hz)
+
+
 def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     """Plan the scenario's move with its method (or ``method``) and check it.
 
@@ -723,7 +798,9 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     t0 = time.perf_counter()
     m: Method = method or scenario.method
     problem = scenario.line_problem()
+    _check_size(scenario, m)
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
+    _check_output_samples(lp.motion_end_s, scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
     traj = _world(scenario, smp)
     jt, checked = _checked_joints(scenario, lp, smp)
