@@ -40,6 +40,7 @@ METRIC_KEYS = {
     "overshoot_m",
     "min_tcp_speed_m_s",
     "plan_time_s",
+    "startup_s",
     "learning",
     "joints",
 }

@@ -7,6 +7,12 @@ into a one-line message and exit code 2.
 
 from __future__ import annotations
 
+import time
+
+#: ``time.perf_counter()`` when the package began to import (``antiswing/__init__`` imports this
+#: module first); the start of the planner's ``startup_s``.
+IMPORT_STARTED = time.perf_counter()
+
 __all__ = [
     "AntiswingError",
     "InfeasibleDurationError",

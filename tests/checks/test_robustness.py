@@ -48,11 +48,12 @@ def test_zero_error_equals_the_plans_residual(result: RobustnessResult, method: 
 def test_zero_error_is_close_to_the_plans_residual_for_paper(result: RobustnessResult) -> None:
     """``paper`` is closed loop in the plan, replayed open loop from interpolated half steps:
     the two residuals agree to the replay's interpolation error (about 1e-4 deg here), not to
-    rounding. Both are far below the objective's 0.01 deg."""
+    rounding. Both include stopping the TCP, still drifting at the end of the motion
+    (``docs/metrics.md``): about 0.017 deg, above the objective's 0.01 deg."""
     p = plan(load_scenario(PAPER), "paper")
     at_zero = result.residual_swing_deg["paper"][4]
     assert at_zero == pytest.approx(p.metrics.residual_swing_deg, abs=2e-4)
-    assert at_zero < 0.01
+    assert 0.01 < at_zero < 0.02
 
 
 def test_quintic_residual_is_large_and_the_shapers_beat_it(result: RobustnessResult) -> None:

@@ -315,7 +315,7 @@ def test_every_method_plans_the_papers_case(method: str) -> None:
         with pytest.raises(InfeasibleDurationError) as info:
             plan(sc, "robust")
         sc = replace(sc, duration=info.value.shortest_feasible_s)
-    p = plan(sc, method)  # type: ignore[arg-type]
+    p = plan(sc, method)
     assert p.method == method
     assert p.metrics.method == method
     assert p.metrics.motion_end_s >= sc.duration - 1e-12
@@ -348,7 +348,7 @@ def test_acceleration_limit_is_enforced() -> None:
 
 def test_unknown_method() -> None:
     with pytest.raises(ValueError, match="unknown method"):
-        plan_line(LineProblem(Pendulum(1.0), 3.0, 3.0), "bangbang")  # type: ignore[arg-type]
+        plan_line(LineProblem(Pendulum(1.0), 3.0, 3.0), "bangbang")
 
 
 @pytest.mark.parametrize(
@@ -367,7 +367,7 @@ def test_unknown_method() -> None:
 def test_line_problem_validation(kwargs: dict[str, float]) -> None:
     args: dict[str, float] = {"distance": 3.0, "duration": 3.0} | kwargs
     with pytest.raises(ValueError, match=r"distance|duration|max_accel"):
-        LineProblem(Pendulum(1.0), **args)  # type: ignore[arg-type]
+        LineProblem(Pendulum(1.0), **args)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -470,3 +470,49 @@ def test_the_size_bound_is_an_upper_bound() -> None:
         assert p.line.t.size + p.line.t_hold.size <= size.grid_steps + 2
         assert p.joints.t.size <= size.output_samples
         assert p.metrics.motion_end_s <= size.motion_s + 1e-9
+
+
+# ----------------------------------------------------------------------------------------------
+# The residual swing includes the stop of a drifting TCP (issue 8, independent 3-D check)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_paper_residual_swing_includes_stopping_the_drifting_tcp() -> None:
+    # the paper's TCP still drifts at about -0.95 mm/s when its motion ends; the joint references
+    # end there, so the crane stops it. Independent truth: the nonlinear pendulum (solve_ivp)
+    # from the plan's last state, the TCP braked smoothly to rest within 5 ms, then held.
+    lp = plan(load_scenario(PAPER), "paper").line
+    pend = lp.problem.pendulum
+    l, g = pend.cable_length, pend.g
+    sd0 = float(lp.sd[-1])
+    assert 5e-4 < abs(sd0) < 2e-3
+    eps = 5e-3
+
+    def rhs(t: float, x: FloatArray) -> list[float]:
+        sdd = -sd0 / eps * (1 - math.cos(2 * math.pi * t / eps)) if t < eps else 0.0
+        return [x[1], -(sdd * math.cos(x[0]) + g * math.sin(x[0])) / l]
+
+    kw = {"method": "DOP853", "rtol": 1e-11, "atol": 1e-14}
+    x0 = [float(lp.theta[-1]), float(lp.thetad[-1])]
+    brake = solve_ivp(rhs, (0.0, eps), x0, max_step=eps / 20, **kw)
+    span = 10 * pend.period
+    held = solve_ivp(rhs, (eps, span), brake.y[:, -1], dense_output=True, **kw)
+    truth = float(np.abs(held.sol(np.linspace(eps, span, 100_001))[0]).max())
+    assert lp.residual_swing == pytest.approx(truth, rel=1e-3)
+    assert math.degrees(lp.residual_swing) == pytest.approx(0.0172, abs=5e-4)
+
+
+def test_plan_time_leaves_out_the_one_time_start_up(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a fresh process: the start-up (import + loading the compiled kernels) is not measured
+    # yet; make loading the kernels take a known 1 s and see where the second goes
+    import time
+
+    monkeypatch.setattr(planner, "_startup_s", None)
+    monkeypatch.setattr(planner, "_load_kernels", lambda: time.sleep(1.0))
+    sc = load_scenario(PAPER)
+    first = plan(sc, "exact").metrics
+    assert first.startup_s >= 1.0
+    assert first.plan_time_s < 1.0
+    again = plan(sc, "exact").metrics
+    assert again.startup_s == first.startup_s  # measured once per process
+    assert planner.startup_time() == first.startup_s

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError
 from antiswing.models.payload import simulate_line
-from antiswing.planning.planner import METHODS, LinePlan, Method, free_swing, plan_line
+from antiswing.planning.planner import METHODS, LinePlan, Method, hold_after, plan_line
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -32,7 +32,7 @@ def replay_residual_swing(lp: LinePlan, cable_length: float) -> float:
     """Residual swing (rad) of a line plan replayed open loop with another cable length (m)."""
     pend = replace(lp.problem.pendulum, cable_length=cable_length)
     sim = simulate_line(pend, lp.sdd_half, lp.dt)
-    hold = free_swing(pend, lp.dt, float(sim.theta[-1]), float(sim.thetad[-1]), float(sim.t[-1]))
+    hold = hold_after(pend, lp.dt, sim, -1)
     return float(np.abs(hold.theta).max())
 
 

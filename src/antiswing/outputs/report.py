@@ -255,6 +255,7 @@ _METRIC_LABELS = {
     "overshoot_m": "overshoot, m",
     "min_tcp_speed_m_s": "min s', m/s",
     "plan_time_s": "planning time, s",
+    "startup_s": "start-up once per process (import, compiled code), s",
 }
 
 

@@ -44,8 +44,15 @@ from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
-from antiswing.models.kinematics import JointTrajectory
+from antiswing.errors import (
+    IMPORT_STARTED,
+    AntiswingError,
+    InfeasibleDurationError,
+    LimitViolationError,
+)
+from antiswing.models.antiswing_law import AntiswingGains
+from antiswing.models.cranes import paper_crane
+from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
 from antiswing.planning.flatness import solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
@@ -58,6 +65,8 @@ from antiswing.planning.trajectory import WorldTrajectory, joint_references
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+_IMPORTED = time.perf_counter()
+
 __all__ = [
     "FLAT_METHODS",
     "METHODS",
@@ -68,10 +77,13 @@ __all__ = [
     "Plan",
     "PlanMetrics",
     "PlanSize",
+    "free_swing",
+    "hold_after",
     "plan",
     "plan_line",
     "plan_size",
     "shortest_feasible_duration",
+    "startup_time",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -131,7 +143,8 @@ class LinePlan:
     motion_end_s : float
         Time after which the planned TCP is at rest, s.
     t_hold, theta_hold : ndarray, shape (M,)
-        After ``motion_end_s``, the TCP held still: time (s) and swing (rad).
+        After ``motion_end_s``, the TCP stopped and held still: time (s) and swing (rad)
+        (:func:`free_swing`).
     learning : LearningHistory or None
         Eqs. (23)-(24), where the method learns.
     sdd_half : ndarray, shape (2 N - 1,)
@@ -213,22 +226,53 @@ HOLD_STEPS_PER_PERIOD = 500
 
 
 def free_swing(
-    pendulum: Pendulum, dt: float, theta: float, thetad: float, t_start: float = 0.0
+    pendulum: Pendulum,
+    dt: float,
+    theta: float,
+    thetad: float,
+    t_start: float = 0.0,
+    sd: float = 0.0,
 ) -> LineSimulation:
-    """The free swing after the motion, the TCP held still, over ``RESIDUAL_PERIODS``.
+    """The free swing after the motion, the TCP brought to rest and held, ``RESIDUAL_PERIODS``.
 
-    ``t_start`` (s) is when the hold begins (the end of the motion); the times of the result
-    still count from the hold's start, but a divergence is reported on the move's clock.
-
-    The step is the plan's, or ``period / HOLD_STEPS_PER_PERIOD`` where that is longer (RK4's
-    relative amplitude error is then below 1e-7; ``tests/test_planner.py`` checks it).
+    Parameters
+    ----------
+    pendulum : Pendulum
+    dt : float
+        The plan's step, s. The hold's step is this, or ``period / HOLD_STEPS_PER_PERIOD``
+        where that is longer (RK4's relative amplitude error is then below 1e-7;
+        ``tests/planning/test_planner.py`` checks it).
+    theta, thetad : float
+        Swing (rad) and its rate (rad/s) at the end of the motion.
+    t_start : float
+        When the hold begins (the end of the motion), s: the result's times still count from
+        the hold's start, but a divergence is reported on the move's clock.
+    sd : float
+        TCP speed along the line at the end of the motion, m/s. The TCP is stopped there, as
+        the joint references (which end at that sample) stop it: a step of ``-sd`` in its
+        speed, whose impulse in ``l th'' = -s'' cos(th - phi) - ...`` changes the swing rate
+        by ``sd cos(th - phi) / l`` (``docs/metrics.md``).
     """
     span = RESIDUAL_PERIODS * pendulum.damped_period
     h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
     n = _steps(span / h)
     h = span / n
+    if sd != 0.0:
+        thetad += sd * math.cos(theta - pendulum.elevation) / pendulum.cable_length
     return simulate_line(
         pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad), t_start=t_start
+    )
+
+
+def hold_after(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> LineSimulation:
+    """:func:`free_swing` from sample ``k`` of ``sim``, the TCP stopped there."""
+    return free_swing(
+        pendulum,
+        dt,
+        float(sim.theta[k]),
+        float(sim.thetad[k]),
+        float(sim.t[k]),
+        float(sim.sd[k]),
     )
 
 
@@ -236,7 +280,7 @@ def _open_loop(
     method: Method, problem: LineProblem, sdd_half: FloatArray, dt: float, end: float
 ) -> LinePlan:
     sim = simulate_line(problem.pendulum, sdd_half, dt)
-    hold = free_swing(problem.pendulum, dt, sim.theta[-1], sim.thetad[-1], float(sim.t[-1]))
+    hold = hold_after(problem.pendulum, dt, sim, -1)
     return LinePlan(
         method=method,
         problem=problem,
@@ -300,9 +344,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
         chunk = min(2 * chunk, settle_max)
     k_end = min(last + 1, m)
     came_to_rest = last < m and abs(float(sim.sd[k_end])) <= REST_SPEED
-    hold = free_swing(
-        pend, dt, float(sim.theta[k_end]), float(sim.thetad[k_end]), float(sim.t[k_end])
-    )
+    hold = hold_after(pend, dt, sim, k_end)
     sl = slice(0, k_end + 1)
     return LinePlan(
         method="paper",
@@ -461,6 +503,36 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
 # Cartesian plan and joint references
 # ----------------------------------------------------------------------------------------------
 
+_startup_s: float | None = None
+
+
+def _load_kernels() -> None:
+    """Run each compiled kernel a plan uses once on a tiny input (numba compiles it or loads it
+    from its cache on the first call)."""
+    pend = Pendulum(1.0)
+    simulate_line(pend, np.zeros(3), 1e-3, gains=AntiswingGains())
+    solve_flat_move(pend, 1.0, 3.0, robust=True)
+    crane = paper_crane()
+    q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
+    r = tcp_position(crane, q)
+    joint_trajectory(crane, np.arange(2.0), r, np.zeros((2, 3)), np.zeros((2, 3)), q[0])
+
+
+def startup_time() -> float:
+    """This process's one-time start-up before its first plan can compute, s.
+
+    The import of the package (from the start of ``import antiswing`` to the end of this
+    module's import: numpy, numba, the models) plus loading the compiled kernels (each run once
+    on a tiny input, which makes numba compile them or load them from its cache). Measured at
+    the first call in a process (:func:`plan` makes it); later calls return the same number.
+    """
+    global _startup_s
+    if _startup_s is None:
+        t0 = time.perf_counter()
+        _load_kernels()
+        _startup_s = (_IMPORTED - IMPORT_STARTED) + (time.perf_counter() - t0)
+    return _startup_s
+
 
 @dataclass(frozen=True)
 class PlanMetrics:
@@ -483,6 +555,7 @@ class PlanMetrics:
     overshoot_m: float
     min_tcp_speed_m_s: float
     plan_time_s: float
+    startup_s: float
     learning: dict[str, list[float]] | None
     joints: dict[str, list[float]]
 
@@ -795,6 +868,7 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         Any hard constraint broken: unreachable or singular path, a joint limit, the
         acceleration limit, an infeasible duration, diverging learning.
     """
+    startup = startup_time()  # once per process, not part of the plan's own time
     t0 = time.perf_counter()
     m: Method = method or scenario.method
     problem = scenario.line_problem()
@@ -823,6 +897,7 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         distance_m=problem.distance,
         duration_s=problem.duration,
         plan_time_s=time.perf_counter() - t0,
+        startup_s=startup,
         learning=None
         if lp.learning is None
         else {
