@@ -1,9 +1,12 @@
 """Benchmark: plan the paper's case with every method, against a plain scipy ``paper`` method.
 
-For each method, times ``antiswing.planning.planner.plan(scenario, method)`` followed by
-``plan.joints_at(1000.0)`` (the 1 kHz joint references a controller would take), both inside the
-timed region, median over R repeats after one warm-up call per method (numba compiles or loads
-its cache then). Goal: every method under 10 ms.
+For each method, times ``antiswing.planning.planner.plan(scenario, method)``: the whole plan,
+with its joint references at the scenario's 100 Hz and the limit check on the planning grid,
+median over R repeats after one warm-up call per method (numba compiles or loads its cache
+then; ``metrics.startup_s`` reports that once per process). Goals (issue 8): ``exact`` at most
+1 ms, ``paper`` at most 2 ms, every method under 10 ms. It also times ``plan.joints_at(1000.0)``
+(the 1 kHz references a controller would take) on top, and prints where the time of the
+``exact`` and ``paper`` plans goes (cProfile, the largest entries).
 
 In the same process it times a straightforward implementation of the ``paper`` method with
 ``scipy.integrate.solve_ivp`` (RK45, rtol = 1e-8, atol = 1e-10): the 11 learning iterations of
@@ -14,6 +17,7 @@ errors agree with the planner's and prints the median and the ratio plain / ours
 at least 50x faster.
 
 Run:  PYTHONPATH=src python benchmarks/bench_planner.py [--scenario FILE] [--repeats R]
+      [--profile]
 
 Timings are wall-clock medians and vary with the machine and its load.
 """
@@ -21,8 +25,11 @@ Timings are wall-clock medians and vary with the machine and its load.
 from __future__ import annotations
 
 import argparse
+import cProfile
 import functools
+import io
 import math
+import pstats
 import statistics
 import sys
 import time
@@ -44,6 +51,8 @@ from bench_kinematics import reference_joint_trajectory
 Arr = NDArray[np.float64]
 
 GOAL_MS = 10.0
+#: Whole plan with its 100 Hz joint references, warm (issue 8).
+GOAL_PLAN_MS: dict[str, float] = {"exact": 1.0, "paper": 2.0}
 GOAL_SPEEDUP = 50.0
 SETTLE_S = 10.0
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
@@ -103,6 +112,7 @@ def main() -> int:
     ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
     ap.add_argument("--repeats", type=int, default=30)
     ap.add_argument("--plain-repeats", type=int, default=5)
+    ap.add_argument("--profile", action="store_true", help="print where the time goes")
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
 
@@ -123,22 +133,34 @@ def main() -> int:
         return run
 
     print(
-        f"scenario {sc.name}: {sc.distance:g} m in {sc.duration:g} s, cable {sc.cable_length:g} m"
+        f"scenario {sc.name}: {sc.distance:g} m in {sc.duration:g} s, cable {sc.cable_length:g} m, "
+        f"joint references at {sc.rate_hz:g} Hz"
     )
     medians: dict[str, float] = {}
+    plan_ms: dict[str, float] = {}
     for m in METHODS:
         ours(m)()  # warm-up: numba compiles or loads its cache
+        plan_ms[m] = median_ms(functools.partial(plan, scen[m], m), args.repeats)
         medians[m] = median_ms(ours(m), args.repeats)
-        ok = "ok" if medians[m] < GOAL_MS else "MISSED"
-        # where the time goes: the plan alone, the 1 kHz resampling alone
-        p = plan(scen[m], m)
-        plan_only = median_ms(functools.partial(plan, scen[m], m), args.repeats)
-        joints_only = median_ms(functools.partial(p.joints_at, 1000.0), args.repeats)
+        goal = GOAL_PLAN_MS.get(m, GOAL_MS)
+        ok = "ok" if plan_ms[m] <= goal else "MISSED"
         print(
-            f"  {m:<8} plan + joints_at(1 kHz): median {medians[m]:8.3f} ms over {args.repeats} "
-            f"(goal < {GOAL_MS:g} ms: {ok}); plan alone {plan_only:.3f} ms, "
-            f"joints_at alone {joints_only:.3f} ms ({p.joints_at(1000.0).t.size} samples)"
+            f"  {m:<8} whole plan: median {plan_ms[m]:7.3f} ms over {args.repeats} "
+            f"(goal <= {goal:g} ms: {ok}); with joints_at(1 kHz) on top {medians[m]:7.3f} ms"
         )
+    if args.profile:
+        for m in GOAL_PLAN_MS:
+            print(f"  where the time of the {m} plan goes (cProfile, 50 plans, tottime):")
+            pr = cProfile.Profile()
+            pr.enable()
+            for _ in range(50):
+                plan(scen[m], m)
+            pr.disable()
+            out = io.StringIO()
+            pstats.Stats(pr, stream=out).sort_stats("tottime").print_stats(8)
+            rows = [ln for ln in out.getvalue().splitlines() if "(" in ln and "/" in ln]
+            for ln in rows[:8]:
+                print("    " + ln.strip())
 
     errors, prs, _ = plain_paper(sc)
     ours_paper = plan(sc, "paper")
@@ -176,6 +198,10 @@ def main() -> int:
     ratio = plain_all / medians["paper"]
     fast = ratio >= GOAL_SPEEDUP
     print(
+        f"  speed-up plain solve_ivp paper method / our whole paper plan (100 Hz joints): "
+        f"{plain / plan_ms['paper']:6.1f}x"
+    )
+    print(
         f"  whole plan, plain (solve_ivp + per-sample kinematics at 1 kHz, joint angles agree to "
         f"{float(np.abs(q_ref - jt.q).max()):.1e} rad): median {plain_all:8.1f} ms; "
         f"ours {medians['paper']:.3f} ms"
@@ -186,7 +212,11 @@ def main() -> int:
         f"line planning alone: {ratio_line:.1f}x "
         f"({'ok' if ratio_line >= GOAL_SPEEDUP else 'MISSED'})"
     )
-    all_ok = fast and all(v < GOAL_MS for v in medians.values())
+    all_ok = (
+        fast
+        and all(v < GOAL_MS for v in medians.values())
+        and all(plan_ms[m] <= g for m, g in GOAL_PLAN_MS.items())
+    )
     print(f"goals: {'all met' if all_ok else 'NOT all met'}")
     return 0
 

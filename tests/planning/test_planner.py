@@ -42,6 +42,7 @@ from antiswing.planning.planner import (
     shortest_feasible_duration,
 )
 from antiswing.planning.scenario import Scenario, load_scenario, scenario_from_dict
+from antiswing.planning.trajectory import WorldTrajectory, joint_references
 
 FloatArray = NDArray[np.float64]
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
@@ -516,3 +517,26 @@ def test_plan_time_leaves_out_the_one_time_start_up(monkeypatch: pytest.MonkeyPa
     again = plan(sc, "exact").metrics
     assert again.startup_s == first.startup_s  # measured once per process
     assert planner.startup_time() == first.startup_s
+
+
+@pytest.mark.parametrize("method", ["quintic", "paper", "zv", "zvd", "exact"])
+@pytest.mark.parametrize("case", ["paper", "offshore"])
+def test_the_joint_check_finds_the_whole_planning_grids_extremes(method: str, case: str) -> None:
+    # the check runs on the planning grid every CHECK_STEP, then on every grid sample around
+    # each peak: its extremes are those of the IK along the whole grid, here computed directly
+    if case == "paper":
+        sc = replace(load_scenario(PAPER), rate_hz=0.5)
+    else:
+        sc = _offshore([20.0, 40.0, -50.0], [-1.0, 0.0, 0.0], 6.0, 2.0)
+        sc = replace(sc, duration=12.0, rate_hz=0.5)
+    p = plan(sc, method)  # type: ignore[arg-type]
+    ln = p.line
+    k = ln.t <= p.samples["t"][-1] + 1e-12
+    world = WorldTrajectory.along_line(
+        ln.t[k], sc.r_start, sc.direction, ln.s[k], ln.sd[k], ln.sdd[k]
+    )
+    full = joint_references(sc.crane, world, sc.q_start)
+    for key, y in (("max_abs_qd_deg_s", full.qd), ("max_abs_qdd_deg_s2", full.qdd)):
+        np.testing.assert_allclose(
+            p.metrics.joints[key], np.degrees(np.abs(y).max(axis=0)), rtol=1e-12
+        )

@@ -668,19 +668,25 @@ def _joints(scenario: Scenario, smp: dict[str, FloatArray]) -> JointTrajectory:
 
 
 class CheckedJoints(NamedTuple):
-    """The joint references at the output rate and the limit check on the planning grid.
+    """The joint references at the output rate and the samples the limit check used.
 
     Attributes
     ----------
     joints : JointTrajectory
         At the output samples (``K`` of them).
     checked : JointTrajectory
-        At the output samples and every planning-grid sample between them (time-sorted): what
-        the joint limits and the metrics' maxima are taken over, whatever the output rate.
+        At the output samples, the planning grid every ``CHECK_STEP`` and the planning grid
+        around each peak (time-sorted): what the joint limits and the metrics' maxima are
+        taken over, whatever the output rate.
     """
 
     joints: JointTrajectory
     checked: JointTrajectory
+
+
+#: Step of the first pass of the joint-limit check, s (on the planning grid, whatever the
+#: output rate); each peak it finds is then refined on every planning-grid sample around it.
+CHECK_STEP = 0.01
 
 
 def _take(jt: JointTrajectory, k: NDArray[np.intp]) -> JointTrajectory:
@@ -689,34 +695,81 @@ def _take(jt: JointTrajectory, k: NDArray[np.intp]) -> JointTrajectory:
     return replace(jt, **arrays)
 
 
-def _checked_joints(scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray]) -> CheckedJoints:
-    """Joint references at the output samples ``smp`` and on the planning grid, in one pass.
+def _line_joints(
+    scenario: Scenario, cols: tuple[FloatArray, ...], q_start: FloatArray
+) -> JointTrajectory:
+    """Joint references along the line at samples ``cols = (t, s, sd, sdd)``."""
+    w = WorldTrajectory.along_line(cols[0], scenario.r_start, scenario.direction, *cols[1:])
+    return joint_references(scenario.crane, w, q_start)
 
-    The limits hold between the output samples too: the planning grid (step ``lp.dt`` <= 1 ms,
-    fixed by the move and the pendulum, not by the output rate) is merged with the output
-    times (a grid sample within 1 ns of an output sample is left out), and the IK and
-    Eqs. (26)-(27) run once along the merged path. The output samples' values are those of
-    the output path alone.
-    """
+
+def _merge(
+    scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray], grid: NDArray[np.intp]
+) -> tuple[JointTrajectory, NDArray[np.intp]]:
+    """Joint references along the output samples and the grid samples ``grid`` merged in time
+    (a grid sample within 1 ns of an output sample left out), and where the output samples
+    are in the result."""
     t_out = smp["t"]
-    keep = lp.t <= t_out[-1] + 1e-12
-    t_grid = lp.t[keep]
+    t_grid = lp.t[grid]
     near = np.searchsorted(t_out, t_grid)
     lo = np.abs(t_grid - t_out[np.clip(near - 1, 0, t_out.size - 1)])
     hi = np.abs(t_grid - t_out[np.clip(near, 0, t_out.size - 1)])
-    grid = np.flatnonzero(np.minimum(lo, hi) > 1e-9)
-    t_all = np.concatenate([t_out, t_grid[grid]])
-    order = np.argsort(t_all, kind="stable")
-    cols = [
-        np.concatenate([smp[key], lp_col[keep][grid]])[order]
-        for key, lp_col in (("s", lp.s), ("sd", lp.sd), ("sdd", lp.sdd))
-    ]
-    merged = WorldTrajectory.along_line(t_all[order], scenario.r_start, scenario.direction, *cols)
-    checked = joint_references(scenario.crane, merged, scenario.q_start)
+    grid = grid[np.minimum(lo, hi) > 1e-9]
+    order = np.argsort(np.concatenate([t_out, lp.t[grid]]), kind="stable")
+    cols = tuple(
+        np.concatenate([smp[key], y[grid]])[order]
+        for key, y in (("t", lp.t), ("s", lp.s), ("sd", lp.sd), ("sdd", lp.sdd))
+    )
+    merged = _line_joints(scenario, cols, scenario.q_start)
     out = np.empty(t_out.size, dtype=np.intp)
     out_pos = np.flatnonzero(order < t_out.size)
     out[order[out_pos]] = out_pos
-    return CheckedJoints(_take(checked, out), checked)
+    return merged, out
+
+
+def _checked_joints(scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray]) -> CheckedJoints:
+    """Joint references at the output samples ``smp``, and the limit check on the planning grid.
+
+    The limits must hold between the output samples too, whatever the output rate. A first
+    pass runs the IK and Eqs. (26)-(27) along the output samples merged with the planning grid
+    (step ``lp.dt`` <= 1 ms, fixed by the move and the pendulum) every ``CHECK_STEP``; around
+    each joint's peak there (largest and smallest angle, largest ``|q'|`` and ``|q''|``) a
+    second pass takes every planning-grid sample within ``CHECK_STEP``. The maxima are thus the
+    planning grid's unless two peaks of a joint differ by less than what the first pass can
+    resolve (``tests/planning/test_planner.py`` holds them to the whole grid's). The output
+    samples' values are those of the output path alone.
+    """
+    n = int(np.searchsorted(lp.t, smp["t"][-1] + 1e-12))  # grid samples up to the last output
+    stride = max(1, int(CHECK_STEP / lp.dt + 1e-9))
+    coarse = np.unique(np.append(np.arange(0, n, stride), n - 1))
+    first, out = _merge(scenario, lp, smp, coarse)
+    peaks = {
+        int(k)
+        for y in (first.q, -first.q, np.abs(first.qd), np.abs(first.qdd))
+        for k in np.argmax(y, axis=0)
+    }
+    half = stride * lp.dt * (1 + 1e-9)
+    fine = np.unique(
+        np.concatenate(
+            [np.flatnonzero(np.abs(lp.t[:n] - first.t[k]) < half) for k in sorted(peaks)]
+        )
+    )
+    fine = np.setdiff1d(fine, coarse, assume_unique=True)
+    if fine.size == 0:
+        return CheckedJoints(_take(first, out), first)
+    nearest = np.clip(np.searchsorted(first.t, lp.t[fine]), 0, first.t.size - 1)
+    cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
+    second = _line_joints(scenario, cols, first.q[nearest[0]])
+    # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
+    turns = np.round((first.q[nearest] - second.q) / (2 * np.pi))
+    second = replace(second, q=second.q + 2 * np.pi * turns)
+    both = np.argsort(np.concatenate([first.t, second.t]), kind="stable")
+    arrays: dict[str, Any] = {
+        f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])[both]
+        for f in fields(first)
+        if f.name != "joint_names"
+    }
+    return CheckedJoints(_take(first, out), replace(first, **arrays))
 
 
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:

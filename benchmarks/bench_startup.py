@@ -1,0 +1,85 @@
+"""Benchmark: cold start of the command line against importing numpy and scipy.integrate.
+
+Each repeat starts fresh Python processes, in turn (interleaved, so that a change in the
+machine's load hits every command alike), and takes their wall time:
+
+* the reference ``python -c "import numpy, scipy.integrate"``, the least a numerical tool
+  built on them pays;
+* ``python -m antiswing plan examples/paper.toml --no-figures`` (goal: within 1.5x the
+  reference);
+* the same with its figures (goal: within 2.5x the reference);
+* for the breakdown, ``python -c "import antiswing.planning.planner"`` (the import alone).
+
+The numba cache (``cache=True`` on every kernel) is warmed by one untimed run first, as it is
+after the first use on a machine. Prints medians over R repeats and the ratios against the
+goals.
+
+Run:  PYTHONPATH=src python benchmarks/bench_startup.py [--repeats R]
+
+Timings are wall-clock medians and vary with the machine and its load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SCENARIO = REPO / "examples" / "paper.toml"
+GOAL_NO_FIGURES = 1.5
+GOAL_FIGURES = 2.5
+
+
+def wall_s(cmd: list[str], env: dict[str, str]) -> float:
+    """Wall time (s) of one run of ``cmd``; it must succeed."""
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env=env, cwd=REPO, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=9)
+    args = ap.parse_args()
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(REPO / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    py = sys.executable
+    with tempfile.TemporaryDirectory() as tmp:
+        plan = [py, "-m", "antiswing", "plan", str(SCENARIO), "--quiet"]
+        cmds = {
+            "import numpy, scipy.integrate": [py, "-c", "import numpy, scipy.integrate"],
+            "import antiswing.planning.planner": [
+                py, "-c", "import antiswing.planning.planner",
+            ],
+            "antiswing plan --no-figures": [*plan, "--no-figures", "--out", f"{tmp}/a"],
+            "antiswing plan (figures)": [*plan, "--out", f"{tmp}/b"],
+        }  # fmt: skip
+        for cmd in cmds.values():  # warm the numba cache and the OS file cache
+            wall_s(cmd, env)
+        times: dict[str, list[float]] = {k: [] for k in cmds}
+        for _ in range(args.repeats):
+            for name, cmd in cmds.items():
+                times[name].append(wall_s(cmd, env))
+    med = {k: statistics.median(v) for k, v in times.items()}
+    ref = med["import numpy, scipy.integrate"]
+    print(f"cold start, median wall time over {args.repeats} interleaved repeats:")
+    for name, m in med.items():
+        print(f"  {name:<36} {m:7.3f} s  ({m / ref:4.2f}x the numpy + scipy import)")
+    ok_a = med["antiswing plan --no-figures"] / ref <= GOAL_NO_FIGURES
+    ok_b = med["antiswing plan (figures)"] / ref <= GOAL_FIGURES
+    print(
+        f"  goals: plan --no-figures <= {GOAL_NO_FIGURES:g}x: {'ok' if ok_a else 'MISSED'}; "
+        f"plan with figures <= {GOAL_FIGURES:g}x: {'ok' if ok_b else 'MISSED'}"
+    )
+    print(f"goals: {'all met' if ok_a and ok_b else 'NOT all met'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
