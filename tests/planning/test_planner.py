@@ -540,3 +540,12 @@ def test_the_joint_check_finds_the_whole_planning_grids_extremes(method: str, ca
         np.testing.assert_allclose(
             p.metrics.joints[key], np.degrees(np.abs(y).max(axis=0)), rtol=1e-12
         )
+
+
+def test_resampling_is_bounded_before_allocating() -> None:
+    p = plan(load_scenario(PAPER), "exact")
+    with pytest.raises(AntiswingError, match=r"3,000,002 output samples .* more than 200,000"):
+        p.joints_at(1e6)  # 24 GB of references if it were sampled
+    with pytest.raises(AntiswingError, match="finite rate"):
+        p.joints_at(math.inf)
+    assert p.joints_at(1e4, max_samples=40_000).t.size == 30_001

@@ -174,7 +174,7 @@ def validate(
             f"timestep of {timestep:g} s), more than {MAX_VALIDATION_STEPS:,}: use a timestep "
             f"of at least {span / MAX_VALIDATION_STEPS:.2g} s"
         )
-    jt = plan.joints_at(1.0 / timestep)
+    jt = plan.joints_at(1.0 / timestep, max_samples=MAX_VALIDATION_STEPS + 2)
     sim = simulate(
         sc.crane,
         jt.t,

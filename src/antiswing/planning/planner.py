@@ -644,8 +644,20 @@ class Plan:
         """The planning method."""
         return self.line.method
 
-    def joints_at(self, rate_hz: float) -> JointTrajectory:
-        """Joint references resampled at another rate (e.g. 1 kHz for a controller)."""
+    def joints_at(
+        self, rate_hz: float, *, max_samples: int = MAX_OUTPUT_SAMPLES
+    ) -> JointTrajectory:
+        """Joint references resampled at another rate (e.g. 1 kHz for a controller).
+
+        Raises
+        ------
+        AntiswingError
+            If ``rate_hz`` is not a finite rate > 0 Hz, or the references would hold more
+            than ``max_samples`` samples (refused before they are allocated).
+        """
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise AntiswingError(f"the rate must be a finite rate > 0 Hz, got {rate_hz}")
+        _check_output_samples(self.line.motion_end_s, rate_hz, max_samples)
         return _joints(self.scenario, _sample(self.line, rate_hz))
 
     def plot(self, kind: Literal["motion", "joints", "learning"] = "motion") -> Figure:
@@ -878,13 +890,15 @@ def plan_size(scenario: Scenario, method: Method | None = None) -> PlanSize:
     return PlanSize(motion, steps, samples, size)
 
 
-def _check_output_samples(motion_s: float, rate_hz: float) -> None:
-    samples = math.floor(motion_s * rate_hz) + 2
-    if samples > MAX_OUTPUT_SAMPLES:
+def _check_output_samples(
+    motion_s: float, rate_hz: float, max_samples: int = MAX_OUTPUT_SAMPLES
+) -> None:
+    samples = motion_s * rate_hz + 2
+    if not samples <= max_samples:
         raise AntiswingError(
-            f"the plan would hold {samples:,} output samples ({motion_s:.4g} s at "
-            f"{rate_hz:g} Hz), more than {MAX_OUTPUT_SAMPLES:,}: lower output.rate_hz to "
-            f"{math.floor((MAX_OUTPUT_SAMPLES - 2) / motion_s):g} Hz or less, or shorten the move"
+            f"the plan would hold {samples:,.0f} output samples ({motion_s:.4g} s at "
+            f"{rate_hz:g} Hz), more than {max_samples:,}: lower output.rate_hz to "
+            f"{math.floor((max_samples - 2) / motion_s):g} Hz or less, or shorten the move"
         )
 
 
