@@ -19,6 +19,7 @@ vectorised over them.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -400,7 +401,22 @@ class _KnuckleGeometry:
     s3: float  # w3 = s3 * b
 
 
+#: :func:`_knuckle_geometry` per live crane (by id, checked against a weak reference): every
+#: IK and joint-trajectory call needs it, and it costs more than IK along a short path.
+_GEOMETRY: dict[int, tuple[weakref.ref[Crane], _KnuckleGeometry]] = {}
+
+
 def _knuckle_geometry(crane: Crane) -> _KnuckleGeometry:
+    hit = _GEOMETRY.get(id(crane))
+    if hit is not None and hit[0]() is crane:
+        return hit[1]
+    g = _knuckle_geometry_of(crane)
+    key = id(crane)
+    _GEOMETRY[key] = (weakref.ref(crane, lambda _: _GEOMETRY.pop(key, None)), g)
+    return g
+
+
+def _knuckle_geometry_of(crane: Crane) -> _KnuckleGeometry:
     S = crane.Slist
     if crane.n_joints != 3:
         raise ValueError(f"analytic IK needs a 3-joint crane, {crane.name!r} has {crane.n_joints}")

@@ -668,10 +668,14 @@ class Plan:
         return plots.plot_plan(self, kind)
 
 
-def _world(scenario: Scenario, smp: dict[str, FloatArray]) -> WorldTrajectory:
-    """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u``."""
+def _world(
+    scenario: Scenario, smp: dict[str, FloatArray], r0: FloatArray | None = None
+) -> WorldTrajectory:
+    """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u`` (``r0`` is
+    ``scenario.r_start`` where the caller has it already: it costs a forward kinematics)."""
+    r0 = scenario.r_start if r0 is None else r0
     return WorldTrajectory.along_line(
-        smp["t"], scenario.r_start, scenario.direction, smp["s"], smp["sd"], smp["sdd"]
+        smp["t"], r0, scenario.direction, smp["s"], smp["sd"], smp["sdd"]
     )
 
 
@@ -708,15 +712,19 @@ def _take(jt: JointTrajectory, k: NDArray[np.intp]) -> JointTrajectory:
 
 
 def _line_joints(
-    scenario: Scenario, cols: tuple[FloatArray, ...], q_start: FloatArray
+    scenario: Scenario, cols: tuple[FloatArray, ...], q_start: FloatArray, r0: FloatArray
 ) -> JointTrajectory:
-    """Joint references along the line at samples ``cols = (t, s, sd, sdd)``."""
-    w = WorldTrajectory.along_line(cols[0], scenario.r_start, scenario.direction, *cols[1:])
+    """Joint references along the line from ``r0`` at samples ``cols = (t, s, sd, sdd)``."""
+    w = WorldTrajectory.along_line(cols[0], r0, scenario.direction, *cols[1:])
     return joint_references(scenario.crane, w, q_start)
 
 
 def _merge(
-    scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray], grid: NDArray[np.intp]
+    scenario: Scenario,
+    lp: LinePlan,
+    smp: dict[str, FloatArray],
+    grid: NDArray[np.intp],
+    r0: FloatArray,
 ) -> tuple[JointTrajectory, NDArray[np.intp]]:
     """Joint references along the output samples and the grid samples ``grid`` merged in time
     (a grid sample within 1 ns of an output sample left out), and where the output samples
@@ -732,14 +740,16 @@ def _merge(
         np.concatenate([smp[key], y[grid]])[order]
         for key, y in (("t", lp.t), ("s", lp.s), ("sd", lp.sd), ("sdd", lp.sdd))
     )
-    merged = _line_joints(scenario, cols, scenario.q_start)
+    merged = _line_joints(scenario, cols, scenario.q_start, r0)
     out = np.empty(t_out.size, dtype=np.intp)
     out_pos = np.flatnonzero(order < t_out.size)
     out[order[out_pos]] = out_pos
     return merged, out
 
 
-def _checked_joints(scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray]) -> CheckedJoints:
+def _checked_joints(
+    scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray], r0: FloatArray | None = None
+) -> CheckedJoints:
     """Joint references at the output samples ``smp``, and the limit check on the planning grid.
 
     The limits must hold between the output samples too, whatever the output rate. A first
@@ -751,10 +761,11 @@ def _checked_joints(scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray]
     resolve (``tests/planning/test_planner.py`` holds them to the whole grid's). The output
     samples' values are those of the output path alone.
     """
+    r0 = scenario.r_start if r0 is None else r0
     n = int(np.searchsorted(lp.t, smp["t"][-1] + 1e-12))  # grid samples up to the last output
     stride = max(1, int(CHECK_STEP / lp.dt + 1e-9))
     coarse = np.unique(np.append(np.arange(0, n, stride), n - 1))
-    first, out = _merge(scenario, lp, smp, coarse)
+    first, out = _merge(scenario, lp, smp, coarse, r0)
     peaks = {
         int(k)
         for y in (first.q, -first.q, np.abs(first.qd), np.abs(first.qdd))
@@ -771,7 +782,7 @@ def _checked_joints(scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray]
         return CheckedJoints(_take(first, out), first)
     nearest = np.clip(np.searchsorted(first.t, lp.t[fine]), 0, first.t.size - 1)
     cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
-    second = _line_joints(scenario, cols, first.q[nearest[0]])
+    second = _line_joints(scenario, cols, first.q[nearest[0]], r0)
     # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
     turns = np.round((first.q[nearest] - second.q) / (2 * np.pi))
     second = replace(second, q=second.q + 2 * np.pi * turns)
@@ -943,8 +954,9 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
     _check_output_samples(lp.motion_end_s, scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
-    traj = _world(scenario, smp)
-    jt, checked = _checked_joints(scenario, lp, smp)
+    r0 = scenario.r_start
+    traj = _world(scenario, smp, r0)
+    jt, checked = _checked_joints(scenario, lp, smp, r0)
     bad = checked.limit_violations(scenario.crane)
     if bad and m in FLAT_METHODS:
         shortest = _shortest_within_joint_limits(scenario, m)
