@@ -579,24 +579,29 @@ def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
     u = x - i
     h = lp.dt
 
-    def herm(y: FloatArray, yd: FloatArray) -> FloatArray:
-        h00 = 2 * u**3 - 3 * u**2 + 1
-        h10 = u**3 - 2 * u**2 + u
-        h01 = -2 * u**3 + 3 * u**2
-        h11 = u**3 - u**2
-        return np.asarray(h00 * y[i] + h10 * h * yd[i] + h01 * y[i + 1] + h11 * h * yd[i + 1])
+    h00 = 2 * u**3 - 3 * u**2 + 1
+    h10 = u**3 - 2 * u**2 + u
+    h01 = -2 * u**3 + 3 * u**2
+    h11 = u**3 - u**2
+
+    def herm(y: FloatArray, yd: FloatArray, yd1: FloatArray | None = None) -> FloatArray:
+        """``yd1`` is ``yd[i + 1]`` where ``yd`` is given at ``i`` only."""
+        if yd1 is None:
+            yd, yd1 = yd[i], yd[i + 1]
+        return np.asarray(h00 * y[i] + h10 * h * yd + h01 * y[i + 1] + h11 * h * yd1)
 
     def lin(y: FloatArray) -> FloatArray:
         return np.asarray((1 - u) * y[i] + u * y[i + 1])
 
-    thdd = lp.problem.pendulum.theta_ddot(lp.theta, lp.thetad, lp.sdd)
+    j = np.concatenate([i, i + 1])  # th'' only where the interpolation reads it
+    thdd = lp.problem.pendulum.theta_ddot(lp.theta[j], lp.thetad[j], lp.sdd[j])
     return {
         "t": t,
         "s": herm(lp.s, lp.sd),
         "sd": herm(lp.sd, lp.sdd),
         "sdd": lin(lp.sdd),
         "theta": herm(lp.theta, lp.thetad),
-        "thetad": herm(lp.thetad, thdd),
+        "thetad": herm(lp.thetad, thdd[: i.size], thdd[i.size :]),
     }
 
 
