@@ -320,13 +320,27 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     # the reference is linear in its displacement: sample the unit profile once
     unit = make_profile(problem.profile, 1.0, T).evaluate(th).sdd
 
-    def run(p_r: float, steps: int) -> LineSimulation:
-        sdd = np.zeros(2 * steps + 1)
-        sdd[: unit.size] = p_r * unit
-        return simulate_line(pend, sdd, dt, gains=problem.gains)
+    learnt: dict[float, LineSimulation] = {}  # the learning's last run, over [0, T_f]
 
     def final_position(p_r: float) -> float:
-        return float(simulate_line(pend, p_r * unit, dt, gains=problem.gains).s[-1])
+        sim = simulate_line(pend, p_r * unit, dt, gains=problem.gains)
+        learnt.clear()
+        learnt[p_r] = sim
+        return float(sim.s[-1])
+
+    def run(p_r: float, steps: int) -> LineSimulation:
+        """``steps`` steps from rest with the reference of ``p_r`` (zero after T_f): the run
+        over [0, T_f] continued from its last state, step for step the same as one run."""
+        head = learnt.get(p_r) or simulate_line(pend, p_r * unit, dt, gains=problem.gains)
+        ref = np.zeros(2 * (steps - n) + 1)
+        ref[0] = p_r * unit[-1]
+        x0 = (head.s[-1], head.sd[-1], head.theta[-1], head.thetad[-1])
+        tail = simulate_line(pend, ref, dt, gains=problem.gains, x0=x0, t_start=T)
+        cols = {
+            k: np.concatenate([getattr(head, k)[:-1], getattr(tail, k)])
+            for k in ("s", "sd", "sdd", "theta", "thetad")
+        }
+        return LineSimulation(t=np.arange(steps + 1, dtype=float) * dt, **cols)
 
     hist = learn_displacement(final_position, problem.distance, problem.learning)
     # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
