@@ -860,11 +860,16 @@ def _shortest_within_joint_limits(
 ) -> float:
     """Shortest duration (s) of an ``exact`` or ``robust`` move within the line and joint limits."""
 
+    r0 = scenario.r_start
+    # the check does not depend on the output rate: sample at most every CHECK_STEP, which
+    # also bounds the samples of the long durations the search may try
+    rate = min(scenario.rate_hz, 1.0 / CHECK_STEP)
+
     def feasible(duration: float) -> bool:
         sc = replace(scenario, duration=duration)
         try:
             lp = plan_line(sc.line_problem(), method, rate_hz=sc.rate_hz)
-            jt = _checked_joints(sc, lp, _sample(lp, sc.rate_hz)).checked
+            jt = _checked_joints(sc, lp, _sample(lp, rate), r0).checked
         except LimitViolationError:
             return False
         return not jt.limit_violations(sc.crane)
