@@ -10,9 +10,11 @@ machine's load hits every command alike), and takes their wall time:
 * the same with its figures (goal: within 2.5x the reference);
 * for the breakdown, ``python -c "import antiswing.planning.planner"`` (the import alone).
 
-The numba cache (``cache=True`` on every kernel) is warmed by one untimed run first, as it is
-after the first use on a machine. Prints medians over R repeats and the ratios against the
-goals.
+The numba cache (``cache=True`` on every kernel) and Python's bytecode cache are warmed by one
+untimed run first, as they are after the first use on a machine (``PYTHONDONTWRITEBYTECODE`` is
+unset for the runs: with it, antiswing's modules would be compiled from source every time,
+while numpy's and scipy's come compiled with their install). Prints medians over R repeats
+and the ratios against the goals.
 
 Run:  PYTHONPATH=src python benchmarks/bench_startup.py [--repeats R]
 
@@ -48,6 +50,9 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=9)
     args = ap.parse_args()
     env = dict(os.environ)
+    # as after `pip install` (which compiles the package's .pyc files) or any earlier run:
+    # let Python cache the bytecode of antiswing's modules (numpy's and scipy's is installed)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     env["PYTHONPATH"] = str(REPO / "src") + os.pathsep + env.get("PYTHONPATH", "")
     py = sys.executable
     with tempfile.TemporaryDirectory() as tmp:
