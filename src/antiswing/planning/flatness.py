@@ -57,6 +57,9 @@ _BASIS = (
     _scaled(_TAU**5 * (1 - _TAU) ** 5 * (1 - 2 * _TAU) ** 2),
 )
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(96)
+#: The power-series coefficients (ascending in tau) of each basis function and its first two
+#: derivatives, zero-padded at the top to one length: shape (4, 3, 13).
+_COEF = np.array([[np.pad(p.coef, (0, 13 - p.coef.size)) for p in ps] for ps in _BASIS])
 #: RK4 steps of the cable-length sensitivity equation (robust design).
 _SENSITIVITY_STEPS = 1000
 
@@ -112,12 +115,26 @@ class Swing(NamedTuple):
     thetadd: FloatArray
 
 
+def _basis_values(nb: int, tau: FloatArray) -> FloatArray:
+    """The first ``nb`` basis functions and their first two derivatives (in tau) at ``tau``,
+    shape (nb, 3, N): every polynomial by Horner's rule at once, with the operations of
+    numpy's ``polyval`` (so the values are the same to the bit), in one pass."""
+    coef = _COEF[:nb]
+    y = np.empty((*coef.shape[:2], tau.size))
+    y[...] = coef[:, :, -1, None]
+    for e in range(coef.shape[2] - 2, -1, -1):
+        y *= tau
+        y += coef[:, :, e, None]
+    return y
+
+
 def _swing(c: FloatArray, T: float, t: FloatArray) -> Swing:
     tau = np.clip(t / T, 0.0, 1.0)
+    y = _basis_values(c.size, tau)
     out = [np.zeros_like(tau) for _ in range(3)]
-    for ck, polys in zip(c, _BASIS[: c.size], strict=True):
-        for j, poly in enumerate(polys):
-            out[j] += ck * poly(tau) / T**j
+    for k, ck in enumerate(c):
+        for j in range(3):
+            out[j] += ck * y[k, j] / T**j
     return Swing(out[0], out[1], out[2])
 
 
@@ -211,7 +228,7 @@ def solve_flat_move(
     nb = 4 if robust else 2
 
     def sample(tau: FloatArray) -> FloatArray:
-        return np.array([[poly(tau) / T**j for j, poly in enumerate(ps)] for ps in _BASIS[:nb]])
+        return np.asarray(_basis_values(nb, tau) / np.array([T**j for j in range(3)])[:, None])
 
     basis = sample(tau)
     grid = sample(np.linspace(0.0, 1.0, 2 * _SENSITIVITY_STEPS + 1)) if robust else basis
