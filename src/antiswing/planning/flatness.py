@@ -253,7 +253,9 @@ def solve_flat_move(
         th, thd, thdd = np.tensordot(c, basis, axes=1)
         num = l * thdd + cdamp * thd + g * np.sin(th)
         den = np.cos(th - phi)
-        F = conditions(c)
+        F = weights @ (-num / den) - target  # conditions(c), the swing evaluated once
+        if robust:
+            F = np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)])
         resid = float(np.abs(F).max())
         if resid <= tol * scale or not np.all(np.isfinite(F)):
             break
