@@ -11,7 +11,8 @@ import pytest
 
 from antiswing.checks.validation import PLOT_PERIODS, ValidationResult, validate
 from antiswing.cli import main
-from antiswing.planning.planner import plan
+from antiswing.errors import AntiswingError
+from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import load_scenario
 
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
@@ -137,3 +138,22 @@ def test_fig10_shows_the_move_and_a_few_periods_with_an_error_panel(
     )
     assert "mm" in ax_err_mm.get_ylabel()
     assert "deg" in ax_err.get_ylabel()
+
+
+def test_validate_refuses_a_tiny_timestep_before_allocating(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # 1e-9 s over the 25 s of the check would be 2.5e10 steps (22 GiB of references alone);
+    # the bound must refuse it before the references are even sampled
+    def never(self: Plan, rate_hz: float) -> None:
+        raise AssertionError(f"joint references sampled at {rate_hz:g} Hz")
+
+    monkeypatch.setattr(Plan, "joints_at", never)
+    with pytest.raises(AntiswingError, match=r"more than 1,000,000: use a timestep of at least"):
+        validate(plan(load_scenario(PAPER), "exact"), timestep=1e-9)
+    out = tmp_path / "val"
+    assert main(["validate", PAPER, "--timestep", "1e-9", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "2.48e+10 steps" in err[0]
+    assert not out.exists()

@@ -23,9 +23,16 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from antiswing.errors import InfeasibleDurationError, LimitViolationError
+from antiswing.errors import (
+    AntiswingError,
+    InfeasibleDurationError,
+    LimitViolationError,
+    SimulationDivergedError,
+)
+from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import Pendulum
+from antiswing.planning import planner
 from antiswing.planning.planner import (
     METHODS,
     LinePlan,
@@ -35,6 +42,7 @@ from antiswing.planning.planner import (
     shortest_feasible_duration,
 )
 from antiswing.planning.scenario import Scenario, load_scenario, scenario_from_dict
+from antiswing.planning.trajectory import WorldTrajectory, joint_references
 
 FloatArray = NDArray[np.float64]
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
@@ -308,7 +316,7 @@ def test_every_method_plans_the_papers_case(method: str) -> None:
         with pytest.raises(InfeasibleDurationError) as info:
             plan(sc, "robust")
         sc = replace(sc, duration=info.value.shortest_feasible_s)
-    p = plan(sc, method)  # type: ignore[arg-type]
+    p = plan(sc, method)
     assert p.method == method
     assert p.metrics.method == method
     assert p.metrics.motion_end_s >= sc.duration - 1e-12
@@ -341,7 +349,7 @@ def test_acceleration_limit_is_enforced() -> None:
 
 def test_unknown_method() -> None:
     with pytest.raises(ValueError, match="unknown method"):
-        plan_line(LineProblem(Pendulum(1.0), 3.0, 3.0), "bangbang")  # type: ignore[arg-type]
+        plan_line(LineProblem(Pendulum(1.0), 3.0, 3.0), "bangbang")
 
 
 @pytest.mark.parametrize(
@@ -360,4 +368,184 @@ def test_unknown_method() -> None:
 def test_line_problem_validation(kwargs: dict[str, float]) -> None:
     args: dict[str, float] = {"distance": 3.0, "duration": 3.0} | kwargs
     with pytest.raises(ValueError, match=r"distance|duration|max_accel"):
-        LineProblem(Pendulum(1.0), **args)  # type: ignore[arg-type]
+        LineProblem(Pendulum(1.0), **args)
+
+
+# ----------------------------------------------------------------------------------------------
+# Joint limits between the output samples (issue 8, adversarial 1)
+# ----------------------------------------------------------------------------------------------
+
+
+def _slow_slew(sc: Scenario, qd_max_deg_s: float) -> Scenario:
+    qd_max = sc.crane.qd_max.copy()
+    qd_max[0] = math.radians(qd_max_deg_s)
+    return replace(sc, crane=replace(sc.crane, qd_max=qd_max))
+
+
+@pytest.mark.parametrize("rate_hz", [100.0, 0.5])
+def test_joint_limits_are_checked_whatever_the_output_rate(rate_hz: float) -> None:
+    # the paper's quintic slews at up to 64 deg/s: 60 % above a 40 deg/s limit. At 0.5 Hz the
+    # two output samples (t = 0, 2 s) see 24 deg/s, which once let the move through.
+    sc = _slow_slew(replace(load_scenario(PAPER), rate_hz=rate_hz), 40.0)
+    with pytest.raises(LimitViolationError, match=r"joint slew reaches speed 64\.0"):
+        plan(sc, "quintic")
+
+
+def test_joint_maxima_in_the_metrics_do_not_depend_on_the_output_rate() -> None:
+    sc = load_scenario(PAPER)
+    fine, coarse = plan(sc, "quintic"), plan(replace(sc, rate_hz=0.5), "quintic")
+    assert coarse.joints.t.size == 3  # t = 0, 2, 3 s
+    for key in ("max_abs_qd_deg_s", "max_abs_qdd_deg_s2"):
+        np.testing.assert_allclose(coarse.metrics.joints[key], fine.metrics.joints[key], rtol=1e-9)
+    # the true peaks: a 10 kHz reference of the same plan sees no more than 1e-5 above them
+    dense = fine.joints_at(10_000.0)
+    np.testing.assert_allclose(
+        np.degrees(np.abs(dense.qd).max(axis=0)), fine.metrics.joints["max_abs_qd_deg_s"],
+        rtol=1e-5,
+    )  # fmt: skip
+    # the output samples are unchanged by the check: the same as their own IK pass
+    plain = fine.joints_at(sc.rate_hz)
+    for name in ("t", "q", "qd", "qdd", "r"):
+        np.testing.assert_array_equal(getattr(plain, name), getattr(fine.joints, name))
+
+
+def test_shortest_duration_within_joint_limits_does_not_depend_on_the_output_rate() -> None:
+    sc = _offshore([0.0, 30.0, -30.0], [0.0, 1.0, 0.0], 5.0, 3.0)
+    sc = replace(sc, duration=shortest_feasible_duration(sc.line_problem()))
+    found = []
+    for rate_hz in (100.0, 0.5):
+        with pytest.raises(InfeasibleDurationError, match="joint limits") as info:
+            plan(replace(sc, rate_hz=rate_hz))
+        found.append(info.value.shortest_feasible_s)
+    assert found[0] == pytest.approx(found[1], abs=1e-3)
+
+
+def test_a_divergence_in_the_hold_is_timed_from_the_start_of_the_move() -> None:
+    # 3 m in 1.8 s on a 1 m cable: the quintic leaves so much swing that the free swing after
+    # the move passes 86 deg (where the model stops); the time is on the move's clock
+    sc = replace(load_scenario(PAPER), duration=1.8)
+    with pytest.raises(SimulationDivergedError) as info:
+        plan(sc, "quintic")
+    t = float(str(info.value).split("t = ")[1].split(" s")[0])
+    assert 1.8 < t < 1.8 + 10 * Pendulum(1.0).period
+
+
+# ----------------------------------------------------------------------------------------------
+# Sizes bounded before anything is allocated (issue 8, adversarial 3)
+# ----------------------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def nothing_planned(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Fail if the line is planned at all: a refusal must come first."""
+
+    def never(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the line was planned")
+
+    monkeypatch.setattr(planner, "plan_line", never)
+
+
+@pytest.mark.usefixtures("nothing_planned")
+def test_too_many_output_samples_are_refused_before_planning() -> None:
+    sc = replace(load_scenario(PAPER), duration=600.0, rate_hz=2000.0)
+    with pytest.raises(AntiswingError, match=r"1,200,002 output samples .* to 333 Hz or less"):
+        plan(sc, "exact")
+
+
+@pytest.mark.usefixtures("nothing_planned")
+def test_too_much_memory_is_refused_before_planning() -> None:
+    # stiff antiswing gains force a 0.13 ms closed-loop step: 4.8 million steps over 600 s
+    sc = replace(load_scenario(PAPER), duration=600.0, gains=AntiswingGains(2000.0, 2000.0, 1.0))
+    size = planner.plan_size(sc, "paper")
+    assert size.grid_steps > 4_000_000
+    assert size.bytes > planner.MAX_PLAN_BYTES
+    with pytest.raises(AntiswingError, match=r"GiB .* more than 1 GiB"):
+        plan(sc, "paper")
+
+
+def test_the_size_bound_is_an_upper_bound() -> None:
+    sc = load_scenario(PAPER)
+    for method in METHODS[:5]:
+        p = plan(sc, method)
+        size = planner.plan_size(sc, method)
+        assert p.line.t.size + p.line.t_hold.size <= size.grid_steps + 2
+        assert p.joints.t.size <= size.output_samples
+        assert p.metrics.motion_end_s <= size.motion_s + 1e-9
+
+
+# ----------------------------------------------------------------------------------------------
+# The residual swing includes the stop of a drifting TCP (issue 8, independent 3-D check)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_paper_residual_swing_includes_stopping_the_drifting_tcp() -> None:
+    # the paper's TCP still drifts at about -0.95 mm/s when its motion ends; the joint references
+    # end there, so the crane stops it. Independent truth: the nonlinear pendulum (solve_ivp)
+    # from the plan's last state, the TCP braked smoothly to rest within 5 ms, then held.
+    lp = plan(load_scenario(PAPER), "paper").line
+    pend = lp.problem.pendulum
+    l, g = pend.cable_length, pend.g
+    sd0 = float(lp.sd[-1])
+    assert 5e-4 < abs(sd0) < 2e-3
+    eps = 5e-3
+
+    def rhs(t: float, x: FloatArray) -> list[float]:
+        sdd = -sd0 / eps * (1 - math.cos(2 * math.pi * t / eps)) if t < eps else 0.0
+        return [x[1], -(sdd * math.cos(x[0]) + g * math.sin(x[0])) / l]
+
+    kw = {"method": "DOP853", "rtol": 1e-11, "atol": 1e-14}
+    x0 = [float(lp.theta[-1]), float(lp.thetad[-1])]
+    brake = solve_ivp(rhs, (0.0, eps), x0, max_step=eps / 20, **kw)
+    span = 10 * pend.period
+    held = solve_ivp(rhs, (eps, span), brake.y[:, -1], dense_output=True, **kw)
+    truth = float(np.abs(held.sol(np.linspace(eps, span, 100_001))[0]).max())
+    assert lp.residual_swing == pytest.approx(truth, rel=1e-3)
+    assert math.degrees(lp.residual_swing) == pytest.approx(0.0172, abs=5e-4)
+
+
+def test_plan_time_leaves_out_the_one_time_start_up(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a fresh process: the start-up (import + loading the compiled kernels) is not measured
+    # yet; make loading the kernels take a known 1 s and see where the second goes
+    import time
+
+    monkeypatch.setattr(planner, "_startup_s", None)
+    monkeypatch.setattr(planner, "_load_kernels", lambda: time.sleep(1.0))
+    sc = load_scenario(PAPER)
+    first = plan(sc, "exact").metrics
+    assert first.startup_s >= 1.0
+    assert first.plan_time_s < 1.0
+    again = plan(sc, "exact").metrics
+    assert again.startup_s == first.startup_s  # measured once per process
+    assert planner.startup_time() == first.startup_s
+
+
+@pytest.mark.parametrize("method", ["quintic", "paper", "zv", "zvd", "exact"])
+@pytest.mark.parametrize("case", ["paper", "offshore"])
+def test_the_joint_check_finds_the_whole_planning_grids_extremes(method: str, case: str) -> None:
+    # the check runs on the planning grid every CHECK_STEP, then on every grid sample around
+    # each peak: its extremes are those of the IK along the whole grid, here computed directly
+    if case == "paper":
+        sc = replace(load_scenario(PAPER), rate_hz=0.5)
+    else:
+        sc = _offshore([20.0, 40.0, -50.0], [-1.0, 0.0, 0.0], 6.0, 2.0)
+        sc = replace(sc, duration=12.0, rate_hz=0.5)
+    p = plan(sc, method)  # type: ignore[arg-type]
+    ln = p.line
+    k = ln.t <= p.samples["t"][-1] + 1e-12
+    world = WorldTrajectory.along_line(
+        ln.t[k], sc.r_start, sc.direction, ln.s[k], ln.sd[k], ln.sdd[k]
+    )
+    full = joint_references(sc.crane, world, sc.q_start)
+    for key, y in (("max_abs_qd_deg_s", full.qd), ("max_abs_qdd_deg_s2", full.qdd)):
+        np.testing.assert_allclose(
+            p.metrics.joints[key], np.degrees(np.abs(y).max(axis=0)), rtol=1e-12
+        )
+
+
+def test_resampling_is_bounded_before_allocating() -> None:
+    p = plan(load_scenario(PAPER), "exact")
+    with pytest.raises(AntiswingError, match=r"3,000,002 output samples .* more than 200,000"):
+        p.joints_at(1e6)  # 24 GB of references if it were sampled
+    with pytest.raises(AntiswingError, match="finite rate"):
+        p.joints_at(math.inf)
+    assert p.joints_at(1e4, max_samples=40_000).t.size == 30_001

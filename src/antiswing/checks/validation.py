@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from antiswing.errors import AntiswingError
 from antiswing.planning.planner import RESIDUAL_PERIODS, Plan
 
 if TYPE_CHECKING:
@@ -24,12 +25,15 @@ if TYPE_CHECKING:
 
     from antiswing.simulation.mujoco import MultibodyResult
 
-__all__ = ["PLOT_PERIODS", "ValidationResult", "validate"]
+__all__ = ["MAX_VALIDATION_STEPS", "PLOT_PERIODS", "ValidationResult", "validate"]
 
 FloatArray = NDArray[np.float64]
 
 #: Swing periods after the motion that the figures show first.
 PLOT_PERIODS = 3.0
+#: Most MuJoCo steps one validation may take: about a minute of computed-torque stepping and,
+#: with the references sampled at every step, under 1 GB (about 900 bytes per step).
+MAX_VALIDATION_STEPS = 1_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,14 +191,26 @@ def validate(
 
     Raises
     ------
+    AntiswingError
+        If the timestep is not a finite time > 0 s, or the check would take more than
+        ``MAX_VALIDATION_STEPS`` steps (refused before anything is allocated).
     SimulationDivergedError
         If MuJoCo's state blows up.
     """
     from antiswing.simulation.mujoco import simulate
 
     sc = plan.scenario
-    jt = plan.joints_at(1.0 / timestep)
+    if not (math.isfinite(timestep) and timestep > 0):
+        raise AntiswingError(f"the MuJoCo timestep must be a finite time > 0 s, got {timestep}")
     settle = settle_periods * sc.pendulum.damped_period
+    span = plan.line.motion_end_s + settle
+    if not span / timestep <= MAX_VALIDATION_STEPS:  # before anything is allocated
+        raise AntiswingError(
+            f"the MuJoCo check would take {span / timestep:.3g} steps ({span:.4g} s at a "
+            f"timestep of {timestep:g} s), more than {MAX_VALIDATION_STEPS:,}: use a timestep "
+            f"of at least {span / MAX_VALIDATION_STEPS:.2g} s"
+        )
+    jt = plan.joints_at(1.0 / timestep, max_samples=MAX_VALIDATION_STEPS + 2)
     sim = simulate(
         sc.crane,
         jt.t,

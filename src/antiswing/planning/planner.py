@@ -38,16 +38,23 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, Literal
+from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
-from antiswing.models.kinematics import JointTrajectory
+from antiswing.errors import (
+    IMPORT_STARTED,
+    AntiswingError,
+    InfeasibleDurationError,
+    LimitViolationError,
+)
+from antiswing.models.antiswing_law import AntiswingGains
+from antiswing.models.cranes import paper_crane
+from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
-from antiswing.planning.flatness import solve_flat_move
+from antiswing.planning.flatness import _sensitivity_end, solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
 from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Method
 from antiswing.planning.profiles import make_profile
@@ -58,6 +65,8 @@ from antiswing.planning.trajectory import WorldTrajectory, joint_references, wor
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+_IMPORTED = time.perf_counter()
+
 __all__ = [
     "FLAT_METHODS",
     "METHODS",
@@ -67,9 +76,14 @@ __all__ = [
     "Method",
     "Plan",
     "PlanMetrics",
+    "PlanSize",
+    "free_swing",
+    "hold_after",
     "plan",
     "plan_line",
+    "plan_size",
     "shortest_feasible_duration",
+    "startup_time",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -90,6 +104,15 @@ PAPER_SETTLE_PERIODS = 20
 PAPER_SETTLE_MIN_S = 20.0
 #: Largest internal step, s.
 MAX_STEP = 1e-3
+#: Most output samples one plan may hold (600 s at 333 Hz, 100 s at 2000 Hz): each becomes a
+#: row of every trajectory file written.
+MAX_OUTPUT_SAMPLES = 200_000
+#: Most memory one plan may take, bytes, estimated before anything is allocated from
+#: ``PLAN_BYTES_PER_STEP`` per planning-grid step and ``PLAN_BYTES_PER_SAMPLE`` per output
+#: sample (the peak measured with tracemalloc: about 460 and 140 bytes; ``docs/metrics.md``).
+MAX_PLAN_BYTES = 2**30
+PLAN_BYTES_PER_STEP = 600
+PLAN_BYTES_PER_SAMPLE = 200
 
 
 @dataclass(frozen=True)
@@ -120,7 +143,8 @@ class LinePlan:
     motion_end_s : float
         Time after which the planned TCP is at rest, s.
     t_hold, theta_hold : ndarray, shape (M,)
-        After ``motion_end_s``, the TCP held still: time (s) and swing (rad).
+        After ``motion_end_s``, the TCP stopped and held still: time (s) and swing (rad)
+        (:func:`free_swing`).
     learning : LearningHistory or None
         Eqs. (23)-(24), where the method learns.
     sdd_half : ndarray, shape (2 N - 1,)
@@ -201,24 +225,62 @@ def _midpoints(y: FloatArray) -> FloatArray:
 HOLD_STEPS_PER_PERIOD = 500
 
 
-def free_swing(pendulum: Pendulum, dt: float, theta: float, thetad: float) -> LineSimulation:
-    """The free swing after the motion, the TCP held still, over ``RESIDUAL_PERIODS``.
+def free_swing(
+    pendulum: Pendulum,
+    dt: float,
+    theta: float,
+    thetad: float,
+    t_start: float = 0.0,
+    sd: float = 0.0,
+) -> LineSimulation:
+    """The free swing after the motion, the TCP brought to rest and held, ``RESIDUAL_PERIODS``.
 
-    The step is the plan's, or ``period / HOLD_STEPS_PER_PERIOD`` where that is longer (RK4's
-    relative amplitude error is then below 1e-7; ``tests/test_planner.py`` checks it).
+    Parameters
+    ----------
+    pendulum : Pendulum
+    dt : float
+        The plan's step, s. The hold's step is this, or ``period / HOLD_STEPS_PER_PERIOD``
+        where that is longer (RK4's relative amplitude error is then below 1e-7;
+        ``tests/planning/test_planner.py`` checks it).
+    theta, thetad : float
+        Swing (rad) and its rate (rad/s) at the end of the motion.
+    t_start : float
+        When the hold begins (the end of the motion), s: the result's times still count from
+        the hold's start, but a divergence is reported on the move's clock.
+    sd : float
+        TCP speed along the line at the end of the motion, m/s. The TCP is stopped there, as
+        the joint references (which end at that sample) stop it: a step of ``-sd`` in its
+        speed, whose impulse in ``l th'' = -s'' cos(th - phi) - ...`` changes the swing rate
+        by ``sd cos(th - phi) / l`` (``docs/metrics.md``).
     """
     span = RESIDUAL_PERIODS * pendulum.damped_period
     h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
     n = _steps(span / h)
     h = span / n
-    return simulate_line(pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad))
+    if sd != 0.0:
+        thetad += sd * math.cos(theta - pendulum.elevation) / pendulum.cable_length
+    return simulate_line(
+        pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad), t_start=t_start
+    )
+
+
+def hold_after(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> LineSimulation:
+    """:func:`free_swing` from sample ``k`` of ``sim``, the TCP stopped there."""
+    return free_swing(
+        pendulum,
+        dt,
+        float(sim.theta[k]),
+        float(sim.thetad[k]),
+        float(sim.t[k]),
+        float(sim.sd[k]),
+    )
 
 
 def _open_loop(
     method: Method, problem: LineProblem, sdd_half: FloatArray, dt: float, end: float
 ) -> LinePlan:
     sim = simulate_line(problem.pendulum, sdd_half, dt)
-    hold = free_swing(problem.pendulum, dt, sim.theta[-1], sim.thetad[-1])
+    hold = hold_after(problem.pendulum, dt, sim, -1)
     return LinePlan(
         method=method,
         problem=problem,
@@ -258,13 +320,27 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     # the reference is linear in its displacement: sample the unit profile once
     unit = make_profile(problem.profile, 1.0, T).evaluate(th).sdd
 
-    def run(p_r: float, steps: int) -> LineSimulation:
-        sdd = np.zeros(2 * steps + 1)
-        sdd[: unit.size] = p_r * unit
-        return simulate_line(pend, sdd, dt, gains=problem.gains)
+    learnt: dict[float, LineSimulation] = {}  # the learning's last run, over [0, T_f]
 
     def final_position(p_r: float) -> float:
-        return float(simulate_line(pend, p_r * unit, dt, gains=problem.gains).s[-1])
+        sim = simulate_line(pend, p_r * unit, dt, gains=problem.gains)
+        learnt.clear()
+        learnt[p_r] = sim
+        return float(sim.s[-1])
+
+    def run(p_r: float, steps: int) -> LineSimulation:
+        """``steps`` steps from rest with the reference of ``p_r`` (zero after T_f): the run
+        over [0, T_f] continued from its last state, step for step the same as one run."""
+        head = learnt.get(p_r) or simulate_line(pend, p_r * unit, dt, gains=problem.gains)
+        ref = np.zeros(2 * (steps - n) + 1)
+        ref[0] = p_r * unit[-1]
+        x0 = (head.s[-1], head.sd[-1], head.theta[-1], head.thetad[-1])
+        tail = simulate_line(pend, ref, dt, gains=problem.gains, x0=x0, t_start=T)
+        cols = {
+            k: np.concatenate([getattr(head, k)[:-1], getattr(tail, k)])
+            for k in ("s", "sd", "sdd", "theta", "thetad")
+        }
+        return LineSimulation(t=np.arange(steps + 1, dtype=float) * dt, **cols)
 
     hist = learn_displacement(final_position, problem.distance, problem.learning)
     # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
@@ -282,7 +358,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
         chunk = min(2 * chunk, settle_max)
     k_end = min(last + 1, m)
     came_to_rest = last < m and abs(float(sim.sd[k_end])) <= REST_SPEED
-    hold = free_swing(pend, dt, float(sim.theta[k_end]), float(sim.thetad[k_end]))
+    hold = hold_after(pend, dt, sim, k_end)
     sl = slice(0, k_end + 1)
     return LinePlan(
         method="paper",
@@ -441,6 +517,36 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
 # Cartesian plan and joint references
 # ----------------------------------------------------------------------------------------------
 
+_startup_s: float | None = None
+
+
+def _load_kernels() -> None:
+    """Run each compiled kernel a plan uses once on a tiny input (numba compiles it or loads it
+    from its cache on the first call)."""
+    pend = Pendulum(1.0)
+    simulate_line(pend, np.zeros(3), 1e-3, gains=AntiswingGains())
+    _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
+    crane = paper_crane()
+    q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
+    r = tcp_position(crane, q)
+    joint_trajectory(crane, np.arange(2.0), r, np.zeros((2, 3)), np.zeros((2, 3)), q[0])
+
+
+def startup_time() -> float:
+    """This process's one-time start-up before its first plan can compute, s.
+
+    The import of the package (from the start of ``import antiswing`` to the end of this
+    module's import: numpy, numba, the models) plus loading the compiled kernels (each run once
+    on a tiny input, which makes numba compile them or load them from its cache). Measured at
+    the first call in a process (:func:`plan` makes it); later calls return the same number.
+    """
+    global _startup_s
+    if _startup_s is None:
+        t0 = time.perf_counter()
+        _load_kernels()
+        _startup_s = (_IMPORTED - IMPORT_STARTED) + (time.perf_counter() - t0)
+    return _startup_s
+
 
 @dataclass(frozen=True)
 class PlanMetrics:
@@ -463,6 +569,7 @@ class PlanMetrics:
     overshoot_m: float
     min_tcp_speed_m_s: float
     plan_time_s: float
+    startup_s: float
     learning: dict[str, list[float]] | None
     joints: dict[str, list[float]]
     tcp_world_max_error_m: float | None = None  # only with a moving vessel (docs/vessel.md)
@@ -491,24 +598,29 @@ def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
     u = x - i
     h = lp.dt
 
-    def herm(y: FloatArray, yd: FloatArray) -> FloatArray:
-        h00 = 2 * u**3 - 3 * u**2 + 1
-        h10 = u**3 - 2 * u**2 + u
-        h01 = -2 * u**3 + 3 * u**2
-        h11 = u**3 - u**2
-        return np.asarray(h00 * y[i] + h10 * h * yd[i] + h01 * y[i + 1] + h11 * h * yd[i + 1])
+    h00 = 2 * u**3 - 3 * u**2 + 1
+    h10 = u**3 - 2 * u**2 + u
+    h01 = -2 * u**3 + 3 * u**2
+    h11 = u**3 - u**2
+
+    def herm(y: FloatArray, yd: FloatArray, yd1: FloatArray | None = None) -> FloatArray:
+        """``yd1`` is ``yd[i + 1]`` where ``yd`` is given at ``i`` only."""
+        if yd1 is None:
+            yd, yd1 = yd[i], yd[i + 1]
+        return np.asarray(h00 * y[i] + h10 * h * yd + h01 * y[i + 1] + h11 * h * yd1)
 
     def lin(y: FloatArray) -> FloatArray:
         return np.asarray((1 - u) * y[i] + u * y[i + 1])
 
-    thdd = lp.problem.pendulum.theta_ddot(lp.theta, lp.thetad, lp.sdd)
+    j = np.concatenate([i, i + 1])  # th'' only where the interpolation reads it
+    thdd = lp.problem.pendulum.theta_ddot(lp.theta[j], lp.thetad[j], lp.sdd[j])
     return {
         "t": t,
         "s": herm(lp.s, lp.sd),
         "sd": herm(lp.sd, lp.sdd),
         "sdd": lin(lp.sdd),
         "theta": herm(lp.theta, lp.thetad),
-        "thetad": herm(lp.thetad, thdd),
+        "thetad": herm(lp.thetad, thdd[: i.size], thdd[i.size :]),
     }
 
 
@@ -556,8 +668,20 @@ class Plan:
         """The planning method."""
         return self.line.method
 
-    def joints_at(self, rate_hz: float) -> JointTrajectory:
-        """Joint references resampled at another rate (e.g. 1 kHz for a controller)."""
+    def joints_at(
+        self, rate_hz: float, *, max_samples: int = MAX_OUTPUT_SAMPLES
+    ) -> JointTrajectory:
+        """Joint references resampled at another rate (e.g. 1 kHz for a controller).
+
+        Raises
+        ------
+        AntiswingError
+            If ``rate_hz`` is not a finite rate > 0 Hz, or the references would hold more
+            than ``max_samples`` samples (refused before they are allocated).
+        """
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise AntiswingError(f"the rate must be a finite rate > 0 Hz, got {rate_hz}")
+        _check_output_samples(self.line.motion_end_s, rate_hz, max_samples)
         return _joints(self.scenario, _sample(self.line, rate_hz))
 
     def plot(self, kind: Literal["motion", "joints", "learning"] = "motion") -> Figure:
@@ -568,27 +692,147 @@ class Plan:
         return plots.plot_plan(self, kind)
 
 
-def _world(scenario: Scenario, smp: dict[str, FloatArray]) -> WorldTrajectory:
-    """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u``."""
+def _world(
+    scenario: Scenario, smp: dict[str, FloatArray], r0: FloatArray | None = None
+) -> WorldTrajectory:
+    """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u`` (``r0`` is
+    ``scenario.r_start`` where the caller has it already: it costs a forward kinematics)."""
+    if scenario.vessel.moves:  # the world line starts at b(0) + R(0) FK(q_A)
+        start = scenario.r_start_world
+    else:
+        start = scenario.r_start if r0 is None else r0
     return WorldTrajectory.along_line(
-        smp["t"], scenario.r_start_world, scenario.direction, smp["s"], smp["sd"], smp["sdd"]
+        smp["t"], start, scenario.direction, smp["s"], smp["sd"], smp["sdd"]
     )
 
 
-def _joints(
-    scenario: Scenario, smp: dict[str, FloatArray], traj: WorldTrajectory | None = None
+def _joints(scenario: Scenario, smp: dict[str, FloatArray]) -> JointTrajectory:
+    """Joint references of the line plan's samples ``smp`` (see :func:`_line_joints`)."""
+    cols = (smp["t"], smp["s"], smp["sd"], smp["sdd"])
+    return _line_joints(scenario, cols, scenario.q_start, scenario.r_start)
+
+
+class CheckedJoints(NamedTuple):
+    """The joint references at the output rate and the samples the limit check used.
+
+    Attributes
+    ----------
+    joints : JointTrajectory
+        At the output samples (``K`` of them).
+    checked : JointTrajectory
+        At the output samples, the planning grid every ``CHECK_STEP`` and the planning grid
+        around each peak (time-sorted): what the joint limits and the metrics' maxima are
+        taken over, whatever the output rate.
+    """
+
+    joints: JointTrajectory
+    checked: JointTrajectory
+
+
+#: Step of the first pass of the joint-limit check, s (on the planning grid, whatever the
+#: output rate); each peak it finds is then refined on every planning-grid sample around it.
+CHECK_STEP = 0.01
+
+
+def _take(jt: JointTrajectory, k: NDArray[np.intp]) -> JointTrajectory:
+    """The samples ``k`` of ``jt``."""
+    arrays = {f.name: getattr(jt, f.name)[k] for f in fields(jt) if f.name != "joint_names"}
+    return replace(jt, **arrays)
+
+
+def _line_joints(
+    scenario: Scenario, cols: tuple[FloatArray, ...], q_start: FloatArray, r0: FloatArray
 ) -> JointTrajectory:
-    """Joint references of the line; on a moving vessel with feedforward compensation, of the
-    world line in the base frame; without compensation, of the same line in base axes."""
-    traj = _world(scenario, smp) if traj is None else traj
-    vessel, crane, q0 = scenario.vessel, scenario.crane, scenario.q_start
-    if not vessel.moves:
-        return joint_references(crane, traj, q0)
-    if scenario.control.compensation == "feedforward":
-        return joint_references(crane, traj, q0, vessel.base_state(traj.t))
-    d = scenario.direction
-    line = WorldTrajectory.along_line(traj.t, scenario.r_start, d, smp["s"], smp["sd"], smp["sdd"])
-    return joint_references(crane, line, q0)
+    """Joint references along the line at samples ``cols = (t, s, sd, sdd)``.
+
+    On a still base, the line from ``r0`` (``scenario.r_start``). On a moving vessel with
+    feedforward compensation, the world line from ``b(0) + R(0) FK(q_A)`` taken into the base
+    frame (:func:`~antiswing.planning.trajectory.joint_references` with the base state);
+    without compensation, the same line as on a still base (its base axes), which the vessel
+    then carries through the world.
+    """
+    vessel = scenario.vessel
+    ff = vessel.moves and scenario.control.compensation == "feedforward"
+    start = scenario.r_start_world if ff else r0
+    w = WorldTrajectory.along_line(cols[0], start, scenario.direction, *cols[1:])
+    base = vessel.base_state(w.t) if ff else None
+    return joint_references(scenario.crane, w, q_start, base)
+
+
+def _merge(
+    scenario: Scenario,
+    lp: LinePlan,
+    smp: dict[str, FloatArray],
+    grid: NDArray[np.intp],
+    r0: FloatArray,
+) -> tuple[JointTrajectory, NDArray[np.intp]]:
+    """Joint references along the output samples and the grid samples ``grid`` merged in time
+    (a grid sample within 1 ns of an output sample left out), and where the output samples
+    are in the result."""
+    t_out = smp["t"]
+    t_grid = lp.t[grid]
+    near = np.searchsorted(t_out, t_grid)
+    lo = np.abs(t_grid - t_out[np.clip(near - 1, 0, t_out.size - 1)])
+    hi = np.abs(t_grid - t_out[np.clip(near, 0, t_out.size - 1)])
+    grid = grid[np.minimum(lo, hi) > 1e-9]
+    order = np.argsort(np.concatenate([t_out, lp.t[grid]]), kind="stable")
+    cols = tuple(
+        np.concatenate([smp[key], y[grid]])[order]
+        for key, y in (("t", lp.t), ("s", lp.s), ("sd", lp.sd), ("sdd", lp.sdd))
+    )
+    merged = _line_joints(scenario, cols, scenario.q_start, r0)
+    out = np.empty(t_out.size, dtype=np.intp)
+    out_pos = np.flatnonzero(order < t_out.size)
+    out[order[out_pos]] = out_pos
+    return merged, out
+
+
+def _checked_joints(
+    scenario: Scenario, lp: LinePlan, smp: dict[str, FloatArray], r0: FloatArray | None = None
+) -> CheckedJoints:
+    """Joint references at the output samples ``smp``, and the limit check on the planning grid.
+
+    The limits must hold between the output samples too, whatever the output rate. A first
+    pass runs the IK and Eqs. (26)-(27) along the output samples merged with the planning grid
+    (step ``lp.dt`` <= 1 ms, fixed by the move and the pendulum) every ``CHECK_STEP``; around
+    each joint's peak there (largest and smallest angle, largest ``|q'|`` and ``|q''|``) a
+    second pass takes every planning-grid sample within ``CHECK_STEP``. The maxima are thus the
+    planning grid's unless two peaks of a joint differ by less than what the first pass can
+    resolve (``tests/planning/test_planner.py`` holds them to the whole grid's). The output
+    samples' values are those of the output path alone.
+    """
+    r0 = scenario.r_start if r0 is None else r0
+    n = int(np.searchsorted(lp.t, smp["t"][-1] + 1e-12))  # grid samples up to the last output
+    stride = max(1, int(CHECK_STEP / lp.dt + 1e-9))
+    coarse = np.unique(np.append(np.arange(0, n, stride), n - 1))
+    first, out = _merge(scenario, lp, smp, coarse, r0)
+    peaks = {
+        int(k)
+        for y in (first.q, -first.q, np.abs(first.qd), np.abs(first.qdd))
+        for k in np.argmax(y, axis=0)
+    }
+    half = stride * lp.dt * (1 + 1e-9)
+    fine = np.unique(
+        np.concatenate(
+            [np.flatnonzero(np.abs(lp.t[:n] - first.t[k]) < half) for k in sorted(peaks)]
+        )
+    )
+    fine = np.setdiff1d(fine, coarse, assume_unique=True)
+    if fine.size == 0:
+        return CheckedJoints(_take(first, out), first)
+    nearest = np.clip(np.searchsorted(first.t, lp.t[fine]), 0, first.t.size - 1)
+    cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
+    second = _line_joints(scenario, cols, first.q[nearest[0]], r0)
+    # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
+    turns = np.round((first.q[nearest] - second.q) / (2 * np.pi))
+    second = replace(second, q=second.q + 2 * np.pi * turns)
+    both = np.argsort(np.concatenate([first.t, second.t]), kind="stable")
+    arrays: dict[str, Any] = {
+        f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])[both]
+        for f in fields(first)
+        if f.name != "joint_names"
+    }
+    return CheckedJoints(_take(first, out), replace(first, **arrays))
 
 
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
@@ -637,11 +881,16 @@ def _shortest_within_joint_limits(
 ) -> float:
     """Shortest duration (s) of an ``exact`` or ``robust`` move within the line and joint limits."""
 
+    r0 = scenario.r_start
+    # the check does not depend on the output rate: sample at most every CHECK_STEP, which
+    # also bounds the samples of the long durations the search may try
+    rate = min(scenario.rate_hz, 1.0 / CHECK_STEP)
+
     def feasible(duration: float) -> bool:
         sc = replace(scenario, duration=duration)
         try:
             lp = plan_line(sc.line_problem(), method, rate_hz=sc.rate_hz)
-            jt = _joints(sc, _sample(lp, sc.rate_hz))
+            jt = _checked_joints(sc, lp, _sample(lp, rate), r0).checked
         except LimitViolationError:
             return False
         return not jt.limit_violations(sc.crane)
@@ -666,6 +915,72 @@ def _world_error(scenario: Scenario, traj: WorldTrajectory, jt: JointTrajectory)
     return float(np.linalg.norm(rw - traj.r, axis=1).max())
 
 
+class PlanSize(NamedTuple):
+    """Upper bounds of a plan's sizes, known before it is computed.
+
+    Attributes
+    ----------
+    motion_s : float
+        Longest the motion may last, s (``paper``: ``T_f`` plus its longest settling time).
+    grid_steps : int
+        Planning-grid steps over ``motion_s``.
+    output_samples : int
+        Output samples over ``motion_s`` at the output rate.
+    bytes : int
+        Estimated peak memory of :func:`plan`, bytes.
+    """
+
+    motion_s: float
+    grid_steps: int
+    output_samples: int
+    bytes: int
+
+
+def plan_size(scenario: Scenario, method: Method | None = None) -> PlanSize:
+    """Bounds of the sizes :func:`plan` would allocate, computed without allocating them."""
+    m: Method = method or scenario.method
+    problem = scenario.line_problem()
+    p = problem.pendulum
+    motion = problem.duration
+    if m == "paper":
+        motion += max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * p.damped_period)
+    elif m in ("zv", "zvd"):
+        motion += (0.5 if m == "zv" else 1.0) * p.damped_period
+    dt, _ = _grid(problem, scenario.rate_hz, closed_loop=m == "paper")
+    steps = math.ceil(motion / dt) + math.ceil(
+        RESIDUAL_PERIODS * p.damped_period / max(dt, p.damped_period / HOLD_STEPS_PER_PERIOD)
+    )
+    samples = math.floor(motion * scenario.rate_hz) + 2
+    size = steps * PLAN_BYTES_PER_STEP + samples * PLAN_BYTES_PER_SAMPLE
+    return PlanSize(motion, steps, samples, size)
+
+
+def _check_output_samples(
+    motion_s: float, rate_hz: float, max_samples: int = MAX_OUTPUT_SAMPLES
+) -> None:
+    samples = motion_s * rate_hz + 2
+    if not samples <= max_samples:
+        raise AntiswingError(
+            f"the plan would hold {samples:,.0f} output samples ({motion_s:.4g} s at "
+            f"{rate_hz:g} Hz), more than {max_samples:,}: lower output.rate_hz to "
+            f"{math.floor((max_samples - 2) / motion_s):g} Hz or less, or shorten the move"
+        )
+
+
+def _check_size(scenario: Scenario, method: Method) -> None:
+    """Refuse, before allocating, a plan whose memory bound exceeds ``MAX_PLAN_BYTES``."""
+    size = plan_size(scenario, method)
+    if size.bytes > MAX_PLAN_BYTES:
+        raise AntiswingError(
+            f"the {method} plan would take about {size.bytes / 2**30:.3g} GiB "
+            f"({size.grid_steps:,} planning steps, {size.output_samples:,} output samples over "
+            f"up to {size.motion_s:.4g} s), more than {MAX_PLAN_BYTES / 2**30:g} GiB: lower "
+            "output.rate_hz, shorten the move or lengthen the cable"
+        )
+    if method != "paper":  # the paper's motion end is known after the plan (checked then)
+        _check_output_samples(size.motion_s, scenario.rate_hz)
+
+
 def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     """Plan the scenario's move with its method (or ``method``) and check it.
 
@@ -685,14 +1000,18 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         Any hard constraint broken: unreachable or singular path, a joint limit, the
         acceleration limit, an infeasible duration, diverging learning.
     """
+    startup = startup_time()  # once per process, not part of the plan's own time
     t0 = time.perf_counter()
     m: Method = method or scenario.method
     problem = scenario.line_problem()
+    _check_size(scenario, m)
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
+    _check_output_samples(lp.motion_end_s, scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
-    traj = _world(scenario, smp)
-    jt = _joints(scenario, smp, traj)
-    bad = jt.limit_violations(scenario.crane)
+    r0 = scenario.r_start
+    traj = _world(scenario, smp, r0)
+    jt, checked = _checked_joints(scenario, lp, smp, r0)
+    bad = checked.limit_violations(scenario.crane)
     if bad and scenario.vessel.moves and scenario.control.compensation == "feedforward":
         raise LimitViolationError(  # a longer move does not help: the vessel sets the speed
             f"compensating the vessel motion (feedforward), {bad[0]}"
@@ -705,7 +1024,7 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
             f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",
             shortest,
         )
-    jt.check_limits(scenario.crane)
+    checked.check_limits(scenario.crane)
     lm = line_metrics(lp)
     ok, msg = _objective(lp, lm)
     metrics = PlanMetrics(
@@ -716,6 +1035,7 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         distance_m=problem.distance,
         duration_s=problem.duration,
         plan_time_s=time.perf_counter() - t0,
+        startup_s=startup,
         learning=None
         if lp.learning is None
         else {
@@ -725,8 +1045,8 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         joints={
             "q_start_deg": np.degrees(jt.q[0]).tolist(),
             "q_end_deg": np.degrees(jt.q[-1]).tolist(),
-            "max_abs_qd_deg_s": np.degrees(np.abs(jt.qd).max(axis=0)).tolist(),
-            "max_abs_qdd_deg_s2": np.degrees(np.abs(jt.qdd).max(axis=0)).tolist(),
+            "max_abs_qd_deg_s": np.degrees(np.abs(checked.qd).max(axis=0)).tolist(),
+            "max_abs_qdd_deg_s2": np.degrees(np.abs(checked.qdd).max(axis=0)).tolist(),
         },
         tcp_world_max_error_m=_world_error(scenario, traj, jt),
         **lm,
