@@ -60,10 +60,11 @@ def test_sigterm_and_sighup_mid_write_leave_the_old_result(sig: int, tmp_path: P
     out = tmp_path / "out"
     out.mkdir()
     (out / "metrics.json").write_text('{"earlier": true}\n')
-    # large files: 120 s at 2000 Hz, CSV and JSON (~150 MB), so that writing takes a while
+    # large files: 90 s at 2000 Hz (within the output bound), CSV and JSON (~110 MB): writing
+    # takes a while
     args = [sys.executable, "-m", "antiswing", "plan", str(PAPER), "--out", str(out)]
     args += ["--method", "exact", "--no-figures", "--format", "csv", "json"]
-    args += ["--set", "move.duration=120", "--set", "output.rate_hz=2000"]
+    args += ["--set", "move.duration=90", "--set", "output.rate_hz=2000"]
     args += ["--set", "payload.cable_length=5"]
     with subprocess.Popen(
         args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV
