@@ -216,6 +216,68 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Metrics drawn by `antiswing sweep` unless --metric says otherwise.
+_SWEEP_METRICS = {
+    "plan": ("residual_swing_deg", "max_swing_deg", "peak_tcp_accel_m_s2"),
+    "simulate": ("payload_max_error_m", "hold_swing_max_deg"),
+}
+
+
+def _sweep_progress(bar: Any) -> Any:
+    """A sweep progress callback drawing cases done, missed, refused and the rate on ``bar``."""
+    import time
+
+    t0 = time.perf_counter()
+
+    def report(done: int, total: int, missed: int, refused: int) -> None:
+        rate = done / max(time.perf_counter() - t0, 1e-9)
+        bar.update(done, total, f"missed {missed}, refused {refused}, {rate:.3g} cases/s")
+
+    return report
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from antiswing.campaigns.sweep import parse_vary, sweep
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.progress import Progress
+
+    varies = [parse_vary(v) for v in args.vary]
+    metrics = tuple(args.metric or _SWEEP_METRICS[args.run])
+    out = Path(args.out) if args.out else Path("out") / f"sweep-{Path(args.scenario).stem}"
+    with Progress("sweep", enabled=not args.quiet) as bar:
+        res = sweep(
+            args.scenario,
+            varies,
+            overrides=args.set or [],
+            run=args.run,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            out=out,
+            require_metrics=metrics,
+            progress=_sweep_progress(bar),
+        )
+    shown = [m for m in metrics if m in res.metric_names]
+    wrote = "results.csv, sweep.json"
+    if shown and len(res.varies) <= 2:
+        atomic_write(out / "sweep.png", figure_png(res.plot(shown)))
+        wrote += ", sweep.png"
+    if not args.quiet:
+        if res.skipped:
+            print(f"skipped {res.skipped} cases already done in {out}/")
+        print(res.summary())
+        print(f"wrote {wrote} to {out}/")
+    return 0
+
+
+def _add_engine_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers", type=int, metavar="N", help="local worker processes (default: the cores)"
+    )
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, tcp://HOST:PORT"
+    )
+
+
 def _robustness_csv(res: RobustnessResult) -> str:
     methods = list(res.residual_swing_deg)
     lines = ["error_pct," + ",".join(f"{m}_residual_swing_deg" for m in methods)]
@@ -289,6 +351,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     p.add_argument("--no-validation", action="store_true", help="skip the MuJoCo check")
     p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser("sweep", help="plan (or simulate) every combination of varied keys, on Dask")
+    _add_scenario_args(p)
+    p.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="KEY=VALUES",
+        help="a scenario key and its values: a TOML list a,b,c or a range start:stop:n",
+    )
+    p.add_argument("--run", choices=("plan", "simulate"), default="plan", help="default plan")
+    p.add_argument("--metric", action="append", metavar="NAME", help="metric(s) to plot")
+    _add_engine_args(p)
+    p.set_defaults(func=_cmd_sweep)
     return parser
 
 

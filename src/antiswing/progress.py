@@ -75,12 +75,15 @@ class Progress:
             self._bar = tqdm(desc=self.label, file=self.stream, leave=False)
         return self
 
-    def update(self, done: int, total: int) -> None:
-        """Report ``done`` of ``total`` steps (a safe point for Ctrl-C)."""
+    def update(self, done: int, total: int, note: str = "") -> None:
+        """Report ``done`` of ``total`` steps, with an optional ``note`` after the bar (a safe
+        point for Ctrl-C)."""
         check_interrupt()
         if self._bar is not None:
             self._bar.total = total
             self._bar.n = done
+            if note:
+                self._bar.set_postfix_str(note, refresh=False)
             self._bar.refresh()
 
     def __exit__(
