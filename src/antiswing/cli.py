@@ -261,6 +261,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if shown and len(res.varies) <= 2:
         atomic_write(out / "sweep.png", figure_png(res.plot(shown)))
         wrote += ", sweep.png"
+    else:
+        wrote += f" (no plot: {len(res.varies)} keys vary)" if shown else " (no plot: no metric)"
     if not args.quiet:
         if res.skipped:
             print(f"skipped {res.skipped} cases already done in {out}/")
