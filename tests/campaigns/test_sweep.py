@@ -294,7 +294,8 @@ def test_bad_input_one_line_exit_2_nothing_written(
     code = main(["sweep", PAPER, *args, "--out", str(out)])
     err = capsys.readouterr().err
     assert code == 2
-    assert err.count("\n") == 1 and err.startswith("antiswing: error: "), err
+    assert err.count("\n") == 1, err
+    assert err.startswith("antiswing: error: "), err
     assert needle in err
     assert not out.exists()
 
