@@ -271,6 +271,35 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_operability(args: argparse.Namespace) -> int:
+    from antiswing.campaigns.operability import operability
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.progress import Progress
+
+    out = Path(args.out) if args.out else Path("out") / f"operability-{Path(args.scenario).stem}"
+    with Progress("operability", enabled=not args.quiet) as bar:
+        res = operability(
+            args.scenario,
+            args.hs,
+            args.tp,
+            args.criterion,
+            headings=args.headings,
+            seeds=args.seeds,
+            overrides=args.set or [],
+            workers=args.workers,
+            scheduler=args.scheduler,
+            out=out,
+            progress=_sweep_progress(bar),
+        )
+    atomic_write(out / "operability.csv", res.to_csv().encode())
+    atomic_write(out / "operability.png", figure_png(res.plot()))
+    if not args.quiet:
+        print(res.table())
+        print(f"{res.message}; {res.sweep.summary()}")
+        print(f"wrote operability.csv, operability.png, results.csv, sweep.json to {out}/")
+    return 0
+
+
 def _add_engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--workers", type=int, metavar="N", help="local worker processes (default: the cores)"
@@ -367,6 +396,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--metric", action="append", metavar="NAME", help="metric(s) to plot")
     _add_engine_args(p)
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser(
+        "operability", help="go / no-go per sea state (Hs x Tp), worst over wave seeds"
+    )
+    _add_scenario_args(p)
+    p.add_argument("--hs", required=True, metavar="VALUES", help="Hs, m: start:stop:n or a,b,c")
+    p.add_argument("--tp", required=True, metavar="VALUES", help="Tp, s: start:stop:n or a,b,c")
+    p.add_argument("--headings", metavar="VALUES", help="wave headings, deg (default: scenario)")
+    p.add_argument("--seeds", type=int, default=1, metavar="N", help="wave seeds per sea state")
+    p.add_argument(
+        "--criterion",
+        action="append",
+        required=True,
+        metavar="METRIC<=LIMIT",
+        help="an operational limit, e.g. payload_max_error_m<=0.1 (repeat for more)",
+    )
+    _add_engine_args(p)
+    p.set_defaults(func=_cmd_operability)
     return parser
 
 

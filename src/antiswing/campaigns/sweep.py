@@ -52,7 +52,9 @@ __all__ = [
     "Case",
     "CaseResult",
     "CaseStatus",
+    "ProgressFn",
     "ScenarioSource",
+    "SimulateFn",
     "SimulationLike",
     "SweepResult",
     "SweepRun",
@@ -391,7 +393,7 @@ def load_closed_loop() -> SimulateFn:
     fn = getattr(closedloop, "simulate_scenario", None)
     if fn is None:
         raise AntiswingError(
-            "--run simulate needs the closed-loop simulation of issue 9 "
+            "sweep --run simulate and operability need the closed-loop simulation of issue 9 "
             "(antiswing.simulation.closedloop.simulate_scenario), which this installation lacks"
         )
     return fn  # type: ignore[no-any-return]

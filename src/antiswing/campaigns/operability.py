@@ -1,0 +1,410 @@
+"""Operability: in which sea states does a lift stay within its criteria?
+
+Built on :func:`antiswing.campaigns.sweep.sweep` with ``run="simulate"``: every sea state
+(significant wave height ``Hs`` x peak period ``Tp`` x heading) is simulated in closed loop once
+per wave seed; the *worst* value over the seeds of each criterion's metric decides go / no-go,
+as offshore operability tables do (DNV-ST-N001's "operational limiting criteria", evaluated per
+sea state). A sea state where any seed is refused (the crane cannot compensate, the controller
+saturates into an error) is no-go, its limiting criterion ``refused``.
+
+The sea-state keys are those of issue 9's ``[vessel.sea]`` table (:class:`SeaStateKeys`). Until
+the closed-loop simulation of issue 9 is installed, :func:`operability` refuses with that
+reason; the logic is tested with a simulation double passed as ``simulate``.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from antiswing.campaigns.sweep import (
+    ProgressFn,
+    SimulateFn,
+    SweepResult,
+    Vary,
+    parse_vary,
+    sweep,
+)
+from antiswing.errors import AntiswingError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["Criterion", "OperabilityResult", "SeaStateKeys", "operability"]
+
+Op = Literal["<=", "<", ">=", ">"]
+_CRITERION = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_.]*)\s*(<=|>=|<|>)\s*(\S+)\s*$")
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """An operational limit on one metric, e.g. ``payload_max_error_m<=0.1``.
+
+    Attributes
+    ----------
+    metric : str
+        A metric of the simulation (``simulation.json`` names, nested joined by dots).
+    op : {"<=", "<", ">=", ">"}
+    limit : float
+    """
+
+    metric: str
+    op: Op
+    limit: float
+
+    def __post_init__(self) -> None:
+        if self.op not in ("<=", "<", ">=", ">"):
+            raise AntiswingError(f"a criterion's operator is <=, <, >= or >, got {self.op!r}")
+        if not math.isfinite(self.limit):
+            raise AntiswingError(f"criterion {self.text}: the limit must be a finite number")
+
+    @classmethod
+    def parse(cls, text: str) -> Criterion:
+        """``METRIC<=LIMIT`` (or ``<``, ``>=``, ``>``)."""
+        m = _CRITERION.match(text)
+        if not m:
+            raise AntiswingError(
+                f"--criterion takes METRIC<=LIMIT (or <, >=, >), e.g. "
+                f"payload_max_error_m<=0.1, got {text!r}"
+            )
+        try:
+            limit = float(m.group(3))
+        except ValueError:
+            raise AntiswingError(
+                f"--criterion {text!r}: the limit must be a number, got {m.group(3)!r}"
+            ) from None
+        return cls(m.group(1), m.group(2), limit)  # type: ignore[arg-type]
+
+    @property
+    def text(self) -> str:
+        """The criterion as written, ``metric<=limit``."""
+        return f"{self.metric}{self.op}{self.limit:g}"
+
+    @property
+    def upper(self) -> bool:
+        """True for an upper limit (``<=``, ``<``): the worst value is the largest."""
+        return self.op in ("<=", "<")
+
+    def holds(self, value: float) -> bool:
+        """Whether ``value`` meets the criterion (NaN never does)."""
+        if not math.isfinite(value):
+            return False
+        return {
+            "<=": value <= self.limit,
+            "<": value < self.limit,
+            ">=": value >= self.limit,
+            ">": value > self.limit,
+        }[self.op]
+
+    def utilisation(self, value: float) -> float:
+        """How much of the limit is used: ``value / limit`` for an upper limit > 0, in general
+        ``1 + (value - limit) / |limit|`` (upper) or ``1 + (limit - value) / |limit|`` (lower),
+        with ``|limit|`` taken as 1 for a zero limit. Above 1: beyond the limit."""
+        scale = abs(self.limit) or 1.0
+        excess = (value - self.limit) if self.upper else (self.limit - value)
+        return 1.0 + excess / scale if math.isfinite(value) else math.inf
+
+
+@dataclass(frozen=True)
+class SeaStateKeys:
+    """The scenario keys a sea state is written to (issue 9's ``[vessel.sea]`` table)."""
+
+    hs: str = "vessel.sea.hs_m"
+    tp: str = "vessel.sea.tp_s"
+    heading: str = "vessel.sea.heading_deg"
+    seed: str = "vessel.sea.seed"
+
+
+@dataclass(frozen=True, eq=False)
+class OperabilityResult:
+    """Go / no-go per sea state. Shapes: ``(K, H, T)`` for K headings, H heights, T periods.
+
+    Attributes
+    ----------
+    hs : ndarray, shape (H,)
+        Significant wave heights, m.
+    tp : ndarray, shape (T,)
+        Peak periods, s.
+    headings : tuple of float or None, length K
+        Wave headings, deg (``(None,)``: the scenario's own heading).
+    seeds : int
+    criteria : tuple of Criterion
+    worst : dict of str to ndarray, shape (K, H, T)
+        For each criterion (by its text), the worst value over the seeds (largest for an upper
+        limit, smallest for a lower one); NaN where no seed returned the metric.
+    utilisation : ndarray, shape (K, H, T)
+        The largest :meth:`Criterion.utilisation` over the criteria (inf if refused).
+    go : ndarray of bool, shape (K, H, T)
+        True iff every criterion holds for the worst seed and no seed was refused.
+    limiting : ndarray of str, shape (K, H, T)
+        The criterion of largest utilisation (the one that limits), or ``"refused"``.
+    refused : ndarray of int, shape (K, H, T)
+        Seeds refused.
+    messages : ndarray of str, shape (K, H, T)
+        The first refused seed's message, else "".
+    sweep : SweepResult
+        The underlying sweep (every seed's row).
+    success : bool
+        True iff every case of the sweep was done.
+    message : str
+    """
+
+    hs: NDArray[np.float64]
+    tp: NDArray[np.float64]
+    headings: tuple[float | None, ...]
+    seeds: int
+    criteria: tuple[Criterion, ...]
+    worst: dict[str, NDArray[np.float64]]
+    utilisation: NDArray[np.float64]
+    go: NDArray[np.bool_]
+    limiting: NDArray[np.str_]
+    refused: NDArray[np.int64]
+    messages: NDArray[np.str_]
+    sweep: SweepResult
+    success: bool
+    message: str
+
+    def to_csv(self) -> str:
+        """``operability.csv``: one row per sea state (heading_deg, hs_m, tp_s, go, limiting,
+        utilisation, refused_seeds, the worst value of each criterion, message)."""
+        import csv
+
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        crit = [c.text for c in self.criteria]
+        w.writerow(
+            ["heading_deg", "hs_m", "tp_s", "go", "limiting", "utilisation", "refused_seeds"]
+            + [f"worst:{c}" for c in crit]
+            + ["message"]
+        )
+        for k, hd in enumerate(self.headings):
+            for i, hs in enumerate(self.hs):
+                for j, tp in enumerate(self.tp):
+                    w.writerow(
+                        [
+                            "" if hd is None else f"{hd:g}",
+                            f"{hs:g}",
+                            f"{tp:g}",
+                            "go" if self.go[k, i, j] else "no-go",
+                            self.limiting[k, i, j],
+                            f"{self.utilisation[k, i, j]:.6g}",
+                            int(self.refused[k, i, j]),
+                        ]
+                        + [_num(self.worst[c][k, i, j]) for c in crit]
+                        + [self.messages[k, i, j]]
+                    )
+        return buf.getvalue()
+
+    def table(self) -> str:
+        """The diagram as text: Hs rows, Tp columns, ``go``/``NO`` with the utilisation in %."""
+        out = []
+        letters = _letters(self.criteria)
+        for k, hd in enumerate(self.headings):
+            out.append(f"heading {'(scenario)' if hd is None else f'{hd:g} deg'}")
+            out.append("Hs \\ Tp " + "".join(f"{tp:>9g}" for tp in self.tp))
+            for i in range(len(self.hs) - 1, -1, -1):
+                cells = []
+                for j in range(len(self.tp)):
+                    cells.append(f"{_cell_text(self, letters, k, i, j):>9}")
+                out.append(f"{self.hs[i]:>7g} " + "".join(cells))
+        out.append(
+            "cell: utilisation of the limiting criterion, % ("
+            + ", ".join(f"{v} = {c}" for c, v in letters.items())
+            + ", R = refused); * = no-go"
+        )
+        return "\n".join(out)
+
+    def plot(self) -> Figure:
+        """The operability diagram: Hs (rows) against Tp (columns), green go / red no-go,
+        each cell with the limiting criterion's letter and its utilisation in %."""
+        from matplotlib.colors import ListedColormap
+        from matplotlib.figure import Figure
+
+        letters = _letters(self.criteria)
+        K = len(self.headings)
+        width = max(6.5, 1.5 + 0.75 * len(self.tp))
+        fig = Figure(figsize=(width, 1.5 + (0.45 * len(self.hs) + 1.0) * K))
+        fig.set_layout_engine("constrained")
+        cmap = ListedColormap(["#e06666", "#93c47d"])
+        for k, hd in enumerate(self.headings):
+            ax = fig.add_subplot(K, 1, k + 1)
+            ax.imshow(self.go[k].astype(float), origin="lower", cmap=cmap, vmin=0, vmax=1)
+            for i in range(len(self.hs)):
+                for j in range(len(self.tp)):
+                    ax.text(
+                        j, i, _cell_text(self, letters, k, i, j), ha="center", va="center",
+                        fontsize=7,
+                    )  # fmt: skip
+            ax.set_xticks(np.arange(len(self.tp)), [f"{x:g}" for x in self.tp])
+            ax.set_yticks(np.arange(len(self.hs)), [f"{x:g}" for x in self.hs])
+            ax.set_xlabel("Tp (s)")
+            ax.set_ylabel("Hs (m)")
+            head = "scenario heading" if hd is None else f"heading {hd:g} deg"
+            ax.set_title(f"{head}, worst of {self.seeds} seed(s): green go, red no-go", fontsize=9)
+        legend = [f"{v}: {c}" for c, v in letters.items()] + ["R: refused", "*: no-go"]
+        fig.suptitle(
+            "cell: limiting criterion and its utilisation (%)\n" + "; ".join(legend), fontsize=8
+        )
+        return fig
+
+
+def _num(x: float) -> str:
+    return "" if not math.isfinite(x) else repr(float(x))
+
+
+def _letters(criteria: Sequence[Criterion]) -> dict[str, str]:
+    return {c.text: chr(ord("A") + i) for i, c in enumerate(criteria)}
+
+
+def _cell_text(res: OperabilityResult, letters: dict[str, str], k: int, i: int, j: int) -> str:
+    if res.refused[k, i, j]:
+        return "R*"
+    u = res.utilisation[k, i, j]
+    mark = "" if res.go[k, i, j] else "*"
+    return f"{letters[str(res.limiting[k, i, j])]}{min(u, 9.99) * 100:.0f}{mark}"
+
+
+def _values(text: str | Sequence[float], key: str, what: str, positive: bool) -> Vary:
+    """A Vary of ``key`` from ``start:stop:n`` / ``a,b,c`` text or a sequence of numbers."""
+    if isinstance(text, str):
+        v = parse_vary(f"{key}={text}")
+    else:
+        v = Vary(key, tuple(repr(float(x)) for x in text))
+    for x in v.values:
+        if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
+            raise AntiswingError(f"{what} takes numbers, got {x!r}")
+        if (x <= 0) if positive else (x < 0):
+            raise AntiswingError(f"{what} must be {'> 0' if positive else '>= 0'}, got {x:g}")
+    return v
+
+
+def operability(
+    scenario: str | Path,
+    hs: str | Sequence[float],
+    tp: str | Sequence[float],
+    criteria: Sequence[Criterion | str],
+    *,
+    headings: str | Sequence[float] | None = None,
+    seeds: int = 1,
+    overrides: Sequence[str] = (),
+    workers: int | None = None,
+    scheduler: str | None = None,
+    out: str | Path | None = None,
+    progress: ProgressFn | None = None,
+    simulate: SimulateFn | None = None,
+    keys: SeaStateKeys = SeaStateKeys(),
+) -> OperabilityResult:
+    """Go / no-go of a lift per sea state, worst case over wave seeds.
+
+    Parameters
+    ----------
+    scenario : str or Path
+        A scenario with a ``[vessel]`` sea state (issue 9), e.g. ``examples/north-sea.toml``.
+    hs, tp : str or sequence of float
+        Significant wave heights (m, >= 0) and peak periods (s, > 0): ``start:stop:n``,
+        ``a,b,c`` or numbers.
+    criteria : sequence of Criterion or str
+        ``METRIC<=LIMIT`` etc. on the simulation's metrics.
+    headings : str or sequence of float, optional
+        Wave headings, deg (default: the scenario's).
+    seeds : int
+        Wave realisations per sea state (seeds 1..N), >= 1.
+    overrides, workers, scheduler, out, progress
+        As :func:`antiswing.campaigns.sweep.sweep` (``out`` also gets the sweep's files).
+    simulate : callable, optional
+        The closed-loop simulation (default issue 9's ``simulate_scenario``).
+    keys : SeaStateKeys
+        The scenario keys of Hs, Tp, heading and seed.
+
+    Raises
+    ------
+    AntiswingError
+        Bad input (a malformed criterion, an empty range, ``seeds`` < 1, a criterion on an
+        unknown metric), or no closed-loop simulation installed; nothing is written then.
+    """
+    crits = tuple(c if isinstance(c, Criterion) else Criterion.parse(c) for c in criteria)
+    if not crits:
+        raise AntiswingError("operability needs at least one --criterion METRIC<=LIMIT")
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 10_000:
+        raise AntiswingError(f"--seeds must be a whole number 1..10000, got {seeds!r}")
+    v_hs = _values(hs, keys.hs, "--hs", positive=False)
+    v_tp = _values(tp, keys.tp, "--tp", positive=True)
+    varies = [v_hs, v_tp]
+    if headings is not None:
+        v_hd = _values(headings, keys.heading, "--headings", positive=False)
+        varies.append(v_hd)
+    varies.append(Vary(keys.seed, tuple(str(s) for s in range(1, seeds + 1))))
+    res = sweep(
+        scenario,
+        varies,
+        overrides=overrides,
+        run="simulate",
+        workers=workers,
+        scheduler=scheduler,
+        out=out,
+        require_metrics=sorted({c.metric for c in crits}),
+        require_what="--criterion",
+        progress=progress,
+        simulate=simulate,
+    )
+    n_hd = len(varies[2].items) if headings is not None else 1
+    shape = (len(v_hs.items), len(v_tp.items), n_hd, seeds)
+    flat_status = np.full(len(res.cases), "", dtype=object)
+    flat_msgs = np.full(len(res.cases), "", dtype=object)
+    for cid, r in res.results.items():
+        flat_status[cid], flat_msgs[cid] = r.status, r.message
+    status = flat_status.reshape(shape).transpose(2, 0, 1, 3)  # (K, H, T, seeds)
+    msgs = flat_msgs.reshape(shape).transpose(2, 0, 1, 3)
+    refused = (status == "refused").sum(axis=-1).astype(np.int64)
+    worst = {}
+    for c in crits:
+        known = c.metric in res.metric_names
+        g = res.metric(c.metric).ravel() if known else np.full(len(res.cases), np.nan)
+        worst[c.text] = _nan_reduce(g.reshape(shape).transpose(2, 0, 1, 3), c.upper)
+    util = np.stack([np.vectorize(c.utilisation)(worst[c.text]) for c in crits])
+    holds = np.stack([np.vectorize(c.holds)(worst[c.text]) for c in crits])
+    go = holds.all(axis=0) & (refused == 0)
+    pick = np.argmax(util, axis=0)
+    limiting = np.array([c.text for c in crits], dtype=object)[pick]
+    utilisation = np.max(util, axis=0)
+    limiting[refused > 0] = "refused"
+    utilisation[refused > 0] = math.inf
+    first_msg = np.full(refused.shape, "", dtype=object)
+    for idx in zip(*np.nonzero(refused), strict=True):
+        first_msg[idx] = msgs[idx][list(status[idx]).index("refused")]
+    hd_vals: tuple[float | None, ...] = (
+        tuple(float(x) for x in varies[2].values) if headings is not None else (None,)
+    )
+    n_go = int(go.sum())
+    return OperabilityResult(
+        hs=np.array(v_hs.values, dtype=float),
+        tp=np.array(v_tp.values, dtype=float),
+        headings=hd_vals,
+        seeds=seeds,
+        criteria=crits,
+        worst=worst,
+        utilisation=utilisation,
+        go=go,
+        limiting=limiting.astype(str),
+        refused=refused,
+        messages=first_msg.astype(str),
+        sweep=res,
+        success=res.success,
+        message=f"{n_go} of {go.size} sea states go",
+    )
+
+
+def _nan_reduce(g: NDArray[np.float64], upper: bool) -> NDArray[np.float64]:
+    """Worst over the last axis ignoring NaN (a refused seed); NaN where every seed is NaN."""
+    fill = -np.inf if upper else np.inf
+    filled = np.where(np.isnan(g), fill, g)
+    w = filled.max(axis=-1) if upper else filled.min(axis=-1)
+    return np.where(np.isinf(w) & (np.isnan(g).all(axis=-1)), np.nan, w)

@@ -1,0 +1,218 @@
+"""Operability: worst case over seeds, go / no-go per criterion, the limiting criterion,
+operability.csv and the diagram, through the real sweep engine with a simulation double.
+
+The closed-loop simulation of issue 9 is not installed yet, so ``operability`` and
+``sweep --run simulate`` must refuse with that reason; the logic is tested with
+:func:`fake_simulate`, whose sea state is written to keys that exist today (a test double: the
+scenario keys it reads stand for Hs, Tp, heading and seed).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from antiswing.campaigns.operability import Criterion, SeaStateKeys, operability
+from antiswing.cli import main
+from antiswing.errors import AntiswingError
+from antiswing.planning.scenario import Scenario
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER = str(REPO / "examples" / "paper.toml")
+#: Where the double reads the sea state: Hs as the cable length, Tp as the duration, the
+#: heading as the antiswing alpha, the seed as the learning iterations.
+KEYS = SeaStateKeys(
+    hs="payload.cable_length",
+    tp="move.duration",
+    heading="planner.antiswing.alpha",
+    seed="planner.learning.iterations",
+)
+HS = [0.5, 1.0, 2.0, 3.0]
+TP = [5.0, 8.0, 11.0]
+HEADINGS = [0.0, 90.0]
+SEEDS = 3
+
+
+@dataclass(frozen=True)
+class FakeSimulation:
+    metrics: dict[str, Any]
+    success: bool
+    message: str
+
+
+def _fake_metrics(hs: float, tp: float, heading: float, seed: int) -> dict[str, Any]:
+    """A made-up response: grows with Hs, peaks near Tp 8 s, beam seas (90) worse; the seed
+    moves it by a few %; a joint-speed usage list as in issue 9's simulation.json."""
+    resonance = 1.0 + 1.5 * math.exp(-(((tp - 8.0) / 2.0) ** 2))
+    beam = 1.0 + 0.5 * math.sin(math.radians(heading)) ** 2
+    scatter = 1.0 + 0.05 * math.sin(1.7 * seed + hs)
+    err = 0.02 * hs * resonance * beam * scatter
+    return {
+        "payload_max_error_m": err,
+        "hold_swing_max_deg": 0.4 * hs * beam * scatter,
+        "joint_speed_usage": [0.1 * hs * scatter, 0.2 * hs, 0.05],
+        "saturated": False,
+    }
+
+
+def fake_simulate(sc: Scenario) -> FakeSimulation:
+    hs, tp, heading, seed = sc.cable_length, sc.duration, sc.gains.alpha, sc.learning.iterations
+    if hs >= 3.0 and tp == 8.0 and seed == 2:
+        raise AntiswingError("joint slew would need 40 deg/s, its limit is 30 deg/s")
+    m = _fake_metrics(hs, tp, heading, seed)
+    return FakeSimulation(m, m["payload_max_error_m"] < 0.2, "held")
+
+
+CRITERIA = ["payload_max_error_m<=0.1", "hold_swing_max_deg<=1.0", "joint_speed_usage.2<0.55"]
+
+
+@pytest.fixture(scope="module")
+def result(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    out = tmp_path_factory.mktemp("op") / "op"
+    res = operability(
+        PAPER,
+        HS,
+        ",".join(f"{x:g}" for x in TP),
+        CRITERIA,
+        headings=HEADINGS,
+        seeds=SEEDS,
+        workers=2,
+        out=out,
+        simulate=fake_simulate,
+        keys=KEYS,
+    )
+    return res, out
+
+
+def _expected(hs: float, tp: float, hd: float) -> tuple[bool, str, dict[str, float]]:
+    """Go, limiting criterion and worst values, computed here in plain loops."""
+    if hs >= 3.0 and tp == 8.0:
+        return False, "refused", {}
+    runs = [_fake_metrics(hs, tp, hd, s) for s in range(1, SEEDS + 1)]
+    worst = {
+        "payload_max_error_m<=0.1": max(r["payload_max_error_m"] for r in runs),
+        "hold_swing_max_deg<=1": max(r["hold_swing_max_deg"] for r in runs),
+        "joint_speed_usage.2<0.55": max(r["joint_speed_usage"][1] for r in runs),
+    }
+    limits = {"payload_max_error_m<=0.1": 0.1, "hold_swing_max_deg<=1": 1.0}
+    limits["joint_speed_usage.2<0.55"] = 0.55
+    util = {c: worst[c] / limits[c] for c in worst}
+    go = (
+        worst["payload_max_error_m<=0.1"] <= 0.1
+        and worst["hold_swing_max_deg<=1"] <= 1.0
+        and worst["joint_speed_usage.2<0.55"] < 0.55
+    )
+    return go, max(util, key=lambda c: util[c]), worst
+
+
+def test_worst_over_seeds_go_no_go_and_limiting_criterion(result: Any) -> None:
+    res, _ = result
+    assert res.go.shape == (len(HEADINGS), len(HS), len(TP))
+    assert res.sweep.counts["refused"] == len(HEADINGS) * 1 * 1  # Hs 3, Tp 8, seed 2
+    assert len(res.sweep.results) == len(HS) * len(TP) * len(HEADINGS) * SEEDS
+    seen_go = seen_nogo = 0
+    for k, hd in enumerate(HEADINGS):
+        for i, hs in enumerate(HS):
+            for j, tp in enumerate(TP):
+                go, limiting, worst = _expected(hs, tp, hd)
+                assert res.go[k, i, j] == go, (hd, hs, tp)
+                assert res.limiting[k, i, j] == limiting, (hd, hs, tp)
+                for c, w in worst.items():
+                    assert res.worst[c][k, i, j] == pytest.approx(w, rel=1e-12)
+                seen_go += go
+                seen_nogo += not go
+    assert seen_go > 0
+    assert seen_nogo > 0
+    limiting = set(res.limiting.ravel())
+    assert {"refused", "payload_max_error_m<=0.1", "hold_swing_max_deg<=1"} <= limiting
+    assert res.refused[0, HS.index(3.0), TP.index(8.0)] == 1
+    assert "limit is 30 deg/s" in res.messages[0, HS.index(3.0), TP.index(8.0)]
+
+
+def test_operability_csv_and_diagram(result: Any) -> None:
+    res, out = result
+    text = res.to_csv()
+    rows = list(csv.DictReader(io.StringIO(text)))
+    assert len(rows) == len(HEADINGS) * len(HS) * len(TP)
+    assert set(rows[0]) >= {"heading_deg", "hs_m", "tp_s", "go", "limiting", "utilisation"}
+    for r in rows:
+        go, limiting, worst = _expected(float(r["hs_m"]), float(r["tp_s"]), float(r["heading_deg"]))
+        assert r["go"] == ("go" if go else "no-go")
+        assert r["limiting"] == limiting
+        if worst:
+            assert float(r["worst:payload_max_error_m<=0.1"]) == pytest.approx(
+                worst["payload_max_error_m<=0.1"], rel=1e-12
+            )
+    table = res.table()
+    assert "R*" in table  # the refused sea state
+    assert "A = payload_max_error_m<=0.1" in table
+    fig = res.plot()
+    assert len(fig.axes) == len(HEADINGS)
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    assert len(texts) == len(HS) * len(TP)
+    assert (out / "results.csv").exists()  # the underlying sweep's rows, every seed
+
+
+def test_criterion_parsing_and_semantics() -> None:
+    c = Criterion.parse("payload_max_error_m<=0.1")
+    assert (c.metric, c.op, c.limit) == ("payload_max_error_m", "<=", 0.1)
+    assert c.holds(0.1)
+    assert not c.holds(0.1000001)
+    assert not c.holds(math.nan)
+    assert c.utilisation(0.05) == pytest.approx(0.5)
+    low = Criterion.parse("min_clearance_m >= 2")
+    assert low.holds(2.0)
+    assert not low.holds(1.9)
+    assert low.utilisation(1.0) == pytest.approx(1.5)
+    assert not Criterion.parse("x<1").holds(1.0)
+    for bad in ("payload_max_error_m", "x<=abc", "<=1", "x==1"):
+        with pytest.raises(AntiswingError, match="criterion"):
+            Criterion.parse(bad)
+
+
+def test_a_criterion_on_an_unknown_metric_writes_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "op"
+    with pytest.raises(AntiswingError, match="--criterion names unknown metric 'nope_m'"):
+        operability(
+            PAPER, [1.0], [8.0], ["nope_m<=1"], workers=1, out=out,
+            simulate=fake_simulate, keys=KEYS,
+        )  # fmt: skip
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        (["--criterion", "payload_max_error_m<=0.1"], "closed-loop simulation of issue 9"),
+        (["--criterion", "payload_max_error_m=0.1"], "--criterion takes METRIC<=LIMIT"),
+        (["--criterion", "payload_max_error_m<=0.1", "--seeds", "0"], "--seeds must be"),
+    ],
+)
+def test_cli_refuses_one_line_exit_2(
+    extra: list[str], needle: str, tmp_path: Path, capsys: Any
+) -> None:
+    out = tmp_path / "op"
+    code = main(
+        ["operability", PAPER, "--hs", "0.5:4:8", "--tp", "5:13:9", *extra, "--out", str(out)]
+    )
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1
+    assert needle in err
+    assert not out.exists()
+
+
+def test_bad_sea_state_ranges(tmp_path: Path) -> None:
+    for hs, tp, needle in (([-1.0], [8.0], "--hs must be >= 0"), ([1.0], [0.0], "--tp must be")):
+        with pytest.raises(AntiswingError, match=needle):
+            operability(PAPER, hs, tp, CRITERIA, simulate=fake_simulate, keys=KEYS)
+    with pytest.raises(AntiswingError, match="n must be >= 1"):
+        operability(PAPER, "1:2:0", [8.0], CRITERIA, simulate=fake_simulate, keys=KEYS)
+    assert np.isfinite(Criterion.parse("a<=1").limit)
