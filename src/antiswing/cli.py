@@ -300,6 +300,21 @@ def _cmd_operability(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_fmu(args: argparse.Namespace) -> int:
+    from antiswing.outputs.fmu import build_fmu
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
+
+    sc = load_scenario(args.scenario, args.set or [])
+    out = Path(args.out) if args.out else Path("out") / sc.name / "planner.fmu"
+    p = plan(sc, args.method)
+    build_fmu(p, out)
+    if not args.quiet:
+        print(f"{sc.name}: method {p.method}, {p.joints.t.size} samples to {p.joints.t[-1]:.3f} s")
+        print(f"wrote {out} (FMI 2.0 co-simulation; needs Python 3 with numpy at run time)")
+    return 0
+
+
 def _add_engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--workers", type=int, metavar="N", help="local worker processes (default: the cores)"
@@ -414,6 +429,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_engine_args(p)
     p.set_defaults(func=_cmd_operability)
+
+    p = sub.add_parser("fmu", help="write the plan as an FMI 2.0 co-simulation FMU")
+    p.add_argument("scenario", help="scenario TOML file, e.g. examples/paper.toml")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    p.add_argument("--out", metavar="FILE.fmu", help="default out/<scenario name>/planner.fmu")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.add_argument("--method", choices=METHODS, help="override planner.method")
+    p.set_defaults(func=_cmd_fmu)
     return parser
 
 

@@ -1,0 +1,149 @@
+"""``antiswing fmu``: an FMI 2.0 co-simulation FMU that FMPy loads and replays at 100 Hz to
+match ``trajectory.csv`` to 1e-6, honours ``start_time``, interpolates between samples to the
+planner's own finer resampling, and carries the winch columns where a plan hoists."""
+
+from __future__ import annotations
+
+import zipfile
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import fmpy
+import numpy as np
+import pytest
+
+from antiswing.cli import main
+from antiswing.outputs.export import TRAJECTORY_COLUMNS
+from antiswing.outputs.fmu import WINCH_COLUMNS, build_fmu, fmu_table
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER = str(REPO / "examples" / "paper.toml")
+RATE = 100.0
+
+
+def _reference(path: Path) -> np.ndarray[Any, Any]:
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
+def _simulate(fmu: Path, stop: float, interval: float, start_time: float = 0.0) -> Any:
+    return fmpy.simulate_fmu(
+        str(fmu),
+        stop_time=stop,
+        step_size=interval,
+        output_interval=interval,
+        start_values={"start_time": start_time},
+    )
+
+
+@pytest.fixture(scope="module", params=["paper", "exact"])
+def built(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Any:
+    d = tmp_path_factory.mktemp(f"fmu-{request.param}")
+    common = ["--set", f"planner.method={request.param}", "--quiet"]
+    assert main(["plan", PAPER, "--no-figures", "--out", str(d / "plan"), *common]) == 0
+    assert main(["fmu", PAPER, "--out", str(d / "planner.fmu"), *common]) == 0
+    return d / "planner.fmu", _reference(d / "plan" / "trajectory.csv")
+
+
+def test_model_description(built: Any) -> None:
+    fmu, _ = built
+    md = fmpy.read_model_description(str(fmu))
+    assert md.fmiVersion == "2.0"
+    assert md.coSimulation is not None
+    assert md.modelExchange is None
+    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+    assert outputs == list(TRAJECTORY_COLUMNS[1:])
+    (start,) = [v for v in md.modelVariables if v.name == "start_time"]
+    assert start.causality == "parameter"
+    names = zipfile.ZipFile(fmu).namelist()
+    assert "resources/trajectory.csv" in names
+    assert "binaries/linux64/AntiswingPlanner.so" in names
+
+
+def test_fmpy_replay_at_100_hz_matches_trajectory_csv(built: Any) -> None:
+    fmu, ref = built
+    n = int(np.floor(ref["t"][-1] * RATE + 1e-9))  # the 100 Hz rows (the last may be off-grid)
+    res = _simulate(fmu, n / RATE, 1.0 / RATE)
+    assert len(res) == n + 1
+    assert np.allclose(res["time"], ref["t"][: n + 1], atol=1e-9)
+    for name in TRAJECTORY_COLUMNS[1:]:
+        err = np.abs(res[name] - ref[name][: n + 1]).max()
+        assert err <= 1e-6, (name, err)
+
+
+def test_start_time_delays_the_move(built: Any) -> None:
+    fmu, ref = built
+    delay = 1.5
+    res = _simulate(fmu, delay + 2.0, 1.0 / RATE, start_time=delay)
+    before = res["time"] < delay - 1e-9
+    assert before.any()
+    for name in ("q1", "q2", "q3", "x", "theta"):
+        assert np.allclose(res[name][before], ref[name][0], atol=1e-12)
+        k = np.round((res["time"][~before] - delay) * RATE).astype(int)
+        assert np.abs(res[name][~before] - ref[name][k]).max() <= 1e-6
+
+
+def test_between_samples_the_fmu_follows_the_plan(tmp_path: Path) -> None:
+    """At 1 kHz the FMU (Hermite between 100 Hz rows) agrees with the planner's own 1 kHz
+    resampling of its fine grid, an independent interpolation."""
+    p = plan(load_scenario(PAPER, ["planner.method=exact"]))
+    fmu = build_fmu(p, tmp_path / "p.fmu")
+    fine = p.joints_at(1000.0)
+    stop = float(np.floor(fine.t[-1] * 1000) / 1000)
+    res = _simulate(fmu, stop, 1e-3)
+    k = len(res)
+    assert np.abs(res["q2"] - fine.q[:k, 1]).max() < 1e-5  # rad
+    assert np.abs(res["qd2"] - fine.qd[:k, 1]).max() < 1e-3  # rad/s
+    # and the linear interpolation alone would be worse: the Hermite matters
+    lin = np.interp(fine.t[:k], p.joints.t, p.joints.q[:, 1])
+    assert np.abs(lin - fine.q[:k, 1]).max() > 10 * np.abs(res["q2"] - fine.q[:k, 1]).max()
+
+
+def test_a_hoisting_plan_carries_the_winch(tmp_path: Path) -> None:
+    """The extension point for hoisting: a trajectory with a cable length adds l, ld, ldd."""
+    p = plan(load_scenario(PAPER, ["planner.method=exact"]))
+    t = p.trajectory.t
+    T = float(t[-1])
+    length = 1.0 + 0.2 * (t / T) ** 2
+    hoisting = replace(
+        p,
+        trajectory=replace(
+            p.trajectory,
+            cable_length=length,
+            cable_rate=0.4 * t / T**2,
+            cable_accel=np.full_like(t, 0.4 / T**2),
+        ),
+    )
+    cols, table = fmu_table(hoisting)
+    assert cols[-3:] == WINCH_COLUMNS
+    assert np.array_equal(table[:, -3], length)
+    fmu = build_fmu(hoisting, tmp_path / "h.fmu")
+    n = int(np.floor(T * RATE + 1e-9))
+    res = _simulate(fmu, n / RATE, 1.0 / RATE)
+    assert np.abs(res["l"] - length[: n + 1]).max() <= 1e-6
+    assert np.abs(res["ld"] - 0.4 * t[: n + 1] / T**2).max() <= 1e-6
+    assert cols == (*TRAJECTORY_COLUMNS, *WINCH_COLUMNS)
+    plain_cols, _ = fmu_table(p)
+    assert plain_cols == TRAJECTORY_COLUMNS
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--out", "{d}/planner.zip"], "ending in .fmu"),
+        (["--out", "{d}/x.fmu", "--set", "move.duration=0.5", "--set", "planner.method=exact"], ""),
+        (["--out", "{d}/x.fmu", "--set", "payload.nope=1"], "unknown key"),
+    ],
+)
+def test_bad_input_one_line_exit_2_nothing_written(
+    args: list[str], needle: str, tmp_path: Path, capsys: Any
+) -> None:
+    d = tmp_path / "out"
+    code = main(["fmu", PAPER, *[a.format(d=d) for a in args]])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1
+    assert needle in err
+    assert not d.exists()
