@@ -21,7 +21,9 @@ batch; a second run with the same arguments reads them and skips the cases alrea
 from __future__ import annotations
 
 import contextlib
+import copy
 import csv
+import functools
 import hashlib
 import importlib
 import io
@@ -310,10 +312,18 @@ class ScenarioSource:
             # else a bad *value*: left to the cases, where a varied key may override it
         return cls(str(p), p.read_bytes().decode("utf-8"), tuple(overrides))
 
+    @functools.cached_property
+    def _base(self) -> dict[str, Any]:
+        """The file parsed and ``--set`` applied, once per process (each case copies it)."""
+        data = tomllib.loads(self.text)
+        for a in self.overrides:
+            data = apply_override(data, a)
+        return data
+
     def raw(self, assignments: Sequence[str] = ()) -> dict[str, Any]:
         """The raw scenario dict with ``--set`` and ``assignments`` applied."""
-        data = tomllib.loads(self.text)
-        for a in (*self.overrides, *assignments):
+        data = copy.deepcopy(self._base)
+        for a in assignments:
             data = apply_override(data, a)
         return data
 
