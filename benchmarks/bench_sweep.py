@@ -99,11 +99,20 @@ def main() -> None:
     speedup = t_serial / t_dask_same
     speedup_run = t_serial / max(t_dask_same - t_start, 1e-9)
     statuses = {s: sum(r.status == s for r in rows) for s in ("ok", "missed", "refused")}
+    # plan() wall time per case, as each case measured it (metrics.plan_time_s): inside the
+    # workers against in-process; equal values mean the workers run plans as fast as one
+    # process does, and the speedup is bounded by the free cores only.
+    pt_serial = statistics.median(r.metrics["plan_time_s"] for r in rows if r.metrics)
+    pt_dask = statistics.median(r.metrics["plan_time_s"] for r in res.results.values() if r.metrics)
     print(f"statuses: {statuses}")
     print(f"serial in-process loop: median {t_serial:.2f} s, {rate:.0f} plans/s")
     print(
         f"dask LocalCluster, {WORKERS} workers: median {t_dask_same:.2f} s "
         f"(cluster start + warm-up {t_start:.2f} s of it)"
+    )
+    print(
+        f"median plan() time per case: in-process {pt_serial * 1e3:.2f} ms, "
+        f"in the workers {pt_dask * 1e3:.2f} ms"
     )
     print(f"speedup (wall, including start-up): {speedup:.2f}x")
     print(f"speedup of the planning alone (start-up subtracted): {speedup_run:.2f}x")

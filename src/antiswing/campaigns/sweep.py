@@ -839,7 +839,13 @@ def sweep(
     try:
         if engine is not None:
             as_completed: Any = importlib.import_module("dask.distributed").as_completed
-            engine.client.run(_warm)
+            try:
+                engine.client.run(_warm)
+            except Exception as e:  # a remote worker without (this) antiswing
+                raise AntiswingError(
+                    f"the Dask workers cannot run antiswing's planner ({type(e).__name__}: "
+                    f"{_one_line(str(e))}); install the same antiswing on every worker"
+                ) from None
             size = batch_size or max(1, min(200, math.ceil(len(todo) / (8 * engine.workers))))
             batches = [todo[i : i + size] for i in range(0, len(todo), size)]
             futures = [  # the source is a few kB: sent with each batch
