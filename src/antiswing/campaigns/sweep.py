@@ -30,10 +30,13 @@ import io
 import itertools
 import json
 import math
+import multiprocessing
 import os
 import re
+import sys
 import time
 import tomllib
+import warnings
 from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -676,13 +679,22 @@ def _start_engine(workers: int | None, scheduler: str | None) -> _Engine:
         n = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
         return _Engine(client, None, f"dask.distributed {scheduler}", n)
     n = (os.cpu_count() or 1) if workers is None else workers
-    cluster = LocalCluster(
-        n_workers=n,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
+    # On Linux the worker processes are forked from this one once its planner is warm: they
+    # start in about 0.1 s instead of the 2-5 s of a fresh interpreter importing numpy, numba
+    # and antiswing (measured in benchmarks/bench_sweep.py's start-up line).
+    fork = sys.platform == "linux" and "fork" in multiprocessing.get_all_start_methods()
+    if fork:
+        _warm()
+    method = {"distributed.worker.multiprocessing-method": "fork" if fork else "spawn"}
+    with importlib.import_module("dask").config.set(method), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
     client = Client(cluster, set_as_default=False)
     return _Engine(client, cluster, "dask.distributed LocalCluster", n)
 
