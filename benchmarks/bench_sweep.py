@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import resource
 import statistics
 import time
 from pathlib import Path
@@ -45,10 +46,15 @@ WORKERS = 2
 SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
 
 
+def _cpu(who: int) -> float:
+    r = resource.getrusage(who)
+    return r.ru_utime + r.ru_stime
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--method", default="exact", help="planning method (default exact)")
-    ap.add_argument("--cases", type=int, default=2000, help="number of cases (default 2000)")
+    ap.add_argument("--cases", type=int, default=2000, help="about this many cases (40 x n)")
     ap.add_argument("--repeats", type=int, default=3, help="repeats for the medians")
     args = ap.parse_args()
     n_len = 40
@@ -58,64 +64,68 @@ def main() -> None:
         parse_vary(f"move.duration=2.5:4:{n_dur}"),
     ]
     source = ScenarioSource.read(SCENARIO, [f"planner.method={args.method}"])
-    cases = make_cases(varies)[: args.cases]
+    cases = make_cases(varies)
     n = len(cases)
     print(f"{n} plan cases of {SCENARIO.name}, method {args.method}; {os.cpu_count()} cores")
+    print(f"load average before: {os.getloadavg()[0]:.1f}")
 
     run_batch(source, cases[:20])  # warm-up: imports, numba cache
-    serial, rows = [], []
-    for _ in range(args.repeats):
-        t0 = time.perf_counter()
+    serial, dask_times, startup, ratios = [], [], [], []
+    cpu_serial, cpu_workers, cpu_parent = [], [], []
+    rows: list = []
+    res = None
+    for _ in range(args.repeats):  # serial and Dask alternate, so a drifting load hits both
+        c0, t0 = _cpu(resource.RUSAGE_SELF), time.perf_counter()
         rows = run_batch(source, cases)
         serial.append(time.perf_counter() - t0)
-    t_serial = statistics.median(serial)
-    rate = n / t_serial
+        cpu_serial.append(_cpu(resource.RUSAGE_SELF) - c0)
 
-    startup = []  # a one-case sweep: the cluster's start, warm-up and close
-    for _ in range(args.repeats):
-        t0 = time.perf_counter()
+        t0 = time.perf_counter()  # a one-case sweep: the cluster's start, warm-up and close
         sweep(source, ["payload.cable_length=1.0"], workers=WORKERS)
         startup.append(time.perf_counter() - t0)
-    t_start = statistics.median(startup)
 
-    dask_times = []
-    res = None
-    ids = {c.case_id for c in cases}
-    for _ in range(args.repeats):
-        t0 = time.perf_counter()
+        c0, k0, t0 = _cpu(resource.RUSAGE_SELF), _cpu(resource.RUSAGE_CHILDREN), time.perf_counter()
         res = sweep(source, varies, workers=WORKERS)
         dask_times.append(time.perf_counter() - t0)
-    t_dask = statistics.median(dask_times)
+        cpu_parent.append(_cpu(resource.RUSAGE_SELF) - c0)
+        cpu_workers.append(_cpu(resource.RUSAGE_CHILDREN) - k0)  # the reaped worker processes
+        ratios.append(serial[-1] / dask_times[-1])
     assert res is not None
     by_id = {r.case_id: r for r in rows}
-    for cid in ids:  # the same rows (but the wall-clock plan_time_s)
-        a, b = by_id[cid], res.results[cid]
+    for cid, b in res.results.items():  # the same rows (but the wall-clock plan_time_s)
+        a = by_id[cid]
         assert (a.status, a.message) == (b.status, b.message), cid
         assert {k: v for k, v in a.metrics.items() if k != "plan_time_s"} == {
             k: v for k, v in b.metrics.items() if k != "plan_time_s"
         }, cid
-    n_dask = len(res.cases)
-    t_dask_same = t_dask * n / n_dask  # if the grid holds more cases than asked
-    speedup = t_serial / t_dask_same
-    speedup_run = t_serial / max(t_dask_same - t_start, 1e-9)
+    t_serial, t_dask = statistics.median(serial), statistics.median(dask_times)
+    t_start = statistics.median(startup)
+    rate = n / t_serial
+    speedup = statistics.median(ratios)
     statuses = {s: sum(r.status == s for r in rows) for s in ("ok", "missed", "refused")}
-    # plan() wall time per case, as each case measured it (metrics.plan_time_s): inside the
-    # workers against in-process; equal values mean the workers run plans as fast as one
-    # process does, and the speedup is bounded by the free cores only.
-    pt_serial = statistics.median(r.metrics["plan_time_s"] for r in rows if r.metrics)
-    pt_dask = statistics.median(r.metrics["plan_time_s"] for r in res.results.values() if r.metrics)
+    cs, cw, cp = (statistics.median(x) / n * 1e3 for x in (cpu_serial, cpu_workers, cpu_parent))
+    # a bound: 2 free cores running nothing but the workers (their CPU time, start-up included,
+    # shared by 2), the client and scheduler for free
+    projected = statistics.median(cpu_serial) / (statistics.median(cpu_workers) / WORKERS)
     print(f"statuses: {statuses}")
-    print(f"serial in-process loop: median {t_serial:.2f} s, {rate:.0f} plans/s")
     print(
-        f"dask LocalCluster, {WORKERS} workers: median {t_dask_same:.2f} s "
-        f"(cluster start + warm-up {t_start:.2f} s of it)"
+        f"serial in-process loop: median {t_serial:.2f} s, {rate:.0f} plans/s "
+        f"({n / statistics.median(cpu_serial):.0f} plans per CPU-second)"
     )
     print(
-        f"median plan() time per case: in-process {pt_serial * 1e3:.2f} ms, "
-        f"in the workers {pt_dask * 1e3:.2f} ms"
+        f"dask LocalCluster, {WORKERS} workers: median {t_dask:.2f} s "
+        f"(a one-case sweep, i.e. start-up + warm-up + close: {t_start:.2f} s)"
     )
-    print(f"speedup (wall, including start-up): {speedup:.2f}x")
-    print(f"speedup of the planning alone (start-up subtracted): {speedup_run:.2f}x")
+    print(f"measured speedup (median of serial/dask pairs, wall clock): {speedup:.2f}x")
+    print(
+        f"CPU time per plan: in-process {cs:.2f} ms; in the workers {cw:.2f} ms, plus "
+        f"{cp:.2f} ms in the client and scheduler process"
+    )
+    print(
+        f"bound on the speedup with {WORKERS} free cores (serial CPU / workers' CPU per core): "
+        f"{projected:.2f}x (a projection from CPU times, not a measurement)"
+    )
+    print(f"load average after: {os.getloadavg()[0]:.1f}")
     ok_rate = rate >= GOAL_RATE
     ok_speed = speedup >= GOAL_SPEEDUP
     print(
@@ -124,7 +134,7 @@ def main() -> None:
     )
     print(
         f"goal speedup >= {GOAL_SPEEDUP}x on {WORKERS} cores: {'MET' if ok_speed else 'NOT MET'} "
-        f"({speedup:.2f}x)"
+        f"(measured {speedup:.2f}x)"
     )
 
 

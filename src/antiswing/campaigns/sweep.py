@@ -685,8 +685,11 @@ def _start_engine(workers: int | None, scheduler: str | None) -> _Engine:
     fork = sys.platform == "linux" and "fork" in multiprocessing.get_all_start_methods()
     if fork:
         _warm()
-    method = {"distributed.worker.multiprocessing-method": "fork" if fork else "spawn"}
-    with importlib.import_module("dask").config.set(method), warnings.catch_warnings():
+    config = {
+        "distributed.worker.multiprocessing-method": "fork" if fork else "spawn",
+        "distributed.worker.profile.enabled": False,  # its 10 ms stack sampling costs CPU
+    }
+    with importlib.import_module("dask").config.set(config), warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)
         cluster = LocalCluster(
             n_workers=n,
