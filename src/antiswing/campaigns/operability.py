@@ -272,17 +272,20 @@ def _cell_text(res: OperabilityResult, letters: dict[str, str], k: int, i: int, 
     return f"{letters[str(res.limiting[k, i, j])]}{min(u, 9.99) * 100:.0f}{mark}"
 
 
-def _values(text: str | Sequence[float], key: str, what: str, positive: bool) -> Vary:
-    """A Vary of ``key`` from ``start:stop:n`` / ``a,b,c`` text or a sequence of numbers."""
+def _values(
+    text: str | Sequence[float], key: str, what: str, lower: Literal["> 0", ">= 0", "any"]
+) -> Vary:
+    """A Vary of ``key`` from ``start:stop:n`` / ``a,b,c`` text or a sequence of numbers,
+    each a finite number within ``lower``."""
     if isinstance(text, str):
         v = parse_vary(f"{key}={text}")
     else:
         v = Vary(key, tuple(repr(float(x)) for x in text))
     for x in v.values:
         if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
-            raise AntiswingError(f"{what} takes numbers, got {x!r}")
-        if (x <= 0) if positive else (x < 0):
-            raise AntiswingError(f"{what} must be {'> 0' if positive else '>= 0'}, got {x:g}")
+            raise AntiswingError(f"{what} takes finite numbers, got {x!r}")
+        if (lower == "> 0" and x <= 0) or (lower == ">= 0" and x < 0):
+            raise AntiswingError(f"{what} must be {lower}, got {x:g}")
     return v
 
 
@@ -335,11 +338,11 @@ def operability(
         raise AntiswingError("operability needs at least one --criterion METRIC<=LIMIT")
     if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 10_000:
         raise AntiswingError(f"--seeds must be a whole number 1..10000, got {seeds!r}")
-    v_hs = _values(hs, keys.hs, "--hs", positive=False)
-    v_tp = _values(tp, keys.tp, "--tp", positive=True)
+    v_hs = _values(hs, keys.hs, "--hs", ">= 0")
+    v_tp = _values(tp, keys.tp, "--tp", "> 0")
     varies = [v_hs, v_tp]
     if headings is not None:
-        v_hd = _values(headings, keys.heading, "--headings", positive=False)
+        v_hd = _values(headings, keys.heading, "--headings", "any")
         varies.append(v_hd)
     varies.append(Vary(keys.seed, tuple(str(s) for s in range(1, seeds + 1))))
     res = sweep(

@@ -380,7 +380,9 @@ def flatten_metrics(doc: dict[str, Any], prefix: str = "") -> dict[str, Any]:
             out.update(flatten_metrics(v, name + "."))
         elif isinstance(v, list | tuple | np.ndarray):
             out.update(flatten_metrics({str(i + 1): x for i, x in enumerate(v)}, name + "."))
-        elif isinstance(v, bool | str):
+        elif isinstance(v, bool | np.bool_):
+            out[name] = bool(v)
+        elif isinstance(v, str):
             out[name] = v
         elif isinstance(v, int | float | np.number):
             out[name] = float(v)
