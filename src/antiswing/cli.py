@@ -315,6 +315,15 @@ def _cmd_fmu(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_campaign_args(p: argparse.ArgumentParser, out: str) -> None:
+    """The scenario, --set, --out and --quiet of sweep, operability and fmu (whose --out is
+    written into, or resumed, rather than replaced as a whole)."""
+    p.add_argument("scenario", help="scenario TOML file, e.g. examples/paper.toml")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    p.add_argument("--out", metavar=out.split()[0], help=out)
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
 def _add_engine_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--workers", type=int, metavar="N", help="local worker processes (default: the cores)"
@@ -399,7 +408,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_report)
 
     p = sub.add_parser("sweep", help="plan (or simulate) every combination of varied keys, on Dask")
-    _add_scenario_args(p)
+    _add_campaign_args(p, "DIR for results.csv, sweep.json, sweep.png (default out/sweep-<file>)")
     p.add_argument(
         "--vary",
         action="append",
@@ -415,7 +424,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "operability", help="go / no-go per sea state (Hs x Tp), worst over wave seeds"
     )
-    _add_scenario_args(p)
+    _add_campaign_args(p, "DIR for operability.csv/.png and the sweep (out/operability-<file>)")
     p.add_argument("--hs", required=True, metavar="VALUES", help="Hs, m: start:stop:n or a,b,c")
     p.add_argument("--tp", required=True, metavar="VALUES", help="Tp, s: start:stop:n or a,b,c")
     p.add_argument("--headings", metavar="VALUES", help="wave headings, deg (default: scenario)")
@@ -431,10 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_operability)
 
     p = sub.add_parser("fmu", help="write the plan as an FMI 2.0 co-simulation FMU")
-    p.add_argument("scenario", help="scenario TOML file, e.g. examples/paper.toml")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
-    p.add_argument("--out", metavar="FILE.fmu", help="default out/<scenario name>/planner.fmu")
-    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    _add_campaign_args(p, "FILE.fmu to write (default out/<scenario name>/planner.fmu)")
     p.add_argument("--method", choices=METHODS, help="override planner.method")
     p.set_defaults(func=_cmd_fmu)
     return parser

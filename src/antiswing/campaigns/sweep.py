@@ -26,6 +26,7 @@ import csv
 import functools
 import hashlib
 import importlib
+import inspect
 import io
 import itertools
 import json
@@ -331,8 +332,16 @@ class ScenarioSource:
         return data
 
     def load(self, assignments: Sequence[str] = ()) -> Scenario:
-        """The case's scenario, exactly as ``load_scenario(path, [*set, *assignments])``."""
-        return scenario_from_dict(self.raw(assignments), name=Path(self.path).stem)
+        """The case's scenario, exactly as ``load_scenario(path, [*set, *assignments])``.
+
+        Relative file paths in the scenario (issue 9's ``vessel.file``, ``vessel.raos``) start
+        at the scenario file's folder, as ``load_scenario`` has them: on a remote worker that
+        folder must exist at the same path (a shared file system).
+        """
+        kw: dict[str, Any] = {}
+        if "base_dir" in inspect.signature(scenario_from_dict).parameters:  # since issue 9
+            kw["base_dir"] = Path(self.path).parent
+        return scenario_from_dict(self.raw(assignments), name=Path(self.path).stem, **kw)
 
     @property
     def sha256(self) -> str:

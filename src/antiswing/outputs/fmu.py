@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from antiswing.errors import AntiswingError
+from antiswing.outputs import export
 from antiswing.outputs.export import TRAJECTORY_COLUMNS, atomic_write, trajectory_table
 
 if TYPE_CHECKING:
@@ -50,7 +51,12 @@ def fmu_table(plan: Plan) -> tuple[tuple[str, ...], np.ndarray[Any, np.dtype[np.
     m/s, m/s^2) when ``plan.trajectory`` carries a cable length (a hoisting plan).
     """
     table = trajectory_table(plan)
-    cols: tuple[str, ...] = TRAJECTORY_COLUMNS
+    # the columns of trajectory.csv: since issue 9, export.trajectory_columns(plan) adds the
+    # world TCP and the vessel's DOFs when a vessel moves; before it, TRAJECTORY_COLUMNS
+    named: Any = getattr(export, "trajectory_columns", None)
+    cols: tuple[str, ...] = tuple(named(plan)) if named is not None else TRAJECTORY_COLUMNS
+    if len(cols) != table.shape[1]:
+        raise AntiswingError(f"trajectory table has {table.shape[1]} columns, {len(cols)} names")
     tr = plan.trajectory
     if tr.cable_length is not None:  # hoisting: the winch references ride along
         zero = np.zeros_like(tr.cable_length)
