@@ -341,6 +341,123 @@ def _cmd_motion(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Metrics drawn by `antiswing sweep` unless --metric says otherwise.
+_SWEEP_METRICS = {
+    "plan": ("residual_swing_deg", "max_swing_deg", "peak_tcp_accel_m_s2"),
+    "simulate": ("payload_max_error_m", "hold_swing_max_deg"),
+}
+
+
+def _sweep_progress(bar: Any) -> Any:
+    """A sweep progress callback drawing cases done, missed, refused and the rate on ``bar``."""
+    import time
+
+    t0 = time.perf_counter()
+
+    def report(done: int, total: int, missed: int, refused: int) -> None:
+        rate = done / max(time.perf_counter() - t0, 1e-9)
+        bar.update(done, total, f"missed {missed}, refused {refused}, {rate:.3g} cases/s")
+
+    return report
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from antiswing.campaigns.sweep import parse_vary, sweep
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.progress import Progress
+
+    varies = [parse_vary(v) for v in args.vary]
+    metrics = tuple(args.metric or _SWEEP_METRICS[args.run])
+    out = Path(args.out) if args.out else Path("out") / f"sweep-{Path(args.scenario).stem}"
+    with Progress("sweep", enabled=not args.quiet) as bar:
+        res = sweep(
+            args.scenario,
+            varies,
+            overrides=args.set or [],
+            run=args.run,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            out=out,
+            require_metrics=metrics,
+            progress=_sweep_progress(bar),
+        )
+    shown = [m for m in metrics if m in res.metric_names]
+    wrote = "results.csv, sweep.json"
+    if shown and len(res.varies) <= 2:
+        atomic_write(out / "sweep.png", figure_png(res.plot(shown)))
+        wrote += ", sweep.png"
+    else:
+        wrote += f" (no plot: {len(res.varies)} keys vary)" if shown else " (no plot: no metric)"
+    if not args.quiet:
+        if res.skipped:
+            print(f"skipped {res.skipped} cases already done in {out}/")
+        print(res.summary())
+        print(f"wrote {wrote} to {out}/")
+    return 0
+
+
+def _cmd_operability(args: argparse.Namespace) -> int:
+    from antiswing.campaigns.operability import operability
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.progress import Progress
+
+    out = Path(args.out) if args.out else Path("out") / f"operability-{Path(args.scenario).stem}"
+    with Progress("operability", enabled=not args.quiet) as bar:
+        res = operability(
+            args.scenario,
+            args.hs,
+            args.tp,
+            args.criterion,
+            headings=args.headings,
+            seeds=args.seeds,
+            overrides=args.set or [],
+            workers=args.workers,
+            scheduler=args.scheduler,
+            out=out,
+            progress=_sweep_progress(bar),
+        )
+    atomic_write(out / "operability.csv", res.to_csv().encode())
+    atomic_write(out / "operability.png", figure_png(res.plot()))
+    if not args.quiet:
+        print(res.table())
+        print(f"{res.message}; {res.sweep.summary()}")
+        print(f"wrote operability.csv, operability.png, results.csv, sweep.json to {out}/")
+    return 0
+
+
+def _cmd_fmu(args: argparse.Namespace) -> int:
+    from antiswing.outputs.fmu import build_fmu
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
+
+    sc = load_scenario(args.scenario, args.set or [])
+    out = Path(args.out) if args.out else Path("out") / sc.name / "planner.fmu"
+    p = plan(sc, args.method)
+    build_fmu(p, out)
+    if not args.quiet:
+        print(f"{sc.name}: method {p.method}, {p.joints.t.size} samples to {p.joints.t[-1]:.3f} s")
+        print(f"wrote {out} (FMI 2.0 co-simulation; needs Python 3 with numpy at run time)")
+    return 0
+
+
+def _add_campaign_args(p: argparse.ArgumentParser, out: str) -> None:
+    """The scenario, --set, --out and --quiet of sweep, operability and fmu (whose --out is
+    written into, or resumed, rather than replaced as a whole)."""
+    p.add_argument("scenario", help="scenario TOML file, e.g. examples/paper.toml")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    p.add_argument("--out", metavar=out.split()[0], help=out)
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def _add_engine_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers", type=int, metavar="N", help="local worker processes (default: the cores)"
+    )
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, tcp://HOST:PORT"
+    )
+
+
 def _robustness_csv(res: RobustnessResult) -> str:
     methods = list(res.residual_swing_deg)
     lines = ["error_pct," + ",".join(f"{m}_residual_swing_deg" for m in methods)]
@@ -471,6 +588,43 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--no-validation", action="store_true", help="skip the MuJoCo check")
     p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser("sweep", help="plan (or simulate) every combination of varied keys, on Dask")
+    _add_campaign_args(p, "DIR for results.csv, sweep.json, sweep.png (default out/sweep-<file>)")
+    p.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="KEY=VALUES",
+        help="a scenario key and its values: a TOML list a,b,c or a range start:stop:n",
+    )
+    p.add_argument("--run", choices=("plan", "simulate"), default="plan", help="default plan")
+    p.add_argument("--metric", action="append", metavar="NAME", help="metric(s) to plot")
+    _add_engine_args(p)
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser(
+        "operability", help="go / no-go per sea state (Hs x Tp), worst over wave seeds"
+    )
+    _add_campaign_args(p, "DIR for operability.csv/.png and the sweep (out/operability-<file>)")
+    p.add_argument("--hs", required=True, metavar="VALUES", help="Hs, m: start:stop:n or a,b,c")
+    p.add_argument("--tp", required=True, metavar="VALUES", help="Tp, s: start:stop:n or a,b,c")
+    p.add_argument("--headings", metavar="VALUES", help="wave headings, deg (default: scenario)")
+    p.add_argument("--seeds", type=int, default=1, metavar="N", help="wave seeds per sea state")
+    p.add_argument(
+        "--criterion",
+        action="append",
+        required=True,
+        metavar="METRIC<=LIMIT",
+        help="an operational limit, e.g. payload_max_error_m<=0.1 (repeat for more)",
+    )
+    _add_engine_args(p)
+    p.set_defaults(func=_cmd_operability)
+
+    p = sub.add_parser("fmu", help="write the plan as an FMI 2.0 co-simulation FMU")
+    _add_campaign_args(p, "FILE.fmu to write (default out/<scenario name>/planner.fmu)")
+    p.add_argument("--method", choices=METHODS, help="override planner.method")
+    p.set_defaults(func=_cmd_fmu)
     return parser
 
 
