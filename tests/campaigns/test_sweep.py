@@ -43,7 +43,7 @@ VARY = [
     "planner.method=exact,zv",
 ]
 #: Metrics that differ between two runs of the same plan.
-WALL_CLOCK = {"plan_time_s"}
+WALL_CLOCK = {"plan_time_s", "startup_s"}  # wall-clock times, different in every run
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
