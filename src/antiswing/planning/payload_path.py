@@ -1,0 +1,481 @@
+"""The ``payload`` method: the payload's path designed first, in 3-D, with hoisting.
+
+For a point mass on a rigid, massless cable of length ``l(t)`` hung from the TCP, Newton's law
+``m y'' = -T e + m g_vec`` (tension along the cable, ``e`` the unit vector from the payload up
+to the TCP) says the cable points along ``w = y'' + g e_z``. So the payload's position ``y(t)``
+(a flat output) fixes the TCP exactly, in 3-D, with no small-angle approximation::
+
+    r = y + l e,    e = w / |w|,    w = y'' + g e_z
+
+and, differentiating (``P = I - e e^T``, ``n = |w|``; analytic, checked against finite
+differences in ``tests/planning/test_payload_path.py``)::
+
+    e'  = P y''' / n
+    e'' = (P y'''' - 2 e' (e . y''') - e (e' . y''')) / n
+    r'  = y' + l' e + l e'
+    r'' = y'' + l'' e + 2 l' e' + l e''
+
+The joint accelerations follow from ``r''`` (Eq. 27), which holds ``y''''``: the payload path
+must have four continuous time derivatives, and ``y'..y''''`` must vanish at both ends for the
+joints to start and stop with zero speed and acceleration and the payload to hang still below
+the TCP (zero residual swing by construction). :class:`~antiswing.planning.paths.TimingLaw`
+provides exactly that; the paths (:mod:`antiswing.planning.paths`) are ``C^4`` in their arc
+length. The cable follows the same timing law, ``l = l0 + h phi(t / T)``.
+
+The design is checked by an independent replay (:func:`replay_payload`): the joint references
+(IK and Eqs. 26-27) on a fine grid, their TCP recomputed by forward kinematics with its
+acceleration ``J q'' + J' q'`` from the joints, and the winch's ``l(t)`` drive the
+variable-length 3-D pendulum (:func:`antiswing.models.spherical.simulate_spherical`).
+
+The model has no swing damping: the planar model's damping acts on the cable's rate relative
+to the TCP, which would make the TCP a solution of a differential equation in ``y`` rather than
+an algebraic function of it; the method refuses ``payload.damping > 0``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from antiswing.errors import AntiswingError, InfeasibleDurationError
+from antiswing.models.kinematics import (
+    Crane,
+    JointTrajectory,
+    jacobian,
+    jdot_qdot,
+    tcp_position,
+)
+from antiswing.models.spherical import simulate_spherical, swing_angles
+from antiswing.planning.paths import PathDerivatives, PathGeometry, TimingLaw, compose
+from antiswing.planning.trajectory import WorldTrajectory, joint_references
+
+__all__ = [
+    "MAX_DESIGN_SWING_DEG",
+    "PayloadDesign",
+    "PayloadLimits",
+    "PayloadMove",
+    "PayloadReplay",
+    "TcpMotion",
+    "Violation",
+    "design_payload_move",
+    "limit_violations",
+    "replay_payload",
+    "shortest_payload_duration",
+    "tcp_from_payload",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Steepest designed cable angle from the vertical, deg, when ``limits.max_swing_deg`` is unset.
+MAX_DESIGN_SWING_DEG = 60.0
+#: Smallest cable length during a move, m.
+MIN_CABLE_M = 0.1
+#: Swing periods simulated after the move, the TCP held still, for the residual swing.
+RESIDUAL_PERIODS = 10
+
+
+class TcpMotion(NamedTuple):
+    """TCP position (m), velocity (m/s), acceleration (m/s^2), shape (N, 3) each, and the unit
+    cable vector ``e`` (payload to TCP) with its rate (1/s), shape (N, 3) each."""
+
+    r: FloatArray
+    v: FloatArray
+    a: FloatArray
+    e: FloatArray
+    ed: FloatArray
+
+
+def tcp_from_payload(
+    y: PathDerivatives,
+    l: ArrayLike,
+    ld: ArrayLike,
+    ldd: ArrayLike,
+    gravity: float,
+) -> TcpMotion:
+    """The TCP motion that makes the payload follow ``y`` exactly (module docstring).
+
+    Parameters
+    ----------
+    y : PathDerivatives
+        Payload position (m) and its time derivatives 1-4 (m/s^k), shape (N, 3) each.
+    l, ld, ldd : array_like, shape (N,)
+        Cable length (m), rate (m/s), acceleration (m/s^2).
+    gravity : float
+        m/s^2.
+    """
+    la, lda, ldda = (np.asarray(x, dtype=float).reshape(-1, 1) for x in (l, ld, ldd))
+    w = y.d2.copy()
+    w[:, 2] += gravity
+    n = np.linalg.norm(w, axis=1, keepdims=True)
+    if np.any(n < 1e-9 * gravity) or np.any(w[:, 2] <= 0):
+        raise AntiswingError("the payload path asks for a downward acceleration of g or more")
+    e = w / n
+    ew3 = np.sum(e * y.d3, axis=1, keepdims=True)
+    ed = (y.d3 - e * ew3) / n
+    ew4 = np.sum(e * y.d4, axis=1, keepdims=True)
+    edd = (y.d4 - e * ew4 - 2 * ed * ew3 - e * np.sum(ed * y.d3, axis=1, keepdims=True)) / n
+    r = y.p + la * e
+    v = y.d1 + lda * e + la * ed
+    a = y.d2 + ldda * e + 2 * lda * ed + la * edd
+    return TcpMotion(r, v, a, e, ed)
+
+
+@dataclass(frozen=True, eq=False)
+class PayloadMove:
+    """A designed-first payload move.
+
+    Parameters
+    ----------
+    path : PathGeometry
+        The payload's path (world frame, m), from its start, hanging below the TCP at rest.
+    duration : float
+        ``T``, s.
+    cable_start : float
+        Cable length at the start, m.
+    hoist : float
+        Change of cable length over the move, m (positive pays out and lowers the payload).
+    gravity : float
+        m/s^2.
+    """
+
+    path: PathGeometry
+    duration: float
+    cable_start: float
+    hoist: float = 0.0
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"duration must be a finite time > 0 s, got {self.duration}")
+        if not (math.isfinite(self.cable_start) and self.cable_start > 0):
+            raise ValueError(f"cable_start must be > 0 m, got {self.cable_start}")
+        if not math.isfinite(self.hoist):
+            raise ValueError("hoist must be finite")
+        if min(self.cable_start, self.cable_start + self.hoist) < MIN_CABLE_M:
+            raise AntiswingError(
+                f"move.hoist_m = {self.hoist:g} m makes the cable "
+                f"{self.cable_start + self.hoist:.3g} m long, shorter than {MIN_CABLE_M:g} m"
+            )
+
+    @property
+    def timing(self) -> TimingLaw:
+        """The path's timing law over ``duration``."""
+        return TimingLaw(self.path.length, self.duration)
+
+    def with_duration(self, duration: float) -> PayloadMove:
+        """A copy with another duration."""
+        return PayloadMove(self.path, duration, self.cable_start, self.hoist, self.gravity)
+
+
+@dataclass(frozen=True, eq=False)
+class PayloadDesign:
+    """A payload move evaluated at ``N`` times.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        s.
+    u, ud, udd : ndarray, shape (N,)
+        Position (m), speed (m/s), acceleration (m/s^2) along the path.
+    y : PathDerivatives
+        Payload position (m) and time derivatives 1-4, shape (N, 3) each.
+    l, ld, ldd : ndarray, shape (N,)
+        Cable length (m), rate (m/s), acceleration (m/s^2).
+    tcp : TcpMotion
+    """
+
+    t: FloatArray
+    u: FloatArray
+    ud: FloatArray
+    udd: FloatArray
+    y: PathDerivatives
+    l: FloatArray
+    ld: FloatArray
+    ldd: FloatArray
+    tcp: TcpMotion
+
+    @property
+    def swing(self) -> FloatArray:
+        """Designed cable angle from the vertical, rad, shape (N,)."""
+        e = self.tcp.e
+        return np.asarray(np.arctan2(np.hypot(e[:, 0], e[:, 1]), e[:, 2]))
+
+    def trajectory(self) -> WorldTrajectory:
+        """The TCP motion with the payload and the cable, world frame."""
+        return WorldTrajectory(
+            t=self.t,
+            r=self.tcp.r,
+            v=self.tcp.v,
+            a=self.tcp.a,
+            payload=self.y.p,
+            cable_length=self.l,
+            cable_rate=self.ld,
+            cable_accel=self.ldd,
+        )
+
+
+def design_payload_move(move: PayloadMove, t: ArrayLike) -> PayloadDesign:
+    """Evaluate the designed payload path, cable and TCP at times ``t`` (s), shape (N,)."""
+    ta = np.asarray(t, dtype=float).reshape(-1)
+    tm = move.timing.evaluate(ta)
+    y = compose(move.path, tm)
+    unit = TimingLaw(1.0, move.duration).evaluate(ta)
+    h = move.hoist
+    l, ld, ldd = move.cable_start + h * unit.u, h * unit.u1, h * unit.u2
+    tcp = tcp_from_payload(y, l, ld, ldd, move.gravity)
+    return PayloadDesign(ta, tm.u, tm.u1, tm.u2, y, l, ld, ldd, tcp)
+
+
+@dataclass(frozen=True)
+class PayloadLimits:
+    """Limits a payload move must meet (SI units, rad).
+
+    Parameters
+    ----------
+    winch_speed, winch_accel : float
+        ``|l'|`` (m/s) and ``|l''|`` (m/s^2) bounds, > 0.
+    max_accel : float
+        Bound on the TCP's acceleration magnitude, m/s^2.
+    max_swing : float
+        Bound on the designed cable angle from the vertical, rad.
+    deck_height : float or None
+        The payload must stay above this z, m.
+    """
+
+    winch_speed: float = 1.0
+    winch_accel: float = 1.0
+    max_accel: float = 9.81
+    max_swing: float = math.radians(MAX_DESIGN_SWING_DEG)
+    deck_height: float | None = None
+
+    def __post_init__(self) -> None:
+        for k in ("winch_speed", "winch_accel", "max_accel", "max_swing"):
+            x = getattr(self, k)
+            if not (math.isfinite(x) and x > 0):
+                raise ValueError(f"{k} must be finite and > 0, got {x}")
+
+
+class Violation(NamedTuple):
+    """One broken limit: its name (``binding_limit`` in metrics.json) and a sentence."""
+
+    limit: str
+    message: str
+
+
+def _sample_times(duration: float, rate_hz: float) -> FloatArray:
+    k = np.arange(math.floor(duration * rate_hz + 1e-9) + 1)
+    t = k / rate_hz
+    if duration - t[-1] > 1e-9:
+        t = np.append(t, duration)
+    return np.minimum(t, duration)
+
+
+def limit_violations(
+    crane: Crane,
+    move: PayloadMove,
+    q_start: ArrayLike,
+    limits: PayloadLimits,
+    rate_hz: float,
+) -> tuple[list[Violation], PayloadDesign | None, JointTrajectory | None]:
+    """Every limit the move breaks at the output rate, with its design and joint references.
+
+    Joint ranges, speeds and accelerations; winch speed and acceleration; the TCP acceleration;
+    the designed swing; the deck; the workspace (an unreachable or singular TCP path).
+    """
+    out: list[Violation] = []
+    t = _sample_times(move.duration, rate_hz)
+    try:
+        d = design_payload_move(move, t)
+    except AntiswingError as e:
+        return [Violation("max_swing", str(e))], None, None
+    peak_ld, peak_ldd = float(np.abs(d.ld).max()), float(np.abs(d.ldd).max())
+    if peak_ld > limits.winch_speed * (1 + 1e-9):
+        out.append(Violation("winch_speed", f"the winch reaches {peak_ld:.4g} m/s, above "
+                             f"limits.winch_speed_m_s = {limits.winch_speed:g}"))  # fmt: skip
+    if peak_ldd > limits.winch_accel * (1 + 1e-9):
+        out.append(Violation("winch_accel", f"the winch reaches {peak_ldd:.4g} m/s^2, above "
+                             f"limits.winch_accel_m_s2 = {limits.winch_accel:g}"))  # fmt: skip
+    peak_a = float(np.linalg.norm(d.tcp.a, axis=1).max())
+    if peak_a > limits.max_accel:
+        out.append(Violation("max_accel", f"the TCP accelerates at up to {peak_a:.4g} m/s^2, "
+                             f"above limits.max_accel = {limits.max_accel:.4g}"))  # fmt: skip
+    sw = float(d.swing.max())
+    if sw > limits.max_swing:
+        out.append(Violation("max_swing", f"the designed swing reaches {math.degrees(sw):.3g} "
+                             f"deg, above {math.degrees(limits.max_swing):.3g} deg"))  # fmt: skip
+    if limits.deck_height is not None:
+        zmin = float(d.y.p[:, 2].min())
+        if zmin <= limits.deck_height:
+            out.append(Violation("deck", f"the payload goes down to z = {zmin:.3f} m, not above "
+                                 f"the deck at {limits.deck_height:g} m"))  # fmt: skip
+    try:
+        jt = joint_references(crane, d.trajectory(), q_start)
+    except AntiswingError as e:
+        out.append(Violation("workspace", str(e)))
+        return out, d, None
+    for msg in jt.limit_violations(crane):
+        kind = "speed" if " speed " in msg else "acceleration" if " acceleration " in msg else ""
+        name = msg.split()[1]
+        out.append(Violation(f"joint_{name}_{kind or 'range'}", msg))
+    return out, d, jt
+
+
+def shortest_payload_duration(
+    crane: Crane,
+    move: PayloadMove,
+    q_start: ArrayLike,
+    limits: PayloadLimits,
+    rate_hz: float,
+    *,
+    resolution: float = 1e-3,
+) -> tuple[float, str]:
+    """The shortest duration (s) at which the move meets every limit, and the binding limit.
+
+    The winch bounds give a lower bound in closed form (``|h| max phi' / v``,
+    ``sqrt(|h| max |phi''| / a)``); from there the duration is doubled until every limit holds,
+    then bisected to ``resolution`` (rounded up to a multiple of it). The binding limit is the
+    one broken just below the result (the first of them, if several).
+
+    Raises
+    ------
+    InfeasibleDurationError
+        If no duration up to 600 s meets the limits (e.g. a joint range, which time cannot fix).
+    """
+    from antiswing.planning.paths import phi_peak
+
+    h = abs(move.hoist)
+    lo = max(
+        h * phi_peak(1) / limits.winch_speed, math.sqrt(h * phi_peak(2) / limits.winch_accel), 0.05
+    )
+
+    def bad(T: float) -> list[Violation]:
+        return limit_violations(crane, move.with_duration(T), q_start, limits, rate_hz)[0]
+
+    hi = max(lo, 1.0)
+    last = bad(hi)
+    while last:
+        if hi > 600.0:
+            raise InfeasibleDurationError(
+                f"no duration up to 600 s meets the limits: {last[0].message}", math.inf
+            )
+        lo, hi = hi, 2.0 * hi
+        last = bad(hi)
+    if not bad(lo):
+        lo = 0.5 * lo  # the winch bound is a lower bound; search below it too
+        while not bad(lo) and lo > 0.05:
+            hi, lo = lo, 0.5 * lo
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        if bad(mid):
+            lo = mid
+        else:
+            hi = mid
+    shortest = math.ceil(hi / resolution - 1e-9) * resolution
+    below = bad(shortest - resolution) or bad(lo)
+    return shortest, below[0].limit if below else "none"
+
+
+class PayloadReplay(NamedTuple):
+    """The independent replay of a payload plan.
+
+    Attributes
+    ----------
+    t : ndarray, shape (M,)
+        s, step ``dt`` from 0 to ``T``.
+    payload : ndarray, shape (M, 3)
+        Replayed payload, m.
+    designed : ndarray, shape (M, 3)
+        Designed payload at the same times, m.
+    rho, rhod : ndarray, shape (M, 3)
+        Cable vector from the TCP to the payload (m) and its rate (m/s).
+    max_error : float
+        Largest distance between the replayed and designed payload, m.
+    end_error : float
+        Distance of the replayed payload from the path's end at ``T``, m.
+    residual_swing : float
+        Largest cable angle from the vertical after ``T``, the TCP held still, rad.
+    t_hold, swing_hold : ndarray, shape (H,)
+        The hold after ``T``: times (s) and cable angle from the vertical (rad).
+    dt : float
+        s.
+    """
+
+    t: FloatArray
+    payload: FloatArray
+    designed: FloatArray
+    rho: FloatArray
+    rhod: FloatArray
+    max_error: float
+    end_error: float
+    residual_swing: float
+    t_hold: FloatArray
+    swing_hold: FloatArray
+    dt: float
+
+
+def replay_payload(
+    crane: Crane,
+    move: PayloadMove,
+    q_start: ArrayLike,
+    *,
+    max_step: float = 5e-3,
+    joints: Callable[[WorldTrajectory], JointTrajectory] | None = None,
+) -> PayloadReplay:
+    """Replay a payload move from its joint references (module docstring).
+
+    Parameters
+    ----------
+    crane, move, q_start
+        As planned.
+    max_step : float
+        Largest RK4 step, s (also at most ``T / 400`` and a swing period / 200).
+    joints : callable, optional
+        Joint references of a world trajectory (default :func:`joint_references` from
+        ``q_start``); the replay reads only their ``q, q', q''``.
+    """
+    T = move.duration
+    lmin = min(move.cable_start, move.cable_start + move.hoist)
+    period = 2 * math.pi * math.sqrt(lmin / move.gravity)
+    n = max(1, math.ceil(T / min(max_step, T / 400.0, period / 200.0) - 1e-9))
+    h = T / n
+    th = np.arange(2 * n + 1) * (0.5 * h)
+    d = design_payload_move(move, th)
+    traj = d.trajectory()
+    jt = joints(traj) if joints is not None else joint_references(crane, traj, q_start)
+    r_fk = tcp_position(crane, jt.q)
+    J = jacobian(crane, jt.q)
+    a_fk = np.einsum("nij,nj->ni", J, jt.qdd) + jdot_qdot(crane, jt.q, jt.qd)
+    v_fk = np.einsum("nij,nj->ni", J, jt.qd)
+    rho0 = d.y.p[0] - r_fk[0]
+    sim = simulate_spherical(
+        a_fk, h, d.l, cable_rate=d.ld, cable_accel=d.ldd, gravity=move.gravity, rho0=rho0,
+        rhod0=d.y.d1[0] - v_fk[0],
+    )  # fmt: skip
+    pay = r_fk[::2] + sim.rho
+    err = np.linalg.norm(pay - d.y.p[::2], axis=1)
+    l_end = float(d.l[-1])
+    span = RESIDUAL_PERIODS * 2 * math.pi * math.sqrt(l_end / move.gravity)
+    m = 2000
+    hold = simulate_spherical(
+        np.zeros((2 * m + 1, 3)), span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1],
+        rhod0=sim.rhod[-1],
+    )  # fmt: skip
+    sw = swing_angles(hold.rho).total
+    return PayloadReplay(
+        t=sim.t,
+        payload=pay,
+        designed=d.y.p[::2],
+        rho=sim.rho,
+        rhod=sim.rhod,
+        max_error=float(err.max()),
+        end_error=float(np.linalg.norm(pay[-1] - move.path.end)),
+        residual_swing=float(sw.max()),
+        t_hold=hold.t + T,
+        swing_hold=sw,
+        dt=h,
+    )
