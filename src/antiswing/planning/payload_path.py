@@ -52,18 +52,25 @@ from antiswing.models.kinematics import (
 )
 from antiswing.models.spherical import simulate_spherical, swing_angles
 from antiswing.planning.paths import PathDerivatives, PathGeometry, TimingLaw, compose
+from antiswing.planning.scenario import Scenario
 from antiswing.planning.trajectory import WorldTrajectory, joint_references
 
 __all__ = [
     "MAX_DESIGN_SWING_DEG",
     "PayloadDesign",
     "PayloadLimits",
+    "PayloadMetrics",
     "PayloadMove",
+    "PayloadPlanned",
     "PayloadReplay",
     "TcpMotion",
     "Violation",
     "design_payload_move",
     "limit_violations",
+    "payload_limits_of",
+    "payload_metrics",
+    "payload_path_of",
+    "plan_payload",
     "replay_payload",
     "shortest_payload_duration",
     "tcp_from_payload",
@@ -267,7 +274,7 @@ class Violation(NamedTuple):
     message: str
 
 
-def _sample_times(duration: float, rate_hz: float) -> FloatArray:
+def sample_times(duration: float, rate_hz: float) -> FloatArray:
     k = np.arange(math.floor(duration * rate_hz + 1e-9) + 1)
     t = k / rate_hz
     if duration - t[-1] > 1e-9:
@@ -288,7 +295,7 @@ def limit_violations(
     the designed swing; the deck; the workspace (an unreachable or singular TCP path).
     """
     out: list[Violation] = []
-    t = _sample_times(move.duration, rate_hz)
+    t = sample_times(move.duration, rate_hz)
     try:
         d = design_payload_move(move, t)
     except AntiswingError as e:
@@ -403,6 +410,10 @@ class PayloadReplay(NamedTuple):
         The hold after ``T``: times (s) and cable angle from the vertical (rad).
     dt : float
         s.
+    u, ud, udd : ndarray, shape (M,)
+        Designed position (m), speed (m/s), acceleration (m/s^2) along the path.
+    udd_half : ndarray, shape (2 M - 1,)
+        ``udd`` at the half steps.
     """
 
     t: FloatArray
@@ -416,6 +427,10 @@ class PayloadReplay(NamedTuple):
     t_hold: FloatArray
     swing_hold: FloatArray
     dt: float
+    u: FloatArray
+    ud: FloatArray
+    udd: FloatArray
+    udd_half: FloatArray
 
 
 def replay_payload(
@@ -478,4 +493,186 @@ def replay_payload(
         t_hold=hold.t + T,
         swing_hold=sw,
         dt=h,
+        u=d.u[::2],
+        ud=d.ud[::2],
+        udd=d.udd[::2],
+        udd_half=d.udd,
     )
+
+
+# ----------------------------------------------------------------------------------------------
+# From a scenario
+# ----------------------------------------------------------------------------------------------
+
+
+def payload_path_of(sc: Scenario) -> PathGeometry:
+    """The payload's path of a scenario: from below the TCP at the start, along its
+    ``move.path`` (``line``: ``move.direction`` by ``move.distance`` or to ``move.to``;
+    ``arc``: ``move.slew_deg`` about the slew axis at constant radius, the height changing by
+    ``-move.hoist_m``; ``waypoints``: through ``move.waypoints``)."""
+    from antiswing.planning.paths import ArcPath, LinePath, WaypointPath
+
+    p0 = sc.r_start - np.array([0.0, 0.0, sc.cable_length])
+    spec = sc.move
+    try:
+        if spec.path == "arc":
+            w = sc.crane.Slist[:3, 0]
+            if abs(abs(float(w[2])) - 1.0) > 1e-9:
+                raise AntiswingError("move.path = 'arc' needs a crane whose slew axis is vertical")
+            return ArcPath(p0, sc.crane.link_points[0], spec.slew, -spec.hoist)
+        if spec.path == "waypoints":
+            assert spec.waypoints is not None
+            return WaypointPath(p0, spec.waypoints)
+        return LinePath(p0, p0 + sc.distance * sc.direction)
+    except AntiswingError:
+        raise
+    except ValueError as e:
+        raise AntiswingError(f"move.path = {spec.path!r}: {e}") from None
+
+
+def payload_limits_of(sc: Scenario) -> PayloadLimits:
+    """The scenario's limits on a payload move."""
+    ms = sc.move.max_swing
+    return PayloadLimits(
+        winch_speed=sc.move.winch_speed,
+        winch_accel=sc.move.winch_accel,
+        max_accel=sc.gravity if sc.max_accel is None else sc.max_accel,
+        max_swing=math.radians(MAX_DESIGN_SWING_DEG) if ms is None else ms,
+        deck_height=sc.deck_height,
+    )
+
+
+class PayloadPlanned(NamedTuple):
+    """A planned payload move: the move (at its final duration), its design and joint
+    references at the output rate, its independent replay, and the limit that binds (for
+    ``move.duration = "shortest"``; else None)."""
+
+    move: PayloadMove
+    design: PayloadDesign
+    joints: JointTrajectory
+    replay: PayloadReplay
+    binding_limit: str | None
+
+
+def plan_payload(sc: Scenario) -> PayloadPlanned:
+    """Plan the scenario's move with the ``payload`` method and replay it.
+
+    Raises
+    ------
+    InfeasibleDurationError
+        The duration is too short: the message gives the shortest feasible duration and the
+        limit that binds there.
+    LimitViolationError, AntiswingError
+        A limit no duration can meet (a joint range, the deck, the workspace), swing damping.
+    """
+    from antiswing.errors import LimitViolationError
+
+    if sc.damping > 0:
+        raise AntiswingError(
+            "planner.method = 'payload' needs payload.damping = 0 (its cable-rate damping makes "
+            "the TCP a solution of a differential equation, not a function of the payload path)"
+        )
+    path = payload_path_of(sc)
+    lim = payload_limits_of(sc)
+    if lim.deck_height is not None:
+        zmin = float(path.evaluate(np.linspace(0.0, path.length, 401)).p[:, 2].min())
+        if zmin <= lim.deck_height:
+            raise AntiswingError(
+                f"the payload's path goes down to z = {zmin:.3f} m, not above the deck at "
+                f"limits.deck_height = {lim.deck_height:g} m (a shorter cable or a smaller "
+                "move.hoist_m would clear it)"
+            )
+    move = PayloadMove(path, sc.duration, sc.cable_length, sc.move.hoist, sc.gravity)
+    binding = None
+    if sc.move.shortest:
+        T, binding = shortest_payload_duration(sc.crane, move, sc.q_start, lim, sc.rate_hz)
+        move = move.with_duration(T)
+    bad, d, jt = limit_violations(sc.crane, move, sc.q_start, lim, sc.rate_hz)
+    if bad:
+        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+        try:
+            T, b = shortest_payload_duration(sc.crane, move, sc.q_start, lim, sc.rate_hz)
+        except InfeasibleDurationError:
+            raise LimitViolationError(bad[0].message + more) from None
+        if move.duration >= T:
+            raise LimitViolationError(bad[0].message + more)
+        raise InfeasibleDurationError(
+            f"duration {move.duration:g} s is too short for this payload move "
+            f"({bad[0].message}{more}); the shortest feasible duration is {T:.3f} s, bound by "
+            f"{b}",
+            T,
+        )
+    assert d is not None
+    assert jt is not None
+    rp = replay_payload(sc.crane, move, sc.q_start)
+    return PayloadPlanned(move, d, jt, rp, binding)
+
+
+#: The control objective of a payload move (as the line methods' in the planner).
+OBJECTIVE_POSITION_M = 1e-3
+OBJECTIVE_SWING_DEG = 0.01
+
+
+def _in_plane(
+    rho: FloatArray, rhod: FloatArray, direction: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Cable angle in the vertical plane through ``direction`` (rad) and its rate (rad/s)."""
+    ang = swing_angles(rho, direction).in_plane
+    u = np.array([direction[0], direction[1], 0.0])
+    nu = float(np.linalg.norm(u))
+    u = np.array([1.0, 0.0, 0.0]) if nu < 1e-12 else u / nu
+    a, b = rho @ u, -rho[:, 2]
+    ad, bd = rhod @ u, -rhod[:, 2]
+    return np.asarray(ang), np.asarray((ad * b - a * bd) / (a * a + b * b))
+
+
+class PayloadMetrics(NamedTuple):
+    """Metrics of a payload plan (``values``: the numeric keyword arguments of
+    ``PlanMetrics``; ``success`` and ``message`` of the control objective), and
+    the swing in the vertical plane through the path's chord (rad, rad/s), designed at the
+    output samples and replayed on the replay's grid."""
+
+    values: dict[str, float]
+    success: bool
+    message: str
+    theta: FloatArray
+    thetad: FloatArray
+    replay_theta: FloatArray
+    replay_thetad: FloatArray
+
+
+def payload_metrics(res: PayloadPlanned) -> PayloadMetrics:
+    """The metrics of ``docs/metrics.md`` for a payload plan, from its independent replay."""
+    mv, d, rp = res.move, res.design, res.replay
+    chord = mv.path.end - np.asarray(d.y.p[0])
+    rho_d = -d.l[:, None] * d.tcp.e
+    rhod_d = -d.ld[:, None] * d.tcp.e - d.l[:, None] * d.tcp.ed
+    th, thd = _in_plane(rho_d, rhod_d, chord)
+    rth, rthd = _in_plane(rp.rho, rp.rhod, chord)
+    total = swing_angles(rp.rho).total
+    values: dict[str, float] = {
+        "motion_end_s": mv.duration,
+        "final_position_error_m": rp.end_error,
+        "rest_position_error_m": rp.end_error,
+        "tcp_speed_at_tf_m_s": float(np.linalg.norm(res.joints.v[-1])),
+        "swing_at_tf_deg": math.degrees(float(total[-1])),
+        "max_swing_deg": math.degrees(float(total.max())),
+        "residual_swing_deg": math.degrees(rp.residual_swing),
+        "peak_tcp_accel_m_s2": float(np.linalg.norm(res.joints.a, axis=1).max()),
+        "overshoot_m": max(0.0, float(d.u.max()) - mv.path.length),
+        "min_tcp_speed_m_s": float(d.ud.min()),
+        "payload_path_max_error_m": rp.max_error,
+    }
+    misses = []
+    if rp.end_error > OBJECTIVE_POSITION_M:
+        misses.append(f"the payload ends {rp.end_error:.4g} m from the target")
+    if rp.max_error > OBJECTIVE_POSITION_M:
+        misses.append(f"the payload leaves its path by up to {rp.max_error:.4g} m")
+    if values["residual_swing_deg"] > OBJECTIVE_SWING_DEG:
+        misses.append(f"residual swing {values['residual_swing_deg']:.4g} deg")
+    message = (
+        "meets the control objective"
+        if not misses
+        else "misses the control objective: " + "; ".join(misses)
+    )
+    return PayloadMetrics(values, not misses, message, th, thd, rth, rthd)

@@ -49,9 +49,16 @@ from antiswing.models.kinematics import JointTrajectory
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
 from antiswing.planning.flatness import solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
+from antiswing.planning.payload_path import (
+    PayloadMove,
+    design_payload_move,
+    payload_metrics,
+    plan_payload,
+    sample_times,
+)
 from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Method
 from antiswing.planning.profiles import make_profile
-from antiswing.planning.scenario import Scenario
+from antiswing.planning.scenario import MAX_ELEVATION_DEG, Scenario
 from antiswing.planning.shaping import ShapedProfile, make_shaper
 from antiswing.planning.trajectory import WorldTrajectory, joint_references
 
@@ -426,6 +433,10 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
         lp = _plan_paper(problem, rate_hz)
     elif method in ("quintic", "zv", "zvd"):
         lp = _plan_profile(method, problem, rate_hz)
+    elif method == "payload":
+        raise AntiswingError(
+            "the payload method designs a 3-D path, not a line; plan it with plan()"
+        )
     else:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     peak = float(np.abs(lp.sdd).max())
@@ -465,6 +476,8 @@ class PlanMetrics:
     plan_time_s: float
     learning: dict[str, list[float]] | None
     joints: dict[str, list[float]]
+    payload_path_max_error_m: float | None = None
+    binding_limit: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict of every metric."""
@@ -523,6 +536,11 @@ class Plan:
     joints : JointTrajectory
         TCP path and joint references at the same ``K`` times.
     metrics : PlanMetrics
+    payload_move : PayloadMove or None
+        For ``payload``: the designed move (at its final duration). Then ``line`` is a neutral
+        :class:`LinePlan` on the replay's grid: ``s`` is the position along the payload's path,
+        ``theta`` the replayed cable angle in the vertical plane through the path's chord, and
+        ``theta_hold`` the cable's angle from the vertical in any direction after the move.
     success : bool
         True iff the move meets the control objective (see ``docs/metrics.md``).
     message : str
@@ -535,6 +553,7 @@ class Plan:
     trajectory: WorldTrajectory
     joints: JointTrajectory
     metrics: PlanMetrics
+    payload_move: PayloadMove | None = None
 
     @property
     def success(self) -> bool:
@@ -553,6 +572,10 @@ class Plan:
 
     def joints_at(self, rate_hz: float) -> JointTrajectory:
         """Joint references resampled at another rate (e.g. 1 kHz for a controller)."""
+        if self.payload_move is not None:
+            t = sample_times(self.payload_move.duration, rate_hz)
+            traj = design_payload_move(self.payload_move, t).trajectory()
+            return joint_references(self.scenario.crane, traj, self.scenario.q_start)
         return _joints(self.scenario, _sample(self.line, rate_hz))
 
     def plot(self, kind: Literal["motion", "joints", "learning"] = "motion") -> Figure:
@@ -640,6 +663,15 @@ def _shortest_within_joint_limits(
     return _bisect_shortest(feasible, lo, hi, resolution)
 
 
+def _joint_metrics(jt: JointTrajectory) -> dict[str, list[float]]:
+    return {
+        "q_start_deg": np.degrees(jt.q[0]).tolist(),
+        "q_end_deg": np.degrees(jt.q[-1]).tolist(),
+        "max_abs_qd_deg_s": np.degrees(np.abs(jt.qd).max(axis=0)).tolist(),
+        "max_abs_qdd_deg_s2": np.degrees(np.abs(jt.qdd).max(axis=0)).tolist(),
+    }
+
+
 def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     """Plan the scenario's move with its method (or ``method``) and check it.
 
@@ -661,6 +693,13 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     """
     t0 = time.perf_counter()
     m: Method = method or scenario.method
+    if m == "payload":
+        return _plan_payload(scenario, t0)
+    refusal = scenario.move.line_method_refusal()
+    if refusal is None and abs(scenario.elevation) > math.radians(MAX_ELEVATION_DEG):
+        refusal = f"the line methods take lines up to {MAX_ELEVATION_DEG:g} deg from horizontal"
+    if refusal is not None:
+        raise AntiswingError(refusal)
     problem = scenario.line_problem()
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
@@ -691,14 +730,47 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
             "errors_m": lp.learning.errors_m.tolist(),
             "p_r_m": lp.learning.p_r_m.tolist(),
         },
-        joints={
-            "q_start_deg": np.degrees(jt.q[0]).tolist(),
-            "q_end_deg": np.degrees(jt.q[-1]).tolist(),
-            "max_abs_qd_deg_s": np.degrees(np.abs(jt.qd).max(axis=0)).tolist(),
-            "max_abs_qdd_deg_s2": np.degrees(np.abs(jt.qdd).max(axis=0)).tolist(),
-        },
+        joints=_joint_metrics(jt),
+        binding_limit=None,
         **lm,
     )
     return Plan(
         scenario=scenario, line=lp, samples=smp, trajectory=traj, joints=jt, metrics=metrics
     )
+
+
+def _plan_payload(scenario: Scenario, t0: float) -> Plan:
+    """The ``payload`` method (:mod:`antiswing.planning.payload_path`) as a :class:`Plan`."""
+    res = plan_payload(scenario)
+    mv, d, jt, rp = res.move, res.design, res.joints, res.replay
+    sc = replace(scenario, duration=mv.duration)
+    pm = payload_metrics(res)
+    problem = LineProblem(
+        pendulum=Pendulum(mv.cable_start, 0.0, mv.gravity, 0.0),
+        distance=mv.path.length,
+        duration=mv.duration,
+        max_accel=scenario.max_accel,
+    )
+    lp = LinePlan(
+        method="payload", problem=problem, dt=rp.dt, t=rp.t, s=rp.u, sd=rp.ud, sdd=rp.udd,
+        theta=pm.replay_theta, thetad=pm.replay_thetad, motion_end_s=mv.duration,
+        t_hold=rp.t_hold, theta_hold=rp.swing_hold, learning=None, sdd_half=rp.udd_half,
+    )  # fmt: skip
+    smp = {"t": d.t, "s": d.u, "sd": d.ud, "sdd": d.udd, "theta": pm.theta, "thetad": pm.thetad}
+    metrics = PlanMetrics(
+        method="payload",
+        cable_length_m=mv.cable_start,
+        distance_m=mv.path.length,
+        duration_s=mv.duration,
+        plan_time_s=time.perf_counter() - t0,
+        learning=None,
+        joints=_joint_metrics(jt),
+        binding_limit=res.binding_limit,
+        success=pm.success,
+        message=pm.message,
+        **pm.values,
+    )
+    return Plan(
+        scenario=sc, line=lp, samples=smp, trajectory=d.trajectory(), joints=jt, metrics=metrics,
+        payload_move=mv,
+    )  # fmt: skip

@@ -20,11 +20,15 @@ from antiswing.models.payload import Pendulum
 from antiswing.planning.learning import LearningParams
 from antiswing.planning.profiles import ProfileKind
 
-__all__ = ["FLAT_METHODS", "METHODS", "LineProblem", "Method"]
+__all__ = ["FLAT_METHODS", "LINE_METHODS", "METHODS", "LineProblem", "Method"]
 
 FloatArray = NDArray[np.float64]
-Method = Literal["quintic", "paper", "zv", "zvd", "exact", "robust"]
-METHODS: tuple[Method, ...] = ("quintic", "paper", "zv", "zvd", "exact", "robust")
+Method = Literal["quintic", "paper", "zv", "zvd", "exact", "robust", "payload"]
+#: The methods that move the TCP along a straight line with a fixed cable (:class:`LineProblem`).
+LINE_METHODS: tuple[Method, ...] = ("quintic", "paper", "zv", "zvd", "exact", "robust")
+#: Every method; ``payload`` designs the payload's 3-D path first
+#: (:mod:`antiswing.planning.payload_path`).
+METHODS: tuple[Method, ...] = (*LINE_METHODS, "payload")
 #: The methods designed by :mod:`antiswing.planning.flatness` (swing first).
 FLAT_METHODS: tuple[Method, ...] = ("exact", "robust")
 

@@ -25,6 +25,12 @@ from antiswing.models.cranes import PRESETS, get_crane
 from antiswing.models.kinematics import Crane, tcp_position
 from antiswing.models.payload import G, Pendulum
 from antiswing.planning.learning import LearningParams
+from antiswing.planning.move_spec import (
+    MOVE_DEFAULTS,
+    SHORTEST_GUESS_S,
+    MoveSpec,
+    resolve_move_keys,
+)
 from antiswing.planning.problem import METHODS, LineProblem, Method
 from antiswing.planning.profiles import ProfileKind
 
@@ -48,6 +54,8 @@ DEFAULTS: dict[str, Any] = {
     "limits": {"max_accel": None, "deck_height": None},
     "output": {"rate_hz": 100.0},
 }
+for _table, _keys in MOVE_DEFAULTS.items():  # paths, hoisting, shortest duration (move_spec)
+    DEFAULTS[_table].update(_keys)
 _CRANE_TABLE_KEYS = {
     "name",
     "w",
@@ -270,6 +278,10 @@ class Scenario:
         z of the deck in the base frame, m; the payload must stay above it.
     rate_hz : float
         Output rate of the joint references, Hz.
+    move : MoveSpec
+        Path, hoisting, winch and swing limits, shortest duration
+        (:mod:`antiswing.planning.move_spec`). With ``move.shortest``, ``duration`` is only the
+        search's starting guess; the plan holds the duration found.
     raw : dict
         The resolved scenario (defaults filled in), as read.
     """
@@ -292,6 +304,7 @@ class Scenario:
     deck_height: float | None
     rate_hz: float
     raw: dict[str, Any] = field(default_factory=dict)
+    move: MoveSpec = field(default_factory=MoveSpec)
 
     @property
     def r_start(self) -> FloatArray:
@@ -350,6 +363,8 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
     n = crane.n_joints
     if n != 3:
         raise ScenarioError(f"planning needs a 3-joint knuckle-boom crane, got {n} joints")
+    resolved = resolve_move_keys(data, d, crane, DEFAULTS["start"]["q_deg"])
+    d, spec = resolved.d, resolved.spec
     q_start = np.radians(_vec(d["start"]["q_deg"], "start.q_deg", n))
     u = _vec(d["move"]["direction"], "move.direction", 3)
     norm = float(np.linalg.norm(u))
@@ -357,14 +372,19 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
         raise ScenarioError("move.direction must be a non-zero vector")
     u = u / norm
     elev = math.degrees(math.asin(float(np.clip(u[2], -1, 1))))
-    if abs(elev) > MAX_ELEVATION_DEG:
+    if abs(elev) > MAX_ELEVATION_DEG and d["planner"]["method"] != "payload":
         raise ScenarioError(
             f"move.direction is {elev:.1f} deg from the horizontal; the swing model takes lines "
-            f"up to {MAX_ELEVATION_DEG:g} deg (hoisting is not modelled)"
+            f"up to {MAX_ELEVATION_DEG:g} deg; planner.method = 'payload' moves the payload "
+            "along any line and hoists with move.hoist_m"
         )
     distance = _need(d, "move.distance", lo=0.0, hi=1e4, unit="m")
-    duration = _need(
-        d, "move.duration", lo=MIN_DURATION_S, lo_open=False, hi=MAX_DURATION_S, unit="s"
+    duration = (
+        SHORTEST_GUESS_S
+        if spec.shortest
+        else _need(
+            d, "move.duration", lo=MIN_DURATION_S, lo_open=False, hi=MAX_DURATION_S, unit="s"
+        )
     )
     cable = _need(
         d, "payload.cable_length", lo=MIN_CABLE_M, lo_open=False, hi=MAX_CABLE_M, unit="m"
@@ -408,6 +428,7 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
         deck_height=deck,
         rate_hz=rate,
         raw=d,
+        move=spec,
     )
     _check_physics(sc)
     return sc
