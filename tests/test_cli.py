@@ -314,7 +314,7 @@ ERROR_CASES = [
     ("learning-diverges", ["{paper}", "--set", "planner.learning.eta=100"], "diverged"),
     ("set-without-equals", ["{paper}", "--set", "payload.cable_length"], "KEY=VALUE"),
     ("bad-method-in-set", ["{paper}", "--set", "planner.method=bangbang"], "planner.method"),
-    ("steep-line", ["{paper}", "--set", "move.direction=[0,0,1]"], "hoisting is not modelled"),
+    ("steep-line", ["{paper}", "--set", "move.direction=[0,0,1]"], "planner.method = 'payload'"),
 ]
 
 

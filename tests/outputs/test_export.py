@@ -42,7 +42,7 @@ def exact_plan() -> Plan:
 def test_columns() -> None:
     assert TRAJECTORY_COLUMNS == (
         "t", "s", "sd", "sdd", "theta", "thetad", "x", "y", "z",
-        "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3",
+        "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3", "l", "ld", "ldd",
     )  # fmt: skip
 
 

@@ -26,23 +26,34 @@ if TYPE_CHECKING:
     from antiswing.planning.planner import Plan
 
 __all__ = [
+    "PAYLOAD_COLUMNS",
     "TRAJECTORY_COLUMNS",
     "ExportFormat",
     "atomic_write",
     "figure_png",
     "render_outputs",
     "ros_trajectory",
+    "trajectory_columns",
     "trajectory_table",
     "write_outputs",
 ]
 
 ExportFormat = Literal["csv", "json", "ros"]
 
-#: Columns of ``trajectory.csv`` (SI units, radians).
+#: Columns of ``trajectory.csv`` (SI units, radians); the cable ``l, ld, ldd`` is the winch's
+#: reference (constant for the line methods).
 TRAJECTORY_COLUMNS = (
     "t", "s", "sd", "sdd", "theta", "thetad", "x", "y", "z",
-    "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3",
+    "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3", "l", "ld", "ldd",
 )  # fmt: skip
+#: Columns added for a plan that designs the payload's position (method ``payload``), m.
+PAYLOAD_COLUMNS = ("px", "py", "pz")
+
+
+def trajectory_columns(plan: Plan) -> tuple[str, ...]:
+    """The columns of this plan's ``trajectory.csv``."""
+    extra = PAYLOAD_COLUMNS if plan.trajectory.payload is not None else ()
+    return TRAJECTORY_COLUMNS + extra
 
 
 def atomic_write(path: Path, data: bytes) -> None:
@@ -69,21 +80,26 @@ def atomic_write(path: Path, data: bytes) -> None:
 
 
 def trajectory_table(plan: Plan) -> np.ndarray[Any, np.dtype[np.float64]]:
-    """The samples of ``trajectory.csv``, shape (K, 18), columns :data:`TRAJECTORY_COLUMNS`."""
+    """The samples of ``trajectory.csv``, shape (K, C), columns :func:`trajectory_columns`."""
     s, jt, tr = plan.samples, plan.joints, plan.trajectory
     cols = [tr.t, s["s"], s["sd"], s["sdd"], s["theta"], s["thetad"]]
     cols += [tr.r[:, i] for i in range(3)]
     cols += [jt.q[:, i] for i in range(3)] + [jt.qd[:, i] for i in range(3)]
     cols += [jt.qdd[:, i] for i in range(3)]
+    n, lc = tr.t.size, plan.scenario.cable_length
+    cols += [np.full(n, lc) if tr.cable_length is None else tr.cable_length]
+    cols += [np.zeros(n) if x is None else x for x in (tr.cable_rate, tr.cable_accel)]
+    if tr.payload is not None:
+        cols += [tr.payload[:, i] for i in range(3)]
     table = np.column_stack(cols)
     if not np.all(np.isfinite(table)):
         raise ValueError("the trajectory holds a non-finite value; nothing written")
     return table
 
 
-def _csv(table: np.ndarray[Any, np.dtype[np.float64]]) -> bytes:
+def _csv(table: np.ndarray[Any, np.dtype[np.float64]], columns: tuple[str, ...]) -> bytes:
     buf = io.StringIO()
-    buf.write(",".join(TRAJECTORY_COLUMNS) + "\n")
+    buf.write(",".join(columns) + "\n")
     np.savetxt(buf, table, delimiter=",", fmt="%.17g")
     return buf.getvalue().encode()
 
@@ -94,8 +110,8 @@ def _json_trajectory(plan: Plan, table: np.ndarray[Any, np.dtype[np.float64]]) -
         "method": plan.method,
         "units": "SI; angles in rad",
         "joint_names": list(plan.joints.joint_names),
-        "columns": list(TRAJECTORY_COLUMNS),
-        "samples": {c: table[:, i].tolist() for i, c in enumerate(TRAJECTORY_COLUMNS)},
+        "columns": list(trajectory_columns(plan)),
+        "samples": {c: table[:, i].tolist() for i, c in enumerate(trajectory_columns(plan))},
     }
     return (json.dumps(doc, indent=1, allow_nan=False) + "\n").encode()
 
@@ -170,7 +186,7 @@ def render_outputs(
     }
     for fmt in dict.fromkeys(formats):
         if fmt == "csv":
-            out["trajectory.csv"] = _csv(table)
+            out["trajectory.csv"] = _csv(table, trajectory_columns(plan))
         elif fmt == "json":
             out["trajectory.json"] = _json_trajectory(plan, table)
         elif fmt == "ros":

@@ -82,6 +82,8 @@ FloatArray = NDArray[np.float64]
 MAX_DESIGN_SWING_DEG = 60.0
 #: Smallest cable length during a move, m.
 MIN_CABLE_M = 0.1
+#: Longest duration the shortest-duration search tries, s.
+MAX_SEARCH_S = 600.0
 #: Swing periods simulated after the move, the TCP held still, for the residual swing.
 RESIDUAL_PERIODS = 10
 
@@ -363,15 +365,15 @@ def shortest_payload_duration(
     def bad(T: float) -> list[Violation]:
         return limit_violations(crane, move.with_duration(T), q_start, limits, rate_hz)[0]
 
+    slowest = bad(MAX_SEARCH_S)  # what time cannot fix (a joint range, the workspace)
+    if slowest:
+        raise InfeasibleDurationError(
+            f"no duration up to {MAX_SEARCH_S:g} s meets the limits: {slowest[0].message}",
+            math.inf,
+        )
     hi = max(lo, 1.0)
-    last = bad(hi)
-    while last:
-        if hi > 600.0:
-            raise InfeasibleDurationError(
-                f"no duration up to 600 s meets the limits: {last[0].message}", math.inf
-            )
-        lo, hi = hi, 2.0 * hi
-        last = bad(hi)
+    while bad(hi):
+        lo, hi = hi, min(2.0 * hi, MAX_SEARCH_S)
     if not bad(lo):
         lo = 0.5 * lo  # the winch bound is a lower bound; search below it too
         while not bad(lo) and lo > 0.05:
