@@ -13,7 +13,8 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from antiswing.checks.robustness import RobustnessResult, replay_residual_swing, robustness
-from antiswing.planning.planner import METHODS, plan, plan_line
+from antiswing.planning.planner import plan, plan_line
+from antiswing.planning.problem import LINE_METHODS
 from antiswing.planning.scenario import load_scenario
 
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
@@ -27,7 +28,7 @@ def result() -> RobustnessResult:
 def test_grid_is_minus_to_plus_twenty_percent_for_every_method(result: RobustnessResult) -> None:
     np.testing.assert_allclose(result.errors_pct, np.linspace(-20.0, 20.0, 9))
     # robust cannot plan the paper's 3 s (it needs 3.061 s): left out, with the reason
-    assert list(result.residual_swing_deg) == [m for m in METHODS if m != "robust"]
+    assert list(result.residual_swing_deg) == [m for m in LINE_METHODS if m != "robust"]
     assert list(result.failed) == ["robust"]
     assert "shortest feasible duration is 3.06" in result.failed["robust"]
     for m in result.residual_swing_deg:

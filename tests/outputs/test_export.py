@@ -49,7 +49,10 @@ def test_columns() -> None:
 def test_trajectory_table_holds_the_plan(exact_plan: Plan) -> None:
     table = trajectory_table(exact_plan)
     col = {c: table[:, i] for i, c in enumerate(TRAJECTORY_COLUMNS)}
-    assert table.shape == (301, 18)
+    assert table.shape == (301, 21)
+    np.testing.assert_array_equal(col["l"], 1.0)  # the line methods keep the cable
+    np.testing.assert_array_equal(col["ld"], 0.0)
+    np.testing.assert_array_equal(col["ldd"], 0.0)
     np.testing.assert_allclose(col["t"], np.arange(301) / 100.0, atol=1e-12)
     sc = exact_plan.scenario
     q = np.column_stack([col["q1"], col["q2"], col["q3"]])

@@ -128,7 +128,7 @@ def test_crane_table_matches_the_preset() -> None:
         (["move.direction=[1, 0]"], "list of 3"),
         (['move.direction=[1, "a", 0]'], "finite numbers"),
         (["move.direction=[1, nan, 0]"], "finite numbers"),
-        (["move.direction=[1, 0, 2]"], "hoisting is not modelled"),
+        (["move.direction=[1, 0, 2]"], "planner.method = .payload. moves the payload"),
         (["start.q_deg=[0, 0]"], "start.q_deg"),
         (["start.q_deg=[0, 120, 0]"], "outside joint boom"),
         (["planner.method=bangbang"], "planner.method"),

@@ -18,7 +18,8 @@ from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError
 from antiswing.models.payload import simulate_line
-from antiswing.planning.planner import METHODS, LinePlan, Method, free_swing, plan_line
+from antiswing.planning.planner import LinePlan, Method, free_swing, plan_line
+from antiswing.planning.problem import LINE_METHODS
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -91,7 +92,7 @@ def robustness(
     scenario: Scenario,
     *,
     errors_pct: Sequence[float] = tuple(np.linspace(-20.0, 20.0, 9)),
-    methods: Sequence[Method] = METHODS,
+    methods: Sequence[Method] = LINE_METHODS,
     progress: Callable[[int, int], None] | None = None,
 ) -> RobustnessResult:
     """Plan with each method for the nominal cable, replay on lengths off by ``errors_pct``.

@@ -162,7 +162,6 @@ def resolve_move_keys(
     """
     d = copy.deepcopy(d)
     mv, st, lim = d["move"], d["start"], d["limits"]
-    method = d["planner"]["method"]
     branch = None
     if st["r"] is not None:
         if _given(data, "start", "q_deg"):
@@ -227,7 +226,8 @@ def resolve_move_keys(
             raise ScenarioError(f"limits.max_swing_deg must be an angle in (0, 89] deg, got {ms:g}")
         max_swing = math.radians(ms)
     cable = d["payload"]["cable_length"]
-    if isinstance(cable, int | float) and not isinstance(cable, bool) and cable + hoist < 0.1:
+    valid_cable = isinstance(cable, int | float) and not isinstance(cable, bool) and cable > 0
+    if hoist != 0.0 and valid_cable and cable + hoist < 0.1:
         raise ScenarioError(
             f"move.hoist_m = {hoist:g} m would leave a cable of {cable + hoist:.3g} m; it must "
             "stay at least 0.1 m long"
@@ -237,9 +237,9 @@ def resolve_move_keys(
     if q_start is not None:
         r_tcp = np.asarray(tcp_position(crane, q_start), dtype=float)
         cable_f = float(cable) if isinstance(cable, int | float) else 0.0
-        start_pt = r_tcp - (np.array([0.0, 0.0, cable_f]) if method == "payload" else 0.0)
-        if to is not None:
-            delta = to - start_pt
+        start_pt = r_tcp - np.array([0.0, 0.0, cable_f])  # the payload's start
+        if to is not None:  # the TCP target of the line methods; payload takes ``to`` itself
+            delta = to - r_tcp
             dist = float(np.linalg.norm(delta))
             if dist < 1e-6:
                 raise ScenarioError(f"move.to = {to.tolist()} is the start point; nothing to move")

@@ -525,6 +525,8 @@ def payload_path_of(sc: Scenario) -> PathGeometry:
         if spec.path == "waypoints":
             assert spec.waypoints is not None
             return WaypointPath(p0, spec.waypoints)
+        if spec.to is not None:
+            return LinePath(p0, spec.to)
         return LinePath(p0, p0 + sc.distance * sc.direction)
     except AntiswingError:
         raise
@@ -594,8 +596,8 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
         more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
         try:
             T, b = shortest_payload_duration(sc.crane, move, sc.q_start, lim, sc.rate_hz)
-        except InfeasibleDurationError:
-            raise LimitViolationError(bad[0].message + more) from None
+        except InfeasibleDurationError as e:  # a limit that no duration meets
+            raise LimitViolationError(str(e)) from None
         if move.duration >= T:
             raise LimitViolationError(bad[0].message + more)
         raise InfeasibleDurationError(
