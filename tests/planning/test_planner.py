@@ -265,7 +265,7 @@ def test_exact_too_fast_for_the_joints_reports_the_shortest_duration(
     sc = _offshore(q_deg, direction, distance, length)
     line_shortest = shortest_feasible_duration(sc.line_problem())
     sc = replace(sc, duration=line_shortest)  # feasible on the line, too fast for the joints
-    with pytest.raises(InfeasibleDurationError, match="joint limits") as info:
+    with pytest.raises(InfeasibleDurationError, match=r"bound by joint_") as info:
         plan(sc)
     shortest = info.value.shortest_feasible_s
     assert shortest > line_shortest

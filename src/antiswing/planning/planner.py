@@ -700,6 +700,38 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         refusal = f"the line methods take lines up to {MAX_ELEVATION_DEG:g} deg from horizontal"
     if refusal is not None:
         raise AntiswingError(refusal)
+    from antiswing.planning.shortest import (
+        SHORTEST_METHODS,
+        line_violations,
+        shortest_line_duration,
+    )
+
+    binding = None
+    if scenario.move.shortest:
+        best, binding = shortest_line_duration(scenario, m)
+        scenario = replace(scenario, duration=best)
+    try:
+        p = _plan_line_method(scenario, m, t0)
+    except LimitViolationError as e:
+        if m not in SHORTEST_METHODS or scenario.move.shortest:
+            raise
+        best, why = shortest_line_duration(scenario, m)
+        if best <= scenario.duration:  # not for lack of time
+            raise
+        now = line_violations(scenario, m)
+        reason = now[0].message if now else str(e)
+        raise InfeasibleDurationError(
+            f"duration {scenario.duration:g} s is too short for the {m} method ({reason}); the "
+            f"shortest feasible duration is {best:.3f} s, bound by {why}",
+            best,
+        ) from None
+    if binding is None:
+        return p
+    return replace(p, metrics=replace(p.metrics, binding_limit=binding))
+
+
+def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
+    """:func:`plan` for a line method."""
     problem = scenario.line_problem()
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
@@ -715,6 +747,12 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         )
     jt.check_limits(scenario.crane)
     lm = line_metrics(lp)
+    max_swing = scenario.move.max_swing
+    if max_swing is not None and lm["max_swing_deg"] > math.degrees(max_swing):
+        raise LimitViolationError(
+            f"the swing reaches {lm['max_swing_deg']:.3g} deg, above limits.max_swing_deg = "
+            f"{math.degrees(max_swing):g}"
+        )
     ok, msg = _objective(lp, lm)
     metrics = PlanMetrics(
         method=m,

@@ -1,0 +1,118 @@
+"""The shortest duration of a line method's move under every limit, and the limit that binds.
+
+For ``quintic``, ``zv``, ``zvd``, ``exact`` and ``robust`` (the ``paper`` method's learning and
+closed loop decide its motion, so it has no such duration; ``payload`` has its own search in
+:mod:`antiswing.planning.payload_path`). The limits: the line's (``limits.max_accel`` on
+``|s''|``; for ``exact`` and ``robust`` also no reversal and a designed swing below 60 deg), the
+crane's joint ranges, speeds and accelerations, the workspace, and ``limits.max_swing_deg`` on the
+planned swing. All are checked at every duration the bisection tries, so the duration found
+meets all of them at once (not one limit at a time).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
+from antiswing.planning.payload_path import Violation
+from antiswing.planning.planner import (
+    _bisect_shortest,
+    _exact_violations,
+    _joints,
+    _plan_exact_unchecked,
+    _sample,
+    plan_line,
+)
+from antiswing.planning.problem import FLAT_METHODS, Method
+from antiswing.planning.scenario import Scenario
+
+__all__ = ["SHORTEST_METHODS", "line_violations", "shortest_line_duration"]
+
+#: The line methods for which ``move.duration = "shortest"`` is defined.
+SHORTEST_METHODS: tuple[Method, ...] = ("quintic", "zv", "zvd", "exact", "robust")
+#: Longest duration tried, s.
+MAX_SEARCH_S = 600.0
+
+
+def _line_limit(msg: str) -> str:
+    if "reverses" in msg:
+        return "no_reversal"
+    if "swing" in msg:
+        return "max_swing"
+    if "did not converge" in msg:
+        return "swing_design"
+    return "max_accel"
+
+
+def line_violations(sc: Scenario, method: Method) -> list[Violation]:
+    """Every limit the scenario's move breaks with ``method`` (empty: feasible)."""
+    try:
+        if method in FLAT_METHODS:
+            lp = _plan_exact_unchecked(sc.line_problem(), sc.rate_hz, method)
+            bad = [Violation(_line_limit(m), m) for m in _exact_violations(lp)]
+            if bad:
+                return bad
+        else:
+            lp = plan_line(sc.line_problem(), method, rate_hz=sc.rate_hz)
+    except InfeasibleDurationError as e:
+        return [Violation("swing_design", str(e))]
+    except LimitViolationError as e:
+        return [Violation("max_accel", str(e))]
+    except (ArithmeticError, ValueError) as e:  # the swing left the model's range
+        return [Violation("swing_model", str(e))]
+    out: list[Violation] = []
+    if sc.move.max_swing is not None:
+        peak = float(np.abs(lp.theta).max())
+        if peak > sc.move.max_swing:
+            out.append(Violation("max_swing", f"the swing reaches {math.degrees(peak):.3g} deg, "
+                                 f"above {math.degrees(sc.move.max_swing):.3g} deg"))  # fmt: skip
+    try:
+        jt = _joints(sc, _sample(lp, sc.rate_hz))
+    except AntiswingError as e:
+        return [*out, Violation("workspace", str(e))]
+    for msg in jt.limit_violations(sc.crane):
+        kind = "speed" if " speed " in msg else "acceleration" if " acceleration " in msg else ""
+        out.append(Violation(f"joint_{msg.split()[1]}_{kind or 'range'}", msg))
+    return out
+
+
+def shortest_line_duration(
+    scenario: Scenario, method: Method, *, resolution: float = 1e-3
+) -> tuple[float, str]:
+    """The shortest duration (s) at which ``method`` meets every limit, and the binding limit.
+
+    Raises
+    ------
+    AntiswingError
+        ``method`` has no shortest duration (``paper``, ``payload``).
+    InfeasibleDurationError
+        No duration up to 600 s meets the limits.
+    """
+    if method not in SHORTEST_METHODS:
+        raise AntiswingError(
+            f"move.duration = 'shortest' is not defined for the {method} method (its learning "
+            "and closed loop decide the motion); give a duration"
+        )
+
+    def bad(T: float) -> list[Violation]:
+        return line_violations(replace(scenario, duration=T), method)
+
+    slowest = bad(MAX_SEARCH_S)
+    if slowest:
+        raise InfeasibleDurationError(
+            f"no duration up to {MAX_SEARCH_S:g} s meets the limits: {slowest[0].message}",
+            math.inf,
+        )
+    hi = 1.0
+    while bad(hi):
+        hi = min(2.0 * hi, MAX_SEARCH_S)
+    lo = 0.5 * hi
+    while lo > 0.05 and not bad(lo):
+        hi, lo = lo, 0.5 * lo
+    shortest = _bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
+    # the result is rounded up, so the last infeasible duration is within two steps below it
+    below = bad(shortest - resolution) or bad(shortest - 2 * resolution)
+    return shortest, below[0].limit if below else "none"
