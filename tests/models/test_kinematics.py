@@ -911,3 +911,23 @@ def test_fused_joint_rates_match_the_vectorised_jacobian_and_jdot() -> None:
     np.testing.assert_allclose(np.einsum("nij,nj->ni", J, jt.qd), v, atol=1e-10)
     acc = np.einsum("nij,nj->ni", J, jt.qdd) + jdot_qdot(PAPER, jt.q, jt.qd)
     np.testing.assert_allclose(acc, a, atol=1e-9)
+
+
+def test_tcp_motion_is_fk_jacobian_and_jdot_qdot() -> None:
+    """The compiled forward pass against the numpy functions (and FK by finite differences)."""
+    from antiswing.models.cranes import offshore_crane, paper_crane
+    from antiswing.models.kinematics import jacobian, jdot_qdot, tcp_motion
+
+    rng = np.random.default_rng(7)
+    for crane in (paper_crane(), offshore_crane()):
+        q = rng.uniform(-1.5, 1.5, (50, 3))
+        qd, qdd = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
+        m = tcp_motion(crane, q, qd, qdd)
+        np.testing.assert_allclose(m.r, tcp_position(crane, q), atol=1e-12)
+        J = jacobian(crane, q)
+        np.testing.assert_allclose(m.v, np.einsum("nij,nj->ni", J, qd), atol=1e-11)
+        a = np.einsum("nij,nj->ni", J, qdd) + jdot_qdot(crane, q, qd)
+        np.testing.assert_allclose(m.a, a, atol=1e-10)
+        h = 1e-6
+        fd = (tcp_position(crane, q + h * qd) - tcp_position(crane, q - h * qd)) / (2 * h)
+        np.testing.assert_allclose(m.v, fd, atol=1e-7)

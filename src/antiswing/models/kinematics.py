@@ -20,7 +20,7 @@ vectorised over them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -33,6 +33,7 @@ __all__ = [
     "Crane",
     "IKSolutions",
     "JointTrajectory",
+    "TcpMotion",
     "crane_points",
     "exp_twist",
     "fk",
@@ -44,6 +45,7 @@ __all__ = [
     "joint_trajectory",
     "singular_threshold",
     "skew",
+    "tcp_motion",
     "tcp_position",
 ]
 
@@ -695,6 +697,102 @@ def _solve3_into(J: FloatArray, b0: float, b1: float, b2: float, out: FloatArray
     return float(det)
 
 
+@njit(cache=True, inline="always")
+def _pose_jacobian_into(
+    Slist: FloatArray, M: FloatArray, qk: FloatArray, W: FloatArray, V: FloatArray,
+    J: FloatArray, r: FloatArray, work: FloatArray,
+) -> None:  # fmt: skip
+    """TCP position ``r`` (3,), current axes ``W``, ``V`` (n, 3) and Jacobian ``J`` (3, n) at
+    one configuration ``qk`` (n,) (compiled; ``work`` (12, 3) is scratch space)."""
+    n = qk.shape[0]
+    R, R2, Ri = work[0:3], work[3:6], work[6:9]
+    p, ti, tmp = work[9], work[10], work[11]
+    p[:] = 0.0
+    for u in range(3):
+        for c in range(3):
+            R[u, c] = 1.0 if u == c else 0.0
+    for i in range(n):
+        wx, wy, wz = Slist[0, i], Slist[1, i], Slist[2, i]
+        vx, vy, vz = Slist[3, i], Slist[4, i], Slist[5, i]
+        for u in range(3):
+            W[i, u] = R[u, 0] * wx + R[u, 1] * wy + R[u, 2] * wz
+            V[i, u] = R[u, 0] * vx + R[u, 1] * vy + R[u, 2] * vz
+        # V_i' = R v_i + p x w_i'
+        V[i, 0] += p[1] * W[i, 2] - p[2] * W[i, 1]
+        V[i, 1] += p[2] * W[i, 0] - p[0] * W[i, 2]
+        V[i, 2] += p[0] * W[i, 1] - p[1] * W[i, 0]
+        # exp([S_i] q_i) by Rodrigues: Ri = I + s [w] + (1 - c) [w]^2,
+        # ti = (th I + (1 - c) [w] + (th - s) [w]^2) v
+        th = qk[i]
+        s = np.sin(th)
+        c1 = 1.0 - np.cos(th)
+        ts = th - s
+        # [w] v and [w]^2 v = w (w . v) - v |w|^2 (|w| = 1)
+        wvx = wy * vz - wz * vy
+        wvy = wz * vx - wx * vz
+        wvz = wx * vy - wy * vx
+        wdv = wx * vx + wy * vy + wz * vz
+        ti[0] = th * vx + c1 * wvx + ts * (wx * wdv - vx)
+        ti[1] = th * vy + c1 * wvy + ts * (wy * wdv - vy)
+        ti[2] = th * vz + c1 * wvz + ts * (wz * wdv - vz)
+        Ri[0, 0] = 1.0 + c1 * (wx * wx - 1.0)
+        Ri[1, 1] = 1.0 + c1 * (wy * wy - 1.0)
+        Ri[2, 2] = 1.0 + c1 * (wz * wz - 1.0)
+        Ri[0, 1] = -s * wz + c1 * wx * wy
+        Ri[1, 0] = s * wz + c1 * wx * wy
+        Ri[0, 2] = s * wy + c1 * wx * wz
+        Ri[2, 0] = -s * wy + c1 * wx * wz
+        Ri[1, 2] = -s * wx + c1 * wy * wz
+        Ri[2, 1] = s * wx + c1 * wy * wz
+        for u in range(3):
+            p[u] += R[u, 0] * ti[0] + R[u, 1] * ti[1] + R[u, 2] * ti[2]
+            for cc in range(3):
+                R2[u, cc] = R[u, 0] * Ri[0, cc] + R[u, 1] * Ri[1, cc] + R[u, 2] * Ri[2, cc]
+        for u in range(3):
+            for cc in range(3):
+                R[u, cc] = R2[u, cc]
+    for u in range(3):
+        r[u] = R[u, 0] * M[0, 3] + R[u, 1] * M[1, 3] + R[u, 2] * M[2, 3] + p[u]
+    for i in range(n):
+        _cross_into(tmp, W[i, 0], W[i, 1], W[i, 2], r)
+        for u in range(3):
+            J[u, i] = tmp[u] + V[i, u]
+
+
+@njit(cache=True, inline="always")
+def _jdot_qdot_into(
+    W: FloatArray, V: FloatArray, r: FloatArray, v: FloatArray, x: FloatArray, jdq: FloatArray
+) -> None:
+    """``J' q'`` (3,) into ``jdq`` from the current axes, TCP ``r`` and velocity ``v`` (3,) and
+    joint rates ``x`` (n,): with d/dt S_i' = ad_{V_{i-1}} S_i', V_{i-1} = sum_{j<i} S_j' qd_j,
+    d/dt J_i = w_i'_dot x r + w_i' x r_dot + v_i'_dot, r_dot = v."""
+    n = x.shape[0]
+    wsx = wsy = wsz = 0.0
+    vsx = vsy = vsz = 0.0
+    jdq[:] = 0.0
+    for i in range(n):
+        wix, wiy, wiz = W[i, 0], W[i, 1], W[i, 2]
+        vix, viy, viz = V[i, 0], V[i, 1], V[i, 2]
+        wdx = wsy * wiz - wsz * wiy
+        wdy = wsz * wix - wsx * wiz
+        wdz = wsx * wiy - wsy * wix
+        vdx = wsy * viz - wsz * viy + vsy * wiz - vsz * wiy
+        vdy = wsz * vix - wsx * viz + vsz * wix - vsx * wiz
+        vdz = wsx * viy - wsy * vix + vsx * wiy - vsy * wix
+        jx = wdy * r[2] - wdz * r[1] + wiy * v[2] - wiz * v[1] + vdx
+        jy = wdz * r[0] - wdx * r[2] + wiz * v[0] - wix * v[2] + vdy
+        jz = wdx * r[1] - wdy * r[0] + wix * v[1] - wiy * v[0] + vdz
+        jdq[0] += jx * x[i]
+        jdq[1] += jy * x[i]
+        jdq[2] += jz * x[i]
+        wsx += wix * x[i]
+        wsy += wiy * x[i]
+        wsz += wiz * x[i]
+        vsx += vix * x[i]
+        vsy += viy * x[i]
+        vsz += viz * x[i]
+
+
 @njit(cache=True)
 def _joint_rates(
     Slist: FloatArray, M: FloatArray, q: FloatArray, v: FloatArray, a: FloatArray
@@ -712,99 +810,74 @@ def _joint_rates(
     W = np.empty((n, 3))  # current axis directions w_i'
     V = np.empty((n, 3))  # current axis moments v_i'
     J = np.empty((3, n))
-    R = np.empty((3, 3))
-    R2 = np.empty((3, 3))
-    Ri = np.empty((3, 3))
-    p = np.empty(3)
-    ti = np.empty(3)
     r = np.empty(3)
-    tmp = np.empty(3)
     x = np.empty(3)
     jdq = np.empty(3)
+    work = np.empty((12, 3))
     for k in range(N):
-        for u in range(3):
-            p[u] = 0.0
-            for c in range(3):
-                R[u, c] = 1.0 if u == c else 0.0
-        for i in range(n):
-            wx, wy, wz = Slist[0, i], Slist[1, i], Slist[2, i]
-            vx, vy, vz = Slist[3, i], Slist[4, i], Slist[5, i]
-            for u in range(3):
-                W[i, u] = R[u, 0] * wx + R[u, 1] * wy + R[u, 2] * wz
-                V[i, u] = R[u, 0] * vx + R[u, 1] * vy + R[u, 2] * vz
-            # V_i' = R v_i + p x w_i'
-            V[i, 0] += p[1] * W[i, 2] - p[2] * W[i, 1]
-            V[i, 1] += p[2] * W[i, 0] - p[0] * W[i, 2]
-            V[i, 2] += p[0] * W[i, 1] - p[1] * W[i, 0]
-            # exp([S_i] q_i) by Rodrigues: Ri = I + s [w] + (1 - c) [w]^2,
-            # ti = (th I + (1 - c) [w] + (th - s) [w]^2) v
-            th = q[k, i]
-            s = np.sin(th)
-            c1 = 1.0 - np.cos(th)
-            ts = th - s
-            # [w] v and [w]^2 v = w (w . v) - v |w|^2 (|w| = 1)
-            wvx = wy * vz - wz * vy
-            wvy = wz * vx - wx * vz
-            wvz = wx * vy - wy * vx
-            wdv = wx * vx + wy * vy + wz * vz
-            ti[0] = th * vx + c1 * wvx + ts * (wx * wdv - vx)
-            ti[1] = th * vy + c1 * wvy + ts * (wy * wdv - vy)
-            ti[2] = th * vz + c1 * wvz + ts * (wz * wdv - vz)
-            Ri[0, 0] = 1.0 + c1 * (wx * wx - 1.0)
-            Ri[1, 1] = 1.0 + c1 * (wy * wy - 1.0)
-            Ri[2, 2] = 1.0 + c1 * (wz * wz - 1.0)
-            Ri[0, 1] = -s * wz + c1 * wx * wy
-            Ri[1, 0] = s * wz + c1 * wx * wy
-            Ri[0, 2] = s * wy + c1 * wx * wz
-            Ri[2, 0] = -s * wy + c1 * wx * wz
-            Ri[1, 2] = -s * wx + c1 * wy * wz
-            Ri[2, 1] = s * wx + c1 * wy * wz
-            for u in range(3):
-                p[u] += R[u, 0] * ti[0] + R[u, 1] * ti[1] + R[u, 2] * ti[2]
-                for cc in range(3):
-                    R2[u, cc] = R[u, 0] * Ri[0, cc] + R[u, 1] * Ri[1, cc] + R[u, 2] * Ri[2, cc]
-            for u in range(3):
-                for cc in range(3):
-                    R[u, cc] = R2[u, cc]
-        for u in range(3):
-            r[u] = R[u, 0] * M[0, 3] + R[u, 1] * M[1, 3] + R[u, 2] * M[2, 3] + p[u]
-        for i in range(n):
-            _cross_into(tmp, W[i, 0], W[i, 1], W[i, 2], r)
-            for u in range(3):
-                J[u, i] = tmp[u] + V[i, u]
+        _pose_jacobian_into(Slist, M, q[k], W, V, J, r, work)
         det[k] = _solve3_into(J, v[k, 0], v[k, 1], v[k, 2], x)
         for i in range(n):
             qd[k, i] = x[i]
-        # J' q' with d/dt S_i' = ad_{V_{i-1}} S_i', V_{i-1} = sum_{j<i} S_j' qd_j:
-        # d/dt J_i = w_i'_dot x r + w_i' x r_dot + v_i'_dot, r_dot = v
-        wsx = wsy = wsz = 0.0
-        vsx = vsy = vsz = 0.0
-        jdq[:] = 0.0
-        for i in range(n):
-            wix, wiy, wiz = W[i, 0], W[i, 1], W[i, 2]
-            vix, viy, viz = V[i, 0], V[i, 1], V[i, 2]
-            wdx = wsy * wiz - wsz * wiy
-            wdy = wsz * wix - wsx * wiz
-            wdz = wsx * wiy - wsy * wix
-            vdx = wsy * viz - wsz * viy + vsy * wiz - vsz * wiy
-            vdy = wsz * vix - wsx * viz + vsz * wix - vsx * wiz
-            vdz = wsx * viy - wsy * vix + vsx * wiy - vsy * wix
-            jx = wdy * r[2] - wdz * r[1] + wiy * v[k, 2] - wiz * v[k, 1] + vdx
-            jy = wdz * r[0] - wdx * r[2] + wiz * v[k, 0] - wix * v[k, 2] + vdy
-            jz = wdx * r[1] - wdy * r[0] + wix * v[k, 1] - wiy * v[k, 0] + vdz
-            jdq[0] += jx * x[i]
-            jdq[1] += jy * x[i]
-            jdq[2] += jz * x[i]
-            wsx += wix * x[i]
-            wsy += wiy * x[i]
-            wsz += wiz * x[i]
-            vsx += vix * x[i]
-            vsy += viy * x[i]
-            vsz += viz * x[i]
+        _jdot_qdot_into(W, V, r, v[k], x, jdq)
         _solve3_into(J, a[k, 0] - jdq[0], a[k, 1] - jdq[1], a[k, 2] - jdq[2], x)
         for i in range(n):
             qdd[k, i] = x[i]
     return qd, qdd, det
+
+
+@njit(cache=True)
+def _tcp_motion(
+    Slist: FloatArray, M: FloatArray, q: FloatArray, qd: FloatArray, qdd: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    N, n = q.shape
+    r = np.empty((N, 3))
+    v = np.empty((N, 3))
+    a = np.empty((N, 3))
+    W = np.empty((n, 3))
+    V = np.empty((n, 3))
+    J = np.empty((3, n))
+    jdq = np.empty(3)
+    work = np.empty((12, 3))
+    for k in range(N):
+        _pose_jacobian_into(Slist, M, q[k], W, V, J, r[k], work)
+        for u in range(3):
+            v[k, u] = 0.0
+            for i in range(n):
+                v[k, u] += J[u, i] * qd[k, i]
+        _jdot_qdot_into(W, V, r[k], v[k], qd[k], jdq)
+        for u in range(3):
+            a[k, u] = jdq[u]
+            for i in range(n):
+                a[k, u] += J[u, i] * qdd[k, i]
+    return r, v, a
+
+
+class TcpMotion(NamedTuple):
+    """TCP position (m), velocity (m/s), acceleration (m/s^2), shape (N, 3) each."""
+
+    r: FloatArray
+    v: FloatArray
+    a: FloatArray
+
+
+def tcp_motion(crane: Crane, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> TcpMotion:
+    """Forward kinematics with its derivatives: ``r = fk(q)``, ``v = J q'``,
+    ``a = J q'' + J' q'`` (Eqs. 3, 12-15), compiled, for ``N`` samples of shape (N, n).
+
+    The same quantities as :func:`tcp_position`, :func:`jacobian` and :func:`jdot_qdot` (the
+    tests hold them against each other), in one pass per sample.
+    """
+    qa, _ = _as_samples(q, crane.n_joints, "q")
+    qda, _ = _as_samples(qd, crane.n_joints, "qd")
+    qdda, _ = _as_samples(qdd, crane.n_joints, "qdd")
+    if not (qa.shape == qda.shape == qdda.shape):
+        raise ValueError("q, qd, qdd must have the same shape")
+    r, v, a = _tcp_motion(
+        np.ascontiguousarray(crane.Slist), np.ascontiguousarray(crane.M),
+        np.ascontiguousarray(qa), np.ascontiguousarray(qda), np.ascontiguousarray(qdda),
+    )  # fmt: skip
+    return TcpMotion(r, v, a)
 
 
 def singular_threshold(crane: Crane) -> float:

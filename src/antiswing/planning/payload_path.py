@@ -43,13 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError
-from antiswing.models.kinematics import (
-    Crane,
-    JointTrajectory,
-    jacobian,
-    jdot_qdot,
-    tcp_position,
-)
+from antiswing.models.kinematics import Crane, JointTrajectory, tcp_motion
 from antiswing.models.spherical import simulate_spherical, swing_angles
 from antiswing.planning.paths import PathDerivatives, PathGeometry, TimingLaw, compose
 from antiswing.planning.scenario import Scenario
@@ -86,6 +80,8 @@ MIN_CABLE_M = 0.1
 MAX_SEARCH_S = 600.0
 #: Swing periods simulated after the move, the TCP held still, for the residual swing.
 RESIDUAL_PERIODS = 10
+#: RK4 steps per swing period of that hold.
+HOLD_STEPS_PER_PERIOD = 40
 
 
 class TcpMotion(NamedTuple):
@@ -440,7 +436,7 @@ def replay_payload(
     move: PayloadMove,
     q_start: ArrayLike,
     *,
-    max_step: float = 5e-3,
+    max_step: float = 1e-2,
     joints: Callable[[WorldTrajectory], JointTrajectory] | None = None,
 ) -> PayloadReplay:
     """Replay a payload move from its joint references (module docstring).
@@ -450,7 +446,7 @@ def replay_payload(
     crane, move, q_start
         As planned.
     max_step : float
-        Largest RK4 step, s (also at most ``T / 400`` and a swing period / 200).
+        Largest RK4 step, s (also at most ``T / 200`` and a swing period / 100).
     joints : callable, optional
         Joint references of a world trajectory (default :func:`joint_references` from
         ``q_start``); the replay reads only their ``q, q', q''``.
@@ -458,16 +454,13 @@ def replay_payload(
     T = move.duration
     lmin = min(move.cable_start, move.cable_start + move.hoist)
     period = 2 * math.pi * math.sqrt(lmin / move.gravity)
-    n = max(1, math.ceil(T / min(max_step, T / 400.0, period / 200.0) - 1e-9))
+    n = max(1, math.ceil(T / min(max_step, T / 200.0, period / 100.0) - 1e-9))
     h = T / n
     th = np.arange(2 * n + 1) * (0.5 * h)
     d = design_payload_move(move, th)
     traj = d.trajectory()
     jt = joints(traj) if joints is not None else joint_references(crane, traj, q_start)
-    r_fk = tcp_position(crane, jt.q)
-    J = jacobian(crane, jt.q)
-    a_fk = np.einsum("nij,nj->ni", J, jt.qdd) + jdot_qdot(crane, jt.q, jt.qd)
-    v_fk = np.einsum("nij,nj->ni", J, jt.qd)
+    r_fk, v_fk, a_fk = tcp_motion(crane, jt.q, jt.qd, jt.qdd)  # FK, J q', J q'' + J' q'
     rho0 = d.y.p[0] - r_fk[0]
     sim = simulate_spherical(
         a_fk, h, d.l, cable_rate=d.ld, cable_accel=d.ldd, gravity=move.gravity, rho0=rho0,
@@ -477,7 +470,7 @@ def replay_payload(
     err = np.linalg.norm(pay - d.y.p[::2], axis=1)
     l_end = float(d.l[-1])
     span = RESIDUAL_PERIODS * 2 * math.pi * math.sqrt(l_end / move.gravity)
-    m = 2000
+    m = HOLD_STEPS_PER_PERIOD * RESIDUAL_PERIODS
     hold = simulate_spherical(
         np.zeros((2 * m + 1, 3)), span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1],
         rhod0=sim.rhod[-1],
