@@ -1,0 +1,192 @@
+"""Benchmark: the ``payload`` method's planning time, and its shortest move against the
+minimum-time swing-free move found by direct optimal control.
+
+1. Planning time: ``plan()`` of a 100 Hz ``payload`` move on the paper's crane, a 90 deg slewing
+   arc while paying out 0.3 m of cable in 5 s (the independent replay, which gives
+   ``payload_path_max_error_m``, inside the timed region), median over R warm repeats; beside it,
+   in the same process, the plain reference: ``exact`` on the paper's line (``examples/paper.toml``).
+   Goal: under 5 ms.
+2. Time-optimal bound: for the same move and the same limits (joint ranges, speeds and
+   accelerations; winch speed and acceleration; ``|a_TCP| <= limits.max_accel``; cable within
+   60 deg of the vertical), the minimum-time move that ends with the payload at the target, at
+   rest, hanging still, by direct multiple shooting (CasADi, IPOPT; RK4 on N intervals,
+   piecewise-constant joint and winch accelerations; the TCP's acceleration ``J q'' + J' q'``
+   from CasADi's derivatives of the product-of-exponentials FK; the payload the 3-D
+   variable-length pendulum of ``antiswing.models.spherical``). The path is free in the optimal
+   control problem, so its time is a lower bound for any move along the designed path. The
+   script prints the ratio of the shortest ``payload`` and ``exact`` durations to it.
+   Goal: within 10 %.
+
+Run:  PYTHONPATH=src python benchmarks/bench_payload.py [--repeats R] [--intervals N]
+(needs ``pip install casadi``, the ``bench`` extra). Timings vary with the machine and its load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from antiswing.models.kinematics import Crane
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import Scenario, load_scenario, scenario_from_dict
+
+GOAL_MS = 5.0
+GOAL_RATIO = 1.10
+PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
+SLEW = Path(__file__).resolve().parents[1] / "examples" / "slew-and-lower.toml"
+
+
+def median_ms(f: Any, repeats: int) -> float:
+    f()
+    ts = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t)
+    return 1e3 * statistics.median(ts)
+
+
+def casadi_tcp(crane: Crane, q: Any) -> Any:
+    """TCP position by the product of exponentials (Eq. 3), CasADi symbols."""
+    import casadi as ca
+
+    T = ca.SX.eye(4)
+    for i in range(crane.n_joints):
+        w, v = crane.Slist[:3, i], crane.Slist[3:, i]
+        W = ca.SX(np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]))
+        s, c = ca.sin(q[i]), ca.cos(q[i])
+        R = ca.SX.eye(3) + s * W + (1 - c) * (W @ W)
+        G = q[i] * ca.SX.eye(3) + (1 - c) * W + (q[i] - s) * (W @ W)
+        E = ca.SX.eye(4)
+        E[:3, :3] = R
+        E[:3, 3] = G @ ca.SX(v)
+        T = T @ E
+    return (T @ ca.SX(crane.M))[:3, 3]
+
+
+def minimum_time(
+    sc: Scenario, target: np.ndarray, hoist: float, guess_s: float, n: int
+) -> tuple[float, str]:
+    """The minimum duration (s) of a swing-free rest-to-rest move of the payload to ``target``
+    under the scenario's limits, by direct multiple shooting; and IPOPT's status."""
+    import casadi as ca
+
+    crane, g = sc.crane, sc.gravity
+    l0, l1 = sc.cable_length, sc.cable_length + hoist
+    amax = g if sc.max_accel is None else sc.max_accel
+    tan_sw = math.tan(math.radians(60.0) if sc.move.max_swing is None else sc.move.max_swing)
+    q_s = ca.SX.sym("q", 3)
+    qd_s = ca.SX.sym("qd", 3)
+    qdd_s = ca.SX.sym("qdd", 3)
+    r = casadi_tcp(crane, q_s)
+    J = ca.jacobian(r, q_s)
+    v = J @ qd_s
+    a = J @ qdd_s + ca.jacobian(v, q_s) @ qd_s
+    tcp_acc = ca.Function("a", [q_s, qd_s, qdd_s], [a])
+    tcp_pos = ca.Function("r", [q_s], [r])
+    x = ca.SX.sym("x", 14)  # q, qd, rho, rhod, l, ld
+    u = ca.SX.sym("u", 4)  # qdd, ldd
+    rho, rhod, l, ld = x[6:9], x[9:12], x[12], x[13]
+    f = ca.vertcat(0, 0, -g) - tcp_acc(x[:3], x[3:6], u[:3])
+    lam = (ca.dot(rho, f) + ca.dot(rhod, rhod) - l * u[3] - ld**2) / ca.dot(rho, rho)
+    xdot = ca.vertcat(x[3:6], u[:3], rhod, f - lam * rho, ld, u[3])
+    ode = ca.Function("f", [x, u], [xdot])
+    opti = ca.Opti()
+    X = opti.variable(14, n + 1)
+    U = opti.variable(4, n)
+    T = opti.variable()
+    h = T / n
+    for k in range(n):
+        xk, uk = X[:, k], U[:, k]
+        k1 = ode(xk, uk)
+        k2 = ode(xk + h / 2 * k1, uk)
+        k3 = ode(xk + h / 2 * k2, uk)
+        k4 = ode(xk + h * k3, uk)
+        opti.subject_to(X[:, k + 1] == xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
+        acc = tcp_acc(xk[:3], xk[3:6], uk[:3])
+        opti.subject_to(ca.dot(acc, acc) <= amax**2)
+        opti.subject_to(opti.bounded(-crane.qdd_max, uk[:3], crane.qdd_max))
+        opti.subject_to(opti.bounded(-sc.move.winch_accel, uk[3], sc.move.winch_accel))
+    for k in range(n + 1):
+        xk = X[:, k]
+        opti.subject_to(opti.bounded(crane.q_min, xk[:3], crane.q_max))
+        opti.subject_to(opti.bounded(-crane.qd_max, xk[3:6], crane.qd_max))
+        opti.subject_to(opti.bounded(-sc.move.winch_speed, xk[13], sc.move.winch_speed))
+        opti.subject_to(xk[6] ** 2 + xk[7] ** 2 <= tan_sw**2 * xk[8] ** 2)
+        opti.subject_to(xk[8] < 0)
+    x0 = np.concatenate([sc.q_start, np.zeros(3), [0, 0, -l0], np.zeros(3), [l0, 0]])
+    opti.subject_to(X[:, 0] == x0)
+    xe = X[:, n]
+    opti.subject_to(xe[3:6] == 0)
+    opti.subject_to(xe[6:9] == ca.vertcat(0, 0, -l1))
+    opti.subject_to(xe[9:12] == 0)
+    opti.subject_to(xe[12] == l1)
+    opti.subject_to(xe[13] == 0)
+    opti.subject_to(tcp_pos(xe[:3]) + xe[6:9] == target)
+    opti.subject_to(opti.bounded(0.05, T, 10 * guess_s))
+    # initial guess: the payload plan's joints, the cable hanging
+    p = plan(sc)
+    tk = np.linspace(0.0, p.metrics.duration_s, n + 1)
+    qg = np.column_stack([np.interp(tk, p.joints.t, p.joints.q[:, i]) for i in range(3)])
+    lg = np.interp(tk, p.joints.t, p.trajectory.cable_length)
+    guess = np.zeros((14, n + 1))
+    guess[:3], guess[8], guess[12] = qg.T, -lg, lg
+    opti.set_initial(X, guess)
+    opti.set_initial(T, guess_s)
+    opti.minimize(T)
+    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "max_iter": 3000, "tol": 1e-8})
+    try:
+        sol = opti.solve()
+        return float(sol.value(T)), "solved"
+    except RuntimeError:
+        return float(opti.debug.value(T)), str(opti.stats()["return_status"])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=30)
+    ap.add_argument("--intervals", type=int, default=60)
+    args = ap.parse_args()
+
+    arc = scenario_from_dict(
+        {"planner": {"method": "payload"}, "move": {"slew_deg": 90.0, "hoist_m": 0.3,
+                                                    "duration": 5.0}}  # fmt: skip
+    )
+    line = load_scenario(PAPER, ["planner.method='exact'"])
+    ms_payload = median_ms(lambda: plan(arc), args.repeats)
+    ms_exact = median_ms(lambda: plan(line), args.repeats)
+    print("planning time, 100 Hz, warm, median of", args.repeats)
+    print(f"  payload, 90 deg arc + 0.3 m hoist, 5 s: {ms_payload:8.2f} ms (goal {GOAL_MS:g} ms)")
+    print(f"  exact, the paper's 3 m line (reference): {ms_exact:8.2f} ms")
+    print(f"  ratio payload / exact: {ms_payload / ms_exact:.2f}")
+    print()
+    print(f"time-optimal bound (CasADi + IPOPT, {args.intervals} intervals), same limits")
+    cases = [
+        ("paper line 3 m, 1 m cable", load_scenario(PAPER, ["planner.method='payload'",
+                                                           "move.duration='shortest'"]), True),
+        ("offshore slew 90 deg, lower 5 m", load_scenario(SLEW), False),
+    ]  # fmt: skip
+    for name, sc, with_exact in cases:
+        p = plan(sc)
+        assert p.trajectory.payload is not None
+        target = p.trajectory.payload[-1]
+        t_pay = p.metrics.duration_s
+        t_ocp, status = minimum_time(sc, target, sc.move.hoist, t_pay, args.intervals)
+        print(f"  {name}: optimal {t_ocp:.3f} s ({status})")
+        print(f"    payload shortest {t_pay:.3f} s, ratio {t_pay / t_ocp:.3f} "
+              f"(goal <= {GOAL_RATIO:.2f}), bound by {p.metrics.binding_limit}")  # fmt: skip
+        if with_exact:
+            pe = plan(load_scenario(PAPER, ["planner.method='exact'", "move.duration='shortest'"]))
+            t_ex = pe.metrics.duration_s
+            print(f"    exact shortest {t_ex:.3f} s, ratio {t_ex / t_ocp:.3f}, "
+                  f"bound by {pe.metrics.binding_limit}")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
