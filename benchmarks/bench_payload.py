@@ -151,7 +151,7 @@ def minimum_time(
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=30)
-    ap.add_argument("--intervals", type=int, default=60)
+    ap.add_argument("--intervals", type=int, default=25)
     args = ap.parse_args()
 
     arc = scenario_from_dict(
