@@ -27,6 +27,7 @@ import argparse
 import math
 import statistics
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -155,8 +156,10 @@ def main() -> None:
     args = ap.parse_args()
 
     arc = scenario_from_dict(
-        {"planner": {"method": "payload"}, "move": {"slew_deg": 90.0, "hoist_m": 0.3,
-                                                    "duration": 5.0}}  # fmt: skip
+        {
+            "planner": {"method": "payload"},
+            "move": {"slew_deg": 90.0, "hoist_m": 0.3, "duration": 5.0},
+        }  # fmt: skip
     )
     line = load_scenario(PAPER, ["planner.method='exact'"])
     ms_payload = median_ms(lambda: plan(arc), args.repeats)
@@ -181,6 +184,10 @@ def main() -> None:
         print(f"  {name}: optimal {t_ocp:.3f} s ({status})")
         print(f"    payload shortest {t_pay:.3f} s, ratio {t_pay / t_ocp:.3f} "
               f"(goal <= {GOAL_RATIO:.2f}), bound by {p.metrics.binding_limit}")  # fmt: skip
+        pc = plan(replace(sc, move=replace(sc.move, timing="cruise")))
+        t_cr = pc.metrics.duration_s
+        print(f"    payload, planner.timing = 'cruise': {t_cr:.3f} s, ratio {t_cr / t_ocp:.3f}, "
+              f"bound by {pc.metrics.binding_limit}")  # fmt: skip
         if with_exact:
             pe = plan(load_scenario(PAPER, ["planner.method='exact'", "move.duration='shortest'"]))
             t_ex = pe.metrics.duration_s

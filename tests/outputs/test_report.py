@@ -472,7 +472,7 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
     assert min(plots["plot-swing"]["points"]) > 100
     assert plots["plot-joints"]["traces"] == 9
     assert plots["plot-learning"]["points"] == [11]  # the paper's 11 iterations
-    assert plots["plot-robustness"]["points"] == [9] * n
+    assert plots["plot-robustness"]["points"] == [9] * (n - 1)  # not payload: a planar replay
     assert plots["plot-validation"]["traces"] == 3
     anim = plots["plot-animation"]
     assert anim["webgl"], "the 3-D scene has no WebGL context"

@@ -112,10 +112,11 @@ def test_waypoint_path_passes_through_every_point() -> None:
     assert speed.max() < 1.2  # close to arc length
 
 
-def test_timing_law_rests_at_both_ends_to_the_fourth_derivative() -> None:
-    law = TimingLaw(3.0, 2.0)
+@pytest.mark.parametrize("blend", [1.0, 0.6, 0.3])
+def test_timing_law_rests_at_both_ends_to_the_fourth_derivative(blend: float) -> None:
+    law = TimingLaw(3.0, 2.0, blend)
     ends = law.evaluate([0.0, 2.0])
-    assert ends.u.tolist() == [0.0, 3.0]
+    np.testing.assert_allclose(ends.u, [0.0, 3.0], atol=1e-12)
     for d in ends[1:]:
         np.testing.assert_allclose(d, 0.0, atol=1e-9)
     t = np.linspace(0.0, 2.0, 4001)
@@ -342,3 +343,16 @@ def test_payload_refuses_swing_damping() -> None:
     d["payload"] = {"damping": 0.05}
     with pytest.raises(AntiswingError, match=r"payload\.damping = 0"):
         plan(scenario_from_dict(d))
+
+
+def test_cruise_timing_is_no_slower_and_meets_the_objective() -> None:
+    """``planner.timing = "cruise"`` (constant speed between C^4 ramps) on the offshore slew,
+    bound by the slew joint's speed: shorter than the smooth law, as exact on the path."""
+    smooth = plan_of(crane="offshore", slew_deg=90.0, hoist_m=5.0, duration="shortest")
+    d = payload_scenario(crane="offshore", slew_deg=90.0, hoist_m=5.0, duration="shortest")
+    d["planner"]["timing"] = "cruise"
+    cruise = plan(scenario_from_dict(d))
+    assert_meets_objective(cruise)
+    assert cruise.payload_move is not None
+    assert cruise.payload_move.blend < 1.0
+    assert cruise.metrics.duration_s < 0.9 * smooth.metrics.duration_s

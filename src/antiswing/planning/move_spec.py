@@ -25,12 +25,14 @@ __all__ = ["MOVE_DEFAULTS", "MoveSpec", "PathKind", "ResolvedMove", "resolve_mov
 
 FloatArray = NDArray[np.float64]
 PathKind = Literal["line", "arc", "waypoints"]
+TimingKind = Literal["smooth", "cruise"]
 
 #: The defaults of these keys, merged into :data:`antiswing.planning.scenario.DEFAULTS`.
 MOVE_DEFAULTS: dict[str, dict[str, Any]] = {
     "start": {"r": None},
     "move": {"path": "line", "slew_deg": None, "waypoints": None, "to": None, "hoist_m": 0.0},
     "limits": {"winch_speed_m_s": 1.0, "winch_accel_m_s2": 1.0, "max_swing_deg": None},
+    "planner": {"timing": "smooth"},
 }
 #: The starting guess of the search when ``move.duration = "shortest"``, s.
 SHORTEST_GUESS_S = 3.0
@@ -61,6 +63,8 @@ class MoveSpec:
         ``move.duration = "shortest"``.
     start_branch : str or None
         The IK branch picked for ``start.r``.
+    timing : {"smooth", "cruise"}
+        ``payload``'s timing law along the path (``docs/methods.md``).
     """
 
     path: PathKind = "line"
@@ -73,6 +77,7 @@ class MoveSpec:
     max_swing: float | None = None
     shortest: bool = False
     start_branch: str | None = None
+    timing: TimingKind = "smooth"
 
     def line_method_refusal(self) -> str | None:
         """Why a line method cannot plan this move, or None if it can."""
@@ -233,6 +238,9 @@ def resolve_move_keys(
             "stay at least 0.1 m long"
         )
     shortest = mv["duration"] == "shortest"
+    timing = d["planner"]["timing"]
+    if timing not in get_args(TimingKind):
+        raise ScenarioError(f"planner.timing must be 'smooth' or 'cruise', got {timing!r}")
     q_start = np.radians(np.asarray(st["q_deg"], dtype=float)) if _ok_q(st["q_deg"]) else None
     if q_start is not None:
         r_tcp = np.asarray(tcp_position(crane, q_start), dtype=float)
@@ -266,6 +274,7 @@ def resolve_move_keys(
         max_swing=max_swing,
         shortest=shortest,
         start_branch=branch,
+        timing=timing,
     )
     return ResolvedMove(d, spec)
 

@@ -246,12 +246,25 @@ class TimingLaw:
     """``u(t) = length phi(t / T)``, with ``phi`` the degree-9 polynomial whose first four
     derivatives vanish at ``tau = 0`` and ``1`` (so ``u'``..``u''''`` are continuous and zero at
     both ends). Its peaks (:func:`phi_peak`): ``max phi' = 2.4609``, ``max |phi''| = 9.372``,
-    ``max |phi'''| = 78.75``, ``max |phi''''| = 622.5``."""
+    ``max |phi'''| = 78.75``, ``max |phi''''| = 622.5``.
+
+    With ``blend = b < 1`` (the ``cruise`` timing), ``u'`` is instead a box of width
+    ``c = (1 - b) T`` convolved with the kernel ``phi'(t / w) / w`` of width ``w = b T``::
+
+        u^(k)(t) = (L / c) w^(1 - k) [phi^(k-1)(t / w) - phi^(k-1)((t - c) / w)],   k = 1..4
+
+    (``phi`` clipped to ``[0, 1]`` outside it): a C^4 ramp up over ``w``, cruise at ``L / c``
+    when ``c >= w``, ramp down; the derivatives 1-4 still vanish at both ends. ``b = 1`` is the
+    polynomial itself.
+    """
 
     length: float
     duration: float
+    blend: float = 1.0
 
     def __post_init__(self) -> None:
+        if not (0.0 < self.blend <= 1.0):
+            raise ValueError(f"blend must be in (0, 1], got {self.blend}")
         if not (math.isfinite(self.length) and self.length >= 0):
             raise ValueError(f"length must be finite >= 0, got {self.length}")
         if not (math.isfinite(self.duration) and self.duration > 0):
@@ -259,13 +272,32 @@ class TimingLaw:
 
     def evaluate(self, t: ArrayLike) -> Timing:
         """``u`` (m) and its derivatives (m/s^k) at times ``t`` (s), clipped to ``[0, T]``."""
+        P = np.polynomial.polynomial
         T = self.duration
-        tau = np.clip(np.asarray(t, dtype=float).reshape(-1) / T, 0.0, 1.0)
+        ta = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, T)
         out = []
         c = _PHI
-        for k in range(5):
-            out.append(self.length * np.polynomial.polynomial.polyval(tau, c) / T**k)
-            c = np.polynomial.polynomial.polyder(c)
+        if self.blend >= 1.0:
+            for k in range(5):
+                out.append(self.length * P.polyval(ta / T, c) / T**k)
+                c = P.polyder(c)
+            return Timing(*out)
+        w = self.blend * T
+        k0 = self.length / (T - w)
+        a, b = ta / w, (ta - (T - w)) / w
+        integral = P.polyint(_PHI)  # int_0^x phi, x in [0, 1]; phi = 1 beyond
+
+        def big_phi(x: FloatArray) -> FloatArray:
+            return np.asarray(P.polyval(np.clip(x, 0.0, 1.0), integral) + np.maximum(x - 1.0, 0.0))
+
+        out.append(k0 * w * (big_phi(a) - big_phi(b)))
+        for k in range(1, 5):
+            fa, fb = P.polyval(np.clip(a, 0.0, 1.0), c), P.polyval(np.clip(b, 0.0, 1.0), c)
+            if k > 1:  # the derivatives of phi vanish outside [0, 1]
+                fa = np.where((a >= 0) & (a <= 1), fa, 0.0)
+                fb = np.where((b >= 0) & (b <= 1), fb, 0.0)
+            out.append(k0 * w ** (1 - k) * (fa - fb))
+            c = P.polyder(c)
         return Timing(*out)
 
 

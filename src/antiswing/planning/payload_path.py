@@ -76,6 +76,8 @@ FloatArray = NDArray[np.float64]
 MAX_DESIGN_SWING_DEG = 60.0
 #: Smallest cable length during a move, m.
 MIN_CABLE_M = 0.1
+#: The blends ``planner.timing = "cruise"`` tries, smoothest first.
+CRUISE_BLENDS = (1.0, 0.8, 0.6, 0.45, 0.3, 0.2)
 #: Longest duration the shortest-duration search tries, s.
 MAX_SEARCH_S = 600.0
 #: Swing periods simulated after the move, the TCP held still, for the residual swing.
@@ -146,6 +148,9 @@ class PayloadMove:
         Change of cable length over the move, m (positive pays out and lowers the payload).
     gravity : float
         m/s^2.
+    blend : float
+        Timing blend in (0, 1]: 1 the degree-9 polynomial, less a cruise at constant speed
+        between C^4 ramps (:class:`~antiswing.planning.paths.TimingLaw`).
     """
 
     path: PathGeometry
@@ -153,6 +158,7 @@ class PayloadMove:
     cable_start: float
     hoist: float = 0.0
     gravity: float = 9.81
+    blend: float = 1.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration) and self.duration > 0):
@@ -170,11 +176,19 @@ class PayloadMove:
     @property
     def timing(self) -> TimingLaw:
         """The path's timing law over ``duration``."""
-        return TimingLaw(self.path.length, self.duration)
+        return TimingLaw(self.path.length, self.duration, self.blend)
 
     def with_duration(self, duration: float) -> PayloadMove:
         """A copy with another duration."""
-        return PayloadMove(self.path, duration, self.cable_start, self.hoist, self.gravity)
+        return PayloadMove(
+            self.path, duration, self.cable_start, self.hoist, self.gravity, self.blend
+        )
+
+    def with_blend(self, blend: float) -> PayloadMove:
+        """A copy with another timing blend (:class:`~antiswing.planning.paths.TimingLaw`)."""
+        return PayloadMove(
+            self.path, self.duration, self.cable_start, self.hoist, self.gravity, blend
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,7 +243,7 @@ def design_payload_move(move: PayloadMove, t: ArrayLike) -> PayloadDesign:
     ta = np.asarray(t, dtype=float).reshape(-1)
     tm = move.timing.evaluate(ta)
     y = compose(move.path, tm)
-    unit = TimingLaw(1.0, move.duration).evaluate(ta)
+    unit = TimingLaw(1.0, move.duration, move.blend).evaluate(ta)
     h = move.hoist
     l, ld, ldd = move.cable_start + h * unit.u, h * unit.u1, h * unit.u2
     tcp = tcp_from_payload(y, l, ld, ldd, move.gravity)
@@ -580,15 +594,45 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
                 "move.hoist_m would clear it)"
             )
     move = PayloadMove(path, sc.duration, sc.cable_length, sc.move.hoist, sc.gravity)
+    blends = CRUISE_BLENDS if sc.move.timing == "cruise" else (1.0,)
+
+    def shortest_of(mv: PayloadMove) -> tuple[float, str, PayloadMove]:
+        """The shortest duration over the blends (ties: the smoothest), its limit, its move."""
+        best: tuple[float, str, PayloadMove] | None = None
+        last: InfeasibleDurationError | None = None
+        for b in blends:
+            m = mv.with_blend(b)
+            try:
+                t_b, lim_b = shortest_payload_duration(sc.crane, m, sc.q_start, lim, sc.rate_hz)
+            except InfeasibleDurationError as e:
+                last = e
+                continue
+            if best is None or t_b < best[0] - 1e-9:
+                best = (t_b, lim_b, m.with_duration(t_b))
+        if best is None:
+            assert last is not None
+            raise last
+        return best
+
     binding = None
     if sc.move.shortest:
-        T, binding = shortest_payload_duration(sc.crane, move, sc.q_start, lim, sc.rate_hz)
-        move = move.with_duration(T)
-    bad, d, jt = limit_violations(sc.crane, move, sc.q_start, lim, sc.rate_hz)
+        _, binding, move = shortest_of(move)
+        bad, d, jt = limit_violations(sc.crane, move, sc.q_start, lim, sc.rate_hz)
+    else:  # the smoothest timing that meets every limit, else the smoothest
+        first = None
+        for blend in blends:
+            tried = move.with_blend(blend)
+            found = limit_violations(sc.crane, tried, sc.q_start, lim, sc.rate_hz)
+            first = first or (tried, found)
+            if not found[0]:
+                first = (tried, found)
+                break
+        assert first is not None
+        move, (bad, d, jt) = first
     if bad:
         more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
         try:
-            T, b = shortest_payload_duration(sc.crane, move, sc.q_start, lim, sc.rate_hz)
+            T, b, _ = shortest_of(move)
         except InfeasibleDurationError as e:  # a limit that no duration meets
             raise LimitViolationError(str(e)) from None
         if move.duration >= T:
