@@ -3,8 +3,8 @@ minimum-time swing-free move found by direct optimal control.
 
 1. Planning time: ``plan()`` of a 100 Hz ``payload`` move on the paper's crane, a 90 deg slewing
    arc while paying out 0.3 m of cable in 5 s (the independent replay, which gives
-   ``payload_path_max_error_m``, inside the timed region), median over R warm repeats; beside it,
-   in the same process, the plain reference: ``exact`` on the paper's line (``examples/paper.toml``).
+   ``payload_path_max_error_m``, inside the timed region), median over R warm repeats; beside
+   it, in the same process, the plain reference: ``exact`` on the paper's line (paper.toml).
    Goal: under 5 ms.
 2. Time-optimal bound: for the same move and the same limits (joint ranges, speeds and
    accelerations; winch speed and acceleration; ``|a_TCP| <= limits.max_accel``; cable within
@@ -159,7 +159,7 @@ def main() -> None:
         {
             "planner": {"method": "payload"},
             "move": {"slew_deg": 90.0, "hoist_m": 0.3, "duration": 5.0},
-        }  # fmt: skip
+        }
     )
     line = load_scenario(PAPER, ["planner.method='exact'"])
     ms_payload = median_ms(lambda: plan(arc), args.repeats)
