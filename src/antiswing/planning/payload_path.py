@@ -57,6 +57,7 @@ __all__ = [
     "PayloadMove",
     "PayloadPlanned",
     "PayloadReplay",
+    "References",
     "TcpMotion",
     "Violation",
     "design_payload_move",
@@ -65,12 +66,15 @@ __all__ = [
     "payload_metrics",
     "payload_path_of",
     "plan_payload",
+    "references_of",
     "replay_payload",
     "shortest_payload_duration",
     "tcp_from_payload",
 ]
 
 FloatArray = NDArray[np.float64]
+#: Joint references of a world-frame TCP trajectory.
+References = Callable[[WorldTrajectory], JointTrajectory]
 
 #: Steepest designed cable angle from the vertical, deg, when ``limits.max_swing_deg`` is unset.
 MAX_DESIGN_SWING_DEG = 60.0
@@ -300,6 +304,7 @@ def limit_violations(
     q_start: ArrayLike,
     limits: PayloadLimits,
     rate_hz: float,
+    joints: References | None = None,
 ) -> tuple[list[Violation], PayloadDesign | None, JointTrajectory | None]:
     """Every limit the move breaks at the output rate, with its design and joint references.
 
@@ -333,7 +338,8 @@ def limit_violations(
             out.append(Violation("deck", f"the payload goes down to z = {zmin:.3f} m, not above "
                                  f"the deck at {limits.deck_height:g} m"))  # fmt: skip
     try:
-        jt = joint_references(crane, d.trajectory(), q_start)
+        traj = d.trajectory()
+        jt = joint_references(crane, traj, q_start) if joints is None else joints(traj)
     except AntiswingError as e:
         out.append(Violation("workspace", str(e)))
         return out, d, None
@@ -352,6 +358,7 @@ def shortest_payload_duration(
     rate_hz: float,
     *,
     resolution: float = 1e-3,
+    joints: References | None = None,
 ) -> tuple[float, str]:
     """The shortest duration (s) at which the move meets every limit, and the binding limit.
 
@@ -373,7 +380,7 @@ def shortest_payload_duration(
     )
 
     def bad(T: float) -> list[Violation]:
-        return limit_violations(crane, move.with_duration(T), q_start, limits, rate_hz)[0]
+        return limit_violations(crane, move.with_duration(T), q_start, limits, rate_hz, joints)[0]
 
     slowest = bad(MAX_SEARCH_S)  # what time cannot fix (a joint range, the workspace)
     if slowest:
@@ -451,7 +458,7 @@ def replay_payload(
     q_start: ArrayLike,
     *,
     max_step: float = 1e-2,
-    joints: Callable[[WorldTrajectory], JointTrajectory] | None = None,
+    joints: References | None = None,
 ) -> PayloadReplay:
     """Replay a payload move from its joint references (module docstring).
 
@@ -553,6 +560,18 @@ def payload_limits_of(sc: Scenario) -> PayloadLimits:
     )
 
 
+def references_of(sc: Scenario) -> References:
+    """The joint references of a world trajectory for this scenario: the one place where a
+    moving base (the vessel issue) enters the ``payload`` method, as in
+    :func:`~antiswing.planning.trajectory.joint_references`: the flat output ``y`` and the TCP
+    live in the world frame."""
+
+    def refs(traj: WorldTrajectory) -> JointTrajectory:
+        return joint_references(sc.crane, traj, sc.q_start)
+
+    return refs
+
+
 class PayloadPlanned(NamedTuple):
     """A planned payload move: the move (at its final duration), its design and joint
     references at the output rate, its independent replay, and the limit that binds (for
@@ -593,6 +612,7 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
                 f"limits.deck_height = {lim.deck_height:g} m (a shorter cable or a smaller "
                 "move.hoist_m would clear it)"
             )
+    refs = references_of(sc)
     move = PayloadMove(path, sc.duration, sc.cable_length, sc.move.hoist, sc.gravity)
     blends = CRUISE_BLENDS if sc.move.timing == "cruise" else (1.0,)
 
@@ -603,7 +623,9 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
         for b in blends:
             m = mv.with_blend(b)
             try:
-                t_b, lim_b = shortest_payload_duration(sc.crane, m, sc.q_start, lim, sc.rate_hz)
+                t_b, lim_b = shortest_payload_duration(
+                    sc.crane, m, sc.q_start, lim, sc.rate_hz, joints=refs
+                )
             except InfeasibleDurationError as e:
                 last = e
                 continue
@@ -617,12 +639,12 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
     binding = None
     if sc.move.shortest:
         _, binding, move = shortest_of(move)
-        bad, d, jt = limit_violations(sc.crane, move, sc.q_start, lim, sc.rate_hz)
+        bad, d, jt = limit_violations(sc.crane, move, sc.q_start, lim, sc.rate_hz, refs)
     else:  # the smoothest timing that meets every limit, else the smoothest
         first = None
         for blend in blends:
             tried = move.with_blend(blend)
-            found = limit_violations(sc.crane, tried, sc.q_start, lim, sc.rate_hz)
+            found = limit_violations(sc.crane, tried, sc.q_start, lim, sc.rate_hz, refs)
             first = first or (tried, found)
             if not found[0]:
                 first = (tried, found)
@@ -645,7 +667,7 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
         )
     assert d is not None
     assert jt is not None
-    rp = replay_payload(sc.crane, move, sc.q_start)
+    rp = replay_payload(sc.crane, move, sc.q_start, joints=refs)
     return PayloadPlanned(move, d, jt, rp, binding)
 
 
