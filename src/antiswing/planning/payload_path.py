@@ -457,7 +457,7 @@ def replay_payload(
     move: PayloadMove,
     q_start: ArrayLike,
     *,
-    max_step: float = 1e-2,
+    max_step: float = 2e-2,
     joints: References | None = None,
 ) -> PayloadReplay:
     """Replay a payload move from its joint references (module docstring).
