@@ -15,6 +15,7 @@ from antiswing.cli import main
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import tcp_position
 
+REPO = Path(__file__).resolve().parents[1]
 #: The defaults (the paper's crane at q = (-50, 60, -60) deg, 1 m cable), no key set.
 MINIMAL = 'name = "minimal"\n'
 P0 = tcp_position(paper_crane(), np.radians([-50.0, 60.0, -60.0])) - [0.0, 0.0, 1.0]
@@ -90,3 +91,15 @@ def test_start_r_picks_the_default_branch_and_plans(tmp_path: Path) -> None:
     assert m["payload_path_max_error_m"] < 1e-3
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
     assert header[-6:] == ["l", "ld", "ldd", "px", "py", "pz"]
+
+
+def test_validate_refuses_a_payload_plan_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    code = main(["validate", str(REPO / "examples" / "waypoints.toml"), "--out", str(out)])
+    _, err = capsys.readouterr()
+    assert code == 2
+    assert len(err.splitlines()) == 1
+    assert "payload_path_max_error_m" in err
+    assert not out.exists()

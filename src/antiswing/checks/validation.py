@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from antiswing.errors import AntiswingError
 from antiswing.planning.planner import RESIDUAL_PERIODS, Plan
 
 if TYPE_CHECKING:
@@ -155,6 +156,11 @@ def validate(
     """
     from antiswing.simulation.multibody import simulate
 
+    if plan.payload_move is not None:  # its TCP leaves the line and its cable may hoist
+        raise AntiswingError(
+            "validate checks the line methods in MuJoCo; the payload method (a 3-D path, a "
+            "winch) is checked by its own replay (payload_path_max_error_m in metrics.json)"
+        )
     sc = plan.scenario
     jt = plan.joints_at(1.0 / timestep)
     settle = settle_periods * sc.pendulum.damped_period
