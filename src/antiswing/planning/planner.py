@@ -54,6 +54,7 @@ from antiswing.planning.payload_path import (
     design_payload_move,
     payload_metrics,
     plan_payload,
+    references_of,
     sample_times,
 )
 from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Method
@@ -575,7 +576,7 @@ class Plan:
         if self.payload_move is not None:
             t = sample_times(self.payload_move.duration, rate_hz)
             traj = design_payload_move(self.payload_move, t).trajectory()
-            return joint_references(self.scenario.crane, traj, self.scenario.q_start)
+            return references_of(self.scenario)(traj)
         return _joints(self.scenario, _sample(self.line, rate_hz))
 
     def plot(self, kind: Literal["motion", "joints", "learning"] = "motion") -> Figure:
