@@ -93,13 +93,13 @@ def test_start_r_picks_the_default_branch_and_plans(tmp_path: Path) -> None:
     assert header[-6:] == ["l", "ld", "ldd", "px", "py", "pz"]
 
 
-def test_validate_refuses_a_payload_plan_in_one_line(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def test_validate_runs_a_payload_plan_on_a_mujoco_winch(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    code = main(["validate", str(REPO / "examples" / "waypoints.toml"), "--out", str(out)])
-    _, err = capsys.readouterr()
-    assert code == 2
-    assert len(err.splitlines()) == 1
-    assert "payload_path_max_error_m" in err
-    assert not out.exists()
+    argv = ["validate", str(REPO / "examples" / "waypoints.toml"), "--out", str(out), "--quiet"]
+    assert main([*argv, "--mjcf", str(tmp_path / "winch.xml")]) == 0
+    doc = json.loads((out / "validation.json").read_text())
+    assert doc["winch"] is True
+    assert doc["payload_path_max_error_m"] < 1e-2  # within 1 cm during the move
+    assert doc["payload_rest_max_error_m"] < 1e-3  # within 1 mm after it
+    assert doc["residual_swing_deg"] < 0.1
+    assert "winch" in (tmp_path / "winch.xml").read_text()

@@ -150,6 +150,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     if args.timestep is not None and not (0 < args.timestep <= 0.01):
         raise AntiswingError(f"--timestep must be in (0, 0.01] s, got {args.timestep}")
     p = plan(sc, args.method)
+    if p.payload_move is not None:  # hoisting: the payload on a MuJoCo winch
+        return _validate_payload(args, p)
     res = validate(p, timestep=args.timestep)
     doc = res.to_dict()
     png = figure_png(res.plot())
@@ -189,6 +191,37 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             f" deg (model {doc['model_residual_swing_deg']:.4g} deg)"
         )
         print(f"wrote validation.json, fig10_validation.png to {out}/")
+    return 0
+
+
+def _validate_payload(args: argparse.Namespace, p: Any) -> int:
+    """``validate`` of a ``payload`` plan: MuJoCo with the cable on a winch (validation.json,
+    and with ``--mjcf`` the winch model)."""
+    from antiswing.checks.payload_validation import validate_payload
+    from antiswing.outputs.export import atomic_write
+    from antiswing.simulation.winch import winch_mjcf
+
+    if args.video:
+        raise AntiswingError("--video is not available for the payload method yet")
+    for flag, path in (("--mjcf", args.mjcf),):
+        if path and Path(path).is_dir():
+            raise AntiswingError(f"{flag} takes a file name, {path!r} is a directory")
+    step = 1e-3 if args.timestep is None else args.timestep
+    res = validate_payload(p, timestep=step)
+    doc = res.to_dict()
+    sc = p.scenario
+    out = _out_dir(args, sc.name)
+    if args.mjcf:
+        atomic_write(Path(args.mjcf), winch_mjcf(sc.payload_mass, step, sc.gravity).encode())
+    atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
+    if not args.quiet:
+        print(
+            f"{sc.name}, method payload on a MuJoCo winch: payload off its path by up to "
+            f"{doc['payload_path_max_error_m'] * 1e3:.4f} mm, off the target after the move by "
+            f"{doc['payload_rest_max_error_m'] * 1e3:.4f} mm, residual swing "
+            f"{doc['residual_swing_deg']:.4g} deg"
+        )
+        print(f"wrote validation.json to {out}/")
     return 0
 
 

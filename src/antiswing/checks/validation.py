@@ -158,8 +158,8 @@ def validate(
 
     if plan.payload_move is not None:  # its TCP leaves the line and its cable may hoist
         raise AntiswingError(
-            "validate checks the line methods in MuJoCo; the payload method (a 3-D path, a "
-            "winch) is checked by its own replay (payload_path_max_error_m in metrics.json)"
+            "validate checks the line methods in MuJoCo; a payload plan (a 3-D path, a winch) "
+            "is checked by antiswing.checks.payload_validation.validate_payload"
         )
     sc = plan.scenario
     jt = plan.joints_at(1.0 / timestep)
