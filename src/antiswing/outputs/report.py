@@ -127,6 +127,19 @@ def _payload(scenario: Scenario, r_tcp: FloatArray, theta: FloatArray) -> FloatA
     )
 
 
+def _payload_of(
+    scenario: Scenario, p: Plan, t: FloatArray, tcp: FloatArray, theta: FloatArray
+) -> FloatArray:
+    """Payload positions (N, 3), m, at times ``t``: the designed 3-D path where the plan has
+    one (method ``payload``; after the move it hangs still at the target), else the planar
+    swing below ``tcp``."""
+    tr = p.trajectory
+    if tr.payload is None:
+        return _payload(scenario, tcp, theta)
+    tt = np.minimum(t, tr.t[-1])
+    return np.column_stack([np.interp(tt, tr.t, tr.payload[:, i]) for i in range(3)])
+
+
 # ----------------------------------------------------------------------------------------------
 # Formatting
 # ----------------------------------------------------------------------------------------------
@@ -513,7 +526,7 @@ def _animation_states(
     theta = np.where(t <= ln.t[-1], th_line, th_hold)
     pts = crane_points(scenario.crane, q)
     tcp = pts[:, -1]
-    return t, pts, tcp, _payload(scenario, tcp, theta)
+    return t, pts, tcp, _payload_of(scenario, p, t, tcp, theta)
 
 
 def _play_controls(names: Sequence[str], step_ms: float) -> dict[str, Any]:
@@ -570,7 +583,7 @@ def _fig_animation(scenario: Scenario, p: Plan) -> Any:
     path = jt.r[idx]
     ln = p.line
     th = np.interp(jt.t[idx], ln.t, ln.theta)
-    load_path = np.vstack([_payload(scenario, path, th), load[t > jt.t[-1]]])
+    load_path = np.vstack([_payload_of(scenario, p, jt.t[idx], path, th), load[t > jt.t[-1]]])
     rA, rB = scenario.r_start, scenario.r_end
 
     def crane_trace(k: int) -> Any:
