@@ -81,7 +81,7 @@ MAX_DESIGN_SWING_DEG = 60.0
 #: Smallest cable length during a move, m.
 MIN_CABLE_M = 0.1
 #: The blends ``planner.timing = "cruise"`` tries, smoothest first.
-CRUISE_BLENDS = (1.0, 0.8, 0.6, 0.45, 0.3, 0.2)
+CRUISE_BLENDS = (1.0, 0.8, 0.6, 0.5, 0.45, 0.4, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1)
 #: Longest duration the shortest-duration search tries, s.
 MAX_SEARCH_S = 600.0
 #: Swing periods simulated after the move, the TCP held still, for the residual swing.
