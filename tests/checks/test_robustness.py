@@ -13,7 +13,8 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from antiswing.checks.robustness import RobustnessResult, replay_residual_swing, robustness
-from antiswing.planning.planner import METHODS, plan, plan_line
+from antiswing.planning.planner import plan, plan_line
+from antiswing.planning.problem import LINE_METHODS
 from antiswing.planning.scenario import load_scenario
 
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
@@ -27,9 +28,9 @@ def result() -> RobustnessResult:
 def test_grid_is_minus_to_plus_twenty_percent_for_every_method(result: RobustnessResult) -> None:
     np.testing.assert_allclose(result.errors_pct, np.linspace(-20.0, 20.0, 9))
     # robust cannot plan the paper's 3 s: planned at its shortest feasible 3.061 s, and said so
-    assert list(result.residual_swing_deg) == list(METHODS)
+    assert list(result.residual_swing_deg) == list(LINE_METHODS)
     assert result.failed == {}
-    assert result.durations_s == {m: 3.0 for m in METHODS if m != "robust"} | {"robust": 3.061}
+    assert result.durations_s == {m: 3.0 for m in LINE_METHODS if m != "robust"} | {"robust": 3.061}
     assert list(result.notes) == ["robust"]
     assert "planned at its shortest feasible duration, 3.061 s" in result.notes["robust"]
     for m in result.residual_swing_deg:

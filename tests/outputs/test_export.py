@@ -41,14 +41,17 @@ def exact_plan() -> Plan:
 def test_columns() -> None:
     assert TRAJECTORY_COLUMNS == (
         "t", "s", "sd", "sdd", "theta", "thetad", "x", "y", "z",
-        "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3",
+        "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3", "l", "ld", "ldd",
     )  # fmt: skip
 
 
 def test_trajectory_table_holds_the_plan(exact_plan: Plan) -> None:
     table = trajectory_table(exact_plan)
     col = {c: table[:, i] for i, c in enumerate(TRAJECTORY_COLUMNS)}
-    assert table.shape == (301, 18)
+    assert table.shape == (301, 21)
+    np.testing.assert_array_equal(col["l"], 1.0)  # the line methods keep the cable
+    np.testing.assert_array_equal(col["ld"], 0.0)
+    np.testing.assert_array_equal(col["ldd"], 0.0)
     np.testing.assert_allclose(col["t"], np.arange(301) / 100.0, atol=1e-12)
     sc = exact_plan.scenario
     q = np.column_stack([col["q1"], col["q2"], col["q3"]])

@@ -199,6 +199,11 @@ def validate(
     """
     from antiswing.simulation.mujoco import simulate
 
+    if plan.payload_move is not None:  # its TCP leaves the line and its cable may hoist
+        raise AntiswingError(
+            "validate checks the line methods in MuJoCo; a payload plan (a 3-D path, a winch) "
+            "is checked by antiswing.checks.payload_validation.validate_payload"
+        )
     sc = plan.scenario
     if not (math.isfinite(timestep) and timestep > 0):
         raise AntiswingError(f"the MuJoCo timestep must be a finite time > 0 s, got {timestep}")

@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from antiswing.planning.planner import Plan
 
 __all__ = [
+    "PAYLOAD_COLUMNS",
     "RESULT_FILE_NAMES",
     "TRAJECTORY_COLUMNS",
     "VESSEL_COLUMNS",
@@ -49,19 +50,23 @@ __all__ = [
 
 ExportFormat = Literal["csv", "json", "ros"]
 
-#: Columns of ``trajectory.csv`` (SI units, radians).
+#: Columns of ``trajectory.csv`` (SI units, radians); the cable ``l, ld, ldd`` is the winch's
+#: reference (constant for the line methods).
 TRAJECTORY_COLUMNS = (
     "t", "s", "sd", "sdd", "theta", "thetad", "x", "y", "z",
-    "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3",
+    "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3", "l", "ld", "ldd",
 )  # fmt: skip
 #: Columns added where a vessel moves: world TCP (m) and the six DOFs (m, rad); ``x, y, z`` are
 #: then the TCP in the base frame (docs/vessel.md).
 VESSEL_COLUMNS = ("xw", "yw", "zw", "surge", "sway", "heave", "roll", "pitch", "yaw")
+#: Columns added for a plan that designs the payload's position (method ``payload``), m.
+PAYLOAD_COLUMNS = ("px", "py", "pz")
 
 
 def trajectory_columns(plan: Plan) -> tuple[str, ...]:
     """The columns of this plan's ``trajectory.csv``."""
-    return TRAJECTORY_COLUMNS + (VESSEL_COLUMNS if plan.scenario.vessel.moves else ())
+    extra = PAYLOAD_COLUMNS if plan.trajectory.payload is not None else ()
+    return TRAJECTORY_COLUMNS + extra + (VESSEL_COLUMNS if plan.scenario.vessel.moves else ())
 
 
 #: Every file name antiswing writes into a result directory (plan, validate, robustness, report);
@@ -245,6 +250,11 @@ def trajectory_table(plan: Plan) -> np.ndarray[Any, np.dtype[np.float64]]:
     cols += [jt.r[:, i] for i in range(3)]
     cols += [jt.q[:, i] for i in range(3)] + [jt.qd[:, i] for i in range(3)]
     cols += [jt.qdd[:, i] for i in range(3)]
+    n, lc = tr.t.size, plan.scenario.cable_length
+    cols += [np.full(n, lc) if tr.cable_length is None else tr.cable_length]
+    cols += [np.zeros(n) if x is None else x for x in (tr.cable_rate, tr.cable_accel)]
+    if tr.payload is not None:
+        cols += [tr.payload[:, i] for i in range(3)]
     vessel = plan.scenario.vessel
     if vessel.moves:
         from antiswing.planning.trajectory import world_tcp

@@ -56,9 +56,17 @@ from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_p
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
 from antiswing.planning.flatness import _sensitivity_end, solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
+from antiswing.planning.payload_path import (
+    PayloadMove,
+    design_payload_move,
+    payload_metrics,
+    plan_payload,
+    references_of,
+    sample_times,
+)
 from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Method
 from antiswing.planning.profiles import make_profile
-from antiswing.planning.scenario import Scenario
+from antiswing.planning.scenario import MAX_ELEVATION_DEG, Scenario
 from antiswing.planning.shaping import ShapedProfile, make_shaper
 from antiswing.planning.trajectory import WorldTrajectory, joint_references, world_tcp
 
@@ -502,6 +510,10 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
         lp = _plan_paper(problem, rate_hz)
     elif method in ("quintic", "zv", "zvd"):
         lp = _plan_profile(method, problem, rate_hz)
+    elif method == "payload":
+        raise AntiswingError(
+            "the payload method designs a 3-D path, not a line; plan it with plan()"
+        )
     else:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     peak = float(np.abs(lp.sdd).max())
@@ -573,6 +585,8 @@ class PlanMetrics:
     learning: dict[str, list[float]] | None
     joints: dict[str, list[float]]
     tcp_world_max_error_m: float | None = None  # only with a moving vessel (docs/vessel.md)
+    payload_path_max_error_m: float | None = None
+    binding_limit: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict of every metric (``tcp_world_max_error_m`` only where a vessel
@@ -640,6 +654,11 @@ class Plan:
     joints : JointTrajectory
         TCP path and joint references at the same ``K`` times.
     metrics : PlanMetrics
+    payload_move : PayloadMove or None
+        For ``payload``: the designed move (at its final duration). Then ``line`` is a neutral
+        :class:`LinePlan` on the replay's grid: ``s`` is the position along the payload's path,
+        ``theta`` the replayed cable angle in the vertical plane through the path's chord, and
+        ``theta_hold`` the cable's angle from the vertical in any direction after the move.
     success : bool
         True iff the move meets the control objective (see ``docs/metrics.md``).
     message : str
@@ -652,6 +671,7 @@ class Plan:
     trajectory: WorldTrajectory
     joints: JointTrajectory
     metrics: PlanMetrics
+    payload_move: PayloadMove | None = None
 
     @property
     def success(self) -> bool:
@@ -682,6 +702,10 @@ class Plan:
         if not (math.isfinite(rate_hz) and rate_hz > 0):
             raise AntiswingError(f"the rate must be a finite rate > 0 Hz, got {rate_hz}")
         _check_output_samples(self.line.motion_end_s, rate_hz, max_samples)
+        if self.payload_move is not None:
+            t = sample_times(self.payload_move.duration, rate_hz)
+            traj = design_payload_move(self.payload_move, t).trajectory()
+            return references_of(self.scenario)(traj)
         return _joints(self.scenario, _sample(self.line, rate_hz))
 
     def plot(self, kind: Literal["motion", "joints", "learning"] = "motion") -> Figure:
@@ -981,6 +1005,20 @@ def _check_size(scenario: Scenario, method: Method) -> None:
         _check_output_samples(size.motion_s, scenario.rate_hz)
 
 
+def _joint_metrics(
+    jt: JointTrajectory, checked: JointTrajectory | None = None
+) -> dict[str, list[float]]:
+    """Start and end angles of ``jt``; peak speeds and accelerations over ``checked`` (the
+    samples the limit check used), or over ``jt``."""
+    peaks = jt if checked is None else checked
+    return {
+        "q_start_deg": np.degrees(jt.q[0]).tolist(),
+        "q_end_deg": np.degrees(jt.q[-1]).tolist(),
+        "max_abs_qd_deg_s": np.degrees(np.abs(peaks.qd).max(axis=0)).tolist(),
+        "max_abs_qdd_deg_s2": np.degrees(np.abs(peaks.qdd).max(axis=0)).tolist(),
+    }
+
+
 def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     """Plan the scenario's move with its method (or ``method``) and check it.
 
@@ -1000,9 +1038,49 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         Any hard constraint broken: unreachable or singular path, a joint limit, the
         acceleration limit, an infeasible duration, diverging learning.
     """
-    startup = startup_time()  # once per process, not part of the plan's own time
+    startup_time()  # once per process, not part of the plan's own time
     t0 = time.perf_counter()
     m: Method = method or scenario.method
+    if m == "payload":
+        return _plan_payload(scenario, t0)
+    refusal = scenario.move.line_method_refusal()
+    if refusal is None and abs(scenario.elevation) > math.radians(MAX_ELEVATION_DEG):
+        refusal = f"the line methods take lines up to {MAX_ELEVATION_DEG:g} deg from horizontal"
+    if refusal is not None:
+        raise AntiswingError(refusal)
+    from antiswing.planning.shortest import (
+        SHORTEST_METHODS,
+        line_violations,
+        shortest_line_duration,
+    )
+
+    binding = None
+    if scenario.move.shortest:
+        best, binding = shortest_line_duration(scenario, m)
+        scenario = replace(scenario, duration=best)
+    try:
+        p = _plan_line_method(scenario, m, t0)
+    except LimitViolationError as e:
+        compensating = scenario.vessel.moves and scenario.control.compensation == "feedforward"
+        if m not in SHORTEST_METHODS or scenario.move.shortest or compensating:
+            raise  # (compensating: the vessel sets the joint speeds, not the move's duration)
+        best, why = shortest_line_duration(scenario, m)
+        if best <= scenario.duration:  # not for lack of time
+            raise
+        now = line_violations(scenario, m)
+        reason = now[0].message if now else str(e)
+        raise InfeasibleDurationError(
+            f"duration {scenario.duration:g} s is too short for the {m} method ({reason}); the "
+            f"shortest feasible duration is {best:.3f} s, bound by {why}",
+            best,
+        ) from None
+    if binding is None:
+        return p
+    return replace(p, metrics=replace(p.metrics, binding_limit=binding))
+
+
+def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
+    """:func:`plan` for a line method."""
     problem = scenario.line_problem()
     _check_size(scenario, m)
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
@@ -1026,6 +1104,12 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         )
     checked.check_limits(scenario.crane)
     lm = line_metrics(lp)
+    max_swing = scenario.move.max_swing
+    if max_swing is not None and lm["max_swing_deg"] > math.degrees(max_swing):
+        raise LimitViolationError(
+            f"the swing reaches {lm['max_swing_deg']:.3g} deg, above limits.max_swing_deg = "
+            f"{math.degrees(max_swing):g}"
+        )
     ok, msg = _objective(lp, lm)
     metrics = PlanMetrics(
         method=m,
@@ -1035,20 +1119,16 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         distance_m=problem.distance,
         duration_s=problem.duration,
         plan_time_s=time.perf_counter() - t0,
-        startup_s=startup,
+        startup_s=startup_time(),
         learning=None
         if lp.learning is None
         else {
             "errors_m": lp.learning.errors_m.tolist(),
             "p_r_m": lp.learning.p_r_m.tolist(),
         },
-        joints={
-            "q_start_deg": np.degrees(jt.q[0]).tolist(),
-            "q_end_deg": np.degrees(jt.q[-1]).tolist(),
-            "max_abs_qd_deg_s": np.degrees(np.abs(checked.qd).max(axis=0)).tolist(),
-            "max_abs_qdd_deg_s2": np.degrees(np.abs(checked.qdd).max(axis=0)).tolist(),
-        },
+        joints=_joint_metrics(jt, checked),
         tcp_world_max_error_m=_world_error(scenario, traj, jt),
+        binding_limit=None,
         **lm,
     )
     return Plan(
@@ -1097,3 +1177,41 @@ def plan_feasible(scenario: Scenario, method: Method | None = None) -> FeasibleP
             raise
         p = plan(replace(scenario, duration=t_min), method)
         return FeasiblePlan(p, f"{shortest_note(t_min, scenario.duration)} ({err})")
+
+
+def _plan_payload(scenario: Scenario, t0: float) -> Plan:
+    """The ``payload`` method (:mod:`antiswing.planning.payload_path`) as a :class:`Plan`."""
+    res = plan_payload(scenario)
+    mv, d, jt, rp = res.move, res.design, res.joints, res.replay
+    sc = replace(scenario, duration=mv.duration)
+    pm = payload_metrics(res)
+    problem = LineProblem(
+        pendulum=Pendulum(mv.cable_start, 0.0, mv.gravity, 0.0),
+        distance=mv.path.length,
+        duration=mv.duration,
+        max_accel=scenario.max_accel,
+    )
+    lp = LinePlan(
+        method="payload", problem=problem, dt=rp.dt, t=rp.t, s=rp.u, sd=rp.ud, sdd=rp.udd,
+        theta=pm.replay_theta, thetad=pm.replay_thetad, motion_end_s=mv.duration,
+        t_hold=rp.t_hold, theta_hold=rp.swing_hold, learning=None, sdd_half=rp.udd_half,
+    )  # fmt: skip
+    smp = {"t": d.t, "s": d.u, "sd": d.ud, "sdd": d.udd, "theta": pm.theta, "thetad": pm.thetad}
+    metrics = PlanMetrics(
+        method="payload",
+        cable_length_m=mv.cable_start,
+        distance_m=mv.path.length,
+        duration_s=mv.duration,
+        plan_time_s=time.perf_counter() - t0,
+        startup_s=startup_time(),
+        learning=None,
+        joints=_joint_metrics(jt),
+        binding_limit=res.binding_limit,
+        success=pm.success,
+        message=pm.message,
+        **pm.values,
+    )
+    return Plan(
+        scenario=sc, line=lp, samples=smp, trajectory=d.trajectory(), joints=jt, metrics=metrics,
+        payload_move=mv,
+    )  # fmt: skip

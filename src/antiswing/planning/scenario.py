@@ -28,6 +28,12 @@ from antiswing.models.kinematics import Crane, ik_all, tcp_position
 from antiswing.models.payload import G, Pendulum
 from antiswing.models.vessel import Vessel
 from antiswing.planning.learning import LearningParams
+from antiswing.planning.move_spec import (
+    MOVE_DEFAULTS,
+    SHORTEST_GUESS_S,
+    MoveSpec,
+    resolve_move_keys,
+)
 from antiswing.planning.problem import METHODS, LineProblem, Method
 from antiswing.planning.profiles import ProfileKind
 from antiswing.planning.vessel_config import (
@@ -68,6 +74,8 @@ DEFAULTS: dict[str, Any] = {
     "vessel": VESSEL_DEFAULTS,  # docs/vessel.md
     "control": CONTROL_DEFAULTS,
 }
+for _table, _keys in MOVE_DEFAULTS.items():  # paths, hoisting, shortest duration (move_spec)
+    DEFAULTS[_table].update(_keys)
 _CRANE_LIMIT_KEYS = ("q_min_deg", "q_max_deg", "qd_max_deg_s", "qdd_max_deg_s2")
 _CRANE_SCREW_KEYS = ("w", "p", "tcp")
 #: Keys of a crane table: the lengths form (``lengths``, as :func:`knuckle_boom`) or the screw
@@ -434,6 +442,10 @@ class Scenario:
         z of the deck in the base frame, m; the payload must stay above it.
     rate_hz : float
         Output rate of the joint references, Hz.
+    move : MoveSpec
+        Path, hoisting, winch and swing limits, shortest duration
+        (:mod:`antiswing.planning.move_spec`). With ``move.shortest``, ``duration`` is only the
+        search's starting guess; the plan holds the duration found.
     raw : dict
         The resolved scenario (defaults filled in), as read.
     vessel : Vessel
@@ -462,6 +474,7 @@ class Scenario:
     raw: dict[str, Any] = field(default_factory=dict)
     vessel: Vessel = field(default_factory=Vessel)
     control: ControlConfig = field(default_factory=lambda: ControlConfig("none"))
+    move: MoveSpec = field(default_factory=MoveSpec)
 
     @property
     def r_start(self) -> FloatArray:
@@ -532,6 +545,8 @@ def scenario_from_dict(
     n = crane.n_joints
     if n != 3:
         raise ScenarioError(f"planning needs a 3-joint knuckle-boom crane, got {n} joints")
+    resolved = resolve_move_keys(data, d, crane, DEFAULTS["start"]["q_deg"])
+    d, spec = resolved.d, resolved.spec
     q_start = np.radians(_vec(d["start"]["q_deg"], "start.q_deg", n))
     u = _vec(d["move"]["direction"], "move.direction", 3)
     norm = float(np.linalg.norm(u))
@@ -539,14 +554,19 @@ def scenario_from_dict(
         raise ScenarioError("move.direction must be a non-zero vector")
     u = u / norm
     elev = math.degrees(math.asin(float(np.clip(u[2], -1, 1))))
-    if abs(elev) > MAX_ELEVATION_DEG:
+    if abs(elev) > MAX_ELEVATION_DEG and d["planner"]["method"] != "payload":
         raise ScenarioError(
             f"move.direction is {elev:.1f} deg from the horizontal; the swing model takes lines "
-            f"up to {MAX_ELEVATION_DEG:g} deg (hoisting is not modelled)"
+            f"up to {MAX_ELEVATION_DEG:g} deg; planner.method = 'payload' moves the payload "
+            "along any line and hoists with move.hoist_m"
         )
     distance = _need(d, "move.distance", lo=0.0, hi=1e4, unit="m")
-    duration = _need(
-        d, "move.duration", lo=MIN_DURATION_S, lo_open=False, hi=MAX_DURATION_S, unit="s"
+    duration = (
+        SHORTEST_GUESS_S
+        if spec.shortest
+        else _need(
+            d, "move.duration", lo=MIN_DURATION_S, lo_open=False, hi=MAX_DURATION_S, unit="s"
+        )
     )
     cable = _need(
         d, "payload.cable_length", lo=MIN_CABLE_M, lo_open=False, hi=MAX_CABLE_M, unit="m"
@@ -597,6 +617,7 @@ def scenario_from_dict(
         raw=d,
         vessel=vessel,
         control=control_from(d, _need, vessel, duration),
+        move=spec,
     )
     _check_physics(sc)
     return sc
@@ -612,7 +633,8 @@ def _check_physics(sc: Scenario) -> None:
             f"{crane.joint_names[i]}'s range [{math.degrees(crane.q_min[i]):.2f}, "
             f"{math.degrees(crane.q_max[i]):.2f}] deg"
         )
-    _check_workspace(sc)
+    if sc.move.path == "line":  # arcs and waypoints: their path is checked as it is planned
+        _check_workspace(sc)
     if sc.deck_height is not None:
         clearance = min(float(sc.r_start[2]), float(sc.r_end[2])) - sc.deck_height
         if sc.cable_length >= clearance:

@@ -40,6 +40,7 @@ from antiswing.outputs.report import (
     write_report,
 )
 from antiswing.planning.planner import FLAT_METHODS, METHODS, plan
+from antiswing.planning.problem import LINE_METHODS
 from antiswing.planning.scenario import Scenario, load_scenario
 
 REPO = Path(__file__).resolve().parents[3]
@@ -456,7 +457,9 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
     assert min(plots["plot-swing"]["points"]) > 100
     assert plots["plot-joints"]["traces"] == 9
     assert plots["plot-learning"]["points"] == [11]  # the paper's 11 iterations
-    assert plots["plot-robustness"]["points"] == [9] * len(METHODS)  # robust at its shortest T_f
+    assert plots["plot-robustness"]["points"] == [9] * len(
+        LINE_METHODS
+    )  # robust at its shortest T_f; not payload
     assert plots["plot-validation"]["traces"] == 5  # model, MuJoCo, out of plane, 2 errors
     # at 1400 px nothing overflows: not the page, and the metrics table fits its own box
     lay = result["layout"]

@@ -1,0 +1,741 @@
+"""The ``payload`` method: the payload's path designed first, in 3-D, with hoisting.
+
+For a point mass on a rigid, massless cable of length ``l(t)`` hung from the TCP, Newton's law
+``m y'' = -T e + m g_vec`` (tension along the cable, ``e`` the unit vector from the payload up
+to the TCP) says the cable points along ``w = y'' + g e_z``. So the payload's position ``y(t)``
+(a flat output) fixes the TCP exactly, in 3-D, with no small-angle approximation::
+
+    r = y + l e,    e = w / |w|,    w = y'' + g e_z
+
+and, differentiating (``P = I - e e^T``, ``n = |w|``; analytic, checked against finite
+differences in ``tests/planning/test_payload_path.py``)::
+
+    e'  = P y''' / n
+    e'' = (P y'''' - 2 e' (e . y''') - e (e' . y''')) / n
+    r'  = y' + l' e + l e'
+    r'' = y'' + l'' e + 2 l' e' + l e''
+
+The joint accelerations follow from ``r''`` (Eq. 27), which holds ``y''''``: the payload path
+must have four continuous time derivatives, and ``y'..y''''`` must vanish at both ends for the
+joints to start and stop with zero speed and acceleration and the payload to hang still below
+the TCP (zero residual swing by construction). :class:`~antiswing.planning.paths.TimingLaw`
+provides exactly that; the paths (:mod:`antiswing.planning.paths`) are ``C^4`` in their arc
+length. The cable follows the same timing law, ``l = l0 + h phi(t / T)``.
+
+The design is checked by an independent replay (:func:`replay_payload`): the joint references
+(IK and Eqs. 26-27) on a fine grid, their TCP recomputed by forward kinematics with its
+acceleration ``J q'' + J' q'`` from the joints, and the winch's ``l(t)`` drive the
+variable-length 3-D pendulum (:func:`antiswing.models.spherical.simulate_spherical`).
+
+The model has no swing damping: the planar model's damping acts on the cable's rate relative
+to the TCP, which would make the TCP a solution of a differential equation in ``y`` rather than
+an algebraic function of it; the method refuses ``payload.damping > 0``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from antiswing.errors import AntiswingError, InfeasibleDurationError
+from antiswing.models.kinematics import Crane, JointTrajectory, tcp_motion
+from antiswing.models.spherical import simulate_spherical, swing_angles
+from antiswing.planning.paths import PathDerivatives, PathGeometry, TimingLaw, compose
+from antiswing.planning.scenario import Scenario
+from antiswing.planning.trajectory import WorldTrajectory, joint_references
+
+__all__ = [
+    "MAX_DESIGN_SWING_DEG",
+    "PayloadDesign",
+    "PayloadLimits",
+    "PayloadMetrics",
+    "PayloadMove",
+    "PayloadPlanned",
+    "PayloadReplay",
+    "References",
+    "TcpMotion",
+    "Violation",
+    "design_payload_move",
+    "limit_violations",
+    "payload_limits_of",
+    "payload_metrics",
+    "payload_path_of",
+    "plan_payload",
+    "references_of",
+    "replay_payload",
+    "shortest_payload_duration",
+    "tcp_from_payload",
+]
+
+FloatArray = NDArray[np.float64]
+#: Joint references of a world-frame TCP trajectory.
+References = Callable[[WorldTrajectory], JointTrajectory]
+
+#: Steepest designed cable angle from the vertical, deg, when ``limits.max_swing_deg`` is unset.
+MAX_DESIGN_SWING_DEG = 60.0
+#: Smallest cable length during a move, m.
+MIN_CABLE_M = 0.1
+#: The blends ``planner.timing = "cruise"`` tries, smoothest first.
+CRUISE_BLENDS = (1.0, 0.8, 0.6, 0.5, 0.45, 0.4, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1)
+#: Longest duration the shortest-duration search tries, s.
+MAX_SEARCH_S = 600.0
+#: Swing periods simulated after the move, the TCP held still, for the residual swing.
+RESIDUAL_PERIODS = 10
+#: RK4 steps per swing period of that hold.
+HOLD_STEPS_PER_PERIOD = 40
+
+
+class TcpMotion(NamedTuple):
+    """TCP position (m), velocity (m/s), acceleration (m/s^2), shape (N, 3) each, and the unit
+    cable vector ``e`` (payload to TCP) with its rate (1/s), shape (N, 3) each."""
+
+    r: FloatArray
+    v: FloatArray
+    a: FloatArray
+    e: FloatArray
+    ed: FloatArray
+
+
+def tcp_from_payload(
+    y: PathDerivatives,
+    l: ArrayLike,
+    ld: ArrayLike,
+    ldd: ArrayLike,
+    gravity: float,
+) -> TcpMotion:
+    """The TCP motion that makes the payload follow ``y`` exactly (module docstring).
+
+    Parameters
+    ----------
+    y : PathDerivatives
+        Payload position (m) and its time derivatives 1-4 (m/s^k), shape (N, 3) each.
+    l, ld, ldd : array_like, shape (N,)
+        Cable length (m), rate (m/s), acceleration (m/s^2).
+    gravity : float
+        m/s^2.
+    """
+    la, lda, ldda = (np.asarray(x, dtype=float).reshape(-1, 1) for x in (l, ld, ldd))
+    w = y.d2.copy()
+    w[:, 2] += gravity
+    n = np.linalg.norm(w, axis=1, keepdims=True)
+    if np.any(n < 1e-9 * gravity) or np.any(w[:, 2] <= 0):
+        raise AntiswingError("the payload path asks for a downward acceleration of g or more")
+    e = w / n
+    ew3 = np.sum(e * y.d3, axis=1, keepdims=True)
+    ed = (y.d3 - e * ew3) / n
+    ew4 = np.sum(e * y.d4, axis=1, keepdims=True)
+    edd = (y.d4 - e * ew4 - 2 * ed * ew3 - e * np.sum(ed * y.d3, axis=1, keepdims=True)) / n
+    r = y.p + la * e
+    v = y.d1 + lda * e + la * ed
+    a = y.d2 + ldda * e + 2 * lda * ed + la * edd
+    return TcpMotion(r, v, a, e, ed)
+
+
+@dataclass(frozen=True, eq=False)
+class PayloadMove:
+    """A designed-first payload move.
+
+    Parameters
+    ----------
+    path : PathGeometry
+        The payload's path (world frame, m), from its start, hanging below the TCP at rest.
+    duration : float
+        ``T``, s.
+    cable_start : float
+        Cable length at the start, m.
+    hoist : float
+        Change of cable length over the move, m (positive pays out and lowers the payload).
+    gravity : float
+        m/s^2.
+    blend : float
+        Timing blend in (0, 1]: 1 the degree-9 polynomial, less a cruise at constant speed
+        between C^4 ramps (:class:`~antiswing.planning.paths.TimingLaw`).
+    """
+
+    path: PathGeometry
+    duration: float
+    cable_start: float
+    hoist: float = 0.0
+    gravity: float = 9.81
+    blend: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"duration must be a finite time > 0 s, got {self.duration}")
+        if not (math.isfinite(self.cable_start) and self.cable_start > 0):
+            raise ValueError(f"cable_start must be > 0 m, got {self.cable_start}")
+        if not math.isfinite(self.hoist):
+            raise ValueError("hoist must be finite")
+        if min(self.cable_start, self.cable_start + self.hoist) < MIN_CABLE_M:
+            raise AntiswingError(
+                f"move.hoist_m = {self.hoist:g} m makes the cable "
+                f"{self.cable_start + self.hoist:.3g} m long, shorter than {MIN_CABLE_M:g} m"
+            )
+
+    @property
+    def timing(self) -> TimingLaw:
+        """The path's timing law over ``duration``."""
+        return TimingLaw(self.path.length, self.duration, self.blend)
+
+    def with_duration(self, duration: float) -> PayloadMove:
+        """A copy with another duration."""
+        return PayloadMove(
+            self.path, duration, self.cable_start, self.hoist, self.gravity, self.blend
+        )
+
+    def with_blend(self, blend: float) -> PayloadMove:
+        """A copy with another timing blend (:class:`~antiswing.planning.paths.TimingLaw`)."""
+        return PayloadMove(
+            self.path, self.duration, self.cable_start, self.hoist, self.gravity, blend
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class PayloadDesign:
+    """A payload move evaluated at ``N`` times.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        s.
+    u, ud, udd : ndarray, shape (N,)
+        Position (m), speed (m/s), acceleration (m/s^2) along the path.
+    y : PathDerivatives
+        Payload position (m) and time derivatives 1-4, shape (N, 3) each.
+    l, ld, ldd : ndarray, shape (N,)
+        Cable length (m), rate (m/s), acceleration (m/s^2).
+    tcp : TcpMotion
+    """
+
+    t: FloatArray
+    u: FloatArray
+    ud: FloatArray
+    udd: FloatArray
+    y: PathDerivatives
+    l: FloatArray
+    ld: FloatArray
+    ldd: FloatArray
+    tcp: TcpMotion
+
+    @property
+    def swing(self) -> FloatArray:
+        """Designed cable angle from the vertical, rad, shape (N,)."""
+        e = self.tcp.e
+        return np.asarray(np.arctan2(np.hypot(e[:, 0], e[:, 1]), e[:, 2]))
+
+    def trajectory(self) -> WorldTrajectory:
+        """The TCP motion with the payload and the cable, world frame."""
+        return WorldTrajectory(
+            t=self.t,
+            r=self.tcp.r,
+            v=self.tcp.v,
+            a=self.tcp.a,
+            payload=self.y.p,
+            cable_length=self.l,
+            cable_rate=self.ld,
+            cable_accel=self.ldd,
+        )
+
+
+def design_payload_move(move: PayloadMove, t: ArrayLike) -> PayloadDesign:
+    """Evaluate the designed payload path, cable and TCP at times ``t`` (s), shape (N,)."""
+    ta = np.asarray(t, dtype=float).reshape(-1)
+    tm = move.timing.evaluate(ta)
+    y = compose(move.path, tm)
+    unit = TimingLaw(1.0, move.duration, move.blend).evaluate(ta)
+    h = move.hoist
+    l, ld, ldd = move.cable_start + h * unit.u, h * unit.u1, h * unit.u2
+    tcp = tcp_from_payload(y, l, ld, ldd, move.gravity)
+    return PayloadDesign(ta, tm.u, tm.u1, tm.u2, y, l, ld, ldd, tcp)
+
+
+@dataclass(frozen=True)
+class PayloadLimits:
+    """Limits a payload move must meet (SI units, rad).
+
+    Parameters
+    ----------
+    winch_speed, winch_accel : float
+        ``|l'|`` (m/s) and ``|l''|`` (m/s^2) bounds, > 0.
+    max_accel : float
+        Bound on the TCP's acceleration magnitude, m/s^2.
+    max_swing : float
+        Bound on the designed cable angle from the vertical, rad.
+    deck_height : float or None
+        The payload must stay above this z, m.
+    """
+
+    winch_speed: float = 1.0
+    winch_accel: float = 1.0
+    max_accel: float = 9.81
+    max_swing: float = math.radians(MAX_DESIGN_SWING_DEG)
+    deck_height: float | None = None
+
+    def __post_init__(self) -> None:
+        for k in ("winch_speed", "winch_accel", "max_accel", "max_swing"):
+            x = getattr(self, k)
+            if not (math.isfinite(x) and x > 0):
+                raise ValueError(f"{k} must be finite and > 0, got {x}")
+
+
+class Violation(NamedTuple):
+    """One broken limit: its name (``binding_limit`` in metrics.json) and a sentence."""
+
+    limit: str
+    message: str
+
+
+def sample_times(duration: float, rate_hz: float) -> FloatArray:
+    k = np.arange(math.floor(duration * rate_hz + 1e-9) + 1)
+    t = k / rate_hz
+    if duration - t[-1] > 1e-9:
+        t = np.append(t, duration)
+    return np.minimum(t, duration)
+
+
+def limit_violations(
+    crane: Crane,
+    move: PayloadMove,
+    q_start: ArrayLike,
+    limits: PayloadLimits,
+    rate_hz: float,
+    joints: References | None = None,
+) -> tuple[list[Violation], PayloadDesign | None, JointTrajectory | None]:
+    """Every limit the move breaks at the output rate, with its design and joint references.
+
+    Joint ranges, speeds and accelerations; winch speed and acceleration; the TCP acceleration;
+    the designed swing; the deck; the workspace (an unreachable or singular TCP path).
+    """
+    out: list[Violation] = []
+    t = sample_times(move.duration, rate_hz)
+    try:
+        d = design_payload_move(move, t)
+    except AntiswingError as e:
+        return [Violation("max_swing", str(e))], None, None
+    peak_ld, peak_ldd = float(np.abs(d.ld).max()), float(np.abs(d.ldd).max())
+    if peak_ld > limits.winch_speed * (1 + 1e-9):
+        out.append(Violation("winch_speed", f"the winch reaches {peak_ld:.4g} m/s, above "
+                             f"limits.winch_speed_m_s = {limits.winch_speed:g}"))  # fmt: skip
+    if peak_ldd > limits.winch_accel * (1 + 1e-9):
+        out.append(Violation("winch_accel", f"the winch reaches {peak_ldd:.4g} m/s^2, above "
+                             f"limits.winch_accel_m_s2 = {limits.winch_accel:g}"))  # fmt: skip
+    peak_a = float(np.linalg.norm(d.tcp.a, axis=1).max())
+    if peak_a > limits.max_accel:
+        out.append(Violation("max_accel", f"the TCP accelerates at up to {peak_a:.4g} m/s^2, "
+                             f"above limits.max_accel = {limits.max_accel:.4g}"))  # fmt: skip
+    sw = float(d.swing.max())
+    if sw > limits.max_swing:
+        out.append(Violation("max_swing", f"the designed swing reaches {math.degrees(sw):.3g} "
+                             f"deg, above {math.degrees(limits.max_swing):.3g} deg"))  # fmt: skip
+    if limits.deck_height is not None:
+        zmin = float(d.y.p[:, 2].min())
+        if zmin <= limits.deck_height:
+            out.append(Violation("deck", f"the payload goes down to z = {zmin:.3f} m, not above "
+                                 f"the deck at {limits.deck_height:g} m"))  # fmt: skip
+    try:
+        traj = d.trajectory()
+        jt = joint_references(crane, traj, q_start) if joints is None else joints(traj)
+    except AntiswingError as e:
+        out.append(Violation("workspace", str(e)))
+        return out, d, None
+    for msg in jt.limit_violations(crane):
+        kind = "speed" if " speed " in msg else "acceleration" if " acceleration " in msg else ""
+        name = msg.split()[1]
+        out.append(Violation(f"joint_{name}_{kind or 'range'}", msg))
+    return out, d, jt
+
+
+def shortest_payload_duration(
+    crane: Crane,
+    move: PayloadMove,
+    q_start: ArrayLike,
+    limits: PayloadLimits,
+    rate_hz: float,
+    *,
+    resolution: float = 1e-3,
+    joints: References | None = None,
+) -> tuple[float, str]:
+    """The shortest duration (s) at which the move meets every limit, and the binding limit.
+
+    The winch bounds give a lower bound in closed form (``|h| max phi' / v``,
+    ``sqrt(|h| max |phi''| / a)``); from there the duration is doubled until every limit holds,
+    then bisected to ``resolution`` (rounded up to a multiple of it). The binding limit is the
+    one broken just below the result (the first of them, if several).
+
+    Raises
+    ------
+    InfeasibleDurationError
+        If no duration up to 600 s meets the limits (e.g. a joint range, which time cannot fix).
+    """
+    from antiswing.planning.paths import phi_peak
+
+    h = abs(move.hoist)
+    lo = max(
+        h * phi_peak(1) / limits.winch_speed, math.sqrt(h * phi_peak(2) / limits.winch_accel), 0.05
+    )
+
+    def bad(T: float) -> list[Violation]:
+        return limit_violations(crane, move.with_duration(T), q_start, limits, rate_hz, joints)[0]
+
+    slowest = bad(MAX_SEARCH_S)  # what time cannot fix (a joint range, the workspace)
+    if slowest:
+        raise InfeasibleDurationError(
+            f"no duration up to {MAX_SEARCH_S:g} s meets the limits: {slowest[0].message}",
+            math.inf,
+        )
+    hi = max(lo, 1.0)
+    while bad(hi):
+        lo, hi = hi, min(2.0 * hi, MAX_SEARCH_S)
+    if not bad(lo):
+        lo = 0.5 * lo  # the winch bound is a lower bound; search below it too
+        while not bad(lo) and lo > 0.05:
+            hi, lo = lo, 0.5 * lo
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        if bad(mid):
+            lo = mid
+        else:
+            hi = mid
+    shortest = math.ceil(hi / resolution - 1e-9) * resolution
+    below = bad(shortest - resolution) or bad(lo)
+    return shortest, below[0].limit if below else "none"
+
+
+class PayloadReplay(NamedTuple):
+    """The independent replay of a payload plan.
+
+    Attributes
+    ----------
+    t : ndarray, shape (M,)
+        s, step ``dt`` from 0 to ``T``.
+    payload : ndarray, shape (M, 3)
+        Replayed payload, m.
+    designed : ndarray, shape (M, 3)
+        Designed payload at the same times, m.
+    rho, rhod : ndarray, shape (M, 3)
+        Cable vector from the TCP to the payload (m) and its rate (m/s).
+    max_error : float
+        Largest distance between the replayed and designed payload, m.
+    end_error : float
+        Distance of the replayed payload from the path's end at ``T``, m.
+    residual_swing : float
+        Largest cable angle from the vertical after ``T``, the TCP held still, rad.
+    t_hold, swing_hold : ndarray, shape (H,)
+        The hold after ``T``: times (s) and cable angle from the vertical (rad).
+    dt : float
+        s.
+    u, ud, udd : ndarray, shape (M,)
+        Designed position (m), speed (m/s), acceleration (m/s^2) along the path.
+    udd_half : ndarray, shape (2 M - 1,)
+        ``udd`` at the half steps.
+    """
+
+    t: FloatArray
+    payload: FloatArray
+    designed: FloatArray
+    rho: FloatArray
+    rhod: FloatArray
+    max_error: float
+    end_error: float
+    residual_swing: float
+    t_hold: FloatArray
+    swing_hold: FloatArray
+    dt: float
+    u: FloatArray
+    ud: FloatArray
+    udd: FloatArray
+    udd_half: FloatArray
+
+
+def replay_payload(
+    crane: Crane,
+    move: PayloadMove,
+    q_start: ArrayLike,
+    *,
+    max_step: float = 2e-2,
+    joints: References | None = None,
+) -> PayloadReplay:
+    """Replay a payload move from its joint references (module docstring).
+
+    Parameters
+    ----------
+    crane, move, q_start
+        As planned.
+    max_step : float
+        Largest RK4 step, s (also at most ``T / 200`` and a swing period / 100).
+    joints : callable, optional
+        Joint references of a world trajectory (default :func:`joint_references` from
+        ``q_start``); the replay reads only their ``q, q', q''``.
+    """
+    T = move.duration
+    lmin = min(move.cable_start, move.cable_start + move.hoist)
+    period = 2 * math.pi * math.sqrt(lmin / move.gravity)
+    n = max(1, math.ceil(T / min(max_step, T / 200.0, period / 100.0) - 1e-9))
+    h = T / n
+    th = np.arange(2 * n + 1) * (0.5 * h)
+    d = design_payload_move(move, th)
+    traj = d.trajectory()
+    jt = joints(traj) if joints is not None else joint_references(crane, traj, q_start)
+    r_fk, v_fk, a_fk = tcp_motion(crane, jt.q, jt.qd, jt.qdd)  # FK, J q', J q'' + J' q'
+    rho0 = d.y.p[0] - r_fk[0]
+    sim = simulate_spherical(
+        a_fk, h, d.l, cable_rate=d.ld, cable_accel=d.ldd, gravity=move.gravity, rho0=rho0,
+        rhod0=d.y.d1[0] - v_fk[0],
+    )  # fmt: skip
+    pay = r_fk[::2] + sim.rho
+    err = np.linalg.norm(pay - d.y.p[::2], axis=1)
+    l_end = float(d.l[-1])
+    span = RESIDUAL_PERIODS * 2 * math.pi * math.sqrt(l_end / move.gravity)
+    m = HOLD_STEPS_PER_PERIOD * RESIDUAL_PERIODS
+    hold = simulate_spherical(
+        np.zeros((2 * m + 1, 3)), span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1],
+        rhod0=sim.rhod[-1],
+    )  # fmt: skip
+    sw = swing_angles(hold.rho).total
+    return PayloadReplay(
+        t=sim.t,
+        payload=pay,
+        designed=d.y.p[::2],
+        rho=sim.rho,
+        rhod=sim.rhod,
+        max_error=float(err.max()),
+        end_error=float(np.linalg.norm(pay[-1] - move.path.end)),
+        residual_swing=float(sw.max()),
+        t_hold=hold.t + T,
+        swing_hold=sw,
+        dt=h,
+        u=d.u[::2],
+        ud=d.ud[::2],
+        udd=d.udd[::2],
+        udd_half=d.udd,
+    )
+
+
+# ----------------------------------------------------------------------------------------------
+# From a scenario
+# ----------------------------------------------------------------------------------------------
+
+
+def payload_path_of(sc: Scenario) -> PathGeometry:
+    """The payload's path of a scenario: from below the TCP at the start, along its
+    ``move.path`` (``line``: ``move.direction`` by ``move.distance`` or to ``move.to``;
+    ``arc``: ``move.slew_deg`` about the slew axis at constant radius, the height changing by
+    ``-move.hoist_m``; ``waypoints``: through ``move.waypoints``)."""
+    from antiswing.planning.paths import ArcPath, LinePath, WaypointPath
+
+    p0 = sc.r_start - np.array([0.0, 0.0, sc.cable_length])
+    spec = sc.move
+    try:
+        if spec.path == "arc":
+            w = sc.crane.Slist[:3, 0]
+            if abs(abs(float(w[2])) - 1.0) > 1e-9:
+                raise AntiswingError("move.path = 'arc' needs a crane whose slew axis is vertical")
+            return ArcPath(p0, sc.crane.link_points[0], spec.slew, -spec.hoist)
+        if spec.path == "waypoints":
+            assert spec.waypoints is not None
+            return WaypointPath(p0, spec.waypoints)
+        if spec.to is not None:
+            return LinePath(p0, spec.to)
+        return LinePath(p0, p0 + sc.distance * sc.direction)
+    except AntiswingError:
+        raise
+    except ValueError as e:
+        raise AntiswingError(f"move.path = {spec.path!r}: {e}") from None
+
+
+def payload_limits_of(sc: Scenario) -> PayloadLimits:
+    """The scenario's limits on a payload move."""
+    ms = sc.move.max_swing
+    return PayloadLimits(
+        winch_speed=sc.move.winch_speed,
+        winch_accel=sc.move.winch_accel,
+        max_accel=sc.gravity if sc.max_accel is None else sc.max_accel,
+        max_swing=math.radians(MAX_DESIGN_SWING_DEG) if ms is None else ms,
+        deck_height=sc.deck_height,
+    )
+
+
+def references_of(sc: Scenario) -> References:
+    """The joint references of a world trajectory for this scenario: the one place where a
+    moving base (the vessel issue) enters the ``payload`` method, as in
+    :func:`~antiswing.planning.trajectory.joint_references`: the flat output ``y`` and the TCP
+    live in the world frame."""
+
+    def refs(traj: WorldTrajectory) -> JointTrajectory:
+        return joint_references(sc.crane, traj, sc.q_start)
+
+    return refs
+
+
+class PayloadPlanned(NamedTuple):
+    """A planned payload move: the move (at its final duration), its design and joint
+    references at the output rate, its independent replay, and the limit that binds (for
+    ``move.duration = "shortest"``; else None)."""
+
+    move: PayloadMove
+    design: PayloadDesign
+    joints: JointTrajectory
+    replay: PayloadReplay
+    binding_limit: str | None
+
+
+def plan_payload(sc: Scenario) -> PayloadPlanned:
+    """Plan the scenario's move with the ``payload`` method and replay it.
+
+    Raises
+    ------
+    InfeasibleDurationError
+        The duration is too short: the message gives the shortest feasible duration and the
+        limit that binds there.
+    LimitViolationError, AntiswingError
+        A limit no duration can meet (a joint range, the deck, the workspace), swing damping.
+    """
+    from antiswing.errors import LimitViolationError
+
+    if sc.damping > 0:
+        raise AntiswingError(
+            "planner.method = 'payload' needs payload.damping = 0 (its cable-rate damping makes "
+            "the TCP a solution of a differential equation, not a function of the payload path)"
+        )
+    path = payload_path_of(sc)
+    lim = payload_limits_of(sc)
+    if lim.deck_height is not None:
+        zmin = float(path.evaluate(np.linspace(0.0, path.length, 401)).p[:, 2].min())
+        if zmin <= lim.deck_height:
+            raise AntiswingError(
+                f"the payload's path goes down to z = {zmin:.3f} m, not above the deck at "
+                f"limits.deck_height = {lim.deck_height:g} m (a shorter cable or a smaller "
+                "move.hoist_m would clear it)"
+            )
+    refs = references_of(sc)
+    move = PayloadMove(path, sc.duration, sc.cable_length, sc.move.hoist, sc.gravity)
+    blends = CRUISE_BLENDS if sc.move.timing == "cruise" else (1.0,)
+
+    def shortest_of(mv: PayloadMove) -> tuple[float, str, PayloadMove]:
+        """The shortest duration over the blends (ties: the smoothest), its limit, its move."""
+        best: tuple[float, str, PayloadMove] | None = None
+        last: InfeasibleDurationError | None = None
+        for b in blends:
+            m = mv.with_blend(b)
+            try:
+                t_b, lim_b = shortest_payload_duration(
+                    sc.crane, m, sc.q_start, lim, sc.rate_hz, joints=refs
+                )
+            except InfeasibleDurationError as e:
+                last = e
+                continue
+            if best is None or t_b < best[0] - 1e-9:
+                best = (t_b, lim_b, m.with_duration(t_b))
+        if best is None:
+            assert last is not None
+            raise last
+        return best
+
+    binding = None
+    if sc.move.shortest:
+        _, binding, move = shortest_of(move)
+        bad, d, jt = limit_violations(sc.crane, move, sc.q_start, lim, sc.rate_hz, refs)
+    else:  # the smoothest timing that meets every limit, else the smoothest
+        first = None
+        for blend in blends:
+            tried = move.with_blend(blend)
+            found = limit_violations(sc.crane, tried, sc.q_start, lim, sc.rate_hz, refs)
+            first = first or (tried, found)
+            if not found[0]:
+                first = (tried, found)
+                break
+        assert first is not None
+        move, (bad, d, jt) = first
+    if bad:
+        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+        try:
+            T, b, _ = shortest_of(move)
+        except InfeasibleDurationError as e:  # a limit that no duration meets
+            raise LimitViolationError(str(e)) from None
+        if move.duration >= T:
+            raise LimitViolationError(bad[0].message + more)
+        raise InfeasibleDurationError(
+            f"duration {move.duration:g} s is too short for this payload move "
+            f"({bad[0].message}{more}); the shortest feasible duration is {T:.3f} s, bound by "
+            f"{b}",
+            T,
+        )
+    assert d is not None
+    assert jt is not None
+    rp = replay_payload(sc.crane, move, sc.q_start, joints=refs)
+    return PayloadPlanned(move, d, jt, rp, binding)
+
+
+#: The control objective of a payload move (as the line methods' in the planner).
+OBJECTIVE_POSITION_M = 1e-3
+OBJECTIVE_SWING_DEG = 0.01
+
+
+def _in_plane(
+    rho: FloatArray, rhod: FloatArray, direction: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Cable angle in the vertical plane through ``direction`` (rad) and its rate (rad/s)."""
+    ang = swing_angles(rho, direction).in_plane
+    u = np.array([direction[0], direction[1], 0.0])
+    nu = float(np.linalg.norm(u))
+    u = np.array([1.0, 0.0, 0.0]) if nu < 1e-12 else u / nu
+    a, b = rho @ u, -rho[:, 2]
+    ad, bd = rhod @ u, -rhod[:, 2]
+    return np.asarray(ang), np.asarray((ad * b - a * bd) / (a * a + b * b))
+
+
+class PayloadMetrics(NamedTuple):
+    """Metrics of a payload plan (``values``: the numeric keyword arguments of
+    ``PlanMetrics``; ``success`` and ``message`` of the control objective), and
+    the swing in the vertical plane through the path's chord (rad, rad/s), designed at the
+    output samples and replayed on the replay's grid."""
+
+    values: dict[str, float]
+    success: bool
+    message: str
+    theta: FloatArray
+    thetad: FloatArray
+    replay_theta: FloatArray
+    replay_thetad: FloatArray
+
+
+def payload_metrics(res: PayloadPlanned) -> PayloadMetrics:
+    """The metrics of ``docs/metrics.md`` for a payload plan, from its independent replay."""
+    mv, d, rp = res.move, res.design, res.replay
+    chord = mv.path.end - np.asarray(d.y.p[0])
+    rho_d = -d.l[:, None] * d.tcp.e
+    rhod_d = -d.ld[:, None] * d.tcp.e - d.l[:, None] * d.tcp.ed
+    th, thd = _in_plane(rho_d, rhod_d, chord)
+    rth, rthd = _in_plane(rp.rho, rp.rhod, chord)
+    total = swing_angles(rp.rho).total
+    values: dict[str, float] = {
+        "motion_end_s": mv.duration,
+        "final_position_error_m": rp.end_error,
+        "rest_position_error_m": rp.end_error,
+        "tcp_speed_at_tf_m_s": float(np.linalg.norm(res.joints.v[-1])),
+        "swing_at_tf_deg": math.degrees(float(total[-1])),
+        "max_swing_deg": math.degrees(float(total.max())),
+        "residual_swing_deg": math.degrees(rp.residual_swing),
+        "peak_tcp_accel_m_s2": float(np.linalg.norm(res.joints.a, axis=1).max()),
+        "overshoot_m": max(0.0, float(d.u.max()) - mv.path.length),
+        "min_tcp_speed_m_s": float(d.ud.min()),
+        "payload_path_max_error_m": rp.max_error,
+    }
+    misses = []
+    if rp.end_error > OBJECTIVE_POSITION_M:
+        misses.append(f"the payload ends {rp.end_error:.4g} m from the target")
+    if rp.max_error > OBJECTIVE_POSITION_M:
+        misses.append(f"the payload leaves its path by up to {rp.max_error:.4g} m")
+    if values["residual_swing_deg"] > OBJECTIVE_SWING_DEG:
+        misses.append(f"residual swing {values['residual_swing_deg']:.4g} deg")
+    message = (
+        "meets the control objective"
+        if not misses
+        else "misses the control objective: " + "; ".join(misses)
+    )
+    return PayloadMetrics(values, not misses, message, th, thd, rth, rthd)
