@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from antiswing.outputs.report import _animation_states
+from antiswing.outputs.report.figures import _animation_states
 from antiswing.planning.planner import plan
 from antiswing.planning.scenario import load_scenario
 
