@@ -1,0 +1,564 @@
+"""The ``robust`` method's minimax design: the least worst residual swing over a band of cables.
+
+An open-loop plan never knows the cable length exactly. Given a relative band
+``L in [l (1 - tol), l (1 + tol)]``, this design finds, at the move's duration ``T``, the
+rest-to-rest move whose largest residual swing over the band is least, in the nonlinear model.
+
+Basis. As in :mod:`antiswing.planning.flatness`, the swing for the *nominal* cable is designed
+first and the TCP acceleration derived from the nonlinear model::
+
+    th(t) = sum_k c_k b_k(t / T),   b_k(tau) = tau^4 (1 - tau)^4 P_k(2 tau - 1),  k = 0 .. K - 1
+    s''   = -(l th'' + 2 zeta w0 l th' + g sin th) / cos(th - phi)
+
+with ``P_k`` the Legendre polynomials (each ``b_k`` scaled to a peak of 1, evaluated as Legendre
+series by Clenshaw's recurrence). Every ``b_k`` vanishes with its first three derivatives at both
+ends, so ``s'' = s''' = 0`` at both ends and the residual swing at the nominal length is zero by
+construction, for any ``c``. The span contains the ``exact`` design's two functions and the
+first-order ``robust`` design's four.
+
+Problem (the epigraph form of the minimax)::
+
+    minimise   r
+    subject to cos(psi) th_j(T) + sin(psi) th_j'(T) / w_j <= r   for the lengths L_j of the band
+                                                              and 12 directions psi
+               s'(T) = 0,  s(T) = p                           (the TCP stops at the target)
+               |s''(t)| <= a_max,  s'(t) >= 0                 (the line limits, on the grid)
+
+``(th_j, th_j')`` is the state at ``T`` of a pendulum of length ``L_j`` (``w_j = sqrt(g / L_j)``)
+driven open loop by the planned ``s''``; the 12 directions bound the residual amplitude
+``sqrt(th_j^2 + (th_j' / w_j)^2)`` by a polygon (within 3.5 %). Solver: the small-swing model
+makes this one linear program (``scipy.optimize.linprog``, HiGHS); the nonlinear model is then
+met by sequential linear programming: the pendulums of the band are integrated by RK4 with their
+variational equations (the gradient in ``c`` in one pass per length), the LP step is taken in a
+trust region, projected back onto the terminal conditions by Newton steps, and kept if a merit
+(worst residual plus penalised limit violation) went down. scipy's LP solver is the field's
+well-kept one; the model, its variational equations and the RK4 kernel are ours because they must
+be the planner's model (the judge replays the plan in it, :mod:`antiswing.checks.robustness`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.polynomial import Legendre
+from numpy.typing import ArrayLike, NDArray
+
+from antiswing.errors import InfeasibleDurationError
+from antiswing.models.payload import Pendulum
+from antiswing.planning.flatness import Swing
+
+__all__ = ["MAX_TOLERANCE", "MinimaxMove", "RobustParams", "solve_minimax_move"]
+
+FloatArray = NDArray[np.float64]
+
+#: Largest relative band of cable length the design accepts (+-50 %).
+MAX_TOLERANCE = 0.5
+_PEAK_GRID = np.linspace(0.0, 1.0, 4001)
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(96)
+
+
+@dataclass(frozen=True)
+class RobustParams:
+    """Parameters of the ``robust`` method (scenario keys ``planner.robust.*``).
+
+    Parameters
+    ----------
+    tolerance : float
+        Relative band of cable length to be insensitive to, in [0, 0.5]: 0.1 means the true cable
+        is within +-10 % of the planned one. 0 keeps the first-order design of
+        :func:`antiswing.planning.flatness.solve_flat_move` (zero sensitivity at the nominal
+        length only).
+    lengths : int
+        Number of cable lengths on the band (both ends included) at which the residual swing is
+        minimised, >= 2.
+    basis : int
+        Number of basis functions ``K`` of the swing, 4..20.
+    steps : int
+        RK4 steps of the design's model over ``T``, 50..5000.
+    """
+
+    tolerance: float = 0.1
+    lengths: int = 9
+    basis: int = 12
+    steps: int = 200
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.tolerance) and 0.0 <= self.tolerance <= MAX_TOLERANCE):
+            raise ValueError(
+                f"planner.robust.tolerance must be in [0, {MAX_TOLERANCE:g}] (a relative band of "
+                f"cable length, 0.1 for +-10 %), got {self.tolerance}"
+            )
+        if not 2 <= self.lengths <= 101:
+            raise ValueError(f"robust lengths must be 2..101, got {self.lengths}")
+        if not 4 <= self.basis <= 20:
+            raise ValueError(f"robust basis must be 4..20 functions, got {self.basis}")
+        if not 50 <= self.steps <= 5000:
+            raise ValueError(f"robust steps must be 50..5000, got {self.steps}")
+
+    def band(self, cable_length: float) -> FloatArray:
+        """The cable lengths (m) of the band, shape (lengths,)."""
+        return cable_length * (1.0 + np.linspace(-self.tolerance, self.tolerance, self.lengths))
+
+
+def _basis(k: int) -> tuple[Legendre, Legendre, Legendre]:
+    """``b_k`` and its first two derivatives in ``tau``, as Legendre series in ``x = 2 tau - 1``
+    (evaluated by Clenshaw's recurrence, stable at any degree)."""
+    bump = Legendre.fromroots([-1.0] * 4 + [1.0] * 4) / 256.0  # tau^4 (1 - tau)^4
+    b = bump * Legendre.basis(k)
+    b = b / float(np.abs(b(2 * _PEAK_GRID - 1)).max())
+    return b, 2.0 * b.deriv(1), 4.0 * b.deriv(2)
+
+
+_BASES: dict[int, tuple[tuple[Legendre, Legendre, Legendre], ...]] = {}
+
+
+def _bases(n: int) -> tuple[tuple[Legendre, Legendre, Legendre], ...]:
+    if n not in _BASES:
+        _BASES[n] = tuple(_basis(k) for k in range(n))
+    return _BASES[n]
+
+
+def _sample(n: int, T: float, tau: FloatArray) -> FloatArray:
+    """Basis and its two derivatives at ``tau``, shape (n, 3, len(tau)), in rad, rad/s, rad/s^2."""
+    x = 2.0 * tau - 1.0
+    return np.array([[poly(x) / T**j for j, poly in enumerate(ps)] for ps in _bases(n)])
+
+
+@dataclass(frozen=True, eq=False)
+class MinimaxMove:
+    """A minimax design: the swing ``th = sum c_k b_k`` and the TCP acceleration realising it.
+
+    Attributes
+    ----------
+    pendulum : Pendulum
+    distance, duration : float
+        ``p`` (m) and ``T`` (s).
+    coefficients : ndarray, shape (K,)
+        ``c_k``, rad.
+    cable_lengths : ndarray, shape (J,)
+        The band's lengths the design minimises over, m.
+    residual_swing : ndarray, shape (J,)
+        The design model's residual swing amplitude at each of them, rad.
+    residual : float
+        ``max(|s'(T)| (m/s), |s(T) - p| (m))`` by quadrature.
+    iterations : int
+        SLSQP iterations.
+    success : bool
+    message : str
+    """
+
+    pendulum: Pendulum
+    distance: float
+    duration: float
+    coefficients: FloatArray
+    cable_lengths: FloatArray
+    residual_swing: FloatArray
+    residual: float
+    iterations: int
+    success: bool
+    message: str
+
+    @property
+    def worst_residual_swing(self) -> float:
+        """Largest residual swing amplitude over the band in the design model, rad."""
+        return float(self.residual_swing.max())
+
+    def swing(self, t: ArrayLike) -> Swing:
+        """Designed ``th, th', th''`` (rad, rad/s, rad/s^2) at times ``t`` (s); zero outside."""
+        ta = np.atleast_1d(np.asarray(t, dtype=float))
+        tau = np.clip(ta / self.duration, 0.0, 1.0)
+        th, thd, thdd = np.tensordot(
+            self.coefficients, _sample(self.coefficients.size, self.duration, tau), axes=1
+        )
+        return Swing(th, thd, thdd)
+
+    def acceleration(self, t: ArrayLike) -> FloatArray:
+        """TCP acceleration ``s''`` (m/s^2) at times ``t`` (s); zero outside ``[0, T]``."""
+        return _sdd(self.pendulum, *self.swing(t))
+
+
+def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> FloatArray:
+    l = p.cable_length
+    num = l * thdd + 2 * p.damping_ratio * p.omega0 * l * thd + p.g * np.sin(th)
+    return np.asarray(-num / np.cos(th - p.elevation))
+
+
+def _sdd_and_gradient(
+    p: Pendulum, c: FloatArray, basis: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """``s''`` (M,) and ``d s'' / d c`` (K, M) on the sample points of ``basis`` (K, 3, M)."""
+    l, phi = p.cable_length, p.elevation
+    cd = 2 * p.damping_ratio * p.omega0 * l
+    th, thd, thdd = np.tensordot(c, basis, axes=1)
+    num = l * thdd + cd * thd + p.g * np.sin(th)
+    den = np.cos(th - phi)
+    dnum = l * basis[:, 2] + cd * basis[:, 1] + p.g * np.cos(th) * basis[:, 0]
+    dden = -np.sin(th - phi) * basis[:, 0]
+    return -num / den, -(dnum * den - num * dden) / den**2
+
+
+@njit(cache=True)
+def _band_end_states(
+    u: FloatArray,
+    du: FloatArray,
+    lengths: FloatArray,
+    zeta: float,
+    g: float,
+    phi: float,
+    dt: float,
+) -> tuple[FloatArray, FloatArray]:
+    """RK4 of the pendulum of each length driven by ``u`` (half steps, m/s^2), with sensitivities.
+
+    ``th'' = -2 zeta w th' - (u cos(th - phi) + g sin th) / L``; the variational equation for
+    ``d th / d c_k`` is driven by ``du[k]``. Returns the final ``(th, th')`` per length, shape
+    (J, 2), and their derivatives in ``c``, shape (J, 2, K).
+    """
+    n = (u.shape[0] - 1) // 2
+    nk = du.shape[0]
+    nl = lengths.shape[0]
+    end = np.empty((nl, 2))
+    jac = np.empty((nl, 2, nk))
+    h2 = 0.5 * dt
+    cphi = math.cos(phi)
+    sphi = math.sin(phi)
+    x = np.empty(2 + 2 * nk)
+    k1 = np.empty_like(x)
+    k2 = np.empty_like(x)
+    k3 = np.empty_like(x)
+    k4 = np.empty_like(x)
+    xs = np.empty_like(x)
+    for j in range(nl):
+        L = lengths[j]
+        cw = 2.0 * zeta * math.sqrt(g / L)
+        x[:] = 0.0
+        for i in range(n):
+            for stage in range(4):
+                if stage == 0:
+                    xs[:] = x
+                    idx = 2 * i
+                    out = k1
+                elif stage == 1:
+                    for m in range(x.shape[0]):
+                        xs[m] = x[m] + h2 * k1[m]
+                    idx = 2 * i + 1
+                    out = k2
+                elif stage == 2:
+                    for m in range(x.shape[0]):
+                        xs[m] = x[m] + h2 * k2[m]
+                    idx = 2 * i + 1
+                    out = k3
+                else:
+                    for m in range(x.shape[0]):
+                        xs[m] = x[m] + dt * k3[m]
+                    idx = 2 * i + 2
+                    out = k4
+                th = xs[0]
+                a = u[idx]
+                ct = math.cos(th)
+                st = math.sin(th)
+                cdel = ct * cphi + st * sphi  # cos(th - phi)
+                sdel = st * cphi - ct * sphi  # sin(th - phi)
+                out[0] = xs[1]
+                out[1] = -cw * xs[1] - (a * cdel + g * st) / L
+                stiff = (g * ct - a * sdel) / L
+                for k in range(nk):
+                    e = xs[2 + 2 * k]
+                    ed = xs[3 + 2 * k]
+                    out[2 + 2 * k] = ed
+                    out[3 + 2 * k] = -cw * ed - stiff * e - du[k, idx] * cdel / L
+            for m in range(x.shape[0]):
+                x[m] += dt / 6.0 * (k1[m] + 2.0 * k2[m] + 2.0 * k3[m] + k4[m])
+        end[j, 0] = x[0]
+        end[j, 1] = x[1]
+        for k in range(nk):
+            jac[j, 0, k] = x[2 + 2 * k]
+            jac[j, 1, k] = x[3 + 2 * k]
+    return end, jac
+
+
+def _speed(u: FloatArray, dt: float) -> FloatArray:
+    """``s'`` at the inner integer steps from ``s''`` at the half steps (last axis), by Simpson's
+    rule step by step; shape (..., n - 1)."""
+    inc = dt / 6.0 * (u[..., 0:-2:2] + 4.0 * u[..., 1:-1:2] + u[..., 2::2])
+    return np.asarray(np.cumsum(inc, axis=-1)[..., :-1])
+
+
+#: Directions of the polygon that bounds the 2-norm of each residual state in the LP: the LP's
+#: bound is within 1 / cos(pi / 12) - 1 = 3.5 % of the norm.
+_DIRECTIONS = 12
+_PHI = np.linspace(0.0, 2 * np.pi, _DIRECTIONS, endpoint=False)
+#: Refinement iterations in the nonlinear model after the linear design.
+MAX_REFINEMENTS = 8
+#: The refinement stops when a step lowers the worst residual by less than this fraction.
+REFINE_RTOL = 1e-2
+#: Weight of the limits' (scaled) violation against the residual swing (rad) in the merit.
+PENALTY = 1.0
+#: Margin of s' at mid-move, relative to the mean speed ``p / T``.
+SPEED_MARGIN = 1e-3
+#: Relative margin kept below the acceleration limit.
+ACCEL_MARGIN = 1e-4
+#: Every how many grid points a limit row always enters the LP.
+_ROW_STRIDE = 16
+
+
+class _Linearised(NamedTuple):
+    """The design model linearised at ``c`` (see :func:`solve_minimax_move`)."""
+
+    c: FloatArray
+    end: FloatArray  # (J, 2) final th, th' per cable length
+    e0: FloatArray  # (J D,) the polygon rows' values, rad
+    j0: FloatArray  # (J D, K) their gradients
+    gval: FloatArray  # (G,) limit rows, <= 0 when met
+    gjac: FloatArray  # (G, K)
+    F: FloatArray  # (2,) terminal conditions, scaled
+    A: FloatArray  # (2, K)
+
+    @property
+    def worst(self) -> float:
+        """The polygon's bound on the largest residual amplitude, rad."""
+        return float(self.e0.max())
+
+
+class _Design:
+    """The discretised design problem of one move (grids, scales, the model and its linearisation).
+
+    Its own type rather than closures so that the pieces are named and testable.
+    """
+
+    def __init__(
+        self,
+        pendulum: Pendulum,
+        distance: float,
+        duration: float,
+        max_accel: float,
+        prm: RobustParams,
+    ) -> None:
+        T, p = float(duration), float(distance)
+        K, n = prm.basis, prm.steps
+        self.pendulum, self.T, self.p, self.K, self.n = pendulum, T, p, K, n
+        self.dt = T / n
+        self.half = _sample(K, T, np.linspace(0.0, 1.0, 2 * n + 1))
+        tq = 0.5 * T * (_GL_X + 1.0)
+        self.quad = _sample(K, T, tq / T)
+        wq = 0.5 * T * _GL_W
+        self.terminal_w = np.stack([wq, wq * (T - tq)])  # rows: s'(T), s(T)
+        l0 = pendulum.cable_length
+        lengths = prm.band(l0)
+        self.lengths = lengths[np.abs(lengths - l0) > 1e-12 * l0]  # nominal: zero anyway
+        self.omegas = np.sqrt(pendulum.g / self.lengths)
+        self.amax = float(max_accel) * (1.0 - ACCEL_MARGIN)
+        self.vscale = p / T
+        self.target = np.array([0.0, p])
+        self.eq_scale = np.array([self.vscale, p])
+        # s' >= a margin that vanishes like tau^3 at the ends (as s' does), so that sampling
+        # cannot hide a reversal between the grid's points
+        tin = np.arange(1, n) / n
+        self.speed_floor = SPEED_MARGIN * (4 * tin * (1 - tin)) ** 3
+        half_margin = np.full(2 * n + 1, 0.5 * ACCEL_MARGIN)
+        self.tolerance = np.concatenate([half_margin, half_margin, 0.5 * self.speed_floor])
+
+    def terminal(self, c: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``(s'(T), s(T) - p)`` scaled by ``(p / T, p)``, shape (2,), and its Jacobian (2, K)."""
+        uq, duq = _sdd_and_gradient(self.pendulum, c, self.quad)
+        F = (self.terminal_w @ uq - self.target) / self.eq_scale
+        return F, (self.terminal_w @ duq.T) / self.eq_scale[:, None]
+
+    def project(self, c: FloatArray) -> FloatArray:
+        """``c`` moved (minimum-norm Newton steps) onto the terminal conditions."""
+        for _ in range(8):
+            F, A = self.terminal(c)
+            if not np.all(np.isfinite(F)) or np.abs(F).max() <= 1e-14:
+                break
+            c = c + np.linalg.lstsq(A, -F, rcond=None)[0]
+        return c
+
+    def linearise(self, c: FloatArray, linear_model: bool = False) -> _Linearised:
+        """The model and its gradient at ``c``; with ``linear_model`` the small-swing model."""
+        pend = self.pendulum
+        u, du = _sdd_and_gradient(pend, c, self.half)
+        z, g, phi = pend.damping_ratio, pend.g, pend.elevation
+        end, jac = _band_end_states(u, du, self.lengths, z, g, phi, self.dt)
+        om = self.omegas
+        e0 = (np.outer(end[:, 0], _COS) + np.outer(end[:, 1] / om, _SIN)).ravel()
+        j0 = (
+            jac[:, 0, None, :] * _COS[None, :, None]
+            + (jac[:, 1, :] / om[:, None])[:, None, :] * _SIN[None, :, None]
+        ).reshape(-1, self.K)
+        a = self.amax
+        sd = _speed(u, self.dt) / self.vscale
+        gval = np.concatenate([(u - a) / a, (-u - a) / a, self.speed_floor - sd])
+        dut = du.T / a
+        gjac = np.vstack([dut, -dut, -_speed(du, self.dt).T / self.vscale])
+        F, A = self.terminal(c)
+        return _Linearised(c, end, e0, j0, gval, gjac, F, A)
+
+    def amplitudes(self, end: FloatArray) -> FloatArray:
+        """Residual amplitudes ``sqrt(th^2 + (th' / w)^2)`` (rad) of final states (J, 2)."""
+        return np.asarray(np.hypot(end[:, 0], end[:, 1] / self.omegas))
+
+    def violation(self, lin: _Linearised) -> float:
+        """How far the limits are broken beyond their tolerance (scaled; 0 when met).
+
+        The tolerance is half the margins: ``ACCEL_MARGIN / 2`` of the acceleration limit, half
+        the speed floor."""
+        over = lin.gval - self.tolerance
+        return max(0.0, float(over.max()))
+
+    def merit(self, lin: _Linearised) -> float:
+        """The refinement's merit: the polygon's worst residual (rad) plus the penalised
+        violation of the limits."""
+        return lin.worst + PENALTY * self.violation(lin)
+
+    def predicted_worst(self, lin: _Linearised, s: FloatArray) -> float:
+        """The linearised model's worst residual after the step ``s`` (rad)."""
+        return float((lin.e0 + lin.j0 @ s).max())
+
+    def step(self, lin: _Linearised, radius: float) -> FloatArray | None:
+        """The LP step: least polygon bound subject to the linearised limits and terminal
+        conditions, within ``|step_k| <= radius``; None if that LP is infeasible.
+
+        The limit rows are many (every grid point) and mostly slack: the LP takes every
+        ``_ROW_STRIDE``-th of them, the near-active local peaks, and any row the step would break
+        (a cutting-plane loop), so that it stays small.
+        """
+        from scipy.optimize import linprog
+
+        K = self.K
+        g, G = lin.gval, lin.gjac
+        rows = np.zeros(g.size, dtype=bool)
+        rows[::_ROW_STRIDE] = True
+        inner = np.zeros(g.size, dtype=bool)
+        inner[1:-1] = (g[1:-1] >= g[:-2]) & (g[1:-1] >= g[2:])
+        rows |= (inner & (g > -0.3)) | (g > 0)
+        nr = lin.e0.size
+        cost = np.zeros(K + 1)
+        cost[K] = 1.0
+        A_eq = np.hstack([lin.A, np.zeros((2, 1))])
+        bounds = [(-radius, radius)] * K + [(None, None)]
+        for _ in range(6):
+            idx = np.flatnonzero(rows)
+            A_ub = np.zeros((nr + idx.size, K + 1))
+            A_ub[:nr, :K] = lin.j0
+            A_ub[:nr, K] = -1.0
+            A_ub[nr:, :K] = G[idx]
+            b_ub = np.concatenate([-lin.e0, -g[idx]])
+            res = linprog(
+                cost, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-lin.F, bounds=bounds, method="highs"
+            )
+            if res.status != 0 or res.x is None:
+                return None
+            s = np.asarray(res.x[:K], dtype=float)
+            pred = g + G @ s
+            bad = (pred > 1e-9) & ~rows
+            if not bad.any():
+                return s
+            # add the worst predicted violation of each run of broken rows
+            peak = np.zeros(g.size, dtype=bool)
+            peak[1:-1] = (pred[1:-1] >= pred[:-2]) & (pred[1:-1] >= pred[2:])
+            peak[[0, -1]] = True
+            rows |= bad & peak
+            rows[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
+        return None
+
+
+_COS, _SIN = np.cos(_PHI), np.sin(_PHI)
+
+
+def solve_minimax_move(
+    pendulum: Pendulum,
+    distance: float,
+    duration: float,
+    max_accel: float,
+    params: RobustParams | None = None,
+) -> MinimaxMove:
+    """The move of ``distance`` (m) in ``duration`` (s) least sensitive to the cable over a band.
+
+    The minimax problem is solved first on the small-swing (linear) model, where it is one linear
+    program, then refined in the nonlinear model by sequential linear programming: linearise at
+    the current design, take the LP step within a trust region, project back onto the terminal
+    conditions (Newton), keep the step if the largest residual swing went down and the limits
+    hold, halve the trust region otherwise.
+
+    Parameters
+    ----------
+    pendulum : Pendulum
+        The nominal payload.
+    distance : float
+        Displacement ``p``, m (> 0).
+    duration : float
+        Duration ``T``, s (> 0).
+    max_accel : float
+        Limit on ``|s''|``, m/s^2.
+    params : RobustParams, optional
+        Band, number of lengths and basis functions; ``tolerance`` must be > 0.
+
+    Returns
+    -------
+    MinimaxMove
+
+    Raises
+    ------
+    InfeasibleDurationError
+        If no move of this duration meets the limits (``shortest_feasible_s`` is NaN: the caller
+        searches it).
+    """
+    prm = params or RobustParams()
+    if not prm.tolerance > 0:
+        raise ValueError("solve_minimax_move needs a tolerance > 0; 0 is the first-order design")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be > 0 s, got {duration}")
+    d = _Design(pendulum, distance, duration, max_accel, prm)
+    T, p = d.T, d.p
+    # 1. the linear model: one LP from c = 0, no trust region needed (it is exact there)
+    c = d.step(d.linearise(np.zeros(d.K)), radius=1e3)
+    if c is None:
+        raise InfeasibleDurationError(
+            f"no robust move of {p:g} m in {T:g} s within the line limits", math.nan
+        )
+    # 2. the nonlinear model: sequential linear programming with a trust region and the merit
+    # worst + PENALTY * violation (the LP step meets the linearised limits; the nonlinear
+    # model may miss them a little, the next steps restore them)
+    lin = d.linearise(d.project(c))
+    radius = 0.1 * max(float(np.abs(lin.c).max()), 1e-3)
+    iterations = 1
+    for _ in range(MAX_REFINEMENTS):
+        iterations += 1
+        s = d.step(lin, radius)
+        if s is None:
+            radius *= 0.5
+            continue
+        trial = d.linearise(d.project(lin.c + s))
+        predicted = d.merit(lin) - d.predicted_worst(lin, s)
+        actual = d.merit(lin) - d.merit(trial)
+        if np.isfinite(actual) and actual > 0.1 * predicted and actual > 0:
+            lin = trial
+            if actual < REFINE_RTOL * lin.worst and d.violation(lin) == 0.0:
+                break
+            if actual > 0.75 * predicted:
+                radius = min(2.0 * radius, 1.0)
+        else:
+            radius *= 0.5
+            if radius < 1e-7:
+                break
+    c = lin.c
+    resid = float(np.abs(d.terminal(c)[0] * d.eq_scale).max())
+    if not (d.violation(lin) == 0.0 and np.all(np.isfinite(lin.e0)) and resid < 1e-9 * max(p, 1)):
+        raise InfeasibleDurationError(
+            f"no robust move of {p:g} m in {T:g} s within the line limits", math.nan
+        )
+    return MinimaxMove(
+        pendulum=pendulum,
+        distance=p,
+        duration=T,
+        coefficients=c,
+        cable_lengths=d.lengths,
+        residual_swing=d.amplitudes(lin.end),
+        residual=resid,
+        iterations=iterations,
+        success=True,
+        message="converged",
+    )
