@@ -49,7 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import InfeasibleDurationError
 from antiswing.models.payload import Pendulum
-from antiswing.planning.flatness import Swing
+from antiswing.planning.flatness import Swing, solve_flat_move
 
 __all__ = ["MAX_TOLERANCE", "MinimaxMove", "RobustParams", "solve_minimax_move"]
 
@@ -296,13 +296,20 @@ MAX_REFINEMENTS = 8
 #: The refinement stops when a step lowers the worst residual by less than this fraction.
 REFINE_RTOL = 1e-2
 #: Weight of the limits' (scaled) violation against the residual swing (rad) in the merit.
-PENALTY = 1.0
+PENALTY = 10.0
+#: Bound on each coefficient ``|c_k|``, rad (each basis function peaks at 1): it keeps the
+#: design away from large cancelling coefficients, whose swing the grid would not resolve.
+COEFFICIENT_BOUND = 1.0
 #: Margin of s' at mid-move, relative to the mean speed ``p / T``.
 SPEED_MARGIN = 1e-3
 #: Relative margin kept below the acceleration limit.
 ACCEL_MARGIN = 1e-4
 #: Every how many grid points a limit row always enters the LP.
-_ROW_STRIDE = 16
+_ROW_STRIDE = 32
+#: Least ``-th''''(0)`` and ``th''''(T)`` (in units of the bump's, 24 * 256 / T^4).
+END_MARGIN = 1e-4
+#: The limits' grid is this many times finer than the model's.
+_LIMIT_REFINE = 4
 
 
 class _Linearised(NamedTuple):
@@ -341,7 +348,9 @@ class _Design:
         K, n = prm.basis, prm.steps
         self.pendulum, self.T, self.p, self.K, self.n = pendulum, T, p, K, n
         self.dt = T / n
-        self.half = _sample(K, T, np.linspace(0.0, 1.0, 2 * n + 1))
+        # the limits on a grid _LIMIT_REFINE times finer than the model's (a sharp minimum of s'
+        # can dip between the model's points); the model takes every _LIMIT_REFINE-th point
+        self.fine = _sample(K, T, np.linspace(0.0, 1.0, 2 * _LIMIT_REFINE * n + 1))
         tq = 0.5 * T * (_GL_X + 1.0)
         self.quad = _sample(K, T, tq / T)
         wq = 0.5 * T * _GL_W
@@ -356,10 +365,17 @@ class _Design:
         self.eq_scale = np.array([self.vscale, p])
         # s' >= a margin that vanishes like tau^3 at the ends (as s' does), so that sampling
         # cannot hide a reversal between the grid's points
-        tin = np.arange(1, n) / n
+        nf = _LIMIT_REFINE * n
+        tin = np.arange(1, nf) / nf
         self.speed_floor = SPEED_MARGIN * (4 * tin * (1 - tin)) ** 3
-        half_margin = np.full(2 * n + 1, 0.5 * ACCEL_MARGIN)
-        self.tolerance = np.concatenate([half_margin, half_margin, 0.5 * self.speed_floor])
+        half_margin = np.full(2 * nf + 1, 0.5 * ACCEL_MARGIN)
+        self.tolerance = np.concatenate(
+            [half_margin, half_margin, 0.5 * self.speed_floor, np.full(2, 0.5 * END_MARGIN)]
+        )
+        # near the ends s' = th''''(0) t^3 (-l / 6 cos phi) and (T - t)^3 th''''(T) (l / 6 cos phi):
+        # rows that keep both signs right (s'' = s''' = 0 there, so a grid cannot see it)
+        d4 = np.array([[ps[0].deriv(4)(-1.0), ps[0].deriv(4)(1.0)] for ps in _bases(K)]) * 16.0
+        self.end_rows = np.stack([d4[:, 0], -d4[:, 1]]) / (24.0 * 256.0)
 
     def terminal(self, c: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(s'(T), s(T) - p)`` scaled by ``(p / T, p)``, shape (2,), and its Jacobian (2, K)."""
@@ -379,7 +395,8 @@ class _Design:
     def linearise(self, c: FloatArray, linear_model: bool = False) -> _Linearised:
         """The model and its gradient at ``c``; with ``linear_model`` the small-swing model."""
         pend = self.pendulum
-        u, du = _sdd_and_gradient(pend, c, self.half)
+        uf, duf = _sdd_and_gradient(pend, c, self.fine)
+        u, du = uf[::_LIMIT_REFINE], duf[:, ::_LIMIT_REFINE]
         z, g, phi = pend.damping_ratio, pend.g, pend.elevation
         end, jac = _band_end_states(u, du, self.lengths, z, g, phi, self.dt)
         om = self.omegas
@@ -389,10 +406,13 @@ class _Design:
             + (jac[:, 1, :] / om[:, None])[:, None, :] * _SIN[None, :, None]
         ).reshape(-1, self.K)
         a = self.amax
-        sd = _speed(u, self.dt) / self.vscale
-        gval = np.concatenate([(u - a) / a, (-u - a) / a, self.speed_floor - sd])
-        dut = du.T / a
-        gjac = np.vstack([dut, -dut, -_speed(du, self.dt).T / self.vscale])
+        dtf = self.dt / _LIMIT_REFINE
+        sd = _speed(uf, dtf) / self.vscale
+        gval = np.concatenate(
+            [(uf - a) / a, (-uf - a) / a, self.speed_floor - sd, self.end_rows @ c + END_MARGIN]
+        )
+        dut = duf.T / a
+        gjac = np.vstack([dut, -dut, -_speed(duf, dtf).T / self.vscale, self.end_rows])
         F, A = self.terminal(c)
         return _Linearised(c, end, e0, j0, gval, gjac, F, A)
 
@@ -438,7 +458,9 @@ class _Design:
         cost = np.zeros(K + 1)
         cost[K] = 1.0
         A_eq = np.hstack([lin.A, np.zeros((2, 1))])
-        bounds = [(-radius, radius)] * K + [(None, None)]
+        lo = np.maximum(-radius, -COEFFICIENT_BOUND - lin.c)
+        hi = np.minimum(radius, COEFFICIENT_BOUND - lin.c)
+        bounds = [(float(a), float(b)) for a, b in zip(lo, hi, strict=True)] + [(None, None)]
         for _ in range(6):
             idx = np.flatnonzero(rows)
             A_ub = np.zeros((nr + idx.size, K + 1))
@@ -513,16 +535,30 @@ def solve_minimax_move(
         raise ValueError(f"duration must be > 0 s, got {duration}")
     d = _Design(pendulum, distance, duration, max_accel, prm)
     T, p = d.T, d.p
-    # 1. the linear model: one LP from c = 0, no trust region needed (it is exact there)
-    c = d.step(d.linearise(np.zeros(d.K)), radius=1e3)
-    if c is None:
+    # 1. the linear model: one LP from c = 0, no trust region needed (it is exact there); the
+    # exact design (feasible wherever `exact` is) is the other candidate start
+    starts = []
+    c_lin = d.step(d.linearise(np.zeros(d.K)), radius=1e3)
+    if c_lin is not None:
+        starts.append(d.linearise(d.project(c_lin)))
+    ex = solve_flat_move(pendulum, p, T)
+    if ex.residual < 1e-9 * max(p, 1.0):
+        tgrid = np.linspace(0.0, 1.0, 4 * d.K + 1)
+        B = _sample(d.K, T, tgrid)[:, 0, :]
+        c_ex = np.linalg.lstsq(B.T, ex.swing(tgrid * T).theta, rcond=None)[0]
+        if np.all(np.abs(c_ex) <= COEFFICIENT_BOUND):
+            starts.append(d.linearise(d.project(c_ex)))
+    starts = [st for st in starts if np.all(np.isfinite(st.e0))]
+    if not starts:
         raise InfeasibleDurationError(
             f"no robust move of {p:g} m in {T:g} s within the line limits", math.nan
         )
     # 2. the nonlinear model: sequential linear programming with a trust region and the merit
     # worst + PENALTY * violation (the LP step meets the linearised limits; the nonlinear
     # model may miss them a little, the next steps restore them)
-    lin = d.linearise(d.project(c))
+    lin = min(starts, key=d.merit)
+    feasible = [st for st in starts if d.violation(st) == 0.0]
+    best = min(feasible, key=d.merit) if feasible else None
     radius = 0.1 * max(float(np.abs(lin.c).max()), 1e-3)
     iterations = 1
     for _ in range(MAX_REFINEMENTS):
@@ -536,6 +572,8 @@ def solve_minimax_move(
         actual = d.merit(lin) - d.merit(trial)
         if np.isfinite(actual) and actual > 0.1 * predicted and actual > 0:
             lin = trial
+            if d.violation(lin) == 0.0 and (best is None or lin.worst < best.worst):
+                best = lin
             if actual < REFINE_RTOL * lin.worst and d.violation(lin) == 0.0:
                 break
             if actual > 0.75 * predicted:
@@ -544,6 +582,11 @@ def solve_minimax_move(
             radius *= 0.5
             if radius < 1e-7:
                 break
+    if best is None:
+        raise InfeasibleDurationError(
+            f"no robust move of {p:g} m in {T:g} s within the line limits", math.nan
+        )
+    lin = best
     c = lin.c
     resid = float(np.abs(d.terminal(c)[0] * d.eq_scale).max())
     if not (d.violation(lin) == 0.0 and np.all(np.isfinite(lin.e0)) and resid < 1e-9 * max(p, 1)):

@@ -18,14 +18,16 @@ Methods (``Literal`` names, see ``docs/methods.md``):
     Eqs. (18)-(24) exactly as written: quintic reference of displacement ``p_r(k)`` on
     ``[0, T_f]``, at rest after ``T_f`` while the antiswing term keeps acting; the learning of
     ``p_r``. The model decides when the motion ends (the TCP comes to rest).
-``zv``, ``zvd``
-    The quintic's acceleration convolved with a ZV or ZVD shaper at the pendulum's frequency.
+``zv``, ``zvd``, ``ei``
+    The quintic's acceleration convolved with a ZV, ZVD or EI shaper at the pendulum's frequency.
 ``exact``
     Swing designed first and the TCP motion derived from the nonlinear model
     (:mod:`antiswing.planning.flatness`): the paper's objective met exactly.
 ``robust``
+    The least worst residual swing over a band of cable lengths (``planner.robust.tolerance``,
+    default +-10 %), a minimax design (:mod:`antiswing.planning.minimax`); with tolerance 0,
     ``exact`` that also zeroes the first-order sensitivity of the residual swing to the cable
-    length; it needs a longer duration.
+    length (it needs a longer duration).
 
 Raising is for bad input and broken hard constraints (workspace, singularity, joint limits, the
 acceleration limit, a duration that is too short for ``exact``). A move that is valid but misses
@@ -47,9 +49,10 @@ from numpy.typing import NDArray
 from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
 from antiswing.models.kinematics import JointTrajectory
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
-from antiswing.planning.flatness import solve_flat_move
+from antiswing.planning.flatness import FlatMove, solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
-from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Method
+from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
+from antiswing.planning.problem import FLAT_METHODS, METHODS, SHAPER_METHODS, LineProblem, Method
 from antiswing.planning.profiles import make_profile
 from antiswing.planning.scenario import Scenario
 from antiswing.planning.shaping import ShapedProfile, make_shaper
@@ -240,9 +243,10 @@ def _open_loop(
 def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -> LinePlan:
     ref = make_profile(problem.profile, problem.distance, problem.duration)
     prof: Any = ref
-    if method in ("zv", "zvd"):
+    if method in SHAPER_METHODS:
         p = problem.pendulum
-        prof = ShapedProfile(ref, make_shaper(method, p.omega0, p.damping_ratio))
+        shaper = make_shaper(method, p.omega0, p.damping_ratio, v=problem.ei_v)  # type: ignore[arg-type]
+        prof = ShapedProfile(ref, shaper)
     end = float(prof.duration)
     dt, _ = _grid(problem, rate_hz)
     n = _steps(end / dt - 1e-9)
@@ -319,7 +323,12 @@ def _plan_exact_unchecked(
     problem: LineProblem, rate_hz: float | None, method: Method = "exact"
 ) -> LinePlan:
     robust = method == "robust"
-    move = solve_flat_move(problem.pendulum, problem.distance, problem.duration, robust=robust)
+    move: FlatMove | MinimaxMove
+    if robust and problem.robust.tolerance > 0:  # the minimax design over the band
+        pb = problem
+        move = solve_minimax_move(pb.pendulum, pb.distance, pb.duration, pb.accel_limit, pb.robust)
+    else:
+        move = solve_flat_move(problem.pendulum, problem.distance, problem.duration, robust=robust)
     if not move.residual < 1e-9 * max(problem.distance, 1.0):
         raise InfeasibleDurationError(
             f"no {method} move of {problem.distance:g} m in {problem.duration:g} s: the swing "
@@ -387,7 +396,7 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
     Parameters
     ----------
     problem : LineProblem
-    method : {"quintic", "paper", "zv", "zvd", "exact", "robust"}
+    method : {"quintic", "paper", "zv", "zvd", "ei", "exact", "robust"}
     rate_hz : float, optional
         Output rate the grid must resolve; the grid step is at most ``min(1 ms, 1 / rate_hz)``
         and divides ``T_f``.
@@ -424,7 +433,7 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
             )
     elif method == "paper":
         lp = _plan_paper(problem, rate_hz)
-    elif method in ("quintic", "zv", "zvd"):
+    elif method == "quintic" or method in SHAPER_METHODS:
         lp = _plan_profile(method, problem, rate_hz)
     else:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")

@@ -18,13 +18,17 @@ from numpy.typing import NDArray
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.payload import Pendulum
 from antiswing.planning.learning import LearningParams
+from antiswing.planning.minimax import RobustParams
 from antiswing.planning.profiles import ProfileKind
+from antiswing.planning.shaping import EI_DEFAULT_V
 
-__all__ = ["FLAT_METHODS", "METHODS", "LineProblem", "Method"]
+__all__ = ["FLAT_METHODS", "METHODS", "SHAPER_METHODS", "LineProblem", "Method", "RobustParams"]
 
 FloatArray = NDArray[np.float64]
-Method = Literal["quintic", "paper", "zv", "zvd", "exact", "robust"]
-METHODS: tuple[Method, ...] = ("quintic", "paper", "zv", "zvd", "exact", "robust")
+Method = Literal["quintic", "paper", "zv", "zvd", "ei", "exact", "robust"]
+METHODS: tuple[Method, ...] = ("quintic", "paper", "zv", "zvd", "ei", "exact", "robust")
+#: The input-shaping methods (:mod:`antiswing.planning.shaping`).
+SHAPER_METHODS: tuple[Method, ...] = ("zv", "zvd", "ei")
 #: The methods designed by :mod:`antiswing.planning.flatness` (swing first).
 FLAT_METHODS: tuple[Method, ...] = ("exact", "robust")
 
@@ -48,7 +52,13 @@ class LineProblem:
     learning : LearningParams
         Eqs. (23)-(24), for ``paper``.
     profile : {"quintic", "cycloidal"}
-        Reference profile for ``quintic``, ``paper``, ``zv``, ``zvd``. Default the paper's quintic.
+        Reference profile for ``quintic``, ``paper``, ``zv``, ``zvd``, ``ei``. Default the
+        paper's quintic.
+    robust : RobustParams
+        ``robust``: the band of cable lengths of the minimax design (``tolerance = 0``: the
+        first-order design).
+    ei_v : float
+        ``ei``: residual vibration allowed at the nominal frequency, in (0, 0.5]; default 5 %.
     """
 
     pendulum: Pendulum
@@ -58,8 +68,14 @@ class LineProblem:
     gains: AntiswingGains = field(default_factory=AntiswingGains)
     learning: LearningParams = field(default_factory=LearningParams)
     profile: ProfileKind = "quintic"
+    robust: RobustParams = field(default_factory=RobustParams)
+    ei_v: float = EI_DEFAULT_V
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.ei_v) and 0 < self.ei_v <= 0.5):
+            raise ValueError(
+                f"ei_v must be in (0, 0.5] (a fraction, 0.05 for 5 %), got {self.ei_v}"
+            )
         if not (math.isfinite(self.distance) and self.distance > 0):
             raise ValueError(f"move distance must be a finite length > 0 m, got {self.distance}")
         if not (math.isfinite(self.duration) and self.duration > 0):

@@ -25,8 +25,10 @@ from antiswing.models.cranes import PRESETS, get_crane
 from antiswing.models.kinematics import Crane, tcp_position
 from antiswing.models.payload import G, Pendulum
 from antiswing.planning.learning import LearningParams
+from antiswing.planning.minimax import MAX_TOLERANCE, RobustParams
 from antiswing.planning.problem import METHODS, LineProblem, Method
 from antiswing.planning.profiles import ProfileKind
+from antiswing.planning.shaping import EI_DEFAULT_V
 
 __all__ = ["DEFAULTS", "Scenario", "apply_override", "load_scenario", "scenario_from_dict"]
 
@@ -44,6 +46,8 @@ DEFAULTS: dict[str, Any] = {
         "profile": "quintic",
         "antiswing": {"alpha": 20.0, "beta": 20.0, "gamma": 0.3},
         "learning": {"eta": 3.5, "iterations": 11},
+        "robust": {"tolerance": 0.1},
+        "ei": {"v": EI_DEFAULT_V},
     },
     "limits": {"max_accel": None, "deck_height": None},
     "output": {"rate_hz": 100.0},
@@ -272,6 +276,10 @@ class Scenario:
         Output rate of the joint references, Hz.
     raw : dict
         The resolved scenario (defaults filled in), as read.
+    robust : RobustParams
+        ``planner.robust.*``: the band of the ``robust`` method's minimax design.
+    ei_v : float
+        ``planner.ei.v``: the EI shaper's residual vibration at the nominal frequency (fraction).
     """
 
     name: str
@@ -292,6 +300,8 @@ class Scenario:
     deck_height: float | None
     rate_hz: float
     raw: dict[str, Any] = field(default_factory=dict)
+    robust: RobustParams = field(default_factory=RobustParams)
+    ei_v: float = EI_DEFAULT_V
 
     @property
     def r_start(self) -> FloatArray:
@@ -323,6 +333,8 @@ class Scenario:
             gains=self.gains,
             learning=self.learning,
             profile=self.profile,
+            robust=self.robust,
+            ei_v=self.ei_v,
         )
 
     def with_method(self, method: Method) -> Scenario:
@@ -389,6 +401,8 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
     max_accel = _num(d, "limits.max_accel", lo=0.0, hi=1e3, unit="m/s^2", allow_none=True)
     deck = _num(d, "limits.deck_height", unit="m", allow_none=True, **bound)
     rate = _need(d, "output.rate_hz", lo=0.0, hi=MAX_RATE_HZ, unit="Hz")
+    tol = _need(d, "planner.robust.tolerance", lo=0.0, lo_open=False, hi=MAX_TOLERANCE)
+    ei_v = _need(d, "planner.ei.v", lo=0.0, hi=0.5)
     sc = Scenario(
         name=nm,
         crane=crane,
@@ -408,6 +422,8 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
         deck_height=deck,
         rate_hz=rate,
         raw=d,
+        robust=RobustParams(tolerance=tol),
+        ei_v=ei_v,
     )
     _check_physics(sc)
     return sc
