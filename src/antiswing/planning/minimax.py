@@ -545,7 +545,7 @@ def solve_minimax_move(
     if ex.residual < 1e-9 * max(p, 1.0):
         tgrid = np.linspace(0.0, 1.0, 4 * d.K + 1)
         B = _sample(d.K, T, tgrid)[:, 0, :]
-        c_ex = np.linalg.lstsq(B.T, ex.swing(tgrid * T).theta, rcond=None)[0]
+        c_ex = np.asarray(np.linalg.lstsq(B.T, ex.swing(tgrid * T).theta, rcond=None)[0], float)
         if np.all(np.abs(c_ex) <= COEFFICIENT_BOUND):
             starts.append(d.linearise(d.project(c_ex)))
     starts = [st for st in starts if np.all(np.isfinite(st.e0))]
