@@ -216,6 +216,25 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_pareto(args: argparse.Namespace) -> int:
+    from antiswing.checks.pareto import pareto
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.planning.scenario import load_scenario
+    from antiswing.progress import Progress
+
+    sc = load_scenario(args.scenario, args.set or [])
+    with Progress("pareto", enabled=not args.quiet) as bar:
+        res = pareto(sc, tolerance=args.tolerance, methods=args.methods, progress=bar.update)
+    png = figure_png(res.plot())
+    out = _out_dir(args, sc.name)
+    atomic_write(out / "pareto.csv", res.to_csv().encode())
+    atomic_write(out / "pareto.png", png)
+    if not args.quiet:
+        print(res.to_markdown())
+        print(f"wrote pareto.csv, pareto.png to {out}/")
+    return 0
+
+
 def _robustness_csv(res: RobustnessResult) -> str:
     methods = list(res.residual_swing_deg)
     lines = ["error_pct," + ",".join(f"{m}_residual_swing_deg" for m in methods)]
@@ -276,6 +295,27 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("robustness", help="residual swing against cable-length error, -20..+20 %")
     _add_scenario_args(p)
     p.set_defaults(func=_cmd_robustness)
+
+    from antiswing.checks.pareto import DEFAULT_METHODS
+
+    p = sub.add_parser(
+        "pareto", help="move time against worst residual swing over a cable band: shapers, robust"
+    )
+    _add_scenario_args(p)
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.1,
+        help="relative band of cable length, in [0, 0.5] (default 0.1: +-10 %%)",
+    )
+    p.add_argument(
+        "--methods",
+        nargs="+",
+        choices=DEFAULT_METHODS,
+        default=list(DEFAULT_METHODS),
+        help="methods compared with the robust family (default all of them)",
+    )
+    p.set_defaults(func=_cmd_pareto)
 
     p = sub.add_parser("validate", help="run the plan in MuJoCo and compare it with the model")
     _add_scenario_args(p)

@@ -15,9 +15,17 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from antiswing.checks.pareto import ParetoResult
     from antiswing.planning.planner import Plan
 
-__all__ = ["plot_joints", "plot_learning", "plot_motion", "plot_plan", "plot_robustness"]
+__all__ = [
+    "plot_joints",
+    "plot_learning",
+    "plot_motion",
+    "plot_pareto",
+    "plot_plan",
+    "plot_robustness",
+]
 
 
 def _figure(rows: int, height: float = 2.6) -> tuple[Figure, list[Axes]]:
@@ -111,6 +119,44 @@ def plot_robustness(
     ax.set_xlabel("cable-length error [%] (true length vs. planned)")
     ax.set_ylabel("residual swing [deg]")
     ax.set_title(f"robustness, planned for l = {nominal_m:g} m")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_pareto(result: ParetoResult) -> Figure:
+    """Total move time (s) against worst residual swing over the band (deg, log scale).
+
+    The shapers are points, the robust family a curve, ``exact`` and ``quintic`` grey references.
+    """
+    fig, (ax,) = _figure(1, 4.0)
+    floor = 1e-6  # deg: a log axis cannot show zero
+    fam = result.family()
+    ax.plot(
+        [p.motion_end_s for p in fam],
+        [max(p.worst_residual_deg, floor) for p in fam],
+        "-o",
+        color="C3",
+        ms=3,
+        label="robust (minimax)",
+    )
+    markers = {"zv": "s", "zvd": "D", "ei": "^", "exact": "x", "quintic": "+"}
+    for p in result.points:
+        if p.method == "robust":
+            continue
+        ref = p.method in ("exact", "quintic")
+        ax.plot(
+            [p.motion_end_s],
+            [max(p.worst_residual_deg, floor)],
+            markers.get(p.method, "o"),
+            color="0.5" if ref else None,
+            ms=7,
+            label=p.method,
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("total move time [s]")
+    ax.set_ylabel(f"worst residual swing over +-{100 * result.tolerance:g} % cable [deg]")
+    ax.set_title(f"{result.scenario_name}: cable {result.cable_length_m:g} m, open loop")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return fig

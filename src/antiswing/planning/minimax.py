@@ -292,7 +292,7 @@ def _speed(u: FloatArray, dt: float) -> FloatArray:
 _DIRECTIONS = 12
 _PHI = np.linspace(0.0, 2 * np.pi, _DIRECTIONS, endpoint=False)
 #: Refinement iterations in the nonlinear model after the linear design.
-MAX_REFINEMENTS = 8
+MAX_REFINEMENTS = 12
 #: The refinement stops when a step lowers the worst residual by less than this fraction.
 REFINE_RTOL = 1e-2
 #: Weight of the limits' (scaled) violation against the residual swing (rad) in the merit.
@@ -490,6 +490,61 @@ class _Design:
 _COS, _SIN = np.cos(_PHI), np.sin(_PHI)
 
 
+def _start(d: _Design, kind: str) -> _Linearised | None:
+    """A start of the refinement: the linear model's LP solution (from ``c = 0``, where the
+    linearisation is the small-swing model, no trust region needed), or the ``exact`` design
+    projected on the basis (feasible wherever ``exact`` is). None if there is none."""
+    if kind == "linear":
+        c = d.step(d.linearise(np.zeros(d.K)), radius=1e3)
+        if c is None:
+            return None
+    else:
+        ex = solve_flat_move(d.pendulum, d.p, d.T)
+        if not ex.residual < 1e-9 * max(d.p, 1.0):
+            return None
+        tgrid = np.linspace(0.0, 1.0, 4 * d.K + 1)
+        B = _sample(d.K, d.T, tgrid)[:, 0, :]
+        c = np.asarray(np.linalg.lstsq(B.T, ex.swing(tgrid * d.T).theta, rcond=None)[0], float)
+        if not np.all(np.abs(c) <= COEFFICIENT_BOUND):
+            return None
+    lin = d.linearise(d.project(c))
+    return lin if np.all(np.isfinite(lin.e0)) else None
+
+
+def _refine(d: _Design, lin: _Linearised) -> tuple[_Linearised, int]:
+    """Sequential linear programming in the nonlinear model from ``lin``, with a trust region
+    and the merit ``worst + PENALTY * violation`` (the LP step meets the linearised limits; the
+    nonlinear model may miss them a little, the next steps restore them). Returns the best
+    design within the limits met on the way (or the last one if none) and the iterations."""
+    best = lin if d.violation(lin) == 0.0 else None
+    radius = 0.1 * max(float(np.abs(lin.c).max()), 1e-3)
+    iterations = 0
+    while iterations < MAX_REFINEMENTS:
+        iterations += 1
+        s = d.step(lin, radius)
+        if s is None:
+            radius *= 0.5
+            continue
+        if float(np.abs(s).max()) < 1e-10:
+            break
+        trial = d.linearise(d.project(lin.c + s))
+        predicted = d.merit(lin) - d.predicted_worst(lin, s)
+        actual = d.merit(lin) - d.merit(trial)
+        if np.isfinite(actual) and actual > 0.1 * predicted and actual > 0:
+            lin = trial
+            if d.violation(lin) == 0.0 and (best is None or lin.worst < best.worst):
+                best = lin
+            if actual < REFINE_RTOL * lin.worst and d.violation(lin) == 0.0:
+                break
+            if actual > 0.75 * predicted:
+                radius = min(2.0 * radius, 1.0)
+        else:
+            radius *= 0.5
+            if radius < 1e-7:
+                break
+    return (best if best is not None else lin), iterations
+
+
 def solve_minimax_move(
     pendulum: Pendulum,
     distance: float,
@@ -537,51 +592,18 @@ def solve_minimax_move(
     T, p = d.T, d.p
     # 1. the linear model: one LP from c = 0, no trust region needed (it is exact there); the
     # exact design (feasible wherever `exact` is) is the other candidate start
-    starts = []
-    c_lin = d.step(d.linearise(np.zeros(d.K)), radius=1e3)
-    if c_lin is not None:
-        starts.append(d.linearise(d.project(c_lin)))
-    ex = solve_flat_move(pendulum, p, T)
-    if ex.residual < 1e-9 * max(p, 1.0):
-        tgrid = np.linspace(0.0, 1.0, 4 * d.K + 1)
-        B = _sample(d.K, T, tgrid)[:, 0, :]
-        c_ex = np.asarray(np.linalg.lstsq(B.T, ex.swing(tgrid * T).theta, rcond=None)[0], float)
-        if np.all(np.abs(c_ex) <= COEFFICIENT_BOUND):
-            starts.append(d.linearise(d.project(c_ex)))
-    starts = [st for st in starts if np.all(np.isfinite(st.e0))]
-    if not starts:
-        raise InfeasibleDurationError(
-            f"no robust move of {p:g} m in {T:g} s within the line limits", math.nan
-        )
-    # 2. the nonlinear model: sequential linear programming with a trust region and the merit
-    # worst + PENALTY * violation (the LP step meets the linearised limits; the nonlinear
-    # model may miss them a little, the next steps restore them)
-    lin = min(starts, key=d.merit)
-    feasible = [st for st in starts if d.violation(st) == 0.0]
-    best = min(feasible, key=d.merit) if feasible else None
-    radius = 0.1 * max(float(np.abs(lin.c).max()), 1e-3)
-    iterations = 1
-    for _ in range(MAX_REFINEMENTS):
-        iterations += 1
-        s = d.step(lin, radius)
-        if s is None:
-            radius *= 0.5
+    iterations = 0
+    best: _Linearised | None = None
+    for start in ("linear", "exact"):
+        lin0 = _start(d, start)
+        if lin0 is None:
             continue
-        trial = d.linearise(d.project(lin.c + s))
-        predicted = d.merit(lin) - d.predicted_worst(lin, s)
-        actual = d.merit(lin) - d.merit(trial)
-        if np.isfinite(actual) and actual > 0.1 * predicted and actual > 0:
-            lin = trial
-            if d.violation(lin) == 0.0 and (best is None or lin.worst < best.worst):
-                best = lin
-            if actual < REFINE_RTOL * lin.worst and d.violation(lin) == 0.0:
-                break
-            if actual > 0.75 * predicted:
-                radius = min(2.0 * radius, 1.0)
-        else:
-            radius *= 0.5
-            if radius < 1e-7:
-                break
+        lin, n_it = _refine(d, lin0)
+        iterations += n_it
+        if d.violation(lin) == 0.0 and (best is None or lin.worst < best.worst):
+            best = lin
+        if best is not None:  # the exact design is only the fallback start
+            break
     if best is None:
         raise InfeasibleDurationError(
             f"no robust move of {p:g} m in {T:g} s within the line limits", math.nan

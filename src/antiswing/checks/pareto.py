@@ -1,0 +1,288 @@
+"""Move time against worst residual swing over a band of cable lengths: shapers vs ``robust``.
+
+For a scenario's move, every compared method is planned for the nominal cable and replayed open
+loop on cables across the band ``l (1 +- tolerance)`` by the robustness study's replay
+(:func:`antiswing.checks.robustness.replay_residual_swing`, the judge); its worst residual swing
+is the largest over the band's lengths. The shapers (``zv``, ``zvd``, ``ei``), ``exact`` and
+``quintic`` give one point each (their total move time is ``motion_end_s``); the ``robust``
+family is planned at a range of durations, from its shortest feasible one to the longest total
+time of the shapers, and at each shaper's total time. The comparison is on the line: joint
+limits are not checked here (``antiswing plan`` does).
+
+Run ``python -m antiswing.checks.pareto examples/paper.toml examples/offshore.toml --markdown``
+for the tables of ``docs/methods.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from antiswing.checks.robustness import replay_residual_swing
+from antiswing.errors import AntiswingError
+from antiswing.planning.minimax import MAX_TOLERANCE, RobustParams
+from antiswing.planning.planner import (
+    LinePlan,
+    Method,
+    plan_line,
+    shortest_feasible_duration,
+)
+from antiswing.planning.problem import SHAPER_METHODS
+from antiswing.planning.scenario import Scenario, load_scenario
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["DEFAULT_METHODS", "ParetoPoint", "ParetoResult", "pareto"]
+
+#: The methods compared with the robust family by default.
+DEFAULT_METHODS: tuple[Method, ...] = ("zv", "zvd", "ei", "exact", "quintic")
+#: Cable lengths on the band at which each plan is replayed (both ends and nominal included).
+BAND_POINTS = 21
+#: Durations of the robust family between its shortest feasible one and the longest shaper.
+FAMILY_POINTS = 8
+CSV_COLUMNS = (
+    "method",
+    "duration_s",
+    "motion_end_s",
+    "worst_residual_deg",
+    "residual_short_deg",
+    "residual_nominal_deg",
+    "residual_long_deg",
+)
+
+
+@dataclass(frozen=True)
+class ParetoPoint:
+    """One planned move and its residual swing over the band.
+
+    Attributes
+    ----------
+    method : str
+    duration_s : float
+        The planned duration ``T_f``, s.
+    motion_end_s : float
+        The total move time (the shapers add their own duration to ``T_f``), s.
+    worst_residual_deg : float
+        Largest residual swing over the band's cable lengths, deg.
+    residual_short_deg, residual_nominal_deg, residual_long_deg : float
+        Residual swing with the cable ``1 - tolerance``, 1 and ``1 + tolerance`` times the
+        planned length, deg.
+    """
+
+    method: str
+    duration_s: float
+    motion_end_s: float
+    worst_residual_deg: float
+    residual_short_deg: float
+    residual_nominal_deg: float
+    residual_long_deg: float
+
+    def row(self) -> tuple[str | float, ...]:
+        """The point in the order of :data:`CSV_COLUMNS`."""
+        return (
+            self.method,
+            self.duration_s,
+            self.motion_end_s,
+            self.worst_residual_deg,
+            self.residual_short_deg,
+            self.residual_nominal_deg,
+            self.residual_long_deg,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class ParetoResult:
+    """The comparison of one scenario's move.
+
+    Attributes
+    ----------
+    scenario_name : str
+    cable_length_m : float
+        The planned (nominal) cable length, m.
+    tolerance : float
+        Relative half-width of the band of cable lengths.
+    points : list of ParetoPoint
+        The compared methods' points, then the robust family by increasing duration.
+    shortest_robust_s : float
+        Shortest duration at which ``robust`` plans this move, s.
+    failed : dict of str to str
+        The methods that could not plan the move, with the reason.
+    """
+
+    scenario_name: str
+    cable_length_m: float
+    tolerance: float
+    points: list[ParetoPoint]
+    shortest_robust_s: float
+    failed: dict[str, str] = field(default_factory=dict)
+
+    def family(self) -> list[ParetoPoint]:
+        """The robust family's points, by increasing duration."""
+        return [p for p in self.points if p.method == "robust"]
+
+    def best_robust_within(self, motion_end_s: float) -> ParetoPoint | None:
+        """The robust point of least worst residual whose total time is at most the given one."""
+        fits = [p for p in self.family() if p.motion_end_s <= motion_end_s + 1e-9]
+        return min(fits, key=lambda p: p.worst_residual_deg) if fits else None
+
+    def to_csv(self) -> str:
+        """``pareto.csv``: one row per point, columns :data:`CSV_COLUMNS` (s, deg)."""
+        lines = [",".join(CSV_COLUMNS)]
+        for p in self.points:
+            lines.append(p.method + "," + ",".join(f"{x:.9g}" for x in p.row()[1:]))
+        return "\n".join(lines) + "\n"
+
+    def to_markdown(self) -> str:
+        """A markdown table of every point (times in s, residual swing in deg)."""
+        pct = f"{100 * self.tolerance:g} %"
+        head = (
+            f"| method | T_f s | total time s | worst over +-{pct} deg | at -{pct} deg "
+            f"| nominal deg | at +{pct} deg |"
+        )
+        rows = [head, "| --- | --- | --- | --- | --- | --- | --- |"]
+        for p in self.points:
+            rows.append(
+                f"| {p.method} | {p.duration_s:.3f} | {p.motion_end_s:.3f} | "
+                f"{p.worst_residual_deg:.3g} | {p.residual_short_deg:.3g} | "
+                f"{p.residual_nominal_deg:.3g} | {p.residual_long_deg:.3g} |"
+            )
+        rows += [f"\n{m}: not planned: {why}" for m, why in self.failed.items()]
+        return "\n".join(rows)
+
+    def plot(self) -> Figure:
+        """Total move time against worst residual swing, log scale (matplotlib, lazily)."""
+        from antiswing.outputs.plots import plot_pareto
+
+        return plot_pareto(self)
+
+
+def _point(lp: LinePlan, lengths: np.ndarray, nominal: int) -> ParetoPoint:
+    res = np.degrees([replay_residual_swing(lp, float(L)) for L in lengths])
+    return ParetoPoint(
+        method=lp.method,
+        duration_s=lp.problem.duration,
+        motion_end_s=lp.motion_end_s,
+        worst_residual_deg=float(res.max()),
+        residual_short_deg=float(res[0]),
+        residual_nominal_deg=float(res[nominal]),
+        residual_long_deg=float(res[-1]),
+    )
+
+
+def pareto(
+    scenario: Scenario,
+    *,
+    tolerance: float = 0.1,
+    methods: Sequence[Method] = DEFAULT_METHODS,
+    family_points: int = FAMILY_POINTS,
+    progress: Callable[[int, int], None] | None = None,
+) -> ParetoResult:
+    """Each method's total move time and worst residual swing over the band, and the robust
+    family's.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    tolerance : float
+        Relative band of cable length, in [0, 0.5] (0.1 is +-10 %); also the robust design's.
+    methods : sequence of str
+        The methods compared with the robust family (not ``robust`` nor ``paper``).
+    family_points : int
+        Durations of the robust family, >= 2, besides the shapers' total times.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each planned move.
+
+    Raises
+    ------
+    AntiswingError
+        A tolerance outside [0, 0.5], an unknown method, or ``robust`` unable to plan the move at
+        any duration up to the longest shaper's.
+    """
+    if not (math.isfinite(tolerance) and 0.0 <= tolerance <= MAX_TOLERANCE):
+        raise AntiswingError(
+            f"--tolerance must be in [0, {MAX_TOLERANCE:g}] (a relative band of cable length, "
+            f"0.1 for +-10 %), got {tolerance}"
+        )
+    bad = [m for m in methods if m not in DEFAULT_METHODS]
+    if bad:
+        raise AntiswingError(
+            f"pareto compares {', '.join(DEFAULT_METHODS)} with the robust family, not {bad[0]!r}"
+        )
+    if family_points < 2:
+        raise AntiswingError(f"family_points must be >= 2, got {family_points}")
+    sc = replace(scenario, robust=RobustParams(tolerance=tolerance))
+    problem = sc.line_problem()
+    l0 = sc.cable_length
+    lengths = l0 * (1.0 + np.linspace(-tolerance, tolerance, BAND_POINTS))
+    nominal = BAND_POINTS // 2
+    points: list[ParetoPoint] = []
+    failed: dict[str, str] = {}
+    total = len(methods) + family_points + len(methods)
+    done = 0
+
+    def tick() -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, total)
+
+    for m in methods:
+        try:
+            points.append(_point(plan_line(problem, m, rate_hz=sc.rate_hz), lengths, nominal))
+        except AntiswingError as why:
+            failed[m] = str(why)
+        tick()
+    shaped = [p.motion_end_s for p in points if p.method in SHAPER_METHODS]
+    longest = max(shaped, default=problem.duration)
+    shortest = shortest_feasible_duration(problem, method="robust")
+    if shortest > longest:
+        raise AntiswingError(
+            f"the robust method cannot plan this move in {longest:.3f} s (the longest shaper's "
+            f"total time); its shortest feasible duration is {shortest:.3f} s"
+        )
+    durations = sorted({*np.linspace(shortest, longest, family_points).tolist(), *shaped})
+    total = len(methods) + len(durations)
+    for T in durations:
+        lp = plan_line(replace(problem, duration=float(T)), "robust", rate_hz=sc.rate_hz)
+        points.append(_point(lp, lengths, nominal))
+        tick()
+    return ParetoResult(
+        scenario_name=sc.name,
+        cable_length_m=l0,
+        tolerance=tolerance,
+        points=points,
+        shortest_robust_s=shortest,
+        failed=failed,
+    )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m antiswing.checks.pareto SCENARIO... [--tolerance T] --markdown``: the tables
+    of ``docs/methods.md`` on stdout."""
+    ap = argparse.ArgumentParser(prog="python -m antiswing.checks.pareto")
+    ap.add_argument("scenarios", nargs="+")
+    ap.add_argument("--tolerance", type=float, default=0.1)
+    ap.add_argument("--markdown", action="store_true", help="markdown tables (default CSV)")
+    args = ap.parse_args(argv)
+    for path in args.scenarios:
+        res = pareto(load_scenario(path), tolerance=args.tolerance)
+        if args.markdown:
+            print(
+                f"**{res.scenario_name}** (`{path}`, cable {res.cable_length_m:g} m, shortest "
+                f"robust duration {res.shortest_robust_s:.3f} s):\n"
+            )
+            print(res.to_markdown() + "\n")
+        else:
+            sys.stdout.write(res.to_csv())
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
