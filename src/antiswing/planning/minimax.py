@@ -128,6 +128,28 @@ def _sample(n: int, T: float, tau: FloatArray) -> FloatArray:
     return np.array([[poly(x) / T**j for j, poly in enumerate(ps)] for ps in _bases(n)])
 
 
+_GRIDS: dict[tuple[int, int], FloatArray] = {}
+_GL_GRIDS: dict[int, FloatArray] = {}
+
+
+def _sample_uniform_gl(n: int, T: float) -> FloatArray:
+    """:func:`_sample` at the Gauss-Legendre nodes mapped to ``[0, T]`` (cached in ``tau``)."""
+    if n not in _GL_GRIDS:
+        _GL_GRIDS[n] = _sample(n, 1.0, 0.5 * (_GL_X + 1.0))
+    scale = np.array([1.0, 1.0 / T, 1.0 / T**2])[None, :, None]
+    return np.asarray(_GL_GRIDS[n] * scale)
+
+
+def _sample_uniform(n: int, T: float, points: int) -> FloatArray:
+    """:func:`_sample` on ``points`` uniform points of ``[0, 1]``; the ``tau`` samples are
+    computed once per ``(n, points)`` and scaled by ``T``."""
+    key = (n, points)
+    if key not in _GRIDS:
+        _GRIDS[key] = _sample(n, 1.0, np.linspace(0.0, 1.0, points))
+    scale = np.array([1.0, 1.0 / T, 1.0 / T**2])[None, :, None]
+    return np.asarray(_GRIDS[key] * scale)
+
+
 @dataclass(frozen=True, eq=False)
 class MinimaxMove:
     """A minimax design: the swing ``th = sum c_k b_k`` and the TCP acceleration realising it.
@@ -306,10 +328,8 @@ SPEED_MARGIN = 1e-3
 ACCEL_MARGIN = 1e-4
 #: Every how many grid points a limit row always enters the LP.
 _ROW_STRIDE = 32
-#: Least ``-th''''(0)`` and ``th''''(T)`` (in units of the bump's, 24 * 256 / T^4).
-END_MARGIN = 1e-4
 #: The limits' grid is this many times finer than the model's.
-_LIMIT_REFINE = 4
+_LIMIT_REFINE = 8
 
 
 class _Linearised(NamedTuple):
@@ -350,9 +370,9 @@ class _Design:
         self.dt = T / n
         # the limits on a grid _LIMIT_REFINE times finer than the model's (a sharp minimum of s'
         # can dip between the model's points); the model takes every _LIMIT_REFINE-th point
-        self.fine = _sample(K, T, np.linspace(0.0, 1.0, 2 * _LIMIT_REFINE * n + 1))
+        self.fine = _sample_uniform(K, T, 2 * _LIMIT_REFINE * n + 1)
         tq = 0.5 * T * (_GL_X + 1.0)
-        self.quad = _sample(K, T, tq / T)
+        self.quad = _sample_uniform_gl(K, T)
         wq = 0.5 * T * _GL_W
         self.terminal_w = np.stack([wq, wq * (T - tq)])  # rows: s'(T), s(T)
         l0 = pendulum.cable_length
@@ -368,14 +388,19 @@ class _Design:
         nf = _LIMIT_REFINE * n
         tin = np.arange(1, nf) / nf
         self.speed_floor = SPEED_MARGIN * (4 * tin * (1 - tin)) ** 3
-        half_margin = np.full(2 * nf + 1, 0.5 * ACCEL_MARGIN)
-        self.tolerance = np.concatenate(
-            [half_margin, half_margin, 0.5 * self.speed_floor, np.full(2, 0.5 * END_MARGIN)]
-        )
         # near the ends s' = th''''(0) t^3 (-l / 6 cos phi) and (T - t)^3 th''''(T) (l / 6 cos phi):
         # rows that keep both signs right (s'' = s''' = 0 there, so a grid cannot see it)
         d4 = np.array([[ps[0].deriv(4)(-1.0), ps[0].deriv(4)(1.0)] for ps in _bases(K)]) * 16.0
         self.end_rows = np.stack([d4[:, 0], -d4[:, 1]]) / (24.0 * 256.0)
+        # s' ~ (l |th''''| / (6 T cos phi)) tau^3 near the ends, th'''' in tau; ask twice the
+        # floor's 64 SPEED_MARGIN (p / T) tau^3, in the rows' units
+        cphi = math.cos(pendulum.elevation)
+        self.rows: NDArray[np.bool_] | None = None
+        self.end_margin = 2 * 64 * SPEED_MARGIN * self.vscale * 6 * T * cphi / (l0 * 6144.0)
+        half_margin = np.full(2 * nf + 1, 0.5 * ACCEL_MARGIN)
+        self.tolerance = np.concatenate(
+            [half_margin, half_margin, 0.5 * self.speed_floor, np.full(2, 0.5 * self.end_margin)]
+        )
 
     def terminal(self, c: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(s'(T), s(T) - p)`` scaled by ``(p / T, p)``, shape (2,), and its Jacobian (2, K)."""
@@ -408,9 +433,8 @@ class _Design:
         a = self.amax
         dtf = self.dt / _LIMIT_REFINE
         sd = _speed(uf, dtf) / self.vscale
-        gval = np.concatenate(
-            [(uf - a) / a, (-uf - a) / a, self.speed_floor - sd, self.end_rows @ c + END_MARGIN]
-        )
+        ends = self.end_rows @ c + self.end_margin
+        gval = np.concatenate([(uf - a) / a, (-uf - a) / a, self.speed_floor - sd, ends])
         dut = duf.T / a
         gjac = np.vstack([dut, -dut, -_speed(duf, dtf).T / self.vscale, self.end_rows])
         F, A = self.terminal(c)
@@ -449,11 +473,11 @@ class _Design:
 
         K = self.K
         g, G = lin.gval, lin.gjac
-        rows = np.zeros(g.size, dtype=bool)
+        rows = self.rows.copy() if self.rows is not None else np.zeros(g.size, dtype=bool)
         rows[::_ROW_STRIDE] = True
         inner = np.zeros(g.size, dtype=bool)
         inner[1:-1] = (g[1:-1] >= g[:-2]) & (g[1:-1] >= g[2:])
-        rows |= (inner & (g > -0.3)) | (g > 0)
+        rows |= inner & (g > -0.3)
         nr = lin.e0.size
         cost = np.zeros(K + 1)
         cost[K] = 1.0
@@ -475,8 +499,9 @@ class _Design:
                 return None
             s = np.asarray(res.x[:K], dtype=float)
             pred = g + G @ s
-            bad = (pred > 1e-9) & ~rows
+            bad = (pred > 0.5 * self.tolerance) & ~rows
             if not bad.any():
+                self.rows = rows  # the rows that mattered, kept for the next step
                 return s
             # add the worst predicted violation of each run of broken rows
             peak = np.zeros(g.size, dtype=bool)
