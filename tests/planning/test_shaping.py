@@ -17,12 +17,13 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
+from scipy.optimize import minimize_scalar
 
 from antiswing.models.payload import Pendulum
 from antiswing.planning.planner import LineProblem, plan, plan_line
 from antiswing.planning.profiles import Cycloidal, Quintic
 from antiswing.planning.scenario import load_scenario
-from antiswing.planning.shaping import ShapedProfile, Shaper, make_shaper
+from antiswing.planning.shaping import ShapedProfile, Shaper, make_shaper, residual_vibration
 
 FloatArray = NDArray[np.float64]
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
@@ -77,10 +78,12 @@ def test_shaper_validates_its_impulses() -> None:
         Shaper(np.array([1.0]), np.array([0.0, 1.0]))
 
 
-def _residual_integral(prof: ShapedProfile, w: float, zeta: float) -> complex:
+def _residual_integral(
+    prof: ShapedProfile, w: float, zeta: float, points: int = 200_001
+) -> complex:
     """R = int s''(t) exp((zeta w + i w_d) t) dt over the move, by composite Simpson."""
     wd = w * math.sqrt(1 - zeta**2)
-    t = np.linspace(0.0, prof.duration, 200_001)
+    t = np.linspace(0.0, prof.duration, points)
     f = prof.evaluate(t).sdd * np.exp((zeta * w + 1j * wd) * t)
     h = t[1] - t[0]
     return complex(h / 3 * (f[0] + f[-1] + 4 * f[1:-1:2].sum() + 2 * f[2:-1:2].sum()))
@@ -164,3 +167,102 @@ def test_zvd_residual_swing_over_cable_lengths() -> None:
     for length in (0.5, 2.0, 4.5):
         lp = plan_line(LineProblem(Pendulum(length), 3.0, 3.0), "zvd")
         assert math.degrees(lp.residual_swing) < 0.1
+
+
+# --- the extra-insensitive (EI) shaper ------------------------------------------------------
+
+
+@pytest.mark.parametrize("v", [0.05, 0.1])
+def test_ei_impulses_are_singhoses_closed_form(v: float) -> None:
+    """Undamped EI (Singhose, Seering & Singer 1994): A = ((1+V)/4, (1-V)/2, (1+V)/4) at
+    0, T/2, T."""
+    w = 2.5
+    sh = make_shaper("ei", w, v=v)
+    np.testing.assert_allclose(sh.amplitudes, [(1 + v) / 4, (1 - v) / 2, (1 + v) / 4], rtol=1e-15)
+    period = 2 * math.pi / w
+    np.testing.assert_allclose(sh.times, [0.0, period / 2, period], rtol=1e-15)
+
+
+def test_ei_residual_vibration_curve_undamped() -> None:
+    """V at the nominal frequency with zero slope there, zero at the two frequencies where
+    cos(pi w / w0) = -(1 - V) / (1 + V), below V between them."""
+    w0, v = 2.0, 0.05
+    sh = make_shaper("ei", w0, v=v)
+    assert residual_vibration(sh, [w0])[0] == pytest.approx(v, rel=1e-12)
+    h = 1e-5
+    slope = residual_vibration(sh, [w0 * (1 + h)]) - residual_vibration(sh, [w0 * (1 - h)])
+    assert abs(float(slope[0])) / (2 * h) < 1e-6
+    r = math.acos(-(1 - v) / (1 + v)) / math.pi
+    for ratio in (r, 2 - r):
+        assert residual_vibration(sh, [w0 * ratio])[0] < 1e-12
+    inside = np.linspace(r, 2 - r, 201) * w0
+    assert np.all(residual_vibration(sh, inside) <= v + 1e-12)
+    # EI is below 5 % over a wider band than ZVD
+    zvd = make_shaper("zvd", w0)
+    wide = np.linspace(0.5, 1.5, 2001) * w0
+    band_ei = wide[residual_vibration(sh, wide) <= v]
+    band_zvd = wide[residual_vibration(zvd, wide) <= v]
+    assert band_ei.max() - band_ei.min() > 1.3 * (band_zvd.max() - band_zvd.min())
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05, 0.15])
+def test_ei_residual_vibration_against_quadrature_of_the_shaped_move(zeta: float) -> None:
+    """The vibration left by the shaped quintic relative to the unshaped one, by quadrature of
+    the profiles (independent of :func:`residual_vibration`): V at the nominal frequency, zero
+    slope there, zero at two frequencies either side."""
+    w0, v = math.sqrt(9.81), 0.05
+    sh = make_shaper("ei", w0, zeta, v=v)
+    ref = Quintic(3.0, 3.0)
+    shaped = ShapedProfile(ref, sh)
+    plain = ShapedProfile(ref, Shaper(np.array([1.0]), np.array([0.0])))
+
+    def ratio(w: float) -> float:
+        # both integrals run from t = 0; the shaped one ends t_n later, so scale it back
+        return (
+            abs(_residual_integral(shaped, w, zeta, 20_001))
+            / abs(_residual_integral(plain, w, zeta, 20_001))
+            * math.exp(-zeta * w * sh.times[-1])
+        )
+
+    assert ratio(w0) == pytest.approx(v, rel=1e-6)
+    h = 1e-4
+    assert abs(ratio(w0 * (1 + h)) - ratio(w0 * (1 - h))) / (2 * h) < 1e-4
+    lo = minimize_scalar(ratio, bounds=(0.6 * w0, 0.98 * w0), method="bounded").x
+    hi = minimize_scalar(ratio, bounds=(1.02 * w0, 1.5 * w0), method="bounded").x
+    assert ratio(lo) < 2e-3
+    assert ratio(hi) < 2e-3
+    assert lo < 0.9 * w0
+    assert hi > 1.1 * w0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [({"v": 0.0}, "residual vibration"), ({"v": 0.6}, "residual vibration")],
+)
+def test_ei_rejects_bad_v(kwargs: dict[str, float], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        make_shaper("ei", 1.0, **kwargs)
+
+
+def test_ei_rejects_heavy_damping() -> None:
+    with pytest.raises(ValueError, match="damping ratio up to"):
+        make_shaper("ei", 1.0, 0.25)
+
+
+def test_ei_on_the_papers_case_leaves_v_of_the_quintics_swing() -> None:
+    """At the nominal cable the EI move leaves V = 5 % of the plain quintic's residual swing (to
+    the nonlinearity of the model), and lasts as long as ZVD."""
+    sc = load_scenario(PAPER)
+    ei = plan(sc, "ei").metrics
+    quintic = plan(sc, "quintic").metrics
+    assert ei.residual_swing_deg == pytest.approx(0.05 * quintic.residual_swing_deg, rel=0.05)
+    assert ei.motion_end_s == pytest.approx(plan(sc, "zvd").metrics.motion_end_s, abs=1e-9)
+    assert ei.rest_position_error_m < 1e-6
+
+
+def test_ei_v_from_the_scenario() -> None:
+    sc = load_scenario(PAPER, ["planner.ei.v=0.1"])
+    assert sc.ei_v == 0.1
+    lp = plan_line(sc.line_problem(), "ei")
+    lp5 = plan_line(load_scenario(PAPER).line_problem(), "ei")
+    assert lp.residual_swing > 1.5 * lp5.residual_swing

@@ -162,6 +162,8 @@ def _ei_shaper(omega: float, damping_ratio: float, v: float) -> Shaper:
     sol, ier, msg = x0, 1, ""
     for zk in np.linspace(0.0, damping_ratio, 1 + math.ceil(damping_ratio / 0.02))[1:]:
         sol, _, ier, msg = fsolve(conditions, sol, args=(float(zk),), full_output=True, xtol=1e-13)
+        if ier != 1 and np.abs(conditions(sol, float(zk))).max() < 1e-10:
+            ier = 1  # converged, only not to xtol
         if ier != 1:
             break
     a = np.array([sol[0], sol[1], 1 - sol[0] - sol[1]])

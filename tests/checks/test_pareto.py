@@ -1,0 +1,107 @@
+"""Tests of antiswing.checks.pareto and ``antiswing pareto``: move time against worst residual
+swing over the band, the shapers against the robust family."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from antiswing.checks.pareto import CSV_COLUMNS, ParetoResult, pareto
+from antiswing.checks.robustness import replay_residual_swing
+from antiswing.cli import main as cli_main
+from antiswing.errors import AntiswingError
+from antiswing.planning.planner import plan_line
+from antiswing.planning.scenario import load_scenario
+
+PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
+
+
+@pytest.fixture(scope="module")
+def result() -> ParetoResult:
+    return pareto(load_scenario(PAPER), family_points=3)
+
+
+def test_every_shaper_is_dominated_by_a_robust_point(result: ParetoResult) -> None:
+    shapers = [p for p in result.points if p.method in ("zv", "zvd", "ei")]
+    assert [p.method for p in shapers] == ["zv", "zvd", "ei"]
+    for p in shapers:
+        best = result.best_robust_within(p.motion_end_s)
+        assert best is not None
+        assert best.motion_end_s <= p.motion_end_s
+        assert best.worst_residual_deg <= p.worst_residual_deg
+
+
+def test_points_are_the_robustness_replay(result: ParetoResult) -> None:
+    """The worst residual is the robustness study's replay over the band, here recomputed."""
+    sc = load_scenario(PAPER)
+    zv = next(p for p in result.points if p.method == "zv")
+    lp = plan_line(sc.line_problem(), "zv")
+    lengths = np.linspace(0.9, 1.1, 21)
+    res = [math.degrees(replay_residual_swing(lp, float(L))) for L in lengths]
+    assert zv.worst_residual_deg == pytest.approx(max(res), rel=1e-12)
+    assert zv.residual_short_deg == pytest.approx(res[0], rel=1e-12)
+    assert zv.residual_long_deg == pytest.approx(res[-1], rel=1e-12)
+    assert zv.motion_end_s == pytest.approx(lp.motion_end_s)
+
+
+def test_family_spans_shortest_to_longest_shaper(result: ParetoResult) -> None:
+    fam = result.family()
+    times = [p.motion_end_s for p in fam]
+    assert times == sorted(times)
+    assert times[0] == pytest.approx(result.shortest_robust_s)
+    longest = max(p.motion_end_s for p in result.points if p.method in ("zv", "zvd", "ei"))
+    assert times[-1] == pytest.approx(longest)
+    for p in fam:  # at nominal the robust plans meet the objective's swing
+        assert p.residual_nominal_deg < 0.01
+
+
+def test_csv_markdown_and_plot(result: ParetoResult) -> None:
+    rows = list(csv.reader(io.StringIO(result.to_csv())))
+    assert tuple(rows[0]) == CSV_COLUMNS
+    assert len(rows) == 1 + len(result.points)
+    assert {r[0] for r in rows[1:]} == {"zv", "zvd", "ei", "exact", "quintic", "robust"}
+    md = result.to_markdown().splitlines()
+    assert md[0].startswith("| method | T_f s | total time s | worst over +-10 % deg")
+    assert len(md) == 2 + len(result.points)
+    fig = result.plot()
+    ax = fig.axes[0]
+    assert ax.get_yscale() == "log"
+    assert "robust (minimax)" in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+@pytest.mark.parametrize("tol", [-0.1, 0.6, math.nan])
+def test_bad_tolerance(tol: float) -> None:
+    with pytest.raises(AntiswingError, match="tolerance must be in"):
+        pareto(load_scenario(PAPER), tolerance=tol)
+
+
+def test_unknown_method() -> None:
+    with pytest.raises(AntiswingError, match="pareto compares"):
+        pareto(load_scenario(PAPER), methods=["paper"])
+
+
+def test_cli_writes_csv_and_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "p"
+    code = cli_main(["pareto", PAPER, "--methods", "zv", "--tolerance", "0.05", "--out", str(out)])
+    assert code == 0
+    assert sorted(f.name for f in out.iterdir()) == ["pareto.csv", "pareto.png"]
+    text = (out / "pareto.csv").read_text()
+    assert text.splitlines()[0] == ",".join(CSV_COLUMNS)
+    assert "wrote pareto.csv, pareto.png" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("tol", ["-0.1", "0.51"])
+def test_cli_bad_tolerance_exit_2_nothing_written(
+    tol: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "p"
+    assert cli_main(["pareto", PAPER, "--tolerance", tol, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "--tolerance must be in [0, 0.5]" in err
+    assert not out.exists()

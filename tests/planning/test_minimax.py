@@ -1,0 +1,251 @@
+"""Tests of antiswing.planning.minimax: the robust method's minimax design over a cable band.
+
+The judge is an independent replay: scipy's ``solve_ivp`` (DOP853) integrates the nonlinear
+pendulum of the true cable length driven by the plan's ``s''`` (linear interpolation of its half
+step samples), and the residual swing amplitude after the motion is read from the free
+pendulum's energy. Neither the planner's RK4 nor its own residual figures are used.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
+
+from antiswing.cli import main
+from antiswing.errors import InfeasibleDurationError
+from antiswing.models.payload import Pendulum
+from antiswing.planning.flatness import solve_flat_move
+from antiswing.planning.minimax import (
+    RobustParams,
+    _band_end_states,
+    _sample,
+    _sdd_and_gradient,
+    solve_minimax_move,
+)
+from antiswing.planning.planner import LinePlan, LineProblem, plan_line
+from antiswing.planning.scenario import load_scenario
+
+FloatArray = NDArray[np.float64]
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+PAPER = str(EXAMPLES / "paper.toml")
+OFFSHORE = str(EXAMPLES / "offshore.toml")
+SHAPERS = ("zv", "zvd", "ei")
+#: Cable lengths of the +-10 % band the independent judge replays on.
+BAND = np.linspace(0.9, 1.1, 11)
+
+
+def _ivp_final_states(lp: LinePlan, lengths: FloatArray) -> FloatArray:
+    """``(s, s', th, th')`` at the end of the plan's motion for pendulums of each of ``lengths``
+    (m) driven open loop by the plan's ``s''`` (a cubic spline through its half-step samples),
+    all in one scipy DOP853 integration; shape (J, 4)."""
+    pend = lp.problem.pendulum
+    g, phi = pend.g, pend.elevation
+    L = np.asarray(lengths, dtype=float)
+    c = 2 * pend.damping_ratio * np.sqrt(g / L)
+    t_half = np.arange(lp.sdd_half.size) * (lp.dt / 2)
+    accel = CubicSpline(t_half, lp.sdd_half)
+
+    def rhs(t: float, x: FloatArray) -> FloatArray:
+        a = float(accel(t))
+        th, thd = x[2::4], x[3::4]
+        out = np.empty_like(x)
+        out[0::4] = x[1::4]
+        out[1::4] = a
+        out[2::4] = thd
+        out[3::4] = -c * thd - (a * np.cos(th - phi) + g * np.sin(th)) / L
+        return out
+
+    sol = solve_ivp(
+        rhs,
+        (0.0, float(t_half[-1])),
+        np.zeros(4 * L.size),
+        method="DOP853",
+        rtol=1e-9,
+        atol=1e-12,
+    )
+    assert sol.success
+    return np.asarray(sol.y[:, -1]).reshape(L.size, 4)
+
+
+def _amplitude(cable_length: float, g: float, th: float, thd: float) -> float:
+    """Amplitude (rad) of the free pendulum from its energy."""
+    e = cable_length * thd**2 / (2 * g) + 1 - math.cos(th)
+    return math.acos(max(-1.0, 1 - e))
+
+
+def _worst_deg(lp: LinePlan) -> float:
+    """The independent judge: the largest residual swing (deg) over the +-10 % band."""
+    l0, g = lp.problem.pendulum.cable_length, lp.problem.pendulum.g
+    lengths = BAND * l0
+    x = _ivp_final_states(lp, lengths)
+    return math.degrees(
+        max(_amplitude(L, g, xi[2], xi[3]) for L, xi in zip(lengths, x, strict=True))
+    )
+
+
+def _check_robust_beats_shapers(problem: LineProblem) -> None:
+    for kind in SHAPERS:
+        shaped = plan_line(problem, kind)  # type: ignore[arg-type]
+        total = shaped.motion_end_s
+        robust = plan_line(replace(problem, duration=total), "robust")
+        assert robust.motion_end_s <= total + 1e-12
+        w_shaped, w_robust = _worst_deg(shaped), _worst_deg(robust)
+        assert w_robust <= w_shaped, (kind, total, w_robust, w_shaped)
+        _check_objective_and_limits(robust)
+
+
+def _check_objective_and_limits(lp: LinePlan) -> None:
+    """At nominal: position < 1 mm, speed < 1 mm/s at T_f, residual < 0.01 deg; the limits."""
+    pb = lp.problem
+    x = _ivp_final_states(lp, np.array([pb.pendulum.cable_length]))[0]
+    assert abs(x[0] - pb.distance) < 1e-3
+    assert abs(x[1]) < 1e-3
+    assert math.degrees(_amplitude(pb.pendulum.cable_length, pb.pendulum.g, x[2], x[3])) < 0.01
+    assert float(np.abs(lp.sdd_half).max()) <= pb.accel_limit
+    assert float(lp.sd.min()) >= -1e-9
+
+
+@pytest.mark.parametrize("path", [PAPER, OFFSHORE], ids=["paper", "offshore"])
+def test_robust_beats_every_shaper_at_its_total_time(path: str) -> None:
+    """For each of ZV, ZVD and EI, the robust plan of the shaper's total move time leaves at most
+    the shaper's worst residual swing over +-10 % cable error (independent replay)."""
+    _check_robust_beats_shapers(load_scenario(path).line_problem())
+
+
+@settings(
+    max_examples=4,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    cable=st.floats(0.5, 10.0),
+    distance=st.floats(0.5, 10.0),
+    periods=st.floats(0.6, 2.0),
+)
+def test_robust_beats_every_shaper_on_random_cases(
+    cable: float, distance: float, periods: float
+) -> None:
+    """Random cables 0.5-10 m and moves the limits allow (the quintic within g / 2)."""
+    pend = Pendulum(cable)
+    duration = periods * pend.period
+    duration = max(duration, math.sqrt(5.78 * distance / (0.5 * pend.g)))
+    _check_robust_beats_shapers(LineProblem(pend, distance, duration))
+
+
+def test_the_first_order_design_loses_to_zvd_where_the_minimax_wins() -> None:
+    """The issue's case (1.7 m cable, 2.5 m in 3 s): with tolerance 0 (today's first-order
+    design) the claim fails at ZVD's total time; the minimax meets it."""
+    problem = LineProblem(Pendulum(1.7), 2.5, 3.0)
+    zvd = plan_line(problem, "zvd")
+    at = replace(problem, duration=zvd.motion_end_s)
+    first = plan_line(replace(at, robust=RobustParams(tolerance=0.0)), "robust")
+    mini = plan_line(at, "robust")
+    w_zvd, w_first, w_mini = _worst_deg(zvd), _worst_deg(first), _worst_deg(mini)
+    assert w_first > w_zvd
+    assert w_mini < w_zvd
+
+
+def test_tolerance_zero_is_todays_first_order_design() -> None:
+    problem = LineProblem(Pendulum(1.0), 3.0, 3.2, robust=RobustParams(tolerance=0.0))
+    lp = plan_line(problem, "robust")
+    move = solve_flat_move(problem.pendulum, 3.0, 3.2, robust=True)
+    t = np.arange(lp.sdd_half.size) * (lp.dt / 2)
+    np.testing.assert_array_equal(lp.sdd_half, move.acceleration(t))
+
+
+def test_minimax_lowers_the_worst_residual_of_the_first_order_design() -> None:
+    pend = Pendulum(1.0)
+    first = plan_line(LineProblem(pend, 3.0, 3.5, robust=RobustParams(tolerance=0.0)), "robust")
+    mini = plan_line(LineProblem(pend, 3.0, 3.5), "robust")
+    assert _worst_deg(mini) < 0.75 * _worst_deg(first)
+
+
+def test_the_design_residuals_agree_with_the_independent_replay() -> None:
+    pend = Pendulum(2.0, damping_ratio=0.02, elevation=math.radians(10.0))
+    move = solve_minimax_move(pend, 4.0, 6.0, 9.81)
+    assert move.success
+    assert move.residual < 1e-9
+    lp = plan_line(LineProblem(pend, 4.0, 6.0), "robust")
+    states = _ivp_final_states(lp, move.cable_lengths)
+    for L, amp, x in zip(move.cable_lengths, move.residual_swing, states, strict=True):
+        # the design model's RK4 takes 200 steps; damping lowers the free swing's energy
+        # amplitude only after the move, so at T both are the same amplitude
+        w = math.sqrt(pend.g / L)
+        assert math.hypot(x[2], x[3] / w) == pytest.approx(amp, rel=2e-2, abs=1e-7)
+
+
+def test_variational_gradient_matches_central_differences() -> None:
+    pend = Pendulum(1.3, damping_ratio=0.05, elevation=math.radians(-15.0))
+    K, n, T = 6, 300, 4.0
+    half = _sample(K, T, np.linspace(0.0, 1.0, 2 * n + 1))
+    rng = np.random.default_rng(1)
+    c = 0.2 * rng.standard_normal(K)
+    lengths = np.array([1.1, 1.5])
+    z, g, phi = pend.damping_ratio, pend.g, pend.elevation
+
+    def end(c: FloatArray) -> FloatArray:
+        u, du = _sdd_and_gradient(pend, c, half)
+        return np.asarray(_band_end_states(u, du, lengths, z, g, phi, T / n)[0])
+
+    u, du = _sdd_and_gradient(pend, c, half)
+    _, jac = _band_end_states(u, du, lengths, z, g, phi, T / n)
+    h = 1e-6
+    for k in range(K):
+        e = np.zeros(K)
+        e[k] = h
+        fd = (end(c + e) - end(c - e)) / (2 * h)
+        np.testing.assert_allclose(jac[:, :, k], fd, rtol=1e-5, atol=1e-9)
+    # and the sdd gradient against central differences too
+    for k in range(K):
+        e = np.zeros(K)
+        e[k] = h
+        fd = _sdd_and_gradient(pend, c + e, half)[0] - _sdd_and_gradient(pend, c - e, half)[0]
+        np.testing.assert_allclose(du[k], fd / (2 * h), rtol=1e-6, atol=1e-8)
+
+
+@pytest.mark.parametrize("tol", [-0.01, 0.51, math.nan])
+def test_bad_tolerance_is_refused(tol: float) -> None:
+    with pytest.raises(ValueError, match="tolerance must be in"):
+        RobustParams(tolerance=tol)
+
+
+def test_too_short_duration_says_the_shortest() -> None:
+    problem = LineProblem(Pendulum(1.0), 3.0, 1.0)
+    with pytest.raises(InfeasibleDurationError, match="shortest feasible duration is") as e:
+        plan_line(problem, "robust")
+    shortest = e.value.shortest_feasible_s
+    assert 1.0 < shortest < 3.0
+    plan_line(replace(problem, duration=shortest), "robust")  # and that one plans
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan", PAPER, "--method", "robust", "--set", "planner.robust.tolerance=0.6"],
+        ["plan", PAPER, "--method", "robust", "--set", "planner.robust.tolerance=-0.1"],
+        ["plan", PAPER, "--method", "robust", "--set", "move.duration=1.0"],
+    ],
+    ids=["tolerance-high", "tolerance-negative", "too-short"],
+)
+def test_cli_bad_robust_input_one_line_exit_2_nothing_written(
+    argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    assert main([*argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()
+    if "move.duration=1.0" in argv:
+        assert "shortest feasible duration is" in err
+    else:
+        assert "planner.robust.tolerance" in err
