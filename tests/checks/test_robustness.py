@@ -26,16 +26,32 @@ def result() -> RobustnessResult:
 
 def test_grid_is_minus_to_plus_twenty_percent_for_every_method(result: RobustnessResult) -> None:
     np.testing.assert_allclose(result.errors_pct, np.linspace(-20.0, 20.0, 9))
-    # robust cannot plan the paper's 3 s (it needs 3.061 s): left out, with the reason
-    assert list(result.residual_swing_deg) == [m for m in METHODS if m != "robust"]
-    assert list(result.failed) == ["robust"]
-    assert "shortest feasible duration is 3.06" in result.failed["robust"]
+    # the minimax robust design plans the paper's 3 s (wherever exact does)
+    assert list(result.residual_swing_deg) == list(METHODS)
+    assert result.failed == {}
     for m in result.residual_swing_deg:
         vals = result.residual_swing_deg[m]
         assert vals.shape == (9,)
         assert np.all(np.isfinite(vals))
         assert np.all(vals >= 0)
     assert result.nominal_cable_length_m == 1.0
+    # within its +-10 % band it leaves less than exact, at the same 3 s
+    band = slice(2, 7)
+    assert (
+        result.residual_swing_deg["robust"][band].max()
+        < result.residual_swing_deg["exact"][band].max()
+    )
+
+
+def test_first_order_robust_cannot_plan_the_papers_3_s() -> None:
+    """With planner.robust.tolerance = 0 (the first-order design) robust needs 3.061 s: it is
+    left out, with the reason."""
+    res = robustness(
+        load_scenario(PAPER, ["planner.robust.tolerance=0"]), methods=["exact", "robust"]
+    )
+    assert list(res.residual_swing_deg) == ["exact"]
+    assert list(res.failed) == ["robust"]
+    assert "shortest feasible duration is 3.06" in res.failed["robust"]
 
 
 @pytest.mark.parametrize("method", ["quintic", "zv", "zvd", "exact"])

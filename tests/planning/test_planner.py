@@ -304,10 +304,10 @@ def test_quintic_leaves_a_large_residual_swing() -> None:
 @pytest.mark.parametrize("method", METHODS)
 def test_every_method_plans_the_papers_case(method: str) -> None:
     sc = load_scenario(PAPER)
-    if method == "robust":  # it needs a little more than the paper's 3 s
-        with pytest.raises(InfeasibleDurationError) as info:
-            plan(sc, "robust")
-        sc = replace(sc, duration=info.value.shortest_feasible_s)
+    if method == "robust":  # the first-order design needs a little more than the paper's 3 s
+        first_order = load_scenario(PAPER, ["planner.robust.tolerance=0"])
+        with pytest.raises(InfeasibleDurationError):
+            plan(first_order, "robust")
     p = plan(sc, method)  # type: ignore[arg-type]
     assert p.method == method
     assert p.metrics.method == method

@@ -23,6 +23,7 @@ from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import ik, ik_all, ik_path, tcp_position
 from antiswing.models.payload import Pendulum
 from antiswing.outputs.export import atomic_write
+from antiswing.planning.minimax import RobustParams
 from antiswing.planning.planner import (
     METHODS,
     LineProblem,
@@ -235,9 +236,8 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
         )
     lines += [f"| {m} | not planned: {why} |" + " |" * 9 for m, why in failed.items()]
     rob = robustness(sc)
-    t_robust = (
-        math.ceil(shortest_feasible_duration(sc.line_problem(), method="robust") * 10 + 1e-9) / 10
-    )
+    first_order = replace(sc, robust=RobustParams(tolerance=0.0)).line_problem()
+    t_robust = math.ceil(shortest_feasible_duration(first_order, method="robust") * 10 + 1e-9) / 10
     rob_long = robustness(replace(sc, duration=max(t_robust, sc.duration)))
     lines += [
         "",
@@ -252,8 +252,9 @@ def build_reproduction(scenario_path: str = "examples/paper.toml") -> str:
         rob.table(),
         "```",
         "",
-        f"At T_f = {max(t_robust, sc.duration):g} s, the "
-        "shortest duration (to 0.1 s) at which `robust` is feasible here:",
+        f"At T_f = {max(t_robust, sc.duration):g} s, the shortest duration (to 0.1 s) at which "
+        "the first-order `robust` design (`planner.robust.tolerance = 0`) is feasible here "
+        "(`robust` below is the default minimax design over +-10 %):",
         "",
         "```",
         rob_long.table(),

@@ -1,0 +1,127 @@
+"""Benchmark: a ``robust`` plan (minimax over +-10 % cable length) against a plain reference.
+
+Times ``antiswing.planning.planner.plan(scenario, "robust")`` (the minimax design, its line
+plan, the joint references and the metrics), median over R repeats after one warm-up call, at
+the scenario's duration and at the ZV shaper's total time. Goal: under 50 ms warm.
+
+In the same process it times a plain version of the same design: the same sequential linear
+programs, but the band's pendulums integrated by ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-9)
+and their gradients by forward finite differences (one more integration per coefficient)
+instead of the numba RK4 with its variational equations. It prints both medians, the ratio
+plain / ours and the worst residual swing each finds.
+
+Run:  PYTHONPATH=src python benchmarks/bench_robust.py [--scenario FILE] [--repeats R]
+
+Timings are wall-clock medians and vary with the machine and its load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+from unittest import mock
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+import antiswing.planning.minimax as minimax
+from antiswing.planning.planner import plan, plan_line
+from antiswing.planning.scenario import load_scenario
+
+Arr = NDArray[np.float64]
+GOAL_MS = 50.0
+DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
+
+
+def plain_band_end_states(
+    u: Arr, du: Arr, lengths: Arr, zeta: float, g: float, phi: float, dt: float
+) -> tuple[Arr, Arr]:
+    """``minimax._band_end_states`` with solve_ivp and forward finite differences."""
+    t_half = np.arange(u.size) * (dt / 2)
+    T = float(t_half[-1])
+
+    def final(acc: Arr, L: float) -> Arr:
+        cw = 2 * zeta * math.sqrt(g / L)
+
+        def rhs(t: float, x: Arr) -> list[float]:
+            a = float(np.interp(t, t_half, acc))
+            return [x[1], -cw * x[1] - (a * math.cos(x[0] - phi) + g * math.sin(x[0])) / L]
+
+        sol = solve_ivp(rhs, (0.0, T), [0.0, 0.0], rtol=1e-9, atol=1e-12, max_step=dt)
+        return np.asarray(sol.y[:, -1])
+
+    end = np.empty((lengths.size, 2))
+    jac = np.empty((lengths.size, 2, du.shape[0]))
+    h = 1e-6
+    for j, L in enumerate(lengths):
+        end[j] = final(u, float(L))
+        for k in range(du.shape[0]):
+            jac[j, :, k] = (final(u + h * du[k], float(L)) - end[j]) / h
+    return end, jac
+
+
+def median_ms(fn: Callable[[], object], repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
+    ap.add_argument("--repeats", type=int, default=21)
+    ap.add_argument("--plain-repeats", type=int, default=1)
+    args = ap.parse_args()
+    sc = load_scenario(args.scenario)
+    t_zv = plan_line(sc.line_problem(), "zv").motion_end_s
+    ok = True
+    for label, duration in (("scenario's T_f", sc.duration), ("ZV's total time", t_zv)):
+        s = replace(sc, duration=duration)
+        p = plan(s, "robust")  # warm-up (numba loads its cache)
+        ours = median_ms(lambda s=s: plan(s, "robust"), args.repeats)
+        line = median_ms(
+            lambda s=s: plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz), args.repeats
+        )
+        with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
+            plain = median_ms(
+                lambda s=s: plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz),
+                args.plain_repeats,
+            )
+            lp_plain = plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz)
+        move = minimax.solve_minimax_move(
+            s.pendulum, s.distance, duration, s.line_problem().accel_limit, s.robust
+        )
+        with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
+            move_plain = minimax.solve_minimax_move(
+                s.pendulum, s.distance, duration, s.line_problem().accel_limit, s.robust
+            )
+        fast = ours < GOAL_MS
+        ok &= fast
+        print(
+            f"{sc.name}, robust at {label} {duration:.3f} s (+-{100 * s.robust.tolerance:g} %): "
+            f"plan() median {ours:7.2f} ms over {args.repeats} "
+            f"(goal < {GOAL_MS:g} ms: {'ok' if fast else 'MISSED'}); line plan alone "
+            f"{line:7.2f} ms; worst residual (design model) "
+            f"{math.degrees(move.worst_residual_swing):.4g} deg, objective: {p.message}"
+        )
+        print(
+            f"  plain (solve_ivp + finite differences) line plan: median {plain:9.1f} ms over "
+            f"{args.plain_repeats}, worst residual {math.degrees(move_plain.worst_residual_swing):.4g}"
+            f" deg, residual at nominal {math.degrees(lp_plain.residual_swing):.2g} deg; "
+            f"ratio plain / ours {plain / line:.0f}x"
+        )
+    print(f"goal: {'met' if ok else 'NOT met'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
