@@ -465,8 +465,8 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
         assert min(info["points"]) > 0, f"{div_id} has an empty trace: {info['points']}"
         assert max(info["points"]) <= MAX_POINTS, div_id
         assert info["height"] > 200, div_id
-    n = len(_planned_methods(load_scenario(PAPER)))  # robust needs more than the paper's 3 s
-    assert n == len(METHODS) - 1
+    n = len(_planned_methods(load_scenario(PAPER)))  # every method plans the paper's 3 s
+    assert n == len(METHODS)
     assert plots["plot-motion"]["traces"] == 3 * n
     assert plots["plot-swing"]["traces"] == n
     assert min(plots["plot-swing"]["points"]) > 100
