@@ -7,8 +7,9 @@ the scenario's duration and at the ZV shaper's total time. Goal: under 50 ms war
 In the same process it times a plain version of the same design: the same sequential linear
 programs, but the band's pendulums integrated by ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-9)
 and their gradients by forward finite differences (one more integration per coefficient)
-instead of the numba RK4 with its variational equations. It prints both medians, the ratio
-plain / ours and the worst residual swing each finds.
+instead of the numba RK4 with its variational equations, run once (it takes minutes). It
+prints the medians, the ratio plain / ours (the design alone) and the worst residual swing each
+finds.
 
 Run:  PYTHONPATH=src python benchmarks/bench_robust.py [--scenario FILE] [--repeats R]
 
@@ -31,7 +32,7 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 import antiswing.planning.minimax as minimax
-from antiswing.planning.planner import plan, plan_line
+from antiswing.planning.planner import LineProblem, plan, plan_line
 from antiswing.planning.scenario import load_scenario
 
 Arr = NDArray[np.float64]
@@ -53,7 +54,7 @@ def plain_band_end_states(
             a = float(np.interp(t, t_half, acc))
             return [x[1], -cw * x[1] - (a * math.cos(x[0] - phi) + g * math.sin(x[0])) / L]
 
-        sol = solve_ivp(rhs, (0.0, T), [0.0, 0.0], rtol=1e-9, atol=1e-12, max_step=dt)
+        sol = solve_ivp(rhs, (0.0, T), [0.0, 0.0], rtol=1e-9, atol=1e-12)
         return np.asarray(sol.y[:, -1])
 
     end = np.empty((lengths.size, 2))
@@ -79,7 +80,6 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
     ap.add_argument("--repeats", type=int, default=21)
-    ap.add_argument("--plain-repeats", type=int, default=1)
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
     t_zv = plan_line(sc.line_problem(), "zv").motion_end_s
@@ -91,19 +91,19 @@ def main() -> int:
         line = median_ms(
             lambda s=s: plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz), args.repeats
         )
-        with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
-            plain = median_ms(
-                lambda s=s: plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz),
-                args.plain_repeats,
+        pb = s.line_problem()
+
+        def design(pb: LineProblem = pb) -> minimax.MinimaxMove:
+            return minimax.solve_minimax_move(
+                pb.pendulum, pb.distance, pb.duration, pb.accel_limit, pb.robust
             )
-            lp_plain = plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz)
-        move = minimax.solve_minimax_move(
-            s.pendulum, s.distance, duration, s.line_problem().accel_limit, s.robust
-        )
+
+        move = design()
+        ours_design = median_ms(design, args.repeats)
         with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
-            move_plain = minimax.solve_minimax_move(
-                s.pendulum, s.distance, duration, s.line_problem().accel_limit, s.robust
-            )
+            t0 = time.perf_counter()
+            move_plain = design()
+            plain = 1e3 * (time.perf_counter() - t0)
         fast = ours < GOAL_MS
         ok &= fast
         print(
@@ -114,10 +114,10 @@ def main() -> int:
             f"{math.degrees(move.worst_residual_swing):.4g} deg, objective: {p.message}"
         )
         print(
-            f"  plain (solve_ivp + finite differences) line plan: median {plain:9.1f} ms over "
-            f"{args.plain_repeats}, worst residual {math.degrees(move_plain.worst_residual_swing):.4g}"
-            f" deg, residual at nominal {math.degrees(lp_plain.residual_swing):.2g} deg; "
-            f"ratio plain / ours {plain / line:.0f}x"
+            f"  the minimax design alone: ours {ours_design:7.2f} ms; plain (solve_ivp + finite "
+            f"differences) {plain:9.1f} ms (one run), worst residual "
+            f"{math.degrees(move_plain.worst_residual_swing):.4g} deg; ratio plain / ours "
+            f"{plain / ours_design:.0f}x"
         )
     print(f"goal: {'met' if ok else 'NOT met'}")
     return 0

@@ -28,6 +28,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from antiswing.errors import AntiswingError
 from antiswing.planning.profiles import Cycloidal, ProfileSamples, Quintic
 
 __all__ = [
@@ -123,9 +124,9 @@ def residual_vibration(shaper: Shaper, omega: ArrayLike, damping_ratio: float = 
 def _ei_shaper(omega: float, damping_ratio: float, v: float) -> Shaper:
     """The EI shaper (see the module docstring); closed form undamped, fsolve with damping."""
     if not (math.isfinite(v) and 0 < v <= 0.5):
-        raise ValueError(f"EI residual vibration v must be in (0, 0.5], got {v}")
+        raise AntiswingError(f"EI residual vibration v must be in (0, 0.5], got {v}")
     if damping_ratio > EI_MAX_DAMPING:
-        raise ValueError(
+        raise AntiswingError(
             f"the EI shaper takes a damping ratio up to {EI_MAX_DAMPING:g}, got {damping_ratio}"
         )
     period = 2 * math.pi / (omega * math.sqrt(1 - damping_ratio**2))
@@ -168,7 +169,7 @@ def _ei_shaper(omega: float, damping_ratio: float, v: float) -> Shaper:
             break
     a = np.array([sol[0], sol[1], 1 - sol[0] - sol[1]])
     if ier != 1 or np.any(a <= 0) or not 0 < sol[2] < sol[3]:
-        raise ValueError(f"no EI shaper for damping ratio {damping_ratio} and v = {v}: {msg}")
+        raise AntiswingError(f"no EI shaper for damping ratio {damping_ratio} and v = {v}: {msg}")
     a = a / a.sum()
     return Shaper(a, np.array([0.0, sol[2], sol[3]]) / omega)
 
