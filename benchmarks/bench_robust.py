@@ -100,10 +100,6 @@ def main() -> int:
 
         move = design()
         ours_design = median_ms(design, args.repeats)
-        with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
-            t0 = time.perf_counter()
-            move_plain = design()
-            plain = 1e3 * (time.perf_counter() - t0)
         fast = ours < GOAL_MS
         ok &= fast
         print(
@@ -113,6 +109,10 @@ def main() -> int:
             f"{line:7.2f} ms; worst residual (design model) "
             f"{math.degrees(move.worst_residual_swing):.4g} deg, objective: {p.message}"
         )
+        with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
+            t0 = time.perf_counter()
+            move_plain = design()
+            plain = 1e3 * (time.perf_counter() - t0)
         print(
             f"  the minimax design alone: ours {ours_design:7.2f} ms; plain (solve_ivp + finite "
             f"differences) {plain:9.1f} ms (one run), worst residual "

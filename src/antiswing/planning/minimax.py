@@ -493,7 +493,14 @@ class _Design:
             A_ub[nr:, :K] = G[idx]
             b_ub = np.concatenate([-lin.e0, -g[idx]])
             res = linprog(
-                cost, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-lin.F, bounds=bounds, method="highs"
+                cost,
+                A_ub=A_ub,
+                b_ub=b_ub,
+                A_eq=A_eq,
+                b_eq=-lin.F,
+                bounds=bounds,
+                method="highs",
+                options={"presolve": False},
             )
             if res.status != 0 or res.x is None:
                 return None
