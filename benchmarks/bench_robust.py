@@ -2,7 +2,7 @@
 
 Times ``antiswing.planning.planner.plan(scenario, "robust")`` (the minimax design, its line
 plan, the joint references and the metrics), median over R repeats after one warm-up call, at
-the scenario's duration and at the ZV shaper's total time. Goal: under 50 ms warm.
+the scenario's duration and at the ZV and ZVD shapers' total times. Goal: under 50 ms warm.
 
 In the same process it times a plain version of the same design: the same sequential linear
 programs, but the band's pendulums integrated by ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-9)
@@ -12,6 +12,7 @@ prints the medians, the ratio plain / ours (the design alone) and the worst resi
 finds.
 
 Run:  PYTHONPATH=src python benchmarks/bench_robust.py [--scenario FILE] [--repeats R]
+      [--skip-plain]
 
 Timings are wall-clock medians and vary with the machine and its load.
 """
@@ -80,11 +81,14 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
     ap.add_argument("--repeats", type=int, default=21)
+    ap.add_argument("--skip-plain", action="store_true", help="skip the (minutes long) plain run")
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
     t_zv = plan_line(sc.line_problem(), "zv").motion_end_s
+    t_zvd = plan_line(sc.line_problem(), "zvd").motion_end_s
     ok = True
-    for label, duration in (("scenario's T_f", sc.duration), ("ZV's total time", t_zv)):
+    cases = (("scenario's T_f", sc.duration), ("ZV's total time", t_zv), ("ZVD's", t_zvd))
+    for label, duration in cases:
         s = replace(sc, duration=duration)
         p = plan(s, "robust")  # warm-up (numba loads its cache)
         ours = median_ms(lambda s=s: plan(s, "robust"), args.repeats)
@@ -109,6 +113,9 @@ def main() -> int:
             f"{line:7.2f} ms; worst residual (design model) "
             f"{math.degrees(move.worst_residual_swing):.4g} deg, objective: {p.message}"
         )
+        if args.skip_plain:
+            print(f"  the minimax design alone: ours {ours_design:7.2f} ms")
+            continue
         with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
             t0 = time.perf_counter()
             move_plain = design()
