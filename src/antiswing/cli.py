@@ -192,6 +192,31 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from antiswing.outputs.export import write_outputs
+    from antiswing.outputs.simulation import render_simulation
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
+    from antiswing.simulation.closedloop import simulate_scenario
+
+    sc = load_scenario(args.scenario, args.set or [])
+    res = simulate_scenario(sc, the_plan=plan(sc, args.method))
+    files = render_simulation(res, sc.rate_hz, figures=not args.no_figures)
+    out = _out_dir(args, sc.name)
+    write_outputs(files, out)
+    if not args.quiet:
+        m = res.metrics
+        print(
+            f"{sc.name}: method {m['method']}, compensation {m['compensation']}, feedback "
+            f"{m['feedback']}: payload error max {m['payload_max_error_m'] * 1e3:.3g} mm (rms "
+            f"{m['payload_rms_error_m'] * 1e3:.3g} mm), world TCP error "
+            f"{m['tcp_world_max_error_m'] * 1e3:.3g} mm, hold swing {m['hold_swing_max_deg']:.3g}"
+            f" deg, {m['realtime_factor']:.0f}x real time; {res.message}"
+        )
+        print(f"wrote {', '.join(files)} to {out}/")
+    return 0
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from antiswing.outputs.report import write_report
     from antiswing.planning.planner import plan
@@ -284,6 +309,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mjcf", metavar="FILE", help="also write the generated MuJoCo model (MJCF)")
     p.add_argument("--video", metavar="FILE.mp4", help="render the move offscreen to a video")
     p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("simulate", help="run the plan in closed loop on the 3-D model, then a hold")
+    _add_scenario_args(p)
+    p.add_argument("--method", choices=METHODS, help="override planner.method")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figure")
+    p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("report", help="write one self-contained report.html of the scenario")
     _add_scenario_args(p)

@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from antiswing.planning.planner import Plan
+    from antiswing.simulation.closedloop import ClosedLoopResult
 
 __all__ = ["plot_joints", "plot_learning", "plot_motion", "plot_plan", "plot_robustness"]
 
@@ -113,4 +114,31 @@ def plot_robustness(
     ax.set_title(f"robustness, planned for l = {nominal_m:g} m")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
+    return fig
+
+
+def plot_closed_loop(res: ClosedLoopResult) -> Figure:
+    """A closed-loop run (``antiswing simulate``): world TCP and payload errors (upper), the swing
+    from the world vertical (middle), joint speed references against their limits (lower)."""
+    fig, (ax1, ax2, ax3) = _figure(3)
+    ax1.plot(res.t, 1e3 * np.linalg.norm(res.tcp - res.tcp_ref, axis=1), label="world TCP")
+    ax1.plot(res.t, 1e3 * np.linalg.norm(res.payload - res.payload_ref, axis=1), label="payload")
+    ax1.set_ylabel("error [mm]")
+    ax2.plot(res.t, np.degrees(res.swing_in_plane), label="in plane")
+    ax2.plot(res.t, np.degrees(res.swing_out_of_plane), label="out of plane")
+    ax2.set_ylabel("swing [deg]")
+    for i in range(res.qd_ref.shape[1]):
+        ax3.plot(res.t_ctrl, np.degrees(res.qd_ref[:, i]), label=f"q{i + 1}'")
+    ax3.set_ylabel("joint speed ref. [deg/s]")
+    ax3.set_xlabel("t [s]")
+    for ax in (ax1, ax2, ax3):
+        ax.axvline(res.motion_end_s, color="0.6", lw=0.8)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    m = res.metrics
+    ax1.set_title(
+        f"compensation {m['compensation']}, feedback {m['feedback']}: payload max "
+        f"{1e3 * m['payload_max_error_m']:.3g} mm, hold swing {m['hold_swing_max_deg']:.3g} deg",
+        fontsize=9,
+    )
     return fig

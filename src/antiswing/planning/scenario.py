@@ -24,6 +24,7 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import PRESETS, get_crane
 from antiswing.models.kinematics import Crane, tcp_position
 from antiswing.models.payload import G, Pendulum
+from antiswing.planning.control import CONTROL_DEFAULTS, control_settings
 from antiswing.planning.learning import LearningParams
 from antiswing.planning.problem import METHODS, LineProblem, Method
 from antiswing.planning.profiles import ProfileKind
@@ -47,6 +48,7 @@ DEFAULTS: dict[str, Any] = {
     },
     "limits": {"max_accel": None, "deck_height": None},
     "output": {"rate_hz": 100.0},
+    "control": CONTROL_DEFAULTS,  # the closed loop's keys (planning/control.py)
 }
 _CRANE_TABLE_KEYS = {
     "name",
@@ -410,6 +412,7 @@ def scenario_from_dict(data: dict[str, Any], name: str = "scenario") -> Scenario
         raw=d,
     )
     _check_physics(sc)
+    control_settings(d)  # validates the [control] table
     return sc
 
 

@@ -1,0 +1,139 @@
+"""The closed loop's scenario keys (``[control]``), validated into :class:`ControlSettings`.
+
+The keys of the controller that :mod:`antiswing.simulation.closedloop` runs: its rate, the
+latency and noise of its measurements, its feedback law and the plant's true cable length (the
+model error). ``control.compensation`` and ``control.hold_s`` belong to the vessel part of the
+scenario (:mod:`antiswing.planning.scenario`); they are read here too, with their defaults, so
+the closed loop has one settings object. Units: SI, angles in degrees at the edge (``*_deg``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal, get_args
+
+from antiswing.errors import ScenarioError
+
+__all__ = ["CONTROL_DEFAULTS", "ControlSettings", "Feedback", "control_settings"]
+
+Feedback = Literal["none", "antiswing"]
+Compensation = Literal["none", "feedforward"]
+
+#: The closed loop's keys of the ``[control]`` table, with their defaults. The noise defaults
+#: are those of a good marine motion reference unit (MRU) and a hook-mounted swing sensor:
+#: 2 mm and 0.01 deg (1 sigma) on the six motion DOFs, 0.05 deg on the swing angles.
+CONTROL_DEFAULTS: dict[str, Any] = {
+    "rate_hz": 100.0,
+    "latency_s": 0.0,
+    "feedback": "none",
+    "true_cable_length": None,
+    "noise": {"motion_m": 0.002, "motion_deg": 0.01, "swing_deg": 0.05, "seed": 0},
+}
+#: Defaults of the vessel part's keys, used when the scenario does not define them.
+HOLD_S_DEFAULT = 20.0
+MAX_HOLD_S = 3600.0
+MAX_CONTROL_RATE_HZ = 2000.0
+MAX_LATENCY_S = 1.0
+
+
+@dataclass(frozen=True)
+class ControlSettings:
+    """The closed loop's settings. SI units, radians.
+
+    Attributes
+    ----------
+    rate_hz : float
+        Controller rate, Hz.
+    latency_s : float
+        Age of every measurement when the controller reads it, s.
+    feedback : {"none", "antiswing"}
+        ``"antiswing"``: Eqs. (18)-(20) on the measured swing in both horizontal axes.
+    compensation : {"none", "feedforward"}
+        Compensate the base motion from the measured vessel motion, or not.
+    hold_s : float
+        Hold after the move, s.
+    true_cable_length : float or None
+        The plant's cable, m (None: the planner's).
+    noise_motion_m, noise_motion_rad, noise_swing_rad : float
+        Standard deviations of the white measurement noise: translations (m), rotations (rad),
+        swing angles (rad).
+    seed : int
+        Seed of the noise.
+    """
+
+    rate_hz: float = 100.0
+    latency_s: float = 0.0
+    feedback: Feedback = "none"
+    compensation: Compensation = "feedforward"
+    hold_s: float = HOLD_S_DEFAULT
+    true_cable_length: float | None = None
+    noise_motion_m: float = 0.002
+    noise_motion_rad: float = math.radians(0.01)
+    noise_swing_rad: float = math.radians(0.05)
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        checks = (
+            ("rate_hz", self.rate_hz, 0.0, MAX_CONTROL_RATE_HZ, True),
+            ("latency_s", self.latency_s, 0.0, MAX_LATENCY_S, False),
+            ("hold_s", self.hold_s, 0.0, MAX_HOLD_S, False),
+            ("noise.motion_m", self.noise_motion_m, 0.0, 1.0, False),
+            ("noise.motion_deg", self.noise_motion_rad, 0.0, math.radians(10.0), False),
+            ("noise.swing_deg", self.noise_swing_rad, 0.0, math.radians(10.0), False),
+        )
+        for key, v, lo, hi, lo_open in checks:
+            if not (math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi):
+                raise ScenarioError(f"control.{key} must be in {lo:g}..{hi:g}, got {v!r}")
+        if self.feedback not in get_args(Feedback):
+            raise ScenarioError(
+                f"control.feedback must be 'none' or 'antiswing', got {self.feedback!r}"
+            )
+        if self.compensation not in get_args(Compensation):
+            raise ScenarioError(
+                f"control.compensation must be 'none' or 'feedforward', got {self.compensation!r}"
+            )
+        tl = self.true_cable_length
+        if tl is not None and not (math.isfinite(tl) and 0.01 <= tl <= 200.0):
+            raise ScenarioError(
+                f"control.true_cable_length must be a length in 0.01..200 m, got {tl!r}"
+            )
+
+
+def _number(table: dict[str, Any], key: str, name: str) -> float:
+    v = table[key]
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ScenarioError(f"control.{name} must be a number, got {v!r}")
+    return float(v)
+
+
+def control_settings(raw: dict[str, Any]) -> ControlSettings:
+    """Validate the ``[control]`` table of a resolved scenario dict (defaults filled in).
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the key, what it must be and what it got.
+    """
+    c = {**CONTROL_DEFAULTS, **raw.get("control", {})}
+    noise = {**CONTROL_DEFAULTS["noise"], **c["noise"]}
+    seed = noise["seed"]
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise ScenarioError(f"control.noise.seed must be a non-negative integer, got {seed!r}")
+    tl = c["true_cable_length"]
+    moving = raw.get("vessel", {}).get("motion", "none") != "none"
+    comp = c.get("compensation", "feedforward" if moving else "none")
+    return ControlSettings(
+        rate_hz=_number(c, "rate_hz", "rate_hz"),
+        latency_s=_number(c, "latency_s", "latency_s"),
+        feedback=c["feedback"],
+        compensation=comp,
+        hold_s=_number(c, "hold_s", "hold_s") if "hold_s" in c else HOLD_S_DEFAULT,
+        true_cable_length=None
+        if tl is None
+        else _number(c, "true_cable_length", "true_cable_length"),
+        noise_motion_m=_number(noise, "motion_m", "noise.motion_m"),
+        noise_motion_rad=math.radians(_number(noise, "motion_deg", "noise.motion_deg")),
+        noise_swing_rad=math.radians(_number(noise, "swing_deg", "noise.swing_deg")),
+        seed=seed,
+    )

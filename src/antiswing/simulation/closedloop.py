@@ -1,0 +1,733 @@
+"""The planned move in closed loop on the 3-D model, on a moving (or fixed) base.
+
+:func:`simulate_scenario` runs the scenario's plan, then a hold of ``control.hold_s`` in which
+the payload must stay still in the world while the vessel keeps moving. Every ``1 / rate_hz``
+a controller reads the measured vessel motion and swing and sets the references of the next
+controller step; the plant follows them and swings the payload. ``docs/vessel.md`` derives the
+pieces; in short:
+
+Measurements
+    The six vessel DOFs (an MRU), ``latency_s`` old, with white noise ``noise.motion_m`` /
+    ``noise.motion_deg``; the swing angles in the world's x-z and y-z planes, as old, with noise
+    ``noise.swing_deg`` (seeded by ``noise.seed``).
+Estimation and latency
+    Each measured signal goes through a third-order (position, rate, acceleration) observer
+    with a triple pole at ``-w`` (``MOTION_OBSERVER_HZ``, ``SWING_OBSERVER_HZ``), which
+    estimates the rates the compensation needs and filters the noise; its estimate is then
+    *predicted* over the latency by its own Taylor series (latency is compensated by
+    prediction: the sea's motion is smooth, so a 2nd-order extrapolation over 50 ms errs by
+    ``w^3 A L^3 / 6``, far less than the ``w A L`` of ignoring it).
+Compensation (``control.compensation = "feedforward"``)
+    The world target ``p`` (the planned world line, then B, plus the feedback offset) is taken
+    into the base frame with the predicted pose: ``x = R^T (p - d + c)``, ``x' = R^T (p' - d' -
+    R' x)``, ``x'' = R^T (p'' - d'' - R'' x - 2 R' x')`` (``x = c + r_b``, r_b the TCP in the
+    base frame). With ``"none"`` the base-frame references are the fixed-base plan's.
+Feedback (``control.feedback = "antiswing"``)
+    Eqs. (18)-(20) in each horizontal world axis ``j`` on the estimated swing ``th_j``:
+    ``e_j'' = gamma s_a''(th_j, th_j') - k_p e_j - k_d e_j'``, the offset ``e`` added to the
+    world target. Linearised, the spherical pendulum is two planar ones (Eq. 17 in x-z and
+    y-z), so the planar law applies per axis; ``k_p, k_d`` (a slow critically damped return at
+    ``RETURN_FRACTION`` of the pendulum's frequency) bring the TCP back to the plan, which Eq.
+    (20) alone does not.
+Plant
+    Ideal tracking: the crane's joints follow their references exactly, the references being
+    interpolated between controller samples by a quintic (position, rate and acceleration
+    continuous) in the base frame, the joint references being its IK. The world TCP is
+    ``b + R FK(q) = d - c + R x``; its acceleration ``d'' + R'' x + 2 R' x' + R x''`` drives the
+    payload of :mod:`antiswing.models.spherical`. A reference beyond a joint's speed or
+    acceleration limit is followed anyway (the ideal plant does not saturate) and reported:
+    ``saturated``, ``joint_speed_usage`` and the message name the joint.
+
+The loop (controller and plant) is compiled with numba: the benchmark
+(``benchmarks/bench_closedloop.py``) runs it far faster than real time.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from antiswing.errors import AntiswingError, SimulationDivergedError
+from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
+from antiswing.models.payload import MAX_STEPS
+from antiswing.models.spherical import rk4_step, swing_angles
+from antiswing.planning.control import ControlSettings, control_settings
+from antiswing.planning.planner import Plan, _sample, plan
+from antiswing.planning.scenario import Scenario
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "BaseMotion",
+    "ClosedLoopResult",
+    "MotionSamples",
+    "euler_rotations",
+    "simulate_scenario",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Bandwidth of the vessel-motion observer, Hz (triple pole at -2 pi f).
+MOTION_OBSERVER_HZ = 2.0
+#: Bandwidth of the swing observer, Hz.
+SWING_OBSERVER_HZ = 15.0
+#: The feedback offset returns to the plan at this fraction of the pendulum's frequency.
+RETURN_FRACTION = 0.15
+#: The plant's RK4 step is at most the swing period over PLANT_STEPS_PER_PERIOD, and at most
+#: half the controller's period (``tests/simulation/test_closedloop.py`` shows the result
+#: converged: halving the step changes the payload by < 1e-6 m).
+PLANT_STEPS_PER_PERIOD = 400
+
+
+class MotionSamples(NamedTuple):
+    """The vessel's six DOFs at times ``t`` (N,): (surge, sway, heave (m), roll, pitch, yaw (rad)).
+
+    ``eta``, ``etad``, ``etadd``: shape (N, 6), the DOFs and their first and second derivatives.
+    """
+
+    eta: FloatArray
+    etad: FloatArray
+    etadd: FloatArray
+
+
+#: A vessel motion: times (N,) in s -> :class:`MotionSamples`.
+BaseMotion = Callable[[FloatArray], MotionSamples]
+
+
+def _still(t: FloatArray) -> MotionSamples:
+    z = np.zeros((np.asarray(t).size, 6))
+    return MotionSamples(z, z.copy(), z.copy())
+
+
+class Rotations(NamedTuple):
+    """``R``, ``R'``, ``R''`` (N, 3, 3) of ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
+
+    R: FloatArray
+    Rd: FloatArray
+    Rdd: FloatArray
+
+
+def _axis(angle: FloatArray, axis: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Rotation about ``axis`` and its first and second derivative w.r.t. the angle (N, 3, 3)."""
+    c, s = np.cos(angle), np.sin(angle)
+    n = angle.size
+    R, D, DD = (np.zeros((n, 3, 3)) for _ in range(3))
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    R[:, axis, axis] = 1.0
+    R[:, i, i] = c
+    R[:, j, j] = c
+    R[:, i, j] = -s
+    R[:, j, i] = s
+    D[:, i, i] = -s
+    D[:, j, j] = -s
+    D[:, i, j] = -c
+    D[:, j, i] = c
+    DD[:, i, i] = -c
+    DD[:, j, j] = -c
+    DD[:, i, j] = s
+    DD[:, j, i] = -s
+    return R, D, DD
+
+
+def euler_rotations(m: MotionSamples) -> Rotations:
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` and its time derivatives from the DOFs and rates."""
+    facs = []
+    for k, axis in ((5, 2), (4, 1), (3, 0)):
+        R, D, DD = _axis(m.eta[:, k], axis)
+        w = m.etad[:, k][:, None, None]
+        wd = m.etadd[:, k][:, None, None]
+        facs.append((R, D * w, DD * w * w + D * wd))
+    (Z, Zd, Zdd), (Y, Yd, Ydd), (X, Xd, Xdd) = facs
+
+    def mm(*ms: FloatArray) -> FloatArray:
+        out = ms[0]
+        for x in ms[1:]:
+            out = out @ x
+        return out
+
+    R = mm(Z, Y, X)
+    Rd = mm(Zd, Y, X) + mm(Z, Yd, X) + mm(Z, Y, Xd)
+    Rdd = (
+        mm(Zdd, Y, X)
+        + mm(Z, Ydd, X)
+        + mm(Z, Y, Xdd)
+        + 2.0 * (mm(Zd, Yd, X) + mm(Zd, Y, Xd) + mm(Z, Yd, Xd))
+    )
+    return Rotations(R, Rd, Rdd)
+
+
+@njit(cache=True)
+def _euler_one(eta: FloatArray, etad: FloatArray, etadd: FloatArray, out: FloatArray) -> None:
+    """``R, R', R''`` of one pose into ``out`` (3, 3, 3), compiled (the controller's copy of
+    :func:`euler_rotations`, which the tests hold it to)."""
+    f = np.zeros((3, 3, 3, 3))  # factor (Z, Y, X), derivative order, 3 x 3
+    for n, (k, axis) in enumerate(((5, 2), (4, 1), (3, 0))):
+        c, s = math.cos(eta[k]), math.sin(eta[k])
+        w, wd = etad[k], etadd[k]
+        i, j = (1, 2) if axis == 0 else ((2, 0) if axis == 1 else (0, 1))
+        f[n, 0, axis, axis] = 1.0
+        f[n, 0, i, i] = c
+        f[n, 0, j, j] = c
+        f[n, 0, i, j] = -s
+        f[n, 0, j, i] = s
+        f[n, 1, i, i] = -s * w
+        f[n, 1, j, j] = -s * w
+        f[n, 1, i, j] = -c * w
+        f[n, 1, j, i] = c * w
+        f[n, 2, i, i] = -c * w * w - s * wd
+        f[n, 2, j, j] = -c * w * w - s * wd
+        f[n, 2, i, j] = s * w * w - c * wd
+        f[n, 2, j, i] = -s * w * w + c * wd
+    out[:] = 0.0
+    zy = np.empty((3, 3))
+    # R^(m) = sum over (a, b, c) with a + b + c = m of m! / (a! b! c!) Z^(a) Y^(b) X^(c)
+    for a in range(3):
+        for b in range(3 - a):
+            for u in range(3):
+                for v in range(3):
+                    zy[u, v] = f[0, a, u, 0] * f[1, b, 0, v] + f[0, a, u, 1] * f[1, b, 1, v]
+                    zy[u, v] += f[0, a, u, 2] * f[1, b, 2, v]
+            for cc in range(3 - a - b):
+                m = a + b + cc
+                coef = 2.0 if (m == 2 and a < 2 and b < 2 and cc < 2) else 1.0
+                for u in range(3):
+                    for v in range(3):
+                        out[m, u, v] += coef * (
+                            zy[u, 0] * f[2, cc, 0, v]
+                            + zy[u, 1] * f[2, cc, 1, v]
+                            + zy[u, 2] * f[2, cc, 2, v]
+                        )
+
+
+@njit(cache=True)
+def _quintic(
+    p0: float, v0: float, a0: float, p1: float, v1: float, a1: float, h: float, tau: float
+) -> tuple[float, float, float]:
+    """Quintic Hermite from (p0, v0, a0) at 0 to (p1, v1, a1) at h, evaluated at tau."""
+    dp = p1 - p0
+    c3 = (20.0 * dp - (8.0 * v1 + 12.0 * v0) * h - (3.0 * a0 - a1) * h * h) / (2.0 * h**3)
+    c4 = (-30.0 * dp + (14.0 * v1 + 16.0 * v0) * h + (3.0 * a0 - 2.0 * a1) * h * h) / (2.0 * h**4)
+    c5 = (12.0 * dp - 6.0 * (v1 + v0) * h - (a0 - a1) * h * h) / (2.0 * h**5)
+    t = tau
+    p = p0 + t * (v0 + t * (0.5 * a0 + t * (c3 + t * (c4 + t * c5))))
+    v = v0 + t * (a0 + t * (3.0 * c3 + t * (4.0 * c4 + t * 5.0 * c5)))
+    a = a0 + t * (6.0 * c3 + t * (12.0 * c4 + t * 20.0 * c5))
+    return p, v, a
+
+
+@njit(cache=True)
+def _observe(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
+    """One step of the predictor-form third-order observer: state (pos, rate, accel) at the
+    measurement's time -> one step later, corrected by measurement ``y``."""
+    e = y - x[0]
+    p = x[0] + dt * x[1] + 0.5 * dt * dt * x[2]
+    v = x[1] + dt * x[2]
+    x[0] = p + K[0] * e
+    x[1] = v + K[1] * e
+    x[2] = x[2] + K[2] * e
+
+
+@njit(cache=True)
+def _loop(
+    dt_c: float, n_sub: int, n_ticks: int, ff: bool, fb: bool,
+    ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
+    meas_eta: FloatArray, obs0: FloatArray, K_m: FloatArray, latency: float,
+    swing_noise: FloatArray, n_lat: int, K_s: FloatArray, sw_plan: FloatArray,
+    d_h: FloatArray, dd_h: FloatArray, R_h: FloatArray, Rd_h: FloatArray, Rdd_h: FloatArray,
+    c: FloatArray, x0: FloatArray, state0: FloatArray,
+    l_model: float, alpha: float, beta: float, gamma: float, kp: float, kd: float,
+    l_true: float, zeta: float, g: float,
+    out_p: FloatArray, out_rho: FloatArray, out_x: FloatArray, out_cmd: FloatArray,
+    out_est: FloatArray,
+) -> int:  # fmt: skip
+    """The compiled closed loop; fills the ``out_*`` arrays; returns -1, or the plant step at
+    which the state became non-finite."""
+    h = dt_c / n_sub
+    obs = obs0.copy()  # (6, 3) motion observer
+    sw = np.zeros((2, 3))  # swing observer (x-z, y-z planes)
+    hist = np.zeros((n_ticks + 1, 3))  # rho at the ticks
+    xs = x0.copy()  # (3, 3): x, x', x'' (rows) now
+    cmd = np.empty((3, 3))
+    st = state0.copy()
+    e = np.zeros(3)
+    ed = np.zeros(3)
+    afb = np.zeros(3)
+    rot = np.empty((3, 3, 3))
+    pw = np.empty(3)
+    vw = np.empty(3)
+    aw = np.empty(3)
+    pred = np.empty((3, 6))
+    ap0 = np.empty(3)
+    ap1 = np.empty(3)
+    ap2 = np.empty(3)
+    ap = np.empty((3, 3))
+    xq = np.empty((3, 3))
+    # the swing estimate is of t_{k+1} - latency: predict it to the middle of [t_k, t_{k+1}]
+    horizon_s = (n_lat - 0.5) * dt_c
+    zero = 0.0
+    for k in range(n_ticks):
+        # -- measure --------------------------------------------------------------------
+        hist[k] = st[:3]
+        kk = max(k - n_lat, 0)
+        r = hist[kk]
+        thx = math.atan2(r[0], -r[2]) + swing_noise[k, 0]
+        thy = math.atan2(r[1], -r[2]) + swing_noise[k, 1]
+        if k == 0:
+            sw[0, 0] = thx
+            sw[1, 0] = thy
+        _observe(sw[0], thx, K_s, dt_c)
+        _observe(sw[1], thy, K_s, dt_c)
+        for i in range(6):
+            _observe(obs[i], meas_eta[k, i], K_m, dt_c)
+        # -- feedback ------------------------------------------------------------------
+        afb[:] = 0.0
+        if fb:
+            for j in range(2):
+                # the deviation from the planned swing (at the middle of the step)
+                th = sw[j, 0] + horizon_s * sw[j, 1] + 0.5 * horizon_s**2 * sw[j, 2]
+                thd = sw[j, 1] + horizon_s * sw[j, 2]
+                th -= 0.5 * (sw_plan[k, j] + sw_plan[k + 1, j])
+                thd -= 0.5 * (sw_plan[k, 2 + j] + sw_plan[k + 1, 2 + j])
+                sigma = thd + alpha * th
+                sa = (-g * math.sin(th) + alpha * l_model * thd + beta * sigma) / math.cos(th)
+                afb[j] = gamma * sa
+            for j in range(3):
+                afb[j] += -kp * e[j] - kd * ed[j]
+        for j in range(3):
+            e[j] += dt_c * ed[j] + 0.5 * dt_c * dt_c * afb[j]
+            ed[j] += dt_c * afb[j]
+        # -- reference for t_{k+1} -----------------------------------------------------------
+        k1 = k + 1
+        if ff:
+            for i in range(6):  # the estimate is of t_{k+1} - latency: predict over it
+                pred[0, i] = obs[i, 0] + latency * obs[i, 1] + 0.5 * latency**2 * obs[i, 2]
+                pred[1, i] = obs[i, 1] + latency * obs[i, 2]
+                pred[2, i] = obs[i, 2]
+            _euler_one(pred[0], pred[1], pred[2], rot)
+            R, Rd, Rdd = rot[0], rot[1], rot[2]
+            for j in range(3):
+                pw[j] = ref_p[k1, j] + e[j] - pred[0, j] + c[j]
+                vw[j] = ref_v[k1, j] + ed[j] - pred[1, j]
+                aw[j] = ref_a[k1, j] + afb[j] - pred[2, j]
+            for j in range(3):
+                cmd[0, j] = R[0, j] * pw[0] + R[1, j] * pw[1] + R[2, j] * pw[2]
+            for j in range(3):
+                vw[j] -= Rd[j, 0] * cmd[0, 0] + Rd[j, 1] * cmd[0, 1] + Rd[j, 2] * cmd[0, 2]
+            for j in range(3):
+                cmd[1, j] = R[0, j] * vw[0] + R[1, j] * vw[1] + R[2, j] * vw[2]
+            for j in range(3):
+                for v in range(3):
+                    aw[j] -= Rdd[j, v] * cmd[0, v] + 2.0 * Rd[j, v] * cmd[1, v]
+            for j in range(3):
+                cmd[2, j] = R[0, j] * aw[0] + R[1, j] * aw[1] + R[2, j] * aw[2]
+        else:
+            for j in range(3):
+                cmd[0, j] = c[j] + ref_p[k1, j] + e[j]
+                cmd[1, j] = ref_v[k1, j] + ed[j]
+                cmd[2, j] = ref_a[k1, j] + afb[j]
+        out_cmd[k1] = cmd
+        out_est[k1, 0] = sw[0, 0]
+        out_est[k1, 1] = sw[1, 0]
+        # -- plant over [t_k, t_{k+1}] ----------------------------------------------------------
+        for m in range(n_sub):
+            n = k * n_sub + m
+            for q in range(3):  # half steps 2n, 2n+1, 2n+2
+                tau = (m + 0.5 * q) * h
+                for j in range(3):
+                    pj, vj, aj = _quintic(
+                        xs[0, j], xs[1, j], xs[2, j], cmd[0, j], cmd[1, j], cmd[2, j], dt_c, tau
+                    )
+                    xq[0, j] = pj
+                    xq[1, j] = vj
+                    xq[2, j] = aj
+                i2 = 2 * n + q
+                Rh, Rdh, Rddh = R_h[i2], Rd_h[i2], Rdd_h[i2]
+                for j in range(3):
+                    s = dd_h[i2, j]
+                    for u in range(3):
+                        s += (
+                            Rddh[j, u] * xq[0, u] + 2.0 * Rdh[j, u] * xq[1, u] + Rh[j, u] * xq[2, u]
+                        )
+                    ap[q, j] = s
+                if q == 0:
+                    for j in range(3):
+                        pos = d_h[i2, j] - c[j]
+                        for u in range(3):
+                            pos += Rh[j, u] * xq[0, u]
+                        out_p[n, j] = pos
+                        out_x[n, j] = xq[0, j]
+            ap0[:] = ap[0]
+            ap1[:] = ap[1]
+            ap2[:] = ap[2]
+            out_rho[n] = st[:3]
+            rk4_step(
+                st, h, ap0, ap1, ap2, l_true, l_true, l_true, zero, zero, zero, zero, zero,
+                zero, zeta, g,
+            )  # fmt: skip
+            if not np.all(np.isfinite(st)):
+                return n
+        xs[:, :] = cmd
+    # the last sample
+    n = n_ticks * n_sub
+    i2 = 2 * n
+    for j in range(3):
+        pos = d_h[i2, j] - c[j]
+        for u in range(3):
+            pos += R_h[i2, j, u] * xs[0, u]
+        out_p[n, j] = pos
+        out_x[n, j] = xs[0, j]
+    out_rho[n] = st[:3]
+    return -1
+
+
+def _gains(w: float, dt: float) -> FloatArray:
+    """Ackermann gains of the predictor observer ``x+ = F x + K (y - H x)`` with all three poles
+    at ``exp(-w dt)``."""
+    F = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+    H = np.array([1.0, 0.0, 0.0])
+    z = math.exp(-w * dt)
+    A = F - z * np.eye(3)
+    phi = A @ A @ A
+    O = np.vstack([H, H @ F, H @ F @ F])
+    return np.asarray(phi @ np.linalg.solve(O, np.array([0.0, 0.0, 1.0])))
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopResult:
+    """A closed-loop run: plant samples every ``dt`` s (N), controller samples every
+    ``1 / rate_hz`` s (K). SI units, radians.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Plant times, s.
+    tcp, payload : ndarray, shape (N, 3)
+        World TCP and payload, m.
+    tcp_ref, payload_ref : ndarray, shape (N, 3)
+        Where they should be: the planned world line (then B), and the payload below it as
+        planned (then hanging still below B), m.
+    swing_in_plane, swing_out_of_plane, swing_total : ndarray, shape (N,)
+        The cable's angles from the world vertical, rad (see
+        :func:`~antiswing.models.spherical.swing_angles`).
+    t_ctrl : ndarray, shape (K,)
+        Controller times, s.
+    q, q_ref : ndarray, shape (K, 3)
+        Plant joints and the joint references at the controller times, rad (equal under
+        ideal tracking).
+    qd_ref : ndarray, shape (K, 3)
+        Joint speed references, rad/s.
+    swing_estimate : ndarray, shape (K, 2)
+        The controller's estimate of the swing in the x-z and y-z planes, rad.
+    motion_end_s : float
+        End of the move; the hold follows.
+    metrics : dict
+        The fields of ``simulation.json``.
+    success : bool
+    message : str
+    """
+
+    t: FloatArray
+    tcp: FloatArray
+    payload: FloatArray
+    tcp_ref: FloatArray
+    payload_ref: FloatArray
+    swing_in_plane: FloatArray
+    swing_out_of_plane: FloatArray
+    swing_total: FloatArray
+    t_ctrl: FloatArray
+    q: FloatArray
+    q_ref: FloatArray
+    qd_ref: FloatArray
+    swing_estimate: FloatArray
+    motion_end_s: float
+    metrics: dict[str, Any] = field(default_factory=dict)
+    success: bool = True
+    message: str = ""
+
+    def table(self, rate_hz: float) -> tuple[tuple[str, ...], FloatArray]:
+        """The ``simulation.csv`` columns and samples at ``rate_hz`` (plant samples nearest)."""
+        dt = float(self.t[1] - self.t[0])
+        ts = np.arange(0.0, float(self.t[-1]) + 1e-9, 1.0 / rate_hz)
+        i = np.minimum(np.rint(ts / dt).astype(int), self.t.size - 1)
+        dtc = float(self.t_ctrl[1] - self.t_ctrl[0])
+        kc = np.minimum(np.rint(ts / dtc).astype(int), self.t_ctrl.size - 1)
+        cols = (
+            "t", "xw", "yw", "zw", "px", "py", "pz", "swing_in_plane", "swing_out_of_plane",
+            "q1", "q2", "q3", "q1_ref", "q2_ref", "q3_ref",
+        )  # fmt: skip
+        data = np.column_stack(
+            [
+                self.t[i],
+                self.tcp[i],
+                self.payload[i],
+                self.swing_in_plane[i],
+                self.swing_out_of_plane[i],
+                self.q[kc],
+                self.q_ref[kc],
+            ]
+        )
+        return cols, data
+
+    def plot(self) -> Figure:
+        """A matplotlib figure of the run (see :mod:`antiswing.outputs.plots`)."""
+        from antiswing.outputs import plots
+
+        fig: Figure = plots.plot_closed_loop(self)
+        return fig
+
+
+def _plan_on_grid(p: Plan, rate: float, n: int) -> dict[str, FloatArray]:
+    """The plan's ``s, sd, sdd, theta, thetad`` at ``k / rate``, k = 0..n-1, held after the move."""
+    smp = _sample(p.line, rate)  # k / rate up to the end of the move, then the end itself
+    m = min(math.floor(p.line.motion_end_s * rate + 1e-9) + 1, n)
+    out = {}
+    for key in ("s", "sd", "sdd", "theta", "thetad"):
+        a = np.empty(n)
+        a[:m] = smp[key][:m]
+        a[m:] = smp["s"][-1] if key == "s" else 0.0
+        out[key] = a
+    return out
+
+
+def _horizontal(direction: FloatArray) -> FloatArray:
+    """The horizontal unit vector of a move's direction (world x for a vertical one)."""
+    uh = np.array([direction[0], direction[1], 0.0])
+    nu = float(np.linalg.norm(uh))
+    return np.array([1.0, 0.0, 0.0]) if nu < 1e-12 else uh / nu
+
+
+def _planned_swing(direction: FloatArray, grid: dict[str, FloatArray], n_sub: int) -> FloatArray:
+    """The planned swing seen in the world's x-z and y-z planes, and its rates, at the ticks,
+    shape (K, 4): the plan's angle ``th`` in the plane of the move, ``atan(u_j tan th)``."""
+    uh = _horizontal(direction)
+    th = grid["theta"][::n_sub]
+    thd = grid["thetad"][::n_sub]
+    tt = np.tan(th)
+    out = np.empty((th.size, 4))
+    for j in range(2):
+        out[:, j] = np.arctan(uh[j] * tt)
+        out[:, 2 + j] = uh[j] * thd / np.cos(th) ** 2 / (1.0 + (uh[j] * tt) ** 2)
+    return out
+
+
+def _vessel_motion(scenario: Scenario) -> tuple[BaseMotion, FloatArray]:
+    """The scenario's vessel motion and crane position (m, vessel frame)."""
+    vessel = scenario.raw.get("vessel", {})
+    if vessel.get("motion", "none") == "none":
+        return _still, np.zeros(3)
+    raise AntiswingError("vessel motion needs antiswing.models.vessel")  # pragma: no cover
+
+
+def simulate_scenario(
+    scenario: Scenario,
+    *,
+    the_plan: Plan | None = None,
+    settings: ControlSettings | None = None,
+    motion: BaseMotion | None = None,
+    crane_position: ArrayLike | None = None,
+    plant_refine: int = 1,
+) -> ClosedLoopResult:
+    """Run the scenario's plan in closed loop on the 3-D model: the move, then the hold.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    the_plan : Plan, optional
+        The plan to run (default: :func:`antiswing.planning.planner.plan` of the scenario).
+    settings : ControlSettings, optional
+        Default: the scenario's ``[control]`` table.
+    motion : callable, optional
+        Times (N,) -> :class:`MotionSamples`, the vessel's motion (default: the scenario's).
+    crane_position : array_like, shape (3,), optional
+        The crane base in the vessel frame, m (default: the scenario's).
+    plant_refine : int
+        Divide the plant's RK4 step by this (for convergence checks).
+
+    Returns
+    -------
+    ClosedLoopResult
+
+    Raises
+    ------
+    AntiswingError
+        Bad settings, a plan that breaks a constraint, a plant that leaves the crane's
+        workspace, or a diverging simulation.
+    """
+    cs = control_settings(scenario.raw) if settings is None else settings
+    p = plan(scenario) if the_plan is None else the_plan
+    mot, c = _vessel_motion(scenario)
+    if motion is not None:
+        mot = motion
+    if crane_position is not None:
+        c = np.asarray(crane_position, dtype=float).reshape(3)
+    dt_c = 1.0 / cs.rate_hz
+    l_true = cs.true_cable_length or scenario.cable_length
+    period = 2 * math.pi * math.sqrt(min(l_true, scenario.cable_length) / scenario.gravity)
+    n_sub = max(2, math.ceil(dt_c * PLANT_STEPS_PER_PERIOD / period - 1e-9)) * plant_refine
+    h = dt_c / n_sub
+    t_end = p.line.motion_end_s + cs.hold_s
+    n_ticks = max(1, math.ceil(t_end * cs.rate_hz - 1e-9))
+    if n_ticks * n_sub > MAX_STEPS:
+        raise AntiswingError(
+            f"the closed-loop simulation would need {n_ticks * n_sub:,} steps, more than "
+            f"{MAX_STEPS:,}; shorten control.hold_s or lower control.rate_hz"
+        )
+    t_ctrl = np.arange(n_ticks + 1, dtype=float) * dt_c
+    n_plant = n_ticks * n_sub
+    t = np.arange(n_plant + 1, dtype=float) * h
+    t_half = np.arange(2 * n_plant + 1, dtype=float) * (h / 2)
+
+    # the plan in the world: r_A + s u, r_A = b(0) + R(0) FK(q_A); on a fixed base: FK(q_A) + s u
+    u = scenario.direction
+    fk_a = np.asarray(tcp_position(scenario.crane, scenario.q_start))
+    m0 = mot(np.array([0.0]))
+    rot0 = euler_rotations(m0)
+    r_a = m0.eta[0, :3] + (rot0.R[0] - np.eye(3)) @ c + rot0.R[0] @ fk_a
+    grid = _plan_on_grid(p, 1.0 / h, n_plant + 1)
+    tcp_ref = r_a + grid["s"][:, None] * u
+    ticks = slice(None, None, n_sub)
+    origin = r_a if cs.compensation == "feedforward" else fk_a
+    ref_p = origin + grid["s"][ticks, None] * u
+    ref_v = grid["sd"][ticks, None] * u
+    ref_a = grid["sdd"][ticks, None] * u
+
+    # the vessel: true at the plant's half steps, measured (late, noisy) at the ticks
+    true_h = mot(t_half)
+    rot_h = euler_rotations(true_h)
+    rng = np.random.default_rng(cs.seed)
+    noise_sd = np.array([cs.noise_motion_m] * 3 + [cs.noise_motion_rad] * 3)
+    late = mot(t_ctrl - cs.latency_s)
+    meas = late.eta + rng.standard_normal(late.eta.shape) * noise_sd
+    obs0 = np.stack([late.eta[0], late.etad[0], late.etadd[0]], axis=1)  # (6, 3), at -latency
+    swing_noise = rng.standard_normal((n_ticks + 1, 2)) * cs.noise_swing_rad
+    n_lat = round(cs.latency_s * cs.rate_hz)
+    sw_plan = _planned_swing(scenario.direction, grid, n_sub)
+
+    # the start: the TCP at r_A (compensated: x from the true pose), the payload still below it
+    x0 = np.empty((3, 3))
+    if cs.compensation == "feedforward":
+        x0[0] = rot0.R[0].T @ (r_a - m0.eta[0, :3] + c)
+        x0[1] = rot0.R[0].T @ (-m0.etad[0, :3] - rot0.Rd[0] @ x0[0])
+        x0[2] = rot0.R[0].T @ (-m0.etadd[0, :3] - rot0.Rdd[0] @ x0[0] - 2 * rot0.Rd[0] @ x0[1])
+    else:
+        x0[0], x0[1], x0[2] = c + fk_a, 0.0, 0.0
+    tcp_v0 = m0.etad[0, :3] + rot0.Rd[0] @ x0[0] + rot0.R[0] @ x0[1]
+    state0 = np.array([0.0, 0.0, -l_true, -tcp_v0[0], -tcp_v0[1], 0.0])
+
+    w0 = math.sqrt(scenario.gravity / scenario.cable_length)
+    wr = RETURN_FRACTION * w0
+    gains = scenario.gains
+    out_p = np.empty((n_plant + 1, 3))
+    out_rho = np.empty((n_plant + 1, 3))
+    out_x = np.empty((n_plant + 1, 3))
+    out_cmd = np.empty((n_ticks + 1, 3, 3))
+    out_cmd[0] = x0
+    out_est = np.zeros((n_ticks + 1, 2))
+    wall = time.perf_counter()
+    bad = _loop(
+        dt_c, n_sub, n_ticks, cs.compensation == "feedforward", cs.feedback == "antiswing",
+        np.ascontiguousarray(ref_p), np.ascontiguousarray(ref_v), np.ascontiguousarray(ref_a),
+        np.ascontiguousarray(meas), np.ascontiguousarray(obs0),
+        _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c), float(cs.latency_s),
+        np.ascontiguousarray(swing_noise), n_lat, _gains(2 * math.pi * SWING_OBSERVER_HZ, dt_c),
+        sw_plan,
+        np.ascontiguousarray(true_h.eta[:, :3]), np.ascontiguousarray(true_h.etadd[:, :3]),
+        rot_h.R, rot_h.Rd, rot_h.Rdd, c, x0, state0,
+        scenario.cable_length, gains.alpha, gains.beta, gains.gamma, wr * wr, 2 * wr,
+        l_true, scenario.damping, scenario.gravity,
+        out_p, out_rho, out_x, out_cmd, out_est,
+    )  # fmt: skip
+    wall = time.perf_counter() - wall
+    if bad >= 0:
+        raise SimulationDivergedError(f"the closed-loop simulation diverged at t = {t[bad]:.3f} s")
+    return _result(scenario, p, cs, t, t_ctrl, c, tcp_ref, grid, l_true, out_p, out_rho, out_x,
+                   out_cmd, out_est, wall)  # fmt: skip
+
+
+def _joints(scenario: Scenario, t: FloatArray, cmd: FloatArray, c: FloatArray) -> JointTrajectory:
+    return joint_trajectory(
+        scenario.crane, t, cmd[:, 0] - c, cmd[:, 1], cmd[:, 2], scenario.q_start
+    )
+
+
+def _result(
+    scenario: Scenario, p: Plan, cs: ControlSettings, t: FloatArray, t_ctrl: FloatArray,
+    c: FloatArray, tcp_ref: FloatArray, grid: dict[str, FloatArray], l_true: float,
+    out_p: FloatArray, out_rho: FloatArray, out_x: FloatArray, out_cmd: FloatArray,
+    out_est: FloatArray, wall: float,
+) -> ClosedLoopResult:  # fmt: skip
+    u = scenario.direction
+    uh = _horizontal(u)
+    th = grid["theta"][:, None]
+    payload_ref = tcp_ref + l_true * (np.sin(th) * uh - np.cos(th) * np.array([0.0, 0.0, 1.0]))
+    payload = out_p + out_rho
+    err = np.linalg.norm(payload - payload_ref, axis=1)
+    tcp_err = np.linalg.norm(out_p - tcp_ref, axis=1)
+    sw = swing_angles(out_rho, u)
+    hold = t > p.line.motion_end_s + 1e-9
+    ref = _joints(scenario, t_ctrl, out_cmd, c)
+    n_sub = (t.size - 1) // (t_ctrl.size - 1)
+    q = ref.q if n_sub < 1 else _plant_joints(scenario, out_x[::n_sub] - c, ref.q[0])
+    crane = scenario.crane
+    usage = np.abs(ref.qd).max(axis=0) / crane.qd_max
+    acc_usage = np.abs(ref.qdd).max(axis=0) / crane.qdd_max
+    over = [
+        f"joint {crane.joint_names[i]} would need "
+        f"{math.degrees(float(np.abs(arr[:, i]).max())):.3g} {unit}, above its limit "
+        f"{math.degrees(float(lim[i])):.3g} {unit}"
+        for arr, lim, use, unit in ((ref.qd, crane.qd_max, usage, "deg/s"),
+                                    (ref.qdd, crane.qdd_max, acc_usage, "deg/s^2"))
+        for i in range(3) if use[i] > 1.0
+    ]  # fmt: skip
+    sim_time = float(t[-1])
+    metrics: dict[str, Any] = {
+        "method": p.method,
+        "compensation": cs.compensation,
+        "feedback": cs.feedback,
+        "rate_hz": cs.rate_hz,
+        "latency_s": cs.latency_s,
+        "noise": {
+            "motion_m": cs.noise_motion_m,
+            "motion_deg": math.degrees(cs.noise_motion_rad),
+            "swing_deg": math.degrees(cs.noise_swing_rad),
+            "seed": cs.seed,
+        },
+        "cable_length_m": scenario.cable_length,
+        "true_cable_length_m": l_true,
+        "motion_end_s": p.line.motion_end_s,
+        "hold_s": cs.hold_s,
+        "payload_max_error_m": float(err.max()),
+        "payload_rms_error_m": float(np.sqrt(np.mean(err**2))),
+        "tcp_world_max_error_m": float(tcp_err.max()),
+        "max_swing_deg": math.degrees(float(sw.total.max())),
+        "hold_swing_max_deg": math.degrees(float(sw.total[hold].max())) if hold.any() else 0.0,
+        "joint_speed_usage": usage.tolist(),
+        "joint_accel_usage": acc_usage.tolist(),
+        "saturated": bool(over),
+        "wall_time_s": wall,
+        "realtime_factor": sim_time / wall if wall > 0 else math.inf,
+    }
+    ok = not over
+    msg = "within the crane's joint limits" if ok else "saturated: " + "; ".join(over)
+    metrics["success"] = ok
+    metrics["message"] = msg
+    return ClosedLoopResult(
+        t=t, tcp=out_p, payload=payload, tcp_ref=tcp_ref, payload_ref=payload_ref,
+        swing_in_plane=sw.in_plane, swing_out_of_plane=sw.out_of_plane, swing_total=sw.total,
+        t_ctrl=t_ctrl, q=q, q_ref=ref.q, qd_ref=ref.qd, swing_estimate=out_est,
+        motion_end_s=p.line.motion_end_s, metrics=metrics, success=ok, message=msg,
+    )  # fmt: skip
+
+
+def _plant_joints(scenario: Scenario, r_b: FloatArray, q0: FloatArray) -> FloatArray:
+    from antiswing.models.kinematics import ik_path
+
+    return np.asarray(ik_path(scenario.crane, r_b, q0))
