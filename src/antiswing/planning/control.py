@@ -20,18 +20,19 @@ __all__ = ["CONTROL_DEFAULTS", "ControlSettings", "Feedback", "control_settings"
 Feedback = Literal["none", "antiswing"]
 Compensation = Literal["none", "feedforward"]
 
+#: The hold after the move, s (``control.hold_s``).
+HOLD_S_DEFAULT = 20.0
 #: The closed loop's keys of the ``[control]`` table, with their defaults. The noise defaults
 #: are those of a good marine motion reference unit (MRU) and a hook-mounted swing sensor:
 #: 2 mm and 0.01 deg (1 sigma) on the six motion DOFs, 0.05 deg on the swing angles.
 CONTROL_DEFAULTS: dict[str, Any] = {
     "rate_hz": 100.0,
+    "hold_s": HOLD_S_DEFAULT,
     "latency_s": 0.0,
     "feedback": "none",
     "true_cable_length": None,
     "noise": {"motion_m": 0.002, "motion_deg": 0.01, "swing_deg": 0.05, "seed": 0},
 }
-#: Defaults of the vessel part's keys, used when the scenario does not define them.
-HOLD_S_DEFAULT = 20.0
 MAX_HOLD_S = 3600.0
 MAX_CONTROL_RATE_HZ = 2000.0
 MAX_LATENCY_S = 1.0

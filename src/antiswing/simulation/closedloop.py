@@ -46,18 +46,18 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from numba import njit
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import rk4_step, swing_angles
+from antiswing.models.vessel import BaseState, Vessel
 from antiswing.planning.control import ControlSettings, control_settings
 from antiswing.planning.planner import Plan, _sample, plan
 from antiswing.planning.scenario import Scenario
@@ -66,10 +66,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = [
-    "BaseMotion",
     "ClosedLoopResult",
-    "MotionSamples",
-    "euler_rotations",
+    "rotations",
     "simulate_scenario",
 ]
 
@@ -78,96 +76,43 @@ FloatArray = NDArray[np.float64]
 #: Bandwidth of the vessel-motion observer, Hz (triple pole at -2 pi f).
 MOTION_OBSERVER_HZ = 2.0
 #: Bandwidth of the swing observer, Hz.
-SWING_OBSERVER_HZ = 15.0
+SWING_OBSERVER_HZ = 8.0
 #: The feedback offset returns to the plan at this fraction of the pendulum's frequency.
-RETURN_FRACTION = 0.15
-#: The plant's RK4 step is at most the swing period over PLANT_STEPS_PER_PERIOD, and at most
-#: half the controller's period (``tests/simulation/test_closedloop.py`` shows the result
-#: converged: halving the step changes the payload by < 1e-6 m).
+RETURN_FRACTION = 1.0
+#: The plant's RK4 step is at most the swing period over PLANT_STEPS_PER_PERIOD and at most the
+#: controller's period over MIN_PLANT_SUBSTEPS: the references change their jerk at every
+#: controller step, and noise makes those changes large (``tests/simulation/test_closedloop.py``
+#: shows the result converged: halving the step changes the payload by < 0.1 mm).
 PLANT_STEPS_PER_PERIOD = 400
-
-
-class MotionSamples(NamedTuple):
-    """The vessel's six DOFs at times ``t`` (N,): (surge, sway, heave (m), roll, pitch, yaw (rad)).
-
-    ``eta``, ``etad``, ``etadd``: shape (N, 6), the DOFs and their first and second derivatives.
-    """
-
-    eta: FloatArray
-    etad: FloatArray
-    etadd: FloatArray
-
-
-#: A vessel motion: times (N,) in s -> :class:`MotionSamples`.
-BaseMotion = Callable[[FloatArray], MotionSamples]
-
-
-def _still(t: FloatArray) -> MotionSamples:
-    z = np.zeros((np.asarray(t).size, 6))
-    return MotionSamples(z, z.copy(), z.copy())
+MIN_PLANT_SUBSTEPS = 8
 
 
 class Rotations(NamedTuple):
-    """``R``, ``R'``, ``R''`` (N, 3, 3) of ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
+    """``R``, ``R'``, ``R''`` (N, 3, 3) of the base's orientation."""
 
     R: FloatArray
     Rd: FloatArray
     Rdd: FloatArray
 
 
-def _axis(angle: FloatArray, axis: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Rotation about ``axis`` and its first and second derivative w.r.t. the angle (N, 3, 3)."""
-    c, s = np.cos(angle), np.sin(angle)
-    n = angle.size
-    R, D, DD = (np.zeros((n, 3, 3)) for _ in range(3))
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    R[:, axis, axis] = 1.0
-    R[:, i, i] = c
-    R[:, j, j] = c
-    R[:, i, j] = -s
-    R[:, j, i] = s
-    D[:, i, i] = -s
-    D[:, j, j] = -s
-    D[:, i, j] = -c
-    D[:, j, i] = c
-    DD[:, i, i] = -c
-    DD[:, j, j] = -c
-    DD[:, i, j] = s
-    DD[:, j, i] = -s
-    return R, D, DD
+def _skew(w: FloatArray) -> FloatArray:
+    S = np.zeros((w.shape[0], 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
+    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = w[:, 2], -w[:, 1], w[:, 0]
+    return S
 
 
-def euler_rotations(m: MotionSamples) -> Rotations:
-    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` and its time derivatives from the DOFs and rates."""
-    facs = []
-    for k, axis in ((5, 2), (4, 1), (3, 0)):
-        R, D, DD = _axis(m.eta[:, k], axis)
-        w = m.etad[:, k][:, None, None]
-        wd = m.etadd[:, k][:, None, None]
-        facs.append((R, D * w, DD * w * w + D * wd))
-    (Z, Zd, Zdd), (Y, Yd, Ydd), (X, Xd, Xdd) = facs
-
-    def mm(*ms: FloatArray) -> FloatArray:
-        out = ms[0]
-        for x in ms[1:]:
-            out = out @ x
-        return out
-
-    R = mm(Z, Y, X)
-    Rd = mm(Zd, Y, X) + mm(Z, Yd, X) + mm(Z, Y, Xd)
-    Rdd = (
-        mm(Zdd, Y, X)
-        + mm(Z, Ydd, X)
-        + mm(Z, Y, Xdd)
-        + 2.0 * (mm(Zd, Yd, X) + mm(Zd, Y, Xd) + mm(Z, Yd, Xd))
-    )
-    return Rotations(R, Rd, Rdd)
+def rotations(bs: BaseState) -> Rotations:
+    """``R``, ``R' = [w] R`` and ``R'' = ([a] + [w]^2) R`` of a base state (``w = omega``,
+    ``a = alpha``, world frame)."""
+    W = _skew(bs.omega)
+    return Rotations(bs.R, W @ bs.R, (_skew(bs.alpha) + W @ W) @ bs.R)
 
 
 @njit(cache=True)
 def _euler_one(eta: FloatArray, etad: FloatArray, etadd: FloatArray, out: FloatArray) -> None:
     """``R, R', R''`` of one pose into ``out`` (3, 3, 3), compiled (the controller's copy of
-    :func:`euler_rotations`, which the tests hold it to)."""
+    :meth:`antiswing.models.vessel.Vessel.base_state`, which the tests hold it to)."""
     f = np.zeros((3, 3, 3, 3))  # factor (Z, Y, X), derivative order, 3 x 3
     for n, (k, axis) in enumerate(((5, 2), (4, 1), (3, 0))):
         c, s = math.cos(eta[k]), math.sin(eta[k])
@@ -278,8 +223,9 @@ def _loop(
         hist[k] = st[:3]
         kk = max(k - n_lat, 0)
         r = hist[kk]
-        thx = math.atan2(r[0], -r[2]) + swing_noise[k, 0]
-        thy = math.atan2(r[1], -r[2]) + swing_noise[k, 1]
+        # the measured swing's deviation from the plan's, in the x-z and y-z planes
+        thx = math.atan2(r[0], -r[2]) + swing_noise[k, 0] - sw_plan[kk, 0]
+        thy = math.atan2(r[1], -r[2]) + swing_noise[k, 1] - sw_plan[kk, 1]
         if k == 0:
             sw[0, 0] = thx
             sw[1, 0] = thy
@@ -291,11 +237,9 @@ def _loop(
         afb[:] = 0.0
         if fb:
             for j in range(2):
-                # the deviation from the planned swing (at the middle of the step)
+                # the deviation from the planned swing, at the middle of the step
                 th = sw[j, 0] + horizon_s * sw[j, 1] + 0.5 * horizon_s**2 * sw[j, 2]
                 thd = sw[j, 1] + horizon_s * sw[j, 2]
-                th -= 0.5 * (sw_plan[k, j] + sw_plan[k + 1, j])
-                thd -= 0.5 * (sw_plan[k, 2 + j] + sw_plan[k + 1, 2 + j])
                 sigma = thd + alpha * th
                 sa = (-g * math.sin(th) + alpha * l_model * thd + beta * sigma) / math.cos(th)
                 afb[j] = gamma * sa
@@ -518,12 +462,10 @@ def _planned_swing(direction: FloatArray, grid: dict[str, FloatArray], n_sub: in
     return out
 
 
-def _vessel_motion(scenario: Scenario) -> tuple[BaseMotion, FloatArray]:
-    """The scenario's vessel motion and crane position (m, vessel frame)."""
-    vessel = scenario.raw.get("vessel", {})
-    if vessel.get("motion", "none") == "none":
-        return _still, np.zeros(3)
-    raise AntiswingError("vessel motion needs antiswing.models.vessel")  # pragma: no cover
+def _vessel(scenario: Scenario) -> Vessel:
+    """The scenario's vessel (the inertial base if it has none)."""
+    v = getattr(scenario, "vessel", None)
+    return v if isinstance(v, Vessel) else Vessel()
 
 
 def simulate_scenario(
@@ -531,8 +473,7 @@ def simulate_scenario(
     *,
     the_plan: Plan | None = None,
     settings: ControlSettings | None = None,
-    motion: BaseMotion | None = None,
-    crane_position: ArrayLike | None = None,
+    vessel: Vessel | None = None,
     plant_refine: int = 1,
 ) -> ClosedLoopResult:
     """Run the scenario's plan in closed loop on the 3-D model: the move, then the hold.
@@ -544,10 +485,8 @@ def simulate_scenario(
         The plan to run (default: :func:`antiswing.planning.planner.plan` of the scenario).
     settings : ControlSettings, optional
         Default: the scenario's ``[control]`` table.
-    motion : callable, optional
-        Times (N,) -> :class:`MotionSamples`, the vessel's motion (default: the scenario's).
-    crane_position : array_like, shape (3,), optional
-        The crane base in the vessel frame, m (default: the scenario's).
+    vessel : Vessel, optional
+        The vessel's motion and the crane's place on it (default: the scenario's).
     plant_refine : int
         Divide the plant's RK4 step by this (for convergence checks).
 
@@ -563,15 +502,15 @@ def simulate_scenario(
     """
     cs = control_settings(scenario.raw) if settings is None else settings
     p = plan(scenario) if the_plan is None else the_plan
-    mot, c = _vessel_motion(scenario)
-    if motion is not None:
-        mot = motion
-    if crane_position is not None:
-        c = np.asarray(crane_position, dtype=float).reshape(3)
+    ves = _vessel(scenario) if vessel is None else vessel
+    c = ves.crane_position
     dt_c = 1.0 / cs.rate_hz
     l_true = cs.true_cable_length or scenario.cable_length
     period = 2 * math.pi * math.sqrt(min(l_true, scenario.cable_length) / scenario.gravity)
-    n_sub = max(2, math.ceil(dt_c * PLANT_STEPS_PER_PERIOD / period - 1e-9)) * plant_refine
+    n_sub = (
+        max(MIN_PLANT_SUBSTEPS, math.ceil(dt_c * PLANT_STEPS_PER_PERIOD / period - 1e-9))
+        * plant_refine
+    )
     h = dt_c / n_sub
     t_end = p.line.motion_end_s + cs.hold_s
     n_ticks = max(1, math.ceil(t_end * cs.rate_hz - 1e-9))
@@ -588,9 +527,9 @@ def simulate_scenario(
     # the plan in the world: r_A + s u, r_A = b(0) + R(0) FK(q_A); on a fixed base: FK(q_A) + s u
     u = scenario.direction
     fk_a = np.asarray(tcp_position(scenario.crane, scenario.q_start))
-    m0 = mot(np.array([0.0]))
-    rot0 = euler_rotations(m0)
-    r_a = m0.eta[0, :3] + (rot0.R[0] - np.eye(3)) @ c + rot0.R[0] @ fk_a
+    bs0 = ves.base_state(np.array([0.0]))
+    m0, rot0 = bs0.dofs, rotations(bs0)
+    r_a = bs0.to_world(fk_a)[0]
     grid = _plan_on_grid(p, 1.0 / h, n_plant + 1)
     tcp_ref = r_a + grid["s"][:, None] * u
     ticks = slice(None, None, n_sub)
@@ -600,26 +539,28 @@ def simulate_scenario(
     ref_a = grid["sdd"][ticks, None] * u
 
     # the vessel: true at the plant's half steps, measured (late, noisy) at the ticks
-    true_h = mot(t_half)
-    rot_h = euler_rotations(true_h)
+    bs_h = ves.base_state(t_half)
+    true_h, rot_h = bs_h.dofs, rotations(bs_h)
+    del bs_h
     rng = np.random.default_rng(cs.seed)
     noise_sd = np.array([cs.noise_motion_m] * 3 + [cs.noise_motion_rad] * 3)
-    late = mot(t_ctrl - cs.latency_s)
-    meas = late.eta + rng.standard_normal(late.eta.shape) * noise_sd
-    obs0 = np.stack([late.eta[0], late.etad[0], late.etadd[0]], axis=1)  # (6, 3), at -latency
+    t_meas = t_ctrl - cs.latency_s  # a recorded log starts at 0: before it, its first pose
+    late = ves.motion.dofs(t_meas if ves.motion.kind != "file" else np.maximum(t_meas, 0.0))
+    meas = late.x + rng.standard_normal(late.x.shape) * noise_sd
+    obs0 = np.stack([late.x[0], late.xd[0], late.xdd[0]], axis=1)  # (6, 3), at -latency
     swing_noise = rng.standard_normal((n_ticks + 1, 2)) * cs.noise_swing_rad
-    n_lat = round(cs.latency_s * cs.rate_hz)
+    n_lat = 0  # the swing sensor: no latency (control.latency_s is the motion measurement's)
     sw_plan = _planned_swing(scenario.direction, grid, n_sub)
 
     # the start: the TCP at r_A (compensated: x from the true pose), the payload still below it
     x0 = np.empty((3, 3))
     if cs.compensation == "feedforward":
-        x0[0] = rot0.R[0].T @ (r_a - m0.eta[0, :3] + c)
-        x0[1] = rot0.R[0].T @ (-m0.etad[0, :3] - rot0.Rd[0] @ x0[0])
-        x0[2] = rot0.R[0].T @ (-m0.etadd[0, :3] - rot0.Rdd[0] @ x0[0] - 2 * rot0.Rd[0] @ x0[1])
+        x0[0] = rot0.R[0].T @ (r_a - m0.x[0, :3] + c)
+        x0[1] = rot0.R[0].T @ (-m0.xd[0, :3] - rot0.Rd[0] @ x0[0])
+        x0[2] = rot0.R[0].T @ (-m0.xdd[0, :3] - rot0.Rdd[0] @ x0[0] - 2 * rot0.Rd[0] @ x0[1])
     else:
         x0[0], x0[1], x0[2] = c + fk_a, 0.0, 0.0
-    tcp_v0 = m0.etad[0, :3] + rot0.Rd[0] @ x0[0] + rot0.R[0] @ x0[1]
+    tcp_v0 = m0.xd[0, :3] + rot0.Rd[0] @ x0[0] + rot0.R[0] @ x0[1]
     state0 = np.array([0.0, 0.0, -l_true, -tcp_v0[0], -tcp_v0[1], 0.0])
 
     w0 = math.sqrt(scenario.gravity / scenario.cable_length)
@@ -639,7 +580,7 @@ def simulate_scenario(
         _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c), float(cs.latency_s),
         np.ascontiguousarray(swing_noise), n_lat, _gains(2 * math.pi * SWING_OBSERVER_HZ, dt_c),
         sw_plan,
-        np.ascontiguousarray(true_h.eta[:, :3]), np.ascontiguousarray(true_h.etadd[:, :3]),
+        np.ascontiguousarray(true_h.x[:, :3]), np.ascontiguousarray(true_h.xdd[:, :3]),
         rot_h.R, rot_h.Rd, rot_h.Rdd, c, x0, state0,
         scenario.cable_length, gains.alpha, gains.beta, gains.gamma, wr * wr, 2 * wr,
         l_true, scenario.damping, scenario.gravity,

@@ -1,0 +1,197 @@
+"""Tests of antiswing.simulation.closedloop: the plan in closed loop on the 3-D model.
+
+Independent truths: the planar model of the plan (a fixed base, no noise: the closed loop must
+reproduce it), the vessel's own base state (``Vessel.base_state``: the controller's compiled
+rotation derivatives and the plant's world TCP), the observer's poles, step halving, and the
+physics of the cases (no compensation: the payload swings by degrees; a wrong cable: feedback
+damps what the plan leaves).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from antiswing.cli import main
+from antiswing.models.kinematics import fk
+from antiswing.models.vessel import HarmonicMotion, Vessel
+from antiswing.planning.control import ControlSettings, control_settings
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
+from antiswing.simulation import closedloop as cl
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER = str(REPO / "examples" / "paper.toml")
+QUIET = {"noise_motion_m": 0.0, "noise_motion_rad": 0.0, "noise_swing_rad": 0.0}
+
+
+@pytest.fixture(scope="module")
+def exact() -> tuple:
+    sc = load_scenario(PAPER, ["planner.method=exact"])
+    return sc, plan(sc)
+
+
+def stewart() -> Vessel:
+    """A laboratory platform: 3 cm heave, 3 and 2 deg roll and pitch, periods 5-8 s."""
+    amp = np.array([0.0, 0.0, 0.03, math.radians(3.0), math.radians(2.0), 0.0])
+    per = np.array([1.0, 1.0, 5.0, 6.0, 8.0, 1.0])
+    return Vessel(HarmonicMotion(amp, per), np.array([0.3, 0.2, 0.5]))
+
+
+def test_fixed_base_reproduces_the_planar_plan(exact: tuple) -> None:
+    sc, p = exact
+    res = cl.simulate_scenario(sc, the_plan=p, settings=ControlSettings(**QUIET))
+    m = res.metrics
+    assert m["max_swing_deg"] > 10  # the exact plan swings during the move ...
+    assert m["payload_max_error_m"] < 1e-6  # ... and the 3-D payload follows its planar swing
+    assert m["tcp_world_max_error_m"] < 1e-9
+    assert m["hold_swing_max_deg"] < 1e-4
+    np.testing.assert_allclose(res.q, res.q_ref, atol=1e-9)  # ideal tracking
+
+
+def test_controller_rotations_match_the_vessel_base_state() -> None:
+    rng = np.random.default_rng(3)
+    mot = HarmonicMotion(rng.uniform(0.1, 0.5, 6), rng.uniform(2.0, 9.0, 6), rng.uniform(0, 6, 6))
+    t = np.linspace(0.0, 10.0, 7)
+    rot = cl.rotations(Vessel(mot).base_state(t))
+    d = mot.dofs(t)
+    out = np.empty((3, 3, 3))
+    for k in range(t.size):
+        cl._euler_one(d.x[k], d.xd[k], d.xdd[k], out)
+        np.testing.assert_allclose(out[0], rot.R[k], atol=1e-12)
+        np.testing.assert_allclose(out[1], rot.Rd[k], atol=1e-12)
+        np.testing.assert_allclose(out[2], rot.Rdd[k], atol=1e-12)
+    # and R', R'' against finite differences of R
+    h = 1e-4
+    Rp, Rm = (cl.rotations(Vessel(mot).base_state(t + s)).R for s in (h, -h))
+    np.testing.assert_allclose((Rp - Rm) / (2 * h), rot.Rd, atol=1e-7)
+    np.testing.assert_allclose((Rp - 2 * rot.R + Rm) / h**2, rot.Rdd, atol=1e-5)
+
+
+def test_observer_poles_are_where_they_are_placed() -> None:
+    dt, w = 0.01, 2 * math.pi * 3.0
+    K = cl._gains(w, dt)
+    F = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+    A = F - np.outer(K, [1.0, 0.0, 0.0])
+    np.testing.assert_allclose(np.poly(A), np.poly(np.full(3, math.exp(-w * dt))), atol=1e-9)
+
+
+def test_uncompensated_world_tcp_is_the_base_carrying_the_fixed_base_plan(exact: tuple) -> None:
+    sc, p = exact
+    ves = stewart()
+    res = cl.simulate_scenario(
+        sc, the_plan=p, vessel=ves, settings=ControlSettings(compensation="none", **QUIET)
+    )
+    k = np.arange(0, res.t_ctrl.size, 50)
+    bs = ves.base_state(res.t_ctrl[k])
+    tcp = bs.to_world(np.array([fk(sc.crane, q)[:3, 3] for q in res.q_ref[k]]))
+    n_sub = (res.t.size - 1) // (res.t_ctrl.size - 1)
+    np.testing.assert_allclose(res.tcp[k * n_sub], tcp, atol=1e-9)
+
+
+def test_harmonic_feedforward_holds_the_payload_still_without_compensation_it_swings(
+    exact: tuple,
+) -> None:
+    sc, p = exact
+    ves = stewart()
+    ff = cl.simulate_scenario(sc, the_plan=p, vessel=ves, settings=ControlSettings(**QUIET))
+    none = cl.simulate_scenario(
+        sc, the_plan=p, vessel=ves, settings=ControlSettings(compensation="none", **QUIET)
+    )
+    assert ff.metrics["tcp_world_max_error_m"] < 1e-3
+    assert ff.metrics["hold_swing_max_deg"] < 0.05
+    assert none.metrics["hold_swing_max_deg"] > 1.0  # degrees, as the issue expects
+    assert none.metrics["payload_max_error_m"] > 0.1
+
+
+def test_latency_is_predicted_away(exact: tuple) -> None:
+    sc, p = exact
+    ves = stewart()
+    res = cl.simulate_scenario(
+        sc, the_plan=p, vessel=ves, settings=ControlSettings(latency_s=0.05, **QUIET)
+    )
+    # ignoring 50 ms would misplace the TCP by about |v_TCP from the base motion| * 50 ms
+    bs = ves.base_state(res.t)
+    v_base = np.linalg.norm(
+        bs.bd + np.cross(bs.omega, np.einsum("nij,nj->ni", bs.R, res.tcp - bs.b)), axis=1
+    )
+    naive = 0.05 * float(v_base.max())
+    assert naive > 2e-3
+    assert res.metrics["tcp_world_max_error_m"] < naive / 4
+
+
+def test_feedback_damps_the_swing_a_wrong_cable_leaves(exact: tuple) -> None:
+    sc, p = exact
+    kw = {"compensation": "none", "true_cable_length": 1.1, **QUIET}
+    off = cl.simulate_scenario(sc, the_plan=p, settings=ControlSettings(**kw))
+    on = cl.simulate_scenario(sc, the_plan=p, settings=ControlSettings(feedback="antiswing", **kw))
+    assert off.metrics["hold_swing_max_deg"] > 2.0
+    assert on.metrics["hold_swing_max_deg"] < 0.2
+    assert off.metrics["true_cable_length_m"] == 1.1
+
+
+def test_the_plant_step_is_converged(exact: tuple) -> None:
+    sc, p = exact
+    cs = ControlSettings(feedback="antiswing", true_cable_length=1.1)
+    a = cl.simulate_scenario(sc, the_plan=p, vessel=stewart(), settings=cs)
+    b = cl.simulate_scenario(sc, the_plan=p, vessel=stewart(), settings=cs, plant_refine=2)
+    n = (b.t.size - 1) // (a.t.size - 1)
+    assert np.abs(a.payload - b.payload[::n]).max() < 1e-4
+
+
+def test_noise_is_seeded(exact: tuple) -> None:
+    sc, p = exact
+    runs = [
+        cl.simulate_scenario(sc, the_plan=p, settings=ControlSettings(feedback="antiswing", seed=s))
+        for s in (1, 1, 2)
+    ]
+    assert np.array_equal(runs[0].payload, runs[1].payload)
+    assert not np.array_equal(runs[0].payload, runs[2].payload)
+
+
+def test_a_joint_beyond_its_limit_is_reported(exact: tuple) -> None:
+    sc, p = exact
+    big = Vessel(HarmonicMotion(np.array([0, 0, 0, 0, 0, 0.6]), np.full(6, 1.5)))  # 144 deg/s
+    res = cl.simulate_scenario(sc, the_plan=p, vessel=big, settings=ControlSettings(**QUIET))
+    assert res.metrics["saturated"]
+    assert not res.success
+    assert "joint" in res.message
+    assert "above its limit" in res.message
+    assert max(res.metrics["joint_speed_usage"]) > 1.0
+
+
+def test_control_keys_are_validated() -> None:
+    raw = {"control": {"feedback": "pid"}}
+    with pytest.raises(ValueError, match=r"control\.feedback"):
+        control_settings(raw)
+    for key, val in (("rate_hz", 0), ("latency_s", -0.1), ("true_cable_length", 0.0)):
+        with pytest.raises(ValueError, match=rf"control\.{key}"):
+            control_settings({"control": {key: val}})
+    with pytest.raises(ValueError, match=r"control\.noise\.seed"):
+        control_settings({"control": {"noise": {"seed": -1}}})
+
+
+def test_simulate_cli_writes_its_files_and_refuses_bad_input(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "sim"
+    assert main(["simulate", PAPER, "--out", str(out), "--quiet", "--set", "control.hold_s=2"]) == 0
+    assert {f.name for f in out.iterdir()} == {
+        "simulation.json",
+        "simulation.csv",
+        "simulation.png",
+    }
+    header = (out / "simulation.csv").read_text().splitlines()[0].split(",")
+    assert header[:7] == ["t", "xw", "yw", "zw", "px", "py", "pz"]
+    assert {"q1", "q1_ref", "swing_in_plane"} <= set(header)
+    bad = tmp_path / "bad"
+    for setting in ("control.latency_s=-1", "control.feedback='x'", "control.rate_hz=0"):
+        capsys.readouterr()
+        assert main(["simulate", PAPER, "--out", str(bad), "--set", setting]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1
+        assert "control." in err
+    assert not bad.exists()
