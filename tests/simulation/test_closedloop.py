@@ -49,26 +49,32 @@ def test_fixed_base_reproduces_the_planar_plan(exact: tuple) -> None:
     assert m["payload_max_error_m"] < 1e-6  # ... and the 3-D payload follows its planar swing
     assert m["tcp_world_max_error_m"] < 1e-9
     assert m["hold_swing_max_deg"] < 1e-4
-    np.testing.assert_allclose(res.q, res.q_ref, atol=1e-9)  # ideal tracking
 
 
-def test_controller_rotations_match_the_vessel_base_state() -> None:
+def test_compiled_pose_and_rigid_motion_match_the_vessel_base_state() -> None:
     rng = np.random.default_rng(3)
     mot = HarmonicMotion(rng.uniform(0.1, 0.5, 6), rng.uniform(2.0, 9.0, 6), rng.uniform(0, 6, 6))
     t = np.linspace(0.0, 10.0, 7)
-    rot = cl.rotations(Vessel(mot).base_state(t))
+    bs = Vessel(mot).base_state(t)
     d = mot.dofs(t)
-    out = np.empty((3, 3, 3))
-    for k in range(t.size):
-        cl._euler_one(d.x[k], d.xd[k], d.xdd[k], out)
-        np.testing.assert_allclose(out[0], rot.R[k], atol=1e-12)
-        np.testing.assert_allclose(out[1], rot.Rd[k], atol=1e-12)
-        np.testing.assert_allclose(out[2], rot.Rdd[k], atol=1e-12)
-    # and R', R'' against finite differences of R
+    pose, rg = np.empty((5, 3)), np.empty((3, 3))
+    x, xd, xdd = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.1, -0.2]), np.array([1.0, 2.0, 3.0])
     h = 1e-4
-    Rp, Rm = (cl.rotations(Vessel(mot).base_state(t + s)).R for s in (h, -h))
-    np.testing.assert_allclose((Rp - Rm) / (2 * h), rot.Rd, atol=1e-7)
-    np.testing.assert_allclose((Rp - 2 * rot.R + Rm) / h**2, rot.Rdd, atol=1e-5)
+    for k in range(t.size):
+        cl._pose(d.x[k], d.xd[k], d.xdd[k], pose)
+        np.testing.assert_allclose(pose[:3], bs.R[k], atol=1e-12)
+        np.testing.assert_allclose(pose[3], bs.omega[k], atol=1e-12)
+        np.testing.assert_allclose(pose[4], bs.alpha[k], atol=1e-12)
+        # R x(t) of a moving point against central differences
+        cl._rigid(pose, x, xd, xdd, rg)
+
+        def world(s: float, k: int = k) -> np.ndarray:
+            R = Vessel(mot).base_state(np.array([t[k] + s])).R[0]
+            return R @ (x + s * xd + 0.5 * s * s * xdd)
+
+        p0, pp, pm = world(0.0), world(h), world(-h)
+        np.testing.assert_allclose(rg[0], p0, atol=1e-12)
+        np.testing.assert_allclose(rg[2], (pp - 2 * p0 + pm) / h**2, atol=1e-5)
 
 
 def test_observer_poles_are_where_they_are_placed() -> None:

@@ -47,7 +47,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
@@ -57,7 +57,7 @@ from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import rk4_step, swing_angles
-from antiswing.models.vessel import BaseState, Vessel
+from antiswing.models.vessel import Vessel
 from antiswing.planning.control import ControlSettings, control_settings
 from antiswing.planning.planner import Plan, _sample, plan
 from antiswing.planning.scenario import Scenario
@@ -67,7 +67,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ClosedLoopResult",
-    "rotations",
     "simulate_scenario",
 ]
 
@@ -84,72 +83,64 @@ RETURN_FRACTION = 1.0
 #: controller step, and noise makes those changes large (``tests/simulation/test_closedloop.py``
 #: shows the result converged: halving the step changes the payload by < 0.1 mm).
 PLANT_STEPS_PER_PERIOD = 400
-MIN_PLANT_SUBSTEPS = 8
-
-
-class Rotations(NamedTuple):
-    """``R``, ``R'``, ``R''`` (N, 3, 3) of the base's orientation."""
-
-    R: FloatArray
-    Rd: FloatArray
-    Rdd: FloatArray
-
-
-def _skew(w: FloatArray) -> FloatArray:
-    S = np.zeros((w.shape[0], 3, 3))
-    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
-    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = w[:, 2], -w[:, 1], w[:, 0]
-    return S
-
-
-def rotations(bs: BaseState) -> Rotations:
-    """``R``, ``R' = [w] R`` and ``R'' = ([a] + [w]^2) R`` of a base state (``w = omega``,
-    ``a = alpha``, world frame)."""
-    W = _skew(bs.omega)
-    return Rotations(bs.R, W @ bs.R, (_skew(bs.alpha) + W @ W) @ bs.R)
+MIN_PLANT_SUBSTEPS = 4
 
 
 @njit(cache=True)
-def _euler_one(eta: FloatArray, etad: FloatArray, etadd: FloatArray, out: FloatArray) -> None:
-    """``R, R', R''`` of one pose into ``out`` (3, 3, 3), compiled (the controller's copy of
-    :meth:`antiswing.models.vessel.Vessel.base_state`, which the tests hold it to)."""
-    f = np.zeros((3, 3, 3, 3))  # factor (Z, Y, X), derivative order, 3 x 3
-    for n, (k, axis) in enumerate(((5, 2), (4, 1), (3, 0))):
-        c, s = math.cos(eta[k]), math.sin(eta[k])
-        w, wd = etad[k], etadd[k]
-        i, j = (1, 2) if axis == 0 else ((2, 0) if axis == 1 else (0, 1))
-        f[n, 0, axis, axis] = 1.0
-        f[n, 0, i, i] = c
-        f[n, 0, j, j] = c
-        f[n, 0, i, j] = -s
-        f[n, 0, j, i] = s
-        f[n, 1, i, i] = -s * w
-        f[n, 1, j, j] = -s * w
-        f[n, 1, i, j] = -c * w
-        f[n, 1, j, i] = c * w
-        f[n, 2, i, i] = -c * w * w - s * wd
-        f[n, 2, j, j] = -c * w * w - s * wd
-        f[n, 2, i, j] = s * w * w - c * wd
-        f[n, 2, j, i] = -s * w * w + c * wd
-    out[:] = 0.0
-    zy = np.empty((3, 3))
-    # R^(m) = sum over (a, b, c) with a + b + c = m of m! / (a! b! c!) Z^(a) Y^(b) X^(c)
-    for a in range(3):
-        for b in range(3 - a):
-            for u in range(3):
-                for v in range(3):
-                    zy[u, v] = f[0, a, u, 0] * f[1, b, 0, v] + f[0, a, u, 1] * f[1, b, 1, v]
-                    zy[u, v] += f[0, a, u, 2] * f[1, b, 2, v]
-            for cc in range(3 - a - b):
-                m = a + b + cc
-                coef = 2.0 if (m == 2 and a < 2 and b < 2 and cc < 2) else 1.0
-                for u in range(3):
-                    for v in range(3):
-                        out[m, u, v] += coef * (
-                            zy[u, 0] * f[2, cc, 0, v]
-                            + zy[u, 1] * f[2, cc, 1, v]
-                            + zy[u, 2] * f[2, cc, 2, v]
-                        )
+def _pose(eta: FloatArray, etad: FloatArray, etadd: FloatArray, out: FloatArray) -> None:
+    """The base's orientation of one pose into ``out`` (5, 3): ``R`` (rows 0-2, ``R = Rz(yaw)
+    Ry(pitch) Rx(roll)``), the world angular velocity ``omega`` (row 3, ``R' = [omega] R``) and
+    acceleration ``alpha`` (row 4). Compiled: the loop's copy of
+    :meth:`antiswing.models.vessel.Vessel.base_state`, which the tests hold it to."""
+    ca, sa = math.cos(eta[3]), math.sin(eta[3])
+    cb, sb = math.cos(eta[4]), math.sin(eta[4])
+    cc, sc = math.cos(eta[5]), math.sin(eta[5])
+    out[0, 0] = cc * cb
+    out[0, 1] = cc * sb * sa - sc * ca
+    out[0, 2] = cc * sb * ca + sc * sa
+    out[1, 0] = sc * cb
+    out[1, 1] = sc * sb * sa + cc * ca
+    out[1, 2] = sc * sb * ca - cc * sa
+    out[2, 0] = -sb
+    out[2, 1] = cb * sa
+    out[2, 2] = cb * ca
+    # omega = psi' e_z + theta' e_2 + phi' e_1, e_2 = (-s_psi, c_psi, 0), e_1 = R's first column
+    dphi, dth, dpsi = etad[3], etad[4], etad[5]
+    e2x, e2y = -sc, cc
+    e1x, e1y, e1z = cc * cb, sc * cb, -sb
+    out[3, 0] = dth * e2x + dphi * e1x
+    out[3, 1] = dth * e2y + dphi * e1y
+    out[3, 2] = dpsi + dphi * e1z
+    # alpha = psi'' e_z + theta'' e_2 + phi'' e_1 + theta' (psi' e_z x e_2)
+    #         + phi' ((psi' e_z + theta' e_2) x e_1)
+    wx, wy, wz = dth * e2x, dth * e2y, dpsi
+    out[4, 0] = etadd[4] * e2x + etadd[3] * e1x + dth * (-dpsi * e2y) + dphi * (wy * e1z - wz * e1y)
+    out[4, 1] = etadd[4] * e2y + etadd[3] * e1y + dth * (dpsi * e2x) + dphi * (wz * e1x - wx * e1z)
+    out[4, 2] = etadd[5] + etadd[3] * e1z + dphi * (wx * e1y - wy * e1x)
+
+
+@njit(cache=True)
+def _rigid(
+    pose: FloatArray, x: FloatArray, xd: FloatArray, xdd: FloatArray, out: FloatArray
+) -> None:
+    """``out`` (3, 3): ``R x``, ``R' x = omega x R x``, ``R'' x + 2 R' x' + R x''`` (rows) for a
+    point ``x`` of the base (m) moving at ``x'``, ``x''`` in it, ``pose`` from :func:`_pose`."""
+    w0, w1, w2 = pose[3, 0], pose[3, 1], pose[3, 2]
+    a0, a1, a2 = pose[4, 0], pose[4, 1], pose[4, 2]
+    for j in range(3):
+        out[0, j] = pose[j, 0] * x[0] + pose[j, 1] * x[1] + pose[j, 2] * x[2]
+        out[1, j] = pose[j, 0] * xd[0] + pose[j, 1] * xd[1] + pose[j, 2] * xd[2]  # R x'
+        out[2, j] = pose[j, 0] * xdd[0] + pose[j, 1] * xdd[1] + pose[j, 2] * xdd[2]
+    r0, r1, r2 = out[0, 0], out[0, 1], out[0, 2]
+    u0, u1, u2 = out[1, 0], out[1, 1], out[1, 2]
+    v0 = w1 * r2 - w2 * r1  # omega x R x
+    v1 = w2 * r0 - w0 * r2
+    v2 = w0 * r1 - w1 * r0
+    out[1, 0], out[1, 1], out[1, 2] = v0, v1, v2
+    # alpha x Rx + omega x (omega x Rx) + 2 omega x R x' + R x''
+    out[2, 0] += a1 * r2 - a2 * r1 + w1 * v2 - w2 * v1 + 2.0 * (w1 * u2 - w2 * u1)
+    out[2, 1] += a2 * r0 - a0 * r2 + w2 * v0 - w0 * v2 + 2.0 * (w2 * u0 - w0 * u2)
+    out[2, 2] += a0 * r1 - a1 * r0 + w0 * v1 - w1 * v0 + 2.0 * (w0 * u1 - w1 * u0)
 
 
 @njit(cache=True)
@@ -186,7 +177,7 @@ def _loop(
     ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
     meas_eta: FloatArray, obs0: FloatArray, K_m: FloatArray, latency: float,
     swing_noise: FloatArray, n_lat: int, K_s: FloatArray, sw_plan: FloatArray,
-    d_h: FloatArray, dd_h: FloatArray, R_h: FloatArray, Rd_h: FloatArray, Rdd_h: FloatArray,
+    true_x: FloatArray, true_xd: FloatArray, true_xdd: FloatArray,
     c: FloatArray, x0: FloatArray, state0: FloatArray,
     l_model: float, alpha: float, beta: float, gamma: float, kp: float, kd: float,
     l_true: float, zeta: float, g: float,
@@ -205,14 +196,13 @@ def _loop(
     e = np.zeros(3)
     ed = np.zeros(3)
     afb = np.zeros(3)
-    rot = np.empty((3, 3, 3))
+    pose = np.empty((5, 3))  # R, omega, alpha (see _pose)
+    rg = np.empty((3, 3))  # see _rigid
+    dq = np.empty((3, 6))  # the true DOFs (and rates) at a half step
     pw = np.empty(3)
     vw = np.empty(3)
     aw = np.empty(3)
     pred = np.empty((3, 6))
-    ap0 = np.empty(3)
-    ap1 = np.empty(3)
-    ap2 = np.empty(3)
     ap = np.empty((3, 3))
     xq = np.empty((3, 3))
     # the swing estimate is of t_{k+1} - latency: predict it to the middle of [t_k, t_{k+1}]
@@ -255,23 +245,28 @@ def _loop(
                 pred[0, i] = obs[i, 0] + latency * obs[i, 1] + 0.5 * latency**2 * obs[i, 2]
                 pred[1, i] = obs[i, 1] + latency * obs[i, 2]
                 pred[2, i] = obs[i, 2]
-            _euler_one(pred[0], pred[1], pred[2], rot)
-            R, Rd, Rdd = rot[0], rot[1], rot[2]
-            for j in range(3):
+            _pose(pred[0], pred[1], pred[2], pose)
+            w0, w1, w2 = pose[3, 0], pose[3, 1], pose[3, 2]
+            a0, a1, a2 = pose[4, 0], pose[4, 1], pose[4, 2]
+            for j in range(3):  # the target seen from the base's origin-at-rest, world axes
                 pw[j] = ref_p[k1, j] + e[j] - pred[0, j] + c[j]
                 vw[j] = ref_v[k1, j] + ed[j] - pred[1, j]
                 aw[j] = ref_a[k1, j] + afb[j] - pred[2, j]
-            for j in range(3):
-                cmd[0, j] = R[0, j] * pw[0] + R[1, j] * pw[1] + R[2, j] * pw[2]
-            for j in range(3):
-                vw[j] -= Rd[j, 0] * cmd[0, 0] + Rd[j, 1] * cmd[0, 1] + Rd[j, 2] * cmd[0, 2]
-            for j in range(3):
-                cmd[1, j] = R[0, j] * vw[0] + R[1, j] * vw[1] + R[2, j] * vw[2]
-            for j in range(3):
-                for v in range(3):
-                    aw[j] -= Rdd[j, v] * cmd[0, v] + 2.0 * Rd[j, v] * cmd[1, v]
-            for j in range(3):
-                cmd[2, j] = R[0, j] * aw[0] + R[1, j] * aw[1] + R[2, j] * aw[2]
+            # R x = pw; R x' = pw' - omega x pw; R x'' = pw'' - alpha x pw - omega x (omega x pw)
+            # - 2 omega x R x'
+            c0 = w1 * pw[2] - w2 * pw[1]
+            c1 = w2 * pw[0] - w0 * pw[2]
+            c2 = w0 * pw[1] - w1 * pw[0]
+            vw[0] -= c0
+            vw[1] -= c1
+            vw[2] -= c2
+            aw[0] -= a1 * pw[2] - a2 * pw[1] + w1 * c2 - w2 * c1 + 2.0 * (w1 * vw[2] - w2 * vw[1])
+            aw[1] -= a2 * pw[0] - a0 * pw[2] + w2 * c0 - w0 * c2 + 2.0 * (w2 * vw[0] - w0 * vw[2])
+            aw[2] -= a0 * pw[1] - a1 * pw[0] + w0 * c1 - w1 * c0 + 2.0 * (w0 * vw[1] - w1 * vw[0])
+            for j in range(3):  # R^T
+                cmd[0, j] = pose[0, j] * pw[0] + pose[1, j] * pw[1] + pose[2, j] * pw[2]
+                cmd[1, j] = pose[0, j] * vw[0] + pose[1, j] * vw[1] + pose[2, j] * vw[2]
+                cmd[2, j] = pose[0, j] * aw[0] + pose[1, j] * aw[1] + pose[2, j] * aw[2]
         else:
             for j in range(3):
                 cmd[0, j] = c[j] + ref_p[k1, j] + e[j]
@@ -283,7 +278,10 @@ def _loop(
         # -- plant over [t_k, t_{k+1}] ----------------------------------------------------------
         for m in range(n_sub):
             n = k * n_sub + m
-            for q in range(3):  # half steps 2n, 2n+1, 2n+2
+            if n > 0:  # half step 2n is the last step's 2n + 2 (the quintics meet at the ticks)
+                for j in range(3):
+                    ap[0, j] = ap[2, j]
+            for q in range(0 if n == 0 else 1, 3):  # half steps 2n, 2n+1, 2n+2
                 tau = (m + 0.5 * q) * h
                 for j in range(3):
                     pj, vj, aj = _quintic(
@@ -292,42 +290,33 @@ def _loop(
                     xq[0, j] = pj
                     xq[1, j] = vj
                     xq[2, j] = aj
-                i2 = 2 * n + q
-                Rh, Rdh, Rddh = R_h[i2], Rd_h[i2], Rdd_h[i2]
+                # the true vessel: its DOFs are quintic between the ticks (exact values, rates
+                # and accelerations at the ticks; the sea's motion is far slower than 1 / dt_c)
+                for i in range(6):
+                    pj, vj, aj = _quintic(
+                        true_x[k, i], true_xd[k, i], true_xdd[k, i],
+                        true_x[k1, i], true_xd[k1, i], true_xdd[k1, i], dt_c, tau,
+                    )  # fmt: skip
+                    dq[0, i] = pj
+                    dq[1, i] = vj
+                    dq[2, i] = aj
+                _pose(dq[0], dq[1], dq[2], pose)
+                _rigid(pose, xq[0], xq[1], xq[2], rg)
                 for j in range(3):
-                    s = dd_h[i2, j]
-                    for u in range(3):
-                        s += (
-                            Rddh[j, u] * xq[0, u] + 2.0 * Rdh[j, u] * xq[1, u] + Rh[j, u] * xq[2, u]
-                        )
-                    ap[q, j] = s
-                if q == 0:
+                    ap[q, j] = dq[2, j] + rg[2, j]
+                if q != 1:  # the positions at the step's start (first step only) and end
                     for j in range(3):
-                        pos = d_h[i2, j] - c[j]
-                        for u in range(3):
-                            pos += Rh[j, u] * xq[0, u]
-                        out_p[n, j] = pos
-                        out_x[n, j] = xq[0, j]
-            ap0[:] = ap[0]
-            ap1[:] = ap[1]
-            ap2[:] = ap[2]
+                        out_p[n + q // 2, j] = dq[0, j] - c[j] + rg[0, j]
+                        out_x[n + q // 2, j] = xq[0, j]
             out_rho[n] = st[:3]
             rk4_step(
-                st, h, ap0, ap1, ap2, l_true, l_true, l_true, zero, zero, zero, zero, zero,
+                st, h, ap[0], ap[1], ap[2], l_true, l_true, l_true, zero, zero, zero, zero, zero,
                 zero, zeta, g,
             )  # fmt: skip
-            if not np.all(np.isfinite(st)):
+            if not math.isfinite(st[0] + st[1] + st[2] + st[3] + st[4] + st[5]):
                 return n
         xs[:, :] = cmd
-    # the last sample
     n = n_ticks * n_sub
-    i2 = 2 * n
-    for j in range(3):
-        pos = d_h[i2, j] - c[j]
-        for u in range(3):
-            pos += R_h[i2, j, u] * xs[0, u]
-        out_p[n, j] = pos
-        out_x[n, j] = xs[0, j]
     out_rho[n] = st[:3]
     return -1
 
@@ -522,13 +511,12 @@ def simulate_scenario(
     t_ctrl = np.arange(n_ticks + 1, dtype=float) * dt_c
     n_plant = n_ticks * n_sub
     t = np.arange(n_plant + 1, dtype=float) * h
-    t_half = np.arange(2 * n_plant + 1, dtype=float) * (h / 2)
 
     # the plan in the world: r_A + s u, r_A = b(0) + R(0) FK(q_A); on a fixed base: FK(q_A) + s u
     u = scenario.direction
     fk_a = np.asarray(tcp_position(scenario.crane, scenario.q_start))
     bs0 = ves.base_state(np.array([0.0]))
-    m0, rot0 = bs0.dofs, rotations(bs0)
+    m0, R0, w0_, al0 = bs0.dofs, bs0.R[0], bs0.omega[0], bs0.alpha[0]
     r_a = bs0.to_world(fk_a)[0]
     grid = _plan_on_grid(p, 1.0 / h, n_plant + 1)
     tcp_ref = r_a + grid["s"][:, None] * u
@@ -539,9 +527,7 @@ def simulate_scenario(
     ref_a = grid["sdd"][ticks, None] * u
 
     # the vessel: true at the plant's half steps, measured (late, noisy) at the ticks
-    bs_h = ves.base_state(t_half)
-    true_h, rot_h = bs_h.dofs, rotations(bs_h)
-    del bs_h
+    true = ves.motion.dofs(t_ctrl)
     rng = np.random.default_rng(cs.seed)
     noise_sd = np.array([cs.noise_motion_m] * 3 + [cs.noise_motion_rad] * 3)
     t_meas = t_ctrl - cs.latency_s  # a recorded log starts at 0: before it, its first pose
@@ -555,12 +541,14 @@ def simulate_scenario(
     # the start: the TCP at r_A (compensated: x from the true pose), the payload still below it
     x0 = np.empty((3, 3))
     if cs.compensation == "feedforward":
-        x0[0] = rot0.R[0].T @ (r_a - m0.x[0, :3] + c)
-        x0[1] = rot0.R[0].T @ (-m0.xd[0, :3] - rot0.Rd[0] @ x0[0])
-        x0[2] = rot0.R[0].T @ (-m0.xdd[0, :3] - rot0.Rdd[0] @ x0[0] - 2 * rot0.Rd[0] @ x0[1])
+        pw = r_a - m0.x[0, :3] + c
+        vw = -m0.xd[0, :3] - np.cross(w0_, pw)
+        aw = -m0.xdd[0, :3] - np.cross(al0, pw) - np.cross(w0_, np.cross(w0_, pw))
+        aw -= 2 * np.cross(w0_, vw)
+        x0[0], x0[1], x0[2] = R0.T @ pw, R0.T @ vw, R0.T @ aw
     else:
         x0[0], x0[1], x0[2] = c + fk_a, 0.0, 0.0
-    tcp_v0 = m0.xd[0, :3] + rot0.Rd[0] @ x0[0] + rot0.R[0] @ x0[1]
+    tcp_v0 = m0.xd[0, :3] + np.cross(w0_, R0 @ x0[0]) + R0 @ x0[1]
     state0 = np.array([0.0, 0.0, -l_true, -tcp_v0[0], -tcp_v0[1], 0.0])
 
     w0 = math.sqrt(scenario.gravity / scenario.cable_length)
@@ -580,8 +568,8 @@ def simulate_scenario(
         _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c), float(cs.latency_s),
         np.ascontiguousarray(swing_noise), n_lat, _gains(2 * math.pi * SWING_OBSERVER_HZ, dt_c),
         sw_plan,
-        np.ascontiguousarray(true_h.x[:, :3]), np.ascontiguousarray(true_h.xdd[:, :3]),
-        rot_h.R, rot_h.Rd, rot_h.Rdd, c, x0, state0,
+        np.ascontiguousarray(true.x), np.ascontiguousarray(true.xd),
+        np.ascontiguousarray(true.xdd), c, x0, state0,
         scenario.cable_length, gains.alpha, gains.beta, gains.gamma, wr * wr, 2 * wr,
         l_true, scenario.damping, scenario.gravity,
         out_p, out_rho, out_x, out_cmd, out_est,
@@ -615,8 +603,7 @@ def _result(
     sw = swing_angles(out_rho, u)
     hold = t > p.line.motion_end_s + 1e-9
     ref = _joints(scenario, t_ctrl, out_cmd, c)
-    n_sub = (t.size - 1) // (t_ctrl.size - 1)
-    q = ref.q if n_sub < 1 else _plant_joints(scenario, out_x[::n_sub] - c, ref.q[0])
+    q = ref.q  # ideal tracking: the joints are at their references at the controller's times
     crane = scenario.crane
     usage = np.abs(ref.qd).max(axis=0) / crane.qd_max
     acc_usage = np.abs(ref.qdd).max(axis=0) / crane.qdd_max
@@ -666,9 +653,3 @@ def _result(
         t_ctrl=t_ctrl, q=q, q_ref=ref.q, qd_ref=ref.qd, swing_estimate=out_est,
         motion_end_s=p.line.motion_end_s, metrics=metrics, success=ok, message=msg,
     )  # fmt: skip
-
-
-def _plant_joints(scenario: Scenario, r_b: FloatArray, q0: FloatArray) -> FloatArray:
-    from antiswing.models.kinematics import ik_path
-
-    return np.asarray(ik_path(scenario.crane, r_b, q0))
