@@ -135,7 +135,10 @@ def test_feedback_damps_the_swing_a_wrong_cable_leaves(exact: tuple) -> None:
     off = cl.simulate_scenario(sc, the_plan=p, settings=ControlSettings(**kw))
     on = cl.simulate_scenario(sc, the_plan=p, settings=ControlSettings(feedback="antiswing", **kw))
     assert off.metrics["hold_swing_max_deg"] > 2.0
-    assert on.metrics["hold_swing_max_deg"] < 0.2
+    assert on.metrics["hold_swing_max_deg"] < off.metrics["hold_swing_max_deg"] / 5
+    late = on.t > on.t[-1] - 5.0  # damped out by the end of the hold; undamped without
+    assert np.degrees(on.swing_total[late]).max() < 0.01
+    assert np.degrees(off.swing_total[late]).max() > 2.0
     assert off.metrics["true_cable_length_m"] == 1.1
 
 

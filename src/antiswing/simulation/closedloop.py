@@ -12,7 +12,7 @@ Measurements
     ``noise.swing_deg`` (seeded by ``noise.seed``).
 Estimation and latency
     Each measured signal goes through a third-order (position, rate, acceleration) observer
-    with a triple pole at ``-w`` (``MOTION_OBSERVER_HZ``, ``SWING_OBSERVER_HZ``), which
+    with a triple pole at ``-w`` (``MOTION_OBSERVER_HZ``, ``SWING_OBSERVER_W0``), which
     estimates the rates the compensation needs and filters the noise; its estimate is then
     *predicted* over the latency by its own Taylor series (latency is compensated by
     prediction: the sea's motion is smooth, so a 2nd-order extrapolation over 50 ms errs by
@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -58,7 +58,7 @@ from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_p
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import rk4_step, swing_angles
 from antiswing.models.vessel import Vessel
-from antiswing.planning.control import ControlSettings, control_settings
+from antiswing.planning.control import ControlSettings, LoopGains, control_settings, loop_gains
 from antiswing.planning.planner import Plan, _sample, plan
 from antiswing.planning.scenario import Scenario
 
@@ -74,9 +74,10 @@ FloatArray = NDArray[np.float64]
 
 #: Bandwidth of the vessel-motion observer, Hz (triple pole at -2 pi f).
 MOTION_OBSERVER_HZ = 2.0
-#: Bandwidth of the swing observer, Hz.
-SWING_OBSERVER_HZ = 8.0
-#: The feedback offset returns to the plan at this fraction of the pendulum's frequency.
+#: Bandwidth of the swing observer, in units of the pendulum's frequency.
+SWING_OBSERVER_W0 = 8.0
+#: With gains given (``control.antiswing``), the feedback's TCP offset returns to the plan at
+#: this fraction of the pendulum's frequency, critically damped.
 RETURN_FRACTION = 1.0
 #: The plant's RK4 step is at most the swing period over PLANT_STEPS_PER_PERIOD and at most the
 #: controller's period over MIN_PLANT_SUBSTEPS: the references change their jerk at every
@@ -451,10 +452,14 @@ def _planned_swing(direction: FloatArray, grid: dict[str, FloatArray], n_sub: in
     return out
 
 
-def _vessel(scenario: Scenario) -> Vessel:
-    """The scenario's vessel (the inertial base if it has none)."""
-    v = getattr(scenario, "vessel", None)
-    return v if isinstance(v, Vessel) else Vessel()
+def _settings(scenario: Scenario) -> ControlSettings:
+    """The scenario's closed-loop settings: ``[control]``, with the compensation and hold that
+    the scenario resolved (``scenario.control``)."""
+    return replace(
+        control_settings(scenario.raw),
+        compensation=scenario.control.compensation,
+        hold_s=scenario.control.hold_s,
+    )
 
 
 def simulate_scenario(
@@ -489,9 +494,9 @@ def simulate_scenario(
         Bad settings, a plan that breaks a constraint, a plant that leaves the crane's
         workspace, or a diverging simulation.
     """
-    cs = control_settings(scenario.raw) if settings is None else settings
+    cs = _settings(scenario) if settings is None else settings
     p = plan(scenario) if the_plan is None else the_plan
-    ves = _vessel(scenario) if vessel is None else vessel
+    ves = scenario.vessel if vessel is None else vessel
     c = ves.crane_position
     dt_c = 1.0 / cs.rate_hz
     l_true = cs.true_cable_length or scenario.cable_length
@@ -553,7 +558,12 @@ def simulate_scenario(
 
     w0 = math.sqrt(scenario.gravity / scenario.cable_length)
     wr = RETURN_FRACTION * w0
-    gains = scenario.gains
+    lg = (
+        loop_gains(scenario.cable_length, scenario.gravity)
+        if cs.gains is None
+        else LoopGains(cs.gains, wr * wr, 2 * wr)
+    )
+    gains = lg.swing
     out_p = np.empty((n_plant + 1, 3))
     out_rho = np.empty((n_plant + 1, 3))
     out_x = np.empty((n_plant + 1, 3))
@@ -566,11 +576,11 @@ def simulate_scenario(
         np.ascontiguousarray(ref_p), np.ascontiguousarray(ref_v), np.ascontiguousarray(ref_a),
         np.ascontiguousarray(meas), np.ascontiguousarray(obs0),
         _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c), float(cs.latency_s),
-        np.ascontiguousarray(swing_noise), n_lat, _gains(2 * math.pi * SWING_OBSERVER_HZ, dt_c),
+        np.ascontiguousarray(swing_noise), n_lat, _gains(SWING_OBSERVER_W0 * w0, dt_c),
         sw_plan,
         np.ascontiguousarray(true.x), np.ascontiguousarray(true.xd),
         np.ascontiguousarray(true.xdd), c, x0, state0,
-        scenario.cable_length, gains.alpha, gains.beta, gains.gamma, wr * wr, 2 * wr,
+        scenario.cable_length, gains.alpha, gains.beta, gains.gamma, lg.kp, lg.kd,
         l_true, scenario.damping, scenario.gravity,
         out_p, out_rho, out_x, out_cmd, out_est,
     )  # fmt: skip
@@ -578,7 +588,7 @@ def simulate_scenario(
     if bad >= 0:
         raise SimulationDivergedError(f"the closed-loop simulation diverged at t = {t[bad]:.3f} s")
     return _result(scenario, p, cs, t, t_ctrl, c, tcp_ref, grid, l_true, out_p, out_rho, out_x,
-                   out_cmd, out_est, wall)  # fmt: skip
+                   out_cmd, out_est, wall, lg)  # fmt: skip
 
 
 def _joints(scenario: Scenario, t: FloatArray, cmd: FloatArray, c: FloatArray) -> JointTrajectory:
@@ -591,8 +601,9 @@ def _result(
     scenario: Scenario, p: Plan, cs: ControlSettings, t: FloatArray, t_ctrl: FloatArray,
     c: FloatArray, tcp_ref: FloatArray, grid: dict[str, FloatArray], l_true: float,
     out_p: FloatArray, out_rho: FloatArray, out_x: FloatArray, out_cmd: FloatArray,
-    out_est: FloatArray, wall: float,
+    out_est: FloatArray, wall: float, lg: LoopGains,
 ) -> ClosedLoopResult:  # fmt: skip
+    gains = lg.swing
     u = scenario.direction
     uh = _horizontal(u)
     th = grid["theta"][:, None]
@@ -620,6 +631,13 @@ def _result(
         "method": p.method,
         "compensation": cs.compensation,
         "feedback": cs.feedback,
+        "feedback_gains": {
+            "alpha": gains.alpha,
+            "beta": gains.beta,
+            "gamma": gains.gamma,
+            "kp": lg.kp,
+            "kd": lg.kd,
+        },
         "rate_hz": cs.rate_hz,
         "latency_s": cs.latency_s,
         "noise": {
