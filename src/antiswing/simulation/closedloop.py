@@ -173,11 +173,101 @@ def _observe(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
 
 
 @njit(cache=True)
+def _control_tick(
+    k: int, rho: FloatArray, dt_c: float, ff: bool, fb: bool,
+    ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
+    meas_eta: FloatArray, K_m: FloatArray, latency: float,
+    swing_noise: FloatArray, K_s: FloatArray, sw_plan: FloatArray, c: FloatArray,
+    l_model: float, alpha: float, beta: float, gamma: float, kp: float, kd: float, g: float,
+    obs: FloatArray, sw: FloatArray, fbs: FloatArray, work: FloatArray, cmd: FloatArray,
+) -> None:  # fmt: skip
+    """The controller's step ``k`` (compiled): read the measured swing (``rho``, the cable
+    vector from the TCP to the payload, m) and vessel motion (``meas_eta[k]``), update the
+    observers, the feedback and the world target of ``t_{k+1}``, and write the base-frame
+    reference ``x = c + r_b`` of ``t_{k+1}`` with its rate and acceleration into ``cmd`` (3, 3).
+
+    State, updated in place: ``obs`` (6, 3) the motion observer, ``sw`` (2, 3) the swing
+    observer, ``fbs`` (3, 3) the feedback offset ``e``, ``e'`` and acceleration; ``work``
+    (11, 3) scratch. Inputs per tick ``k``: ``ref_*`` (K, 3) the world target (feedforward) or
+    the base-frame plan (no compensation), ``swing_noise`` (K, 2), ``sw_plan`` (K, 4).
+    """
+    # -- measure: the swing's deviation from the plan's, in the x-z and y-z planes --------------
+    thx = math.atan2(rho[0], -rho[2]) + swing_noise[k, 0] - sw_plan[k, 0]
+    thy = math.atan2(rho[1], -rho[2]) + swing_noise[k, 1] - sw_plan[k, 1]
+    if k == 0:
+        sw[0, 0] = thx
+        sw[1, 0] = thy
+    _observe(sw[0], thx, K_s, dt_c)
+    _observe(sw[1], thy, K_s, dt_c)
+    for i in range(6):
+        _observe(obs[i], meas_eta[k, i], K_m, dt_c)
+    # -- feedback ----------------------------------------------------------------------------
+    e, ed, afb = fbs[0], fbs[1], fbs[2]
+    afb[:] = 0.0
+    if fb:
+        hz = -0.5 * dt_c  # the estimate is of t_{k+1}: take it at the middle of the step
+        for j in range(2):
+            th = sw[j, 0] + hz * sw[j, 1] + 0.5 * hz * hz * sw[j, 2]
+            thd = sw[j, 1] + hz * sw[j, 2]
+            sigma = thd + alpha * th
+            sa = (-g * math.sin(th) + alpha * l_model * thd + beta * sigma) / math.cos(th)
+            afb[j] = gamma * sa
+        for j in range(3):
+            afb[j] += -kp * e[j] - kd * ed[j]
+    for j in range(3):
+        e[j] += dt_c * ed[j] + 0.5 * dt_c * dt_c * afb[j]
+        ed[j] += dt_c * afb[j]
+    # -- reference for t_{k+1} ---------------------------------------------------------------
+    k1 = k + 1
+    if not ff:
+        for j in range(3):
+            cmd[0, j] = c[j] + ref_p[k1, j] + e[j]
+            cmd[1, j] = ref_v[k1, j] + ed[j]
+            cmd[2, j] = ref_a[k1, j] + afb[j]
+        return
+    pose, pred = work[:5], work[5:8]
+    pw, vw, aw = work[8], work[9], work[10]
+    _predict(obs, latency, pred)  # the estimate is of t_{k+1} - latency: predict over it
+    _pose(pred[0], pred[1], pred[2], pose)
+    w0, w1, w2 = pose[3, 0], pose[3, 1], pose[3, 2]
+    a0, a1, a2 = pose[4, 0], pose[4, 1], pose[4, 2]
+    for j in range(3):  # the target seen from the base's origin-at-rest, world axes
+        pw[j] = ref_p[k1, j] + e[j] - pred[0, j] + c[j]
+        vw[j] = ref_v[k1, j] + ed[j] - pred[1, j]
+        aw[j] = ref_a[k1, j] + afb[j] - pred[2, j]
+    # R x = pw; R x' = pw' - omega x pw; R x'' = pw'' - alpha x pw - omega x (omega x pw)
+    # - 2 omega x R x'
+    c0 = w1 * pw[2] - w2 * pw[1]
+    c1 = w2 * pw[0] - w0 * pw[2]
+    c2 = w0 * pw[1] - w1 * pw[0]
+    vw[0] -= c0
+    vw[1] -= c1
+    vw[2] -= c2
+    aw[0] -= a1 * pw[2] - a2 * pw[1] + w1 * c2 - w2 * c1 + 2.0 * (w1 * vw[2] - w2 * vw[1])
+    aw[1] -= a2 * pw[0] - a0 * pw[2] + w2 * c0 - w0 * c2 + 2.0 * (w2 * vw[0] - w0 * vw[2])
+    aw[2] -= a0 * pw[1] - a1 * pw[0] + w0 * c1 - w1 * c0 + 2.0 * (w0 * vw[1] - w1 * vw[0])
+    for j in range(3):  # R^T
+        cmd[0, j] = pose[0, j] * pw[0] + pose[1, j] * pw[1] + pose[2, j] * pw[2]
+        cmd[1, j] = pose[0, j] * vw[0] + pose[1, j] * vw[1] + pose[2, j] * vw[2]
+        cmd[2, j] = pose[0, j] * aw[0] + pose[1, j] * aw[1] + pose[2, j] * aw[2]
+
+
+@njit(cache=True)
+def _predict(obs: FloatArray, h: float, pred: FloatArray) -> None:
+    """The observers' estimates (6, 3) carried ``h`` s ahead by their Taylor series: DOFs, rates
+    and accelerations into ``pred`` (3, 6)."""
+    for i in range(6):
+        pred[0, i] = obs[i, 0] + h * obs[i, 1] + 0.5 * h * h * obs[i, 2]
+        pred[1, i] = obs[i, 1] + h * obs[i, 2]
+        pred[2, i] = obs[i, 2]
+
+
+@njit(cache=True)
 def _loop(
     dt_c: float, n_sub: int, n_ticks: int, ff: bool, fb: bool,
     ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
     meas_eta: FloatArray, obs0: FloatArray, K_m: FloatArray, latency: float,
-    swing_noise: FloatArray, n_lat: int, K_s: FloatArray, sw_plan: FloatArray,
+    swing_noise: FloatArray, K_s: FloatArray, sw_plan: FloatArray,
     true_x: FloatArray, true_xd: FloatArray, true_xdd: FloatArray,
     c: FloatArray, x0: FloatArray, state0: FloatArray,
     l_model: float, alpha: float, beta: float, gamma: float, kp: float, kd: float,
@@ -185,94 +275,28 @@ def _loop(
     out_p: FloatArray, out_rho: FloatArray, out_x: FloatArray, out_cmd: FloatArray,
     out_est: FloatArray,
 ) -> int:  # fmt: skip
-    """The compiled closed loop; fills the ``out_*`` arrays; returns -1, or the plant step at
-    which the state became non-finite."""
+    """The compiled closed loop (:func:`_control_tick` and the plant); fills the ``out_*``
+    arrays; returns -1, or the plant step at which the state became non-finite."""
     h = dt_c / n_sub
     obs = obs0.copy()  # (6, 3) motion observer
     sw = np.zeros((2, 3))  # swing observer (x-z, y-z planes)
-    hist = np.zeros((n_ticks + 1, 3))  # rho at the ticks
+    fbs = np.zeros((3, 3))
+    work = np.empty((11, 3))
     xs = x0.copy()  # (3, 3): x, x', x'' (rows) now
     cmd = np.empty((3, 3))
     st = state0.copy()
-    e = np.zeros(3)
-    ed = np.zeros(3)
-    afb = np.zeros(3)
     pose = np.empty((5, 3))  # R, omega, alpha (see _pose)
     rg = np.empty((3, 3))  # see _rigid
     dq = np.empty((3, 6))  # the true DOFs (and rates) at a half step
-    pw = np.empty(3)
-    vw = np.empty(3)
-    aw = np.empty(3)
-    pred = np.empty((3, 6))
     ap = np.empty((3, 3))
     xq = np.empty((3, 3))
-    # the swing estimate is of t_{k+1} - latency: predict it to the middle of [t_k, t_{k+1}]
-    horizon_s = (n_lat - 0.5) * dt_c
     zero = 0.0
     for k in range(n_ticks):
-        # -- measure --------------------------------------------------------------------
-        hist[k] = st[:3]
-        kk = max(k - n_lat, 0)
-        r = hist[kk]
-        # the measured swing's deviation from the plan's, in the x-z and y-z planes
-        thx = math.atan2(r[0], -r[2]) + swing_noise[k, 0] - sw_plan[kk, 0]
-        thy = math.atan2(r[1], -r[2]) + swing_noise[k, 1] - sw_plan[kk, 1]
-        if k == 0:
-            sw[0, 0] = thx
-            sw[1, 0] = thy
-        _observe(sw[0], thx, K_s, dt_c)
-        _observe(sw[1], thy, K_s, dt_c)
-        for i in range(6):
-            _observe(obs[i], meas_eta[k, i], K_m, dt_c)
-        # -- feedback ------------------------------------------------------------------
-        afb[:] = 0.0
-        if fb:
-            for j in range(2):
-                # the deviation from the planned swing, at the middle of the step
-                th = sw[j, 0] + horizon_s * sw[j, 1] + 0.5 * horizon_s**2 * sw[j, 2]
-                thd = sw[j, 1] + horizon_s * sw[j, 2]
-                sigma = thd + alpha * th
-                sa = (-g * math.sin(th) + alpha * l_model * thd + beta * sigma) / math.cos(th)
-                afb[j] = gamma * sa
-            for j in range(3):
-                afb[j] += -kp * e[j] - kd * ed[j]
-        for j in range(3):
-            e[j] += dt_c * ed[j] + 0.5 * dt_c * dt_c * afb[j]
-            ed[j] += dt_c * afb[j]
-        # -- reference for t_{k+1} -----------------------------------------------------------
         k1 = k + 1
-        if ff:
-            for i in range(6):  # the estimate is of t_{k+1} - latency: predict over it
-                pred[0, i] = obs[i, 0] + latency * obs[i, 1] + 0.5 * latency**2 * obs[i, 2]
-                pred[1, i] = obs[i, 1] + latency * obs[i, 2]
-                pred[2, i] = obs[i, 2]
-            _pose(pred[0], pred[1], pred[2], pose)
-            w0, w1, w2 = pose[3, 0], pose[3, 1], pose[3, 2]
-            a0, a1, a2 = pose[4, 0], pose[4, 1], pose[4, 2]
-            for j in range(3):  # the target seen from the base's origin-at-rest, world axes
-                pw[j] = ref_p[k1, j] + e[j] - pred[0, j] + c[j]
-                vw[j] = ref_v[k1, j] + ed[j] - pred[1, j]
-                aw[j] = ref_a[k1, j] + afb[j] - pred[2, j]
-            # R x = pw; R x' = pw' - omega x pw; R x'' = pw'' - alpha x pw - omega x (omega x pw)
-            # - 2 omega x R x'
-            c0 = w1 * pw[2] - w2 * pw[1]
-            c1 = w2 * pw[0] - w0 * pw[2]
-            c2 = w0 * pw[1] - w1 * pw[0]
-            vw[0] -= c0
-            vw[1] -= c1
-            vw[2] -= c2
-            aw[0] -= a1 * pw[2] - a2 * pw[1] + w1 * c2 - w2 * c1 + 2.0 * (w1 * vw[2] - w2 * vw[1])
-            aw[1] -= a2 * pw[0] - a0 * pw[2] + w2 * c0 - w0 * c2 + 2.0 * (w2 * vw[0] - w0 * vw[2])
-            aw[2] -= a0 * pw[1] - a1 * pw[0] + w0 * c1 - w1 * c0 + 2.0 * (w0 * vw[1] - w1 * vw[0])
-            for j in range(3):  # R^T
-                cmd[0, j] = pose[0, j] * pw[0] + pose[1, j] * pw[1] + pose[2, j] * pw[2]
-                cmd[1, j] = pose[0, j] * vw[0] + pose[1, j] * vw[1] + pose[2, j] * vw[2]
-                cmd[2, j] = pose[0, j] * aw[0] + pose[1, j] * aw[1] + pose[2, j] * aw[2]
-        else:
-            for j in range(3):
-                cmd[0, j] = c[j] + ref_p[k1, j] + e[j]
-                cmd[1, j] = ref_v[k1, j] + ed[j]
-                cmd[2, j] = ref_a[k1, j] + afb[j]
+        _control_tick(
+            k, st[:3], dt_c, ff, fb, ref_p, ref_v, ref_a, meas_eta, K_m, latency, swing_noise,
+            K_s, sw_plan, c, l_model, alpha, beta, gamma, kp, kd, g, obs, sw, fbs, work, cmd,
+        )  # fmt: skip
         out_cmd[k1] = cmd
         out_est[k1, 0] = sw[0, 0]
         out_est[k1, 1] = sw[1, 0]
@@ -540,7 +564,6 @@ def simulate_scenario(
     meas = late.x + rng.standard_normal(late.x.shape) * noise_sd
     obs0 = np.stack([late.x[0], late.xd[0], late.xdd[0]], axis=1)  # (6, 3), at -latency
     swing_noise = rng.standard_normal((n_ticks + 1, 2)) * cs.noise_swing_rad
-    n_lat = 0  # the swing sensor: no latency (control.latency_s is the motion measurement's)
     sw_plan = _planned_swing(scenario.direction, grid, n_sub)
 
     # the start: the TCP at r_A (compensated: x from the true pose), the payload still below it
@@ -576,7 +599,7 @@ def simulate_scenario(
         np.ascontiguousarray(ref_p), np.ascontiguousarray(ref_v), np.ascontiguousarray(ref_a),
         np.ascontiguousarray(meas), np.ascontiguousarray(obs0),
         _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c), float(cs.latency_s),
-        np.ascontiguousarray(swing_noise), n_lat, _gains(SWING_OBSERVER_W0 * w0, dt_c),
+        np.ascontiguousarray(swing_noise), _gains(SWING_OBSERVER_W0 * w0, dt_c),
         sw_plan,
         np.ascontiguousarray(true.x), np.ascontiguousarray(true.xd),
         np.ascontiguousarray(true.xdd), c, x0, state0,
