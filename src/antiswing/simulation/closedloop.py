@@ -47,7 +47,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -266,12 +266,11 @@ def _predict(obs: FloatArray, h: float, pred: FloatArray) -> None:
 def _loop(
     dt_c: float, n_sub: int, n_ticks: int, ff: bool, fb: bool,
     ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
-    meas_eta: FloatArray, obs0: FloatArray, K_m: FloatArray, latency: float,
-    swing_noise: FloatArray, K_s: FloatArray, sw_plan: FloatArray,
-    true_x: FloatArray, true_xd: FloatArray, true_xdd: FloatArray,
-    c: FloatArray, x0: FloatArray, state0: FloatArray,
-    l_model: float, alpha: float, beta: float, gamma: float, kp: float, kd: float,
-    l_true: float, zeta: float, g: float,
+    meas_eta: FloatArray, K_m: FloatArray, latency: float,
+    swing_noise: FloatArray, K_s: FloatArray, sw_plan: FloatArray, c: FloatArray,
+    l_model: float, alpha: float, beta: float, gamma: float, kp: float, kd: float, g: float,
+    obs0: FloatArray, true_x: FloatArray, true_xd: FloatArray, true_xdd: FloatArray,
+    x0: FloatArray, state0: FloatArray, l_true: float, zeta: float,
     out_p: FloatArray, out_rho: FloatArray, out_x: FloatArray, out_cmd: FloatArray,
     out_est: FloatArray,
 ) -> int:  # fmt: skip
@@ -521,6 +520,67 @@ def simulate_scenario(
     cs = _settings(scenario) if settings is None else settings
     p = plan(scenario) if the_plan is None else the_plan
     ves = scenario.vessel if vessel is None else vessel
+    inp = _controller_inputs(scenario, p, cs, ves, plant_refine)
+    n_ticks, n_sub = inp.n_ticks, inp.n_sub
+    n_plant = n_ticks * n_sub
+    t = np.arange(n_plant + 1, dtype=float) * (inp.dt_c / n_sub)
+    t_ctrl = np.arange(n_ticks + 1, dtype=float) * inp.dt_c
+    true = ves.motion.dofs(t_ctrl)
+    l_true = cs.true_cable_length or scenario.cable_length
+    out_p = np.empty((n_plant + 1, 3))
+    out_rho = np.empty((n_plant + 1, 3))
+    out_x = np.empty((n_plant + 1, 3))
+    out_cmd = np.empty((n_ticks + 1, 3, 3))
+    out_cmd[0] = inp.x0
+    out_est = np.zeros((n_ticks + 1, 2))
+    wall = time.perf_counter()
+    bad = _loop(  # type: ignore[call-arg]
+        inp.dt_c, n_sub, n_ticks, *inp.args, inp.obs0,
+        np.ascontiguousarray(true.x), np.ascontiguousarray(true.xd),
+        np.ascontiguousarray(true.xdd), inp.x0, inp.state0, l_true, scenario.damping,
+        out_p, out_rho, out_x, out_cmd, out_est,
+    )  # fmt: skip
+    wall = time.perf_counter() - wall
+    if bad >= 0:
+        raise SimulationDivergedError(f"the closed-loop simulation diverged at t = {t[bad]:.3f} s")
+    return _result(scenario, p, cs, t, t_ctrl, ves.crane_position, inp.tcp_ref, inp.grid,
+                   l_true, out_p, out_rho, out_x, out_cmd, out_est, wall, inp.gains)  # fmt: skip
+
+
+class _Inputs(NamedTuple):
+    """What the controller (and the plant) start from; ``args`` are :func:`_control_tick`'s
+    arguments from ``ff`` to ``g``."""
+
+    dt_c: float
+    n_ticks: int
+    n_sub: int
+    args: tuple[Any, ...]
+    obs0: FloatArray
+    x0: FloatArray
+    state0: FloatArray
+    tcp_ref: FloatArray
+    grid: dict[str, FloatArray]
+    gains: LoopGains
+
+
+@dataclass
+class _ControllerState:
+    """The controller's state between steps (see :func:`_control_tick`)."""
+
+    obs: FloatArray
+    sw: FloatArray
+    fbs: FloatArray
+    work: FloatArray
+
+    @classmethod
+    def start(cls, inp: _Inputs) -> _ControllerState:
+        return cls(inp.obs0.copy(), np.zeros((2, 3)), np.zeros((3, 3)), np.empty((11, 3)))
+
+
+def _controller_inputs(
+    scenario: Scenario, p: Plan, cs: ControlSettings, ves: Vessel, plant_refine: int = 1
+) -> _Inputs:
+    """The controller's references, measurements (late, noisy, seeded), gains and start."""
     c = ves.crane_position
     dt_c = 1.0 / cs.rate_hz
     l_true = cs.true_cable_length or scenario.cable_length
@@ -539,7 +599,6 @@ def simulate_scenario(
         )
     t_ctrl = np.arange(n_ticks + 1, dtype=float) * dt_c
     n_plant = n_ticks * n_sub
-    t = np.arange(n_plant + 1, dtype=float) * h
 
     # the plan in the world: r_A + s u, r_A = b(0) + R(0) FK(q_A); on a fixed base: FK(q_A) + s u
     u = scenario.direction
@@ -551,19 +610,18 @@ def simulate_scenario(
     tcp_ref = r_a + grid["s"][:, None] * u
     ticks = slice(None, None, n_sub)
     origin = r_a if cs.compensation == "feedforward" else fk_a
-    ref_p = origin + grid["s"][ticks, None] * u
-    ref_v = grid["sd"][ticks, None] * u
-    ref_a = grid["sdd"][ticks, None] * u
+    ref_p = np.ascontiguousarray(origin + grid["s"][ticks, None] * u)
+    ref_v = np.ascontiguousarray(grid["sd"][ticks, None] * u)
+    ref_a = np.ascontiguousarray(grid["sdd"][ticks, None] * u)
 
-    # the vessel: true at the plant's half steps, measured (late, noisy) at the ticks
-    true = ves.motion.dofs(t_ctrl)
+    # the vessel measured (late, noisy) at the ticks
     rng = np.random.default_rng(cs.seed)
     noise_sd = np.array([cs.noise_motion_m] * 3 + [cs.noise_motion_rad] * 3)
     t_meas = t_ctrl - cs.latency_s  # a recorded log starts at 0: before it, its first pose
     late = ves.motion.dofs(t_meas if ves.motion.kind != "file" else np.maximum(t_meas, 0.0))
-    meas = late.x + rng.standard_normal(late.x.shape) * noise_sd
-    obs0 = np.stack([late.x[0], late.xd[0], late.xdd[0]], axis=1)  # (6, 3), at -latency
-    swing_noise = rng.standard_normal((n_ticks + 1, 2)) * cs.noise_swing_rad
+    meas = np.ascontiguousarray(late.x + rng.standard_normal(late.x.shape) * noise_sd)
+    obs0 = np.ascontiguousarray(np.stack([late.x[0], late.xd[0], late.xdd[0]], axis=1))
+    swing_noise = np.ascontiguousarray(rng.standard_normal((n_ticks + 1, 2)) * cs.noise_swing_rad)
     sw_plan = _planned_swing(scenario.direction, grid, n_sub)
 
     # the start: the TCP at r_A (compensated: x from the true pose), the payload still below it
@@ -586,32 +644,14 @@ def simulate_scenario(
         if cs.gains is None
         else LoopGains(cs.gains, wr * wr, 2 * wr)
     )
-    gains = lg.swing
-    out_p = np.empty((n_plant + 1, 3))
-    out_rho = np.empty((n_plant + 1, 3))
-    out_x = np.empty((n_plant + 1, 3))
-    out_cmd = np.empty((n_ticks + 1, 3, 3))
-    out_cmd[0] = x0
-    out_est = np.zeros((n_ticks + 1, 2))
-    wall = time.perf_counter()
-    bad = _loop(
-        dt_c, n_sub, n_ticks, cs.compensation == "feedforward", cs.feedback == "antiswing",
-        np.ascontiguousarray(ref_p), np.ascontiguousarray(ref_v), np.ascontiguousarray(ref_a),
-        np.ascontiguousarray(meas), np.ascontiguousarray(obs0),
-        _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c), float(cs.latency_s),
-        np.ascontiguousarray(swing_noise), _gains(SWING_OBSERVER_W0 * w0, dt_c),
-        sw_plan,
-        np.ascontiguousarray(true.x), np.ascontiguousarray(true.xd),
-        np.ascontiguousarray(true.xdd), c, x0, state0,
-        scenario.cable_length, gains.alpha, gains.beta, gains.gamma, lg.kp, lg.kd,
-        l_true, scenario.damping, scenario.gravity,
-        out_p, out_rho, out_x, out_cmd, out_est,
+    g = lg.swing
+    args = (
+        cs.compensation == "feedforward", cs.feedback == "antiswing", ref_p, ref_v, ref_a,
+        meas, _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c), float(cs.latency_s), swing_noise,
+        _gains(SWING_OBSERVER_W0 * w0, dt_c), sw_plan, np.ascontiguousarray(c),
+        scenario.cable_length, g.alpha, g.beta, g.gamma, lg.kp, lg.kd, scenario.gravity,
     )  # fmt: skip
-    wall = time.perf_counter() - wall
-    if bad >= 0:
-        raise SimulationDivergedError(f"the closed-loop simulation diverged at t = {t[bad]:.3f} s")
-    return _result(scenario, p, cs, t, t_ctrl, c, tcp_ref, grid, l_true, out_p, out_rho, out_x,
-                   out_cmd, out_est, wall, lg)  # fmt: skip
+    return _Inputs(dt_c, n_ticks, n_sub, args, obs0, x0, state0, tcp_ref, grid, lg)
 
 
 def _joints(scenario: Scenario, t: FloatArray, cmd: FloatArray, c: FloatArray) -> JointTrajectory:

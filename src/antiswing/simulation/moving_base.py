@@ -1,0 +1,257 @@
+"""MuJoCo on a moving base: the crane on a vessel body, the closed-loop controller in the loop.
+
+The model is :func:`antiswing.simulation.multibody.build_mjcf`'s crane and payload, with the
+crane's chain moved into a body ``vessel`` that carries six joints: slides along the world x, y,
+z (surge, sway, heave) and hinges about z, y', x'' (yaw, pitch, roll; MuJoCo composes the
+joints of one body in order, so the orientation is ``Rz(yaw) Ry(pitch) Rx(roll)``), about the
+motion reference point; the crane's base sits at ``vessel.crane_position`` in it
+(``docs/vessel.md``). The vessel's joints are *driven*, not teleported: like the crane's, by
+computed torque towards the vessel's motion (its DOFs, rates and accelerations), so the base's
+accelerations reach the payload through the chain, as a mocap body (moved kinematically,
+without accelerations) would not.
+
+The controller is the closed loop's (:func:`antiswing.simulation.closedloop._control_tick`), at
+``control.rate_hz``: it reads the swing from MuJoCo (the cable vector from the TCP site to the
+payload site) and the measured vessel motion, and sets the base-frame TCP reference of the next
+step; the crane's joint references are its inverse kinematics, quintic in the base frame
+between controller steps, tracked by computed torque. The same run on the 3-D model
+(:func:`~antiswing.simulation.closedloop.simulate_scenario`, same noise) gives
+``payload_vs_model_max_m``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from antiswing.errors import AntiswingError, SimulationDivergedError
+from antiswing.models.kinematics import joint_trajectory
+from antiswing.models.spherical import swing_angles
+from antiswing.models.vessel import Vessel
+from antiswing.planning.control import ControlSettings
+from antiswing.planning.planner import Plan
+from antiswing.simulation import closedloop as cl
+from antiswing.simulation.multibody import PAYLOAD_JOINT, build_mjcf, load_model
+
+__all__ = ["VESSEL_JOINTS", "MovingBaseResult", "validate_moving_base", "vessel_mjcf"]
+
+FloatArray = NDArray[np.float64]
+
+#: The vessel body's joints, in the order of the six DOFs (surge, sway, heave, roll, pitch, yaw).
+VESSEL_JOINTS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+_AXES = {"surge": "1 0 0", "sway": "0 1 0", "heave": "0 0 1", "yaw": "0 0 1", "pitch": "0 1 0"}
+_AXES["roll"] = "1 0 0"
+#: Bandwidth of the computed torque's feedback, rad/s.
+TRACKING_BANDWIDTH = 50.0
+
+
+def _v(x: FloatArray) -> str:
+    return " ".join(f"{float(a):.17g}" for a in x)
+
+
+def vessel_mjcf(xml: str, first_body: str, crane_position: FloatArray) -> str:
+    """``xml`` (from :func:`build_mjcf`) with the crane chain, from ``<body name="first_body"``,
+    carried by a body ``vessel`` of six joints (:data:`VESSEL_JOINTS`), its origin (the
+    motion reference point) at ``-crane_position`` in the world at rest."""
+    c = np.asarray(crane_position, dtype=float)
+    tag = f'<body name="{first_body}"'
+    i = xml.index(tag)
+    j = xml.index("</worldbody>")
+    # the slides first (along the world axes), then yaw, pitch, roll about the moving axes
+    joints = "".join(
+        f'<joint name="vessel_{n}" type="{"slide" if n in VESSEL_JOINTS[:3] else "hinge"}" '
+        f'axis="{_AXES[n]}"/>'
+        for n in ("surge", "sway", "heave", "yaw", "pitch", "roll")
+    )
+    head = (
+        f'<body name="vessel" pos="{_v(-c)}"><inertial pos="0 0 0" mass="1" '
+        f'diaginertia="1 1 1"/>{joints}<body name="crane_base" pos="{_v(c)}">\n    '
+    )
+    return xml[:i] + head + xml[i:j] + "    </body></body>\n  " + xml[j:]
+
+
+@dataclass(frozen=True, eq=False)
+class MovingBaseResult:
+    """MuJoCo's closed-loop run on the moving base, at the controller's times (K).
+
+    Attributes
+    ----------
+    t : ndarray, shape (K,)
+        s.
+    tcp, payload : ndarray, shape (K, 3)
+        World TCP and payload in MuJoCo, m.
+    model : ClosedLoopResult
+        The same run on the 3-D model.
+    metrics : dict
+        ``payload_max_error_m``, ``hold_swing_max_deg`` (as in ``simulation.json``),
+        ``payload_vs_model_max_m``, ``swing_vs_model_max_deg``, ``tcp_world_max_error_m``,
+        ``wall_time_s``.
+    """
+
+    t: FloatArray
+    tcp: FloatArray
+    payload: FloatArray
+    model: cl.ClosedLoopResult
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+
+def validate_moving_base(
+    p: Plan,
+    *,
+    settings: ControlSettings | None = None,
+    vessel: Vessel | None = None,
+    timestep: float = 1e-3,
+) -> MovingBaseResult:
+    """Run the plan in MuJoCo on the scenario's moving base with the closed-loop controller,
+    and the same on the 3-D model; compare.
+
+    Raises
+    ------
+    AntiswingError
+        If the controller's rate is not a multiple of the MuJoCo step, or the run diverges.
+    """
+    sc = p.scenario
+    cs = cl._settings(sc) if settings is None else settings
+    ves = sc.vessel if vessel is None else vessel
+    model_run = cl.simulate_scenario(sc, the_plan=p, settings=cs, vessel=ves)
+    dt_c = 1.0 / cs.rate_hz
+    n_mj = round(dt_c / timestep)
+    if n_mj < 1 or abs(n_mj * timestep - dt_c) > 1e-9:
+        raise AntiswingError(
+            f"the MuJoCo step {timestep:g} s must divide the controller's period {dt_c:g} s"
+        )
+    if cs.true_cable_length is not None:
+        raise AntiswingError("the MuJoCo check runs the planner's cable (no true_cable_length)")
+    crane = sc.crane
+    xml = build_mjcf(
+        crane,
+        cable_length=sc.cable_length,
+        payload_mass=sc.payload_mass,
+        damping_ratio=sc.damping,
+        timestep=timestep,
+        gravity=sc.gravity,
+    )
+    model = load_model(vessel_mjcf(xml, f"{crane.joint_names[0]}_link", ves.crane_position))
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_ACTUATION)
+    if sc.damping > 0:
+        raise AntiswingError("the moving-base MuJoCo check models an undamped swing")
+    model.dof_damping[:] = 0.0
+    data = mujoco.MjData(model)
+    names = [f"vessel_{n}" for n in VESSEL_JOINTS] + list(crane.joint_names)
+    qadr = np.array([int(model.joint(n).qposadr[0]) for n in names])
+    cdof = np.array([int(model.joint(n).dofadr[0]) for n in names])
+    pj = model.joint(PAYLOAD_JOINT)
+    pq, pdof = int(pj.qposadr[0]), np.arange(int(pj.dofadr[0]), int(pj.dofadr[0]) + 3)
+    tcp_site, pay_site = int(model.site("tcp").id), int(model.site(PAYLOAD_JOINT).id)
+    parent = int(model.body_parentid[model.body(PAYLOAD_JOINT).id])
+
+    # the controller's inputs: exactly those of the 3-D run (same plan, noise, observers)
+    inp = cl._controller_inputs(sc, p, cs, ves)
+    K = inp.n_ticks
+    t_mj = np.arange(K * n_mj + 1) * timestep
+    dofs = ves.motion.dofs(t_mj)
+    c = ves.crane_position
+    x = inp.x0.copy()  # base-frame reference (x = c + r_b) now, its rate and acceleration
+    q_now = np.asarray(sc.q_start, dtype=float)
+    jt0 = joint_trajectory(crane, [0.0], (x[0] - c)[None], x[1:2], x[2:3], q_now)
+    data.qpos[qadr] = np.concatenate([dofs.x[0], jt0.q[0]])
+    data.qvel[cdof] = np.concatenate([dofs.xd[0], jt0.qd[0]])
+    mujoco.mj_forward(model, data)
+    # the payload hangs straight down, its world velocity that of the 3-D run's start
+    q_parent_inv = np.zeros(4)
+    mujoco.mju_negQuat(q_parent_inv, data.xquat[parent])
+    q_ball = np.zeros(4)
+    mujoco.mju_mulQuat(q_ball, q_parent_inv, np.array([1.0, 0.0, 0.0, 0.0]))
+    data.qpos[pq : pq + 4] = q_ball
+    mujoco.mj_forward(model, data)
+    l = sc.cable_length
+    v0 = inp.state0[3:]  # rho' at the start (world)
+    w_cable = np.array([v0[1] / l, -v0[0] / l, 0.0])  # w x (0, 0, -l) = rho'
+    data.qvel[pdof] = w_cable - np.array(data.cvel[parent][:3])  # payload frame = world
+    mujoco.mj_forward(model, data)
+
+    kp, kd = TRACKING_BANDWIDTH**2, 2.0 * TRACKING_BANDWIDTH
+    nv = model.nv
+    Mfull = np.zeros((nv, nv))
+    ix_cc, ix_cp = np.ix_(cdof, cdof), np.ix_(cdof, pdof)
+    ix_pc, ix_pp = np.ix_(pdof, cdof), np.ix_(pdof, pdof)
+    st = cl._ControllerState.start(inp)
+    tcp = np.empty((K + 1, 3))
+    pay = np.empty((K + 1, 3))
+    cmd = np.empty((3, 3))
+    tau = np.arange(n_mj) * timestep  # the MuJoCo steps' starts in a controller step
+    wall0 = time.perf_counter()
+    for k in range(K + 1):
+        mujoco.mj_fwdPosition(model, data)
+        tcp[k] = data.site_xpos[tcp_site]
+        pay[k] = data.site_xpos[pay_site]
+        if k == K:
+            break
+        rho = np.asarray(pay[k] - tcp[k])
+        cl._control_tick(  # type: ignore[call-arg]
+            k, rho, dt_c, *inp.args, st.obs, st.sw, st.fbs, st.work, cmd
+        )
+        # the joint references over the step: IK of the base-frame quintic from x to cmd
+        seg = np.array(
+            [
+                [
+                    cl._quintic(
+                        x[0, j], x[1, j], x[2, j], cmd[0, j], cmd[1, j], cmd[2, j], dt_c, tt
+                    )
+                    for j in range(3)
+                ]
+                for tt in tau
+            ]
+        )
+        jt = joint_trajectory(crane, k * dt_c + tau, seg[:, :, 0] - c, seg[:, :, 1],
+                              seg[:, :, 2], q_now)  # fmt: skip
+        q_now = jt.q[-1]
+        x[:] = cmd
+        for m in range(n_mj):
+            i = k * n_mj + m
+            q_ref = np.concatenate([dofs.x[i], jt.q[m]])
+            qd_ref = np.concatenate([dofs.xd[i], jt.qd[m]])
+            qdd_ref = np.concatenate([dofs.xdd[i], jt.qdd[m]])
+            if m > 0:
+                mujoco.mj_fwdPosition(model, data)
+            mujoco.mj_fwdVelocity(model, data)
+            mujoco.mj_fullM(model, data, Mfull)
+            cb = data.qfrc_bias - data.qfrc_passive
+            a_c = qdd_ref + kp * (q_ref - data.qpos[qadr]) + kd * (qd_ref - data.qvel[cdof])
+            a_p = np.linalg.solve(Mfull[ix_pp], -cb[pdof] - Mfull[ix_pc] @ a_c)
+            data.qfrc_applied[cdof] = Mfull[ix_cc] @ a_c + Mfull[ix_cp] @ a_p + cb[cdof]
+            mujoco.mj_step(model, data)
+        if not np.all(np.isfinite(data.qpos)):
+            raise SimulationDivergedError(f"MuJoCo diverged at t = {(k + 1) * dt_c:.3f} s")
+    wall = time.perf_counter() - wall0
+    t = np.arange(K + 1, dtype=float) * dt_c
+    n_sub = (model_run.t.size - 1) // K
+    m_pay = model_run.payload[::n_sub]
+    m_tcp = model_run.tcp[::n_sub]
+    ref_pay = model_run.payload_ref[::n_sub]
+    ref_tcp = model_run.tcp_ref[::n_sub]
+    rho = pay - tcp
+    sw = swing_angles(rho, sc.direction)
+    msw = swing_angles(model_run.payload[::n_sub] - m_tcp, sc.direction)
+    dsw = max(
+        float(np.abs(sw.in_plane - msw.in_plane).max()),
+        float(np.abs(sw.out_of_plane - msw.out_of_plane).max()),
+    )
+    hold = t > model_run.motion_end_s + 1e-9
+    metrics = {
+        "payload_max_error_m": float(np.linalg.norm(pay - ref_pay, axis=1).max()),
+        "hold_swing_max_deg": math.degrees(float(sw.total[hold].max())) if hold.any() else 0.0,
+        "tcp_world_max_error_m": float(np.linalg.norm(tcp - ref_tcp, axis=1).max()),
+        "payload_vs_model_max_m": float(np.linalg.norm(pay - m_pay, axis=1).max()),
+        "tcp_vs_model_max_m": float(np.linalg.norm(tcp - m_tcp, axis=1).max()),
+        "swing_vs_model_max_deg": math.degrees(dsw),
+        "model_hold_swing_max_deg": model_run.metrics["hold_swing_max_deg"],
+        "mujoco_wall_time_s": wall,
+    }
+    return MovingBaseResult(t=t, tcp=tcp, payload=pay, model=model_run, metrics=metrics)
