@@ -21,6 +21,7 @@ from antiswing.errors import AntiswingError
 
 if TYPE_CHECKING:
     from antiswing.checks.robustness import RobustnessResult
+    from antiswing.planning.planner import Plan
     from antiswing.planning.scenario import Scenario
 
 __all__ = ["main"]
@@ -150,6 +151,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     if args.timestep is not None and not (0 < args.timestep <= 0.01):
         raise AntiswingError(f"--timestep must be in (0, 0.01] s, got {args.timestep}")
     p = plan(sc, args.method)
+    if sc.vessel.moves:  # on a moving base: MuJoCo with the closed-loop controller in it
+        return _validate_moving_base(args, sc, p)
     res = validate(p, timestep=args.timestep)
     doc = res.to_dict()
     png = figure_png(res.plot())
@@ -187,6 +190,31 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             f"in-plane swing vs model {doc['swing_max_error_deg']:.4f} deg, out of plane "
             f"{doc['out_of_plane_max_deg']:.4f} deg, residual swing {doc['residual_swing_deg']:.4g}"
             f" deg (model {doc['model_residual_swing_deg']:.4g} deg)"
+        )
+        print(f"wrote validation.json, fig10_validation.png to {out}/")
+    return 0
+
+
+def _validate_moving_base(args: argparse.Namespace, sc: Scenario, p: Plan) -> int:
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.simulation.moving_base import validate_moving_base
+
+    for flag in ("mjcf", "video"):
+        if getattr(args, flag):
+            raise AntiswingError(f"--{flag} is not available on a moving base yet")
+    res = validate_moving_base(p, timestep=args.timestep or 1e-3)
+    doc = {**res.metrics, "model": res.model.metrics}
+    png = figure_png(res.plot())
+    out = _out_dir(args, sc.name)
+    atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
+    atomic_write(out / "fig10_validation.png", png)
+    if not args.quiet:
+        m = res.metrics
+        print(
+            f"{sc.name} on a moving base, method {p.method}: MuJoCo payload error "
+            f"{m['payload_max_error_m'] * 1e3:.3g} mm, hold swing {m['hold_swing_max_deg']:.3g} "
+            f"deg; against the 3-D model: payload {m['payload_vs_model_max_m'] * 1e3:.3g} mm, "
+            f"swing {m['swing_vs_model_max_deg']:.3g} deg"
         )
         print(f"wrote validation.json, fig10_validation.png to {out}/")
     return 0

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
 
     from antiswing.planning.planner import Plan
     from antiswing.simulation.closedloop import ClosedLoopResult
+    from antiswing.simulation.moving_base import MovingBaseResult
 
 __all__ = ["plot_joints", "plot_learning", "plot_motion", "plot_plan", "plot_robustness"]
 
@@ -141,4 +142,31 @@ def plot_closed_loop(res: ClosedLoopResult) -> Figure:
         f"{1e3 * m['payload_max_error_m']:.3g} mm, hold swing {m['hold_swing_max_deg']:.3g} deg",
         fontsize=9,
     )
+    return fig
+
+
+def plot_moving_base(res: MovingBaseResult) -> Figure:
+    """MuJoCo on a moving base against the 3-D model (``antiswing validate`` with a vessel):
+    the world payload's error from where it should hang (upper), the swing from the vertical
+    (middle), MuJoCo minus model (lower)."""
+    from antiswing.models.spherical import swing_angles
+
+    m = res.model
+    n = (m.t.size - 1) // (res.t.size - 1)
+    ref = m.payload_ref[::n]
+    fig, (ax1, ax2, ax3) = _figure(3)
+    ax1.plot(res.t, 1e3 * np.linalg.norm(res.payload - ref, axis=1), label="MuJoCo")
+    ax1.plot(m.t, 1e3 * np.linalg.norm(m.payload - m.payload_ref, axis=1), "--", label="3-D model")
+    ax1.set_ylabel("payload error [mm]")
+    sw = swing_angles(res.payload - res.tcp)
+    ax2.plot(res.t, np.degrees(sw.total), label="MuJoCo")
+    ax2.plot(m.t, np.degrees(m.swing_total), "--", label="3-D model")
+    ax2.set_ylabel("swing [deg]")
+    ax3.plot(res.t, 1e3 * np.linalg.norm(res.payload - m.payload[::n], axis=1), label="payload")
+    ax3.set_ylabel("MuJoCo - model [mm]")
+    ax3.set_xlabel("t [s]")
+    for ax in (ax1, ax2, ax3):
+        ax.axvline(m.motion_end_s, color="0.6", lw=0.8)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
     return fig

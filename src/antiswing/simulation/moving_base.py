@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
@@ -38,6 +38,9 @@ from antiswing.planning.control import ControlSettings
 from antiswing.planning.planner import Plan
 from antiswing.simulation import closedloop as cl
 from antiswing.simulation.multibody import PAYLOAD_JOINT, build_mjcf, load_model
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["VESSEL_JOINTS", "MovingBaseResult", "validate_moving_base", "vessel_mjcf"]
 
@@ -99,6 +102,13 @@ class MovingBaseResult:
     payload: FloatArray
     model: cl.ClosedLoopResult
     metrics: dict[str, Any] = field(default_factory=dict)
+
+    def plot(self) -> Figure:
+        """MuJoCo against the 3-D model (see :mod:`antiswing.outputs.plots`)."""
+        from antiswing.outputs import plots
+
+        fig: Figure = plots.plot_moving_base(self)
+        return fig
 
 
 def validate_moving_base(

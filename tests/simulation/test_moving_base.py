@@ -1,0 +1,83 @@
+"""Tests of antiswing.simulation.moving_base: MuJoCo on a moving base with the closed loop.
+
+Independent truths: the vessel's base state (``Vessel.base_state``) for where the MJCF's vessel
+joints put the TCP, and the 3-D model (:mod:`antiswing.simulation.closedloop`, a different
+integrator on a different formulation) for the payload, with and without compensation (the
+latter shows the base's accelerations reach the payload: a teleported base would not swing it).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from antiswing.cli import main
+from antiswing.models.kinematics import tcp_position
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
+from antiswing.simulation import closedloop as cl
+from antiswing.simulation.moving_base import VESSEL_JOINTS, validate_moving_base, vessel_mjcf
+from antiswing.simulation.multibody import build_mjcf, load_model
+
+REPO = Path(__file__).resolve().parents[2]
+STEWART = str(REPO / "examples" / "stewart.toml")
+
+
+@pytest.fixture(scope="module")
+def stewart() -> tuple:
+    sc = load_scenario(STEWART, ["control.hold_s=6"])
+    quiet = replace(cl._settings(sc), noise_motion_m=0.0, noise_motion_rad=0.0,
+                    noise_swing_rad=0.0)  # fmt: skip
+    return sc, plan(sc), quiet
+
+
+def test_vessel_joints_carry_the_crane_as_the_base_state_says(stewart: tuple) -> None:
+    sc = stewart[0]
+    ves = sc.vessel
+    xml = build_mjcf(sc.crane, cable_length=sc.cable_length)
+    model = load_model(vessel_mjcf(xml, f"{sc.crane.joint_names[0]}_link", ves.crane_position))
+    data = mujoco.MjData(model)
+    t = np.array([1.3])
+    dofs = ves.motion.dofs(t)
+    for i, n in enumerate(VESSEL_JOINTS):
+        data.qpos[model.joint(f"vessel_{n}").qposadr[0]] = dofs.x[0, i]
+    for i, n in enumerate(sc.crane.joint_names):
+        data.qpos[model.joint(n).qposadr[0]] = sc.q_start[i]
+    mujoco.mj_forward(model, data)
+    want = ves.base_state(t).to_world(tcp_position(sc.crane, sc.q_start))[0]
+    assert np.abs(dofs.x[0, 3:]).max() > math.radians(1)  # a real rotation
+    np.testing.assert_allclose(data.site_xpos[model.site("tcp").id], want, atol=1e-12)
+
+
+def test_mujoco_agrees_with_the_3d_model_and_holds_the_payload(stewart: tuple) -> None:
+    _sc, p, quiet = stewart
+    m = validate_moving_base(p, settings=quiet).metrics
+    assert m["payload_vs_model_max_m"] < 0.01
+    assert m["swing_vs_model_max_deg"] < 0.2
+    assert m["hold_swing_max_deg"] < 0.05
+    assert m["model_hold_swing_max_deg"] < 0.05
+    assert m["tcp_world_max_error_m"] < 1e-3
+
+
+def test_without_compensation_mujoco_swings_as_the_model(stewart: tuple) -> None:
+    _sc, p, quiet = stewart
+    m = validate_moving_base(p, settings=replace(quiet, compensation="none")).metrics
+    assert m["hold_swing_max_deg"] > 1.0  # the base's motion swings the payload physically
+    assert m["payload_vs_model_max_m"] < 0.01
+    assert m["swing_vs_model_max_deg"] < 0.2
+
+
+def test_validate_cli_on_a_moving_base(tmp_path: Path) -> None:
+    out = tmp_path / "v"
+    args = ["validate", STEWART, "--out", str(out), "--quiet", "--set", "control.hold_s=2"]
+    assert main(args) == 0
+    doc = json.loads((out / "validation.json").read_text())
+    for key in ("payload_max_error_m", "hold_swing_max_deg", "payload_vs_model_max_m"):
+        assert math.isfinite(doc[key])
+    assert (out / "fig10_validation.png").stat().st_size > 1000
