@@ -188,7 +188,7 @@ def _control_tick(
 
     State, updated in place: ``obs`` (6, 3) the motion observer, ``sw`` (2, 3) the swing
     observer, ``fbs`` (3, 3) the feedback offset ``e``, ``e'`` and acceleration; ``work``
-    (11, 3) scratch. Inputs per tick ``k``: ``ref_*`` (K, 3) the world target (feedforward) or
+    (11, 6) scratch. Inputs per tick ``k``: ``ref_*`` (K, 3) the world target (feedforward) or
     the base-frame plan (no compensation), ``swing_noise`` (K, 2), ``sw_plan`` (K, 4).
     """
     # -- measure: the swing's deviation from the plan's, in the x-z and y-z planes --------------
@@ -225,8 +225,8 @@ def _control_tick(
             cmd[1, j] = ref_v[k1, j] + ed[j]
             cmd[2, j] = ref_a[k1, j] + afb[j]
         return
-    pose, pred = work[:5], work[5:8]
-    pw, vw, aw = work[8], work[9], work[10]
+    pose, pred = work[:5, :3], work[5:8]
+    pw, vw, aw = work[8, :3], work[9, :3], work[10, :3]
     _predict(obs, latency, pred)  # the estimate is of t_{k+1} - latency: predict over it
     _pose(pred[0], pred[1], pred[2], pose)
     w0, w1, w2 = pose[3, 0], pose[3, 1], pose[3, 2]
@@ -280,7 +280,7 @@ def _loop(
     obs = obs0.copy()  # (6, 3) motion observer
     sw = np.zeros((2, 3))  # swing observer (x-z, y-z planes)
     fbs = np.zeros((3, 3))
-    work = np.empty((11, 3))
+    work = np.empty((11, 6))
     xs = x0.copy()  # (3, 3): x, x', x'' (rows) now
     cmd = np.empty((3, 3))
     st = state0.copy()
@@ -574,7 +574,7 @@ class _ControllerState:
 
     @classmethod
     def start(cls, inp: _Inputs) -> _ControllerState:
-        return cls(inp.obs0.copy(), np.zeros((2, 3)), np.zeros((3, 3)), np.empty((11, 3)))
+        return cls(inp.obs0.copy(), np.zeros((2, 3)), np.zeros((3, 3)), np.empty((11, 6)))
 
 
 def _controller_inputs(
