@@ -14,13 +14,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numpy.typing import ArrayLike
 
 from antiswing.cli import main
 from antiswing.models.kinematics import fk
-from antiswing.models.vessel import HarmonicMotion, Vessel
+from antiswing.models.vessel import HarmonicMotion, MotionDofs, Vessel, VesselMotion
 from antiswing.planning.control import ControlSettings, control_settings
 from antiswing.planning.planner import plan
 from antiswing.planning.scenario import load_scenario
+from antiswing.planning.trajectory import WorldTrajectory, to_base_frame
 from antiswing.simulation import closedloop as cl
 
 REPO = Path(__file__).resolve().parents[2]
@@ -204,3 +206,39 @@ def test_simulate_cli_writes_its_files_and_refuses_bad_input(
         assert err.count("\n") == 1
         assert "control." in err
     assert not bad.exists()
+
+
+class _Quadratic(VesselMotion):
+    """DOFs quadratic in time: the observers and the prediction over the latency are exact."""
+
+    kind = "harmonic"
+
+    def dofs(self, t: ArrayLike) -> MotionDofs:
+        ta = np.asarray(t, dtype=float).reshape(-1, 1)
+        a = np.array([0.1, -0.2, 0.05, 0.02, -0.03, 0.04])
+        b = np.array([0.3, 0.1, -0.2, 0.05, 0.04, -0.03])
+        c = np.array([-0.2, 0.15, 0.1, -0.02, 0.03, 0.01])
+        one = np.ones_like(ta)
+        return MotionDofs(a + b * ta + c * ta**2, b + 2 * c * ta, 2 * c * one)
+
+
+def test_controller_command_is_the_exact_world_to_base_transform(exact: tuple) -> None:
+    sc, p = exact
+    ves = Vessel(_Quadratic(), np.array([0.4, -0.3, 0.6]))
+    cs = ControlSettings(latency_s=0.05, hold_s=0.5, **QUIET)
+    inp = cl._controller_inputs(sc, p, cs, ves)
+    st = cl._ControllerState.start(inp)
+    cmd = np.empty((3, 3))
+    rho = np.array([0.0, 0.0, -sc.cable_length])
+    dt = inp.dt_c
+    ref_p, ref_v, ref_a = inp.args[2:5]
+    for k in range(0, 40):
+        cl._control_tick(k, rho, dt, *inp.args, st.obs, st.sw, st.fbs, st.work, cmd)
+        t1 = np.array([(k + 1) * dt])
+        world = WorldTrajectory(
+            t1, ref_p[k + 1 : k + 2], ref_v[k + 1 : k + 2], ref_a[k + 1 : k + 2]
+        )
+        want = to_base_frame(world, ves.base_state(t1))
+        np.testing.assert_allclose(cmd[0] - ves.crane_position, want.r[0], atol=1e-9)
+        np.testing.assert_allclose(cmd[1], want.v[0], atol=1e-9)
+        np.testing.assert_allclose(cmd[2], want.a[0], atol=1e-8)

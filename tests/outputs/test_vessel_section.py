@@ -1,0 +1,26 @@
+"""The vessel section: docs/vessel.md's closed-loop table is what its command prints now, and
+the report's HTML section holds the three cases and a figure."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from antiswing.outputs.vessel_section import closed_loop_table, vessel_section
+from antiswing.planning.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_docs_table_is_current() -> None:
+    paths = [str(REPO / "examples" / f) for f in ("stewart.toml", "north-sea.toml")]
+    table = closed_loop_table(paths)
+    assert table in (REPO / "docs" / "vessel.md").read_text()
+
+
+def test_html_section_shows_the_three_cases() -> None:
+    sc = load_scenario(REPO / "examples" / "stewart.toml", ["control.hold_s=2"])
+    out = vessel_section(sc)
+    for case in ("no compensation", "feedforward", "feedforward + feedback"):
+        assert f"<td>{case}</td>" in out
+    assert "data:image/png;base64," in out
+    assert vessel_section(load_scenario(REPO / "examples" / "paper.toml")) == ""
