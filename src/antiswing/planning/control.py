@@ -125,7 +125,7 @@ class LoopGains(NamedTuple):
 
 
 #: The feedback's closed-loop poles, in units of the pendulum's frequency ``w0``.
-LOOP_POLES = (1.0, 1.15, 1.3, 1.45)
+LOOP_POLES = (1.2, 1.4, 1.6, 1.8)
 
 
 def loop_gains(cable_length: float, gravity: float) -> LoopGains:
