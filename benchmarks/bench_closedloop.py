@@ -125,7 +125,10 @@ def main() -> None:
     idx = np.searchsorted(ref.t, t_out)
     diff = float(np.abs(ref.payload[idx] - pay).max())
     f_wall, f_cpu = sim_s / t_ours.wall, sim_s / t_ours.cpu
-    verdict = "met" if max(f_wall, f_cpu) >= GOAL_FACTOR else "MISSED"
+    verdict = (
+        f"{'met' if f_cpu >= GOAL_FACTOR else 'MISSED'} on CPU time, "
+        f"{'met' if f_wall >= GOAL_FACTOR else 'MISSED'} on wall time"
+    )
     print(f"closed loop, paper crane on a harmonic platform, {sim_s:.1f} s simulated, 100 Hz")
     print(
         f"  ours  (simulate_scenario, whole call): median {t_ours.wall * 1e3:.2f} ms wall = "
