@@ -8,8 +8,8 @@ pieces; in short:
 
 Measurements
     The six vessel DOFs (an MRU), ``latency_s`` old, with white noise ``noise.motion_m`` /
-    ``noise.motion_deg``; the swing angles in the world's x-z and y-z planes, as old, with noise
-    ``noise.swing_deg`` (seeded by ``noise.seed``).
+    ``noise.motion_deg``; the swing angles in the world's x-z and y-z planes (not delayed),
+    with noise ``noise.swing_deg`` (seeded by ``noise.seed``).
 Estimation and latency
     Each measured signal goes through a third-order (position, rate, acceleration) observer
     with a triple pole at ``-w`` (``MOTION_OBSERVER_HZ``, ``SWING_OBSERVER_W0``), which
@@ -23,19 +23,22 @@ Compensation (``control.compensation = "feedforward"``)
     R' x)``, ``x'' = R^T (p'' - d'' - R'' x - 2 R' x')`` (``x = c + r_b``, r_b the TCP in the
     base frame). With ``"none"`` the base-frame references are the fixed-base plan's.
 Feedback (``control.feedback = "antiswing"``)
-    Eqs. (18)-(20) in each horizontal world axis ``j`` on the estimated swing ``th_j``:
-    ``e_j'' = gamma s_a''(th_j, th_j') - k_p e_j - k_d e_j'``, the offset ``e`` added to the
-    world target. Linearised, the spherical pendulum is two planar ones (Eq. 17 in x-z and
-    y-z), so the planar law applies per axis; ``k_p, k_d`` (a slow critically damped return at
-    ``RETURN_FRACTION`` of the pendulum's frequency) bring the TCP back to the plan, which Eq.
-    (20) alone does not.
+    Eqs. (18)-(20) in each horizontal world axis ``j`` on the estimated deviation ``th_j`` of
+    the swing from the planned swing: ``e_j'' = gamma s_a''(th_j, th_j') - k_p e_j - k_d e_j'``,
+    the offset ``e`` added to the world target. Linearised, the spherical pendulum is two
+    planar ones (Eq. 17 in x-z and y-z), so the planar law applies per axis; ``k_p, k_d`` bring
+    the TCP back to the plan, which Eq. (20) alone does not. The gains place the linearised
+    loop's poles (:func:`antiswing.planning.control.loop_gains`), unless
+    ``control.antiswing`` gives them (then ``e`` returns at ``RETURN_FRACTION`` of the
+    pendulum's frequency).
 Plant
     Ideal tracking: the crane's joints follow their references exactly, the references being
     interpolated between controller samples by a quintic (position, rate and acceleration
     continuous) in the base frame, the joint references being its IK. The world TCP is
-    ``b + R FK(q) = d - c + R x``; its acceleration ``d'' + R'' x + 2 R' x' + R x''`` drives the
-    payload of :mod:`antiswing.models.spherical`. A reference beyond a joint's speed or
-    acceleration limit is followed anyway (the ideal plant does not saturate) and reported:
+    ``b + R FK(q) = d - c + R x``; its acceleration ``d'' + R'' x + 2 R' x' + R x''`` (from the
+    vessel's ``omega`` and ``alpha``, :func:`_pose`, :func:`_rigid`) drives the payload of
+    :mod:`antiswing.models.spherical` (RK4, :func:`~antiswing.models.spherical.rk4_step`).
+    A reference beyond a joint's speed or acceleration limit is followed anyway (the ideal plant does not saturate) and reported:
     ``saturated``, ``joint_speed_usage`` and the message name the joint.
 
 The loop (controller and plant) is compiled with numba: the benchmark
