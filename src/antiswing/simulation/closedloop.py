@@ -38,8 +38,9 @@ Plant
     ``b + R FK(q) = d - c + R x``; its acceleration ``d'' + R'' x + 2 R' x' + R x''`` (from the
     vessel's ``omega`` and ``alpha``, :func:`_pose`, :func:`_rigid`) drives the payload of
     :mod:`antiswing.models.spherical` (RK4, :func:`~antiswing.models.spherical.rk4_step`).
-    A reference beyond a joint's speed or acceleration limit is followed anyway (the ideal plant does not saturate) and reported:
-    ``saturated``, ``joint_speed_usage`` and the message name the joint.
+    A reference beyond a joint's speed or acceleration limit is followed anyway (the ideal
+    plant does not saturate) and reported: ``saturated``, ``joint_speed_usage`` and the
+    message name the joint.
 
 The loop (controller and plant) is compiled with numba: the benchmark
 (``benchmarks/bench_closedloop.py``) runs it far faster than real time.
