@@ -73,6 +73,14 @@ def test_without_compensation_mujoco_swings_as_the_model(stewart: tuple) -> None
     assert m["swing_vs_model_max_deg"] < 0.2
 
 
+def test_a_wrong_cable_in_mujoco_as_in_the_model(stewart: tuple) -> None:
+    _sc, p, quiet = stewart
+    cs = replace(quiet, true_cable_length=1.15, feedback="antiswing")
+    m = validate_moving_base(p, settings=cs).metrics
+    assert m["payload_vs_model_max_m"] < 0.01
+    assert m["swing_vs_model_max_deg"] < 0.2
+
+
 def test_validate_cli_on_a_moving_base(tmp_path: Path) -> None:
     out = tmp_path / "v"
     args = ["validate", STEWART, "--out", str(out), "--quiet", "--set", "control.hold_s=2"]

@@ -136,12 +136,11 @@ def validate_moving_base(
         raise AntiswingError(
             f"the MuJoCo step {timestep:g} s must divide the controller's period {dt_c:g} s"
         )
-    if cs.true_cable_length is not None:
-        raise AntiswingError("the MuJoCo check runs the planner's cable (no true_cable_length)")
     crane = sc.crane
+    l = cs.true_cable_length or sc.cable_length  # the plant's cable (the model error)
     xml = build_mjcf(
         crane,
-        cable_length=sc.cable_length,
+        cable_length=l,
         payload_mass=sc.payload_mass,
         damping_ratio=sc.damping,
         timestep=timestep,
@@ -180,7 +179,6 @@ def validate_moving_base(
     mujoco.mju_mulQuat(q_ball, q_parent_inv, np.array([1.0, 0.0, 0.0, 0.0]))
     data.qpos[pq : pq + 4] = q_ball
     mujoco.mj_forward(model, data)
-    l = sc.cable_length
     v0 = inp.state0[3:]  # rho' at the start (world)
     w_cable = np.array([v0[1] / l, -v0[0] / l, 0.0])  # w x (0, 0, -l) = rho'
     data.qvel[pdof] = w_cable - np.array(data.cvel[parent][:3])  # payload frame = world
