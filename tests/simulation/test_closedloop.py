@@ -79,12 +79,17 @@ def test_compiled_pose_and_rigid_motion_match_the_vessel_base_state() -> None:
         np.testing.assert_allclose(rg[2], (pp - 2 * p0 + pm) / h**2, atol=1e-5)
 
 
-def test_observer_poles_are_where_they_are_placed() -> None:
+@pytest.mark.parametrize("order", [3, 4])
+def test_observer_poles_are_where_they_are_placed(order: int) -> None:
     dt, w = 0.01, 2 * math.pi * 3.0
-    K = cl._gains(w, dt)
-    F = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
-    A = F - np.outer(K, [1.0, 0.0, 0.0])
-    np.testing.assert_allclose(np.poly(A), np.poly(np.full(3, math.exp(-w * dt))), atol=1e-9)
+    K = cl._gains(w, dt, order)
+    F = np.array(
+        [[1.0, dt, dt**2 / 2, dt**3 / 6], [0, 1, dt, dt**2 / 2], [0, 0, 1, dt], [0, 0, 0, 1]]
+    )
+    F = F[:order, :order]
+    A = F - np.outer(K, np.eye(order)[0])
+    want = np.poly(np.full(order, math.exp(-w * dt)))
+    np.testing.assert_allclose(np.poly(A), want, atol=1e-9)
 
 
 def test_uncompensated_world_tcp_is_the_base_carrying_the_fixed_base_plan(exact: tuple) -> None:

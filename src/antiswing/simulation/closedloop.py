@@ -11,12 +11,13 @@ Measurements
     ``noise.motion_deg``; the swing angles in the world's x-z and y-z planes (not delayed),
     with noise ``noise.swing_deg`` (seeded by ``noise.seed``).
 Estimation and latency
-    Each measured signal goes through a third-order (position, rate, acceleration) observer
-    with a triple pole at ``-w`` (``MOTION_OBSERVER_HZ``, ``SWING_OBSERVER_W0``), which
-    estimates the rates the compensation needs and filters the noise; its estimate is then
-    *predicted* over the latency by its own Taylor series (latency is compensated by
-    prediction: the sea's motion is smooth, so a 2nd-order extrapolation over 50 ms errs by
-    ``w^3 A L^3 / 6``, far less than the ``w A L`` of ignoring it).
+    Each measured DOF goes through a fourth-order (position, rate, acceleration, jerk)
+    observer, each swing angle through a third-order one, all poles at ``-w``
+    (``MOTION_OBSERVER_HZ``, ``SWING_OBSERVER_W0``): they estimate the rates the compensation
+    needs and filter the noise; the motion's estimate is then *predicted* over the latency by
+    its own Taylor series (latency is compensated by prediction: the sea's motion is smooth,
+    so the extrapolation over 50 ms errs by about ``W^4 A L^4 / 24``, far less than the
+    ``W A L`` of ignoring it).
 Compensation (``control.compensation = "feedforward"``)
     The world target ``p`` (the planned world line, then B, plus the feedback offset) is taken
     into the base frame with the predicted pose: ``x = R^T (p - d + c)``, ``x' = R^T (p' - d' -
@@ -77,7 +78,7 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 #: Bandwidth of the vessel-motion observer, Hz (triple pole at -2 pi f).
-MOTION_OBSERVER_HZ = 2.0
+MOTION_OBSERVER_HZ = 1.0
 #: Bandwidth of the swing observer, in units of the pendulum's frequency.
 SWING_OBSERVER_W0 = 8.0
 #: With gains given (``control.antiswing``), the feedback's TCP offset returns to the plan at
@@ -190,7 +191,7 @@ def _control_tick(
     observers, the feedback and the world target of ``t_{k+1}``, and write the base-frame
     reference ``x = c + r_b`` of ``t_{k+1}`` with its rate and acceleration into ``cmd`` (3, 3).
 
-    State, updated in place: ``obs`` (6, 3) the motion observer, ``sw`` (2, 3) the swing
+    State, updated in place: ``obs`` (6, 4) the motion observer, ``sw`` (2, 3) the swing
     observer, ``fbs`` (3, 3) the feedback offset ``e``, ``e'`` and acceleration; ``work``
     (11, 6) scratch. Inputs per tick ``k``: ``ref_*`` (K, 3) the world target (feedforward) or
     the base-frame plan (no compensation), ``swing_noise`` (K, 2), ``sw_plan`` (K, 4).
@@ -204,7 +205,7 @@ def _control_tick(
     _observe(sw[0], thx, K_s, dt_c)
     _observe(sw[1], thy, K_s, dt_c)
     for i in range(6):
-        _observe(obs[i], meas_eta[k, i], K_m, dt_c)
+        _observe4(obs[i], meas_eta[k, i], K_m, dt_c)
     # -- feedback ----------------------------------------------------------------------------
     e, ed, afb = fbs[0], fbs[1], fbs[2]
     afb[:] = 0.0
@@ -257,13 +258,26 @@ def _control_tick(
 
 
 @njit(cache=True)
+def _observe4(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
+    """As :func:`_observe`, fourth order: (pos, rate, accel, jerk)."""
+    e = y - x[0]
+    p = x[0] + dt * x[1] + 0.5 * dt * dt * x[2] + dt**3 / 6.0 * x[3]
+    v = x[1] + dt * x[2] + 0.5 * dt * dt * x[3]
+    a = x[2] + dt * x[3]
+    x[0] = p + K[0] * e
+    x[1] = v + K[1] * e
+    x[2] = a + K[2] * e
+    x[3] = x[3] + K[3] * e
+
+
+@njit(cache=True)
 def _predict(obs: FloatArray, h: float, pred: FloatArray) -> None:
-    """The observers' estimates (6, 3) carried ``h`` s ahead by their Taylor series: DOFs, rates
-    and accelerations into ``pred`` (3, 6)."""
+    """The motion observers' estimates (6, 4) carried ``h`` s ahead by their Taylor series:
+    DOFs, rates and accelerations into ``pred`` (3, 6)."""
     for i in range(6):
-        pred[0, i] = obs[i, 0] + h * obs[i, 1] + 0.5 * h * h * obs[i, 2]
-        pred[1, i] = obs[i, 1] + h * obs[i, 2]
-        pred[2, i] = obs[i, 2]
+        pred[0, i] = obs[i, 0] + h * obs[i, 1] + 0.5 * h * h * obs[i, 2] + h**3 / 6 * obs[i, 3]
+        pred[1, i] = obs[i, 1] + h * obs[i, 2] + 0.5 * h * h * obs[i, 3]
+        pred[2, i] = obs[i, 2] + h * obs[i, 3]
 
 
 @njit(cache=True)
@@ -281,7 +295,7 @@ def _loop(
     """The compiled closed loop (:func:`_control_tick` and the plant); fills the ``out_*``
     arrays; returns -1, or the plant step at which the state became non-finite."""
     h = dt_c / n_sub
-    obs = obs0.copy()  # (6, 3) motion observer
+    obs = obs0.copy()  # (6, 4) motion observer
     sw = np.zeros((2, 3))  # swing observer (x-z, y-z planes)
     fbs = np.zeros((3, 3))
     work = np.empty((11, 6))
@@ -349,16 +363,18 @@ def _loop(
     return -1
 
 
-def _gains(w: float, dt: float) -> FloatArray:
-    """Ackermann gains of the predictor observer ``x+ = F x + K (y - H x)`` with all three poles
-    at ``exp(-w dt)``."""
-    F = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
-    H = np.array([1.0, 0.0, 0.0])
-    z = math.exp(-w * dt)
-    A = F - z * np.eye(3)
-    phi = A @ A @ A
-    O = np.vstack([H, H @ F, H @ F @ F])
-    return np.asarray(phi @ np.linalg.solve(O, np.array([0.0, 0.0, 1.0])))
+def _gains(w: float, dt: float, order: int = 3) -> FloatArray:
+    """Ackermann gains of the predictor observer ``x+ = F x + K (y - H x)`` of a chain of
+    ``order`` integrators (Taylor transition ``F``), all poles at ``exp(-w dt)``."""
+    F = np.array(
+        [[dt ** (j - i) / math.factorial(j - i) if j >= i else 0.0 for j in range(order)]
+         for i in range(order)]
+    )  # fmt: skip
+    H = np.eye(order)[0]
+    A = F - math.exp(-w * dt) * np.eye(order)
+    phi = np.linalg.matrix_power(A, order)
+    O = np.vstack([H @ np.linalg.matrix_power(F, i) for i in range(order)])
+    return np.asarray(phi @ np.linalg.solve(O, np.eye(order)[-1]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -624,7 +640,13 @@ def _controller_inputs(
     t_meas = t_ctrl - cs.latency_s  # a recorded log starts at 0: before it, its first pose
     late = ves.motion.dofs(t_meas if ves.motion.kind != "file" else np.maximum(t_meas, 0.0))
     meas = np.ascontiguousarray(late.x + rng.standard_normal(late.x.shape) * noise_sd)
-    obs0 = np.ascontiguousarray(np.stack([late.x[0], late.xd[0], late.xdd[0]], axis=1))
+    hj = 1e-4  # the jerk at the start by central differences of the accelerations
+    jerk0 = ves.motion.dofs([t_meas[0] + hj]).xdd[0] - ves.motion.dofs([t_meas[0] - hj]).xdd[0]
+    if ves.motion.kind == "file":
+        jerk0 = np.zeros(6)
+    obs0 = np.ascontiguousarray(
+        np.stack([late.x[0], late.xd[0], late.xdd[0], jerk0 / (2 * hj)], axis=1)
+    )
     swing_noise = np.ascontiguousarray(rng.standard_normal((n_ticks + 1, 2)) * cs.noise_swing_rad)
     sw_plan = _planned_swing(scenario.direction, grid, n_sub)
 
@@ -651,7 +673,7 @@ def _controller_inputs(
     g = lg.swing
     args = (
         cs.compensation == "feedforward", cs.feedback == "antiswing", ref_p, ref_v, ref_a,
-        meas, _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c), float(cs.latency_s), swing_noise,
+        meas, _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c, 4), float(cs.latency_s), swing_noise,
         _gains(SWING_OBSERVER_W0 * w0, dt_c), sw_plan, np.ascontiguousarray(c),
         scenario.cable_length, g.alpha, g.beta, g.gamma, lg.kp, lg.kd, scenario.gravity,
     )  # fmt: skip
