@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from antiswing.outputs.vessel_section import closed_loop_table, vessel_section
+from antiswing.outputs.vessel_section import closed_loop_table, limits_table, vessel_section
 from antiswing.planning.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[2]
@@ -13,8 +13,11 @@ REPO = Path(__file__).resolve().parents[2]
 
 def test_docs_table_is_current() -> None:
     paths = [str(REPO / "examples" / f) for f in ("stewart.toml", "north-sea.toml")]
-    table = closed_loop_table(paths)
-    assert table in (REPO / "docs" / "vessel.md").read_text()
+    docs = (REPO / "docs" / "vessel.md").read_text()
+    assert closed_loop_table(paths) in docs
+    limits = limits_table(paths[1])
+    assert "slew" in limits
+    assert all(line in docs for line in limits.splitlines())
 
 
 def test_html_section_shows_the_three_cases() -> None:

@@ -8,9 +8,11 @@ embedded figure of the motion and the three runs) that the report includes;
 :func:`closed_loop_table` the Markdown table, for an ideal measurement (no latency, no noise)
 and for 50 ms latency with the default noise.
 
-Regenerate ``docs/vessel.md``'s table:
+Regenerate ``docs/vessel.md``'s tables:
 ``PYTHONPATH=src python -m antiswing.outputs.vessel_section examples/stewart.toml
-examples/north-sea.toml``.
+examples/north-sea.toml`` (the three cases) and ``PYTHONPATH=src python -m
+antiswing.outputs.vessel_section --limits examples/north-sea.toml`` (:func:`limits_table`: the
+sea states where the closed loop needs more than the crane's joint limits).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from antiswing.errors import AntiswingError
 from antiswing.planning.control import ControlSettings
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import Scenario, load_scenario
@@ -32,7 +35,18 @@ from antiswing.simulation.closedloop import ClosedLoopResult, _settings, simulat
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["CASES", "VesselComparison", "closed_loop_table", "compare", "vessel_section"]
+__all__ = [
+    "CASES",
+    "SEA_STATES",
+    "VesselComparison",
+    "closed_loop_table",
+    "compare",
+    "limits_table",
+    "vessel_section",
+]
+
+#: Sea states (Hs m, Tp s) of :func:`limits_table`.
+SEA_STATES = ((2.5, 8.0), (3.5, 8.0), (4.5, 8.0), (5.5, 8.0), (2.5, 11.0), (3.5, 11.0))
 
 #: The three cases: label, compensation, feedback.
 CASES = (
@@ -174,5 +188,29 @@ def vessel_section(sc: Scenario, the_plan: Plan | None = None) -> str:
     return "\n".join(out)
 
 
+def limits_table(path: str) -> str:
+    """Markdown: the scenario at :data:`SEA_STATES`, compensation and feedback, 50 ms latency
+    and the default noise, move and hold: the payload error, or the joint limit the plan or
+    the closed loop needs more than."""
+    lines = [
+        "| Hs (m) | Tp (s) | payload error max (mm) | limits |",
+        "| --- | --- | --- | --- |",
+    ]
+    for hs, tp in SEA_STATES:
+        sc = load_scenario(path, [f"vessel.sea.hs_m={hs}", f"vessel.sea.tp_s={tp}"])
+        cs = replace(_settings(sc), latency_s=LATENCY_S, feedback="antiswing")
+        try:
+            r = simulate_scenario(sc, settings=cs)
+        except AntiswingError as e:  # the plan itself breaks a limit
+            lines.append(f"| {hs:g} | {tp:g} | - | plan refused: {e} |")
+            continue
+        lim = "within them" if r.success else r.message
+        lines.append(f"| {hs:g} | {tp:g} | {r.metrics['payload_max_error_m'] * 1e3:.3g} | {lim} |")
+    return "\n".join(lines) + "\n"
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.stdout.write(closed_loop_table(sys.argv[1:]))
+    if sys.argv[1:2] == ["--limits"]:
+        sys.stdout.write("".join(limits_table(p) for p in sys.argv[2:]))
+    else:
+        sys.stdout.write(closed_loop_table(sys.argv[1:]))
