@@ -27,6 +27,7 @@ from antiswing.models.cranes import PRESETS, get_crane, knuckle_boom, preset_tab
 from antiswing.models.kinematics import Crane, ik_all, tcp_position
 from antiswing.models.payload import G, Pendulum
 from antiswing.models.vessel import Vessel
+from antiswing.planning.control import LOOP_DEFAULTS, control_settings
 from antiswing.planning.learning import LearningParams
 from antiswing.planning.minimax import MAX_TOLERANCE, RobustParams
 from antiswing.planning.move_spec import (
@@ -76,7 +77,7 @@ DEFAULTS: dict[str, Any] = {
     "limits": {"max_accel": None, "deck_height": None},
     "output": {"rate_hz": 100.0},
     "vessel": VESSEL_DEFAULTS,  # docs/vessel.md
-    "control": CONTROL_DEFAULTS,
+    "control": {**CONTROL_DEFAULTS, **LOOP_DEFAULTS},  # + the closed loop's (planning/control.py)
 }
 for _table, _keys in MOVE_DEFAULTS.items():  # paths, hoisting, shortest duration (move_spec)
     DEFAULTS[_table].update(_keys)
@@ -636,6 +637,7 @@ def scenario_from_dict(
         ei_v=ei_v,
     )
     _check_physics(sc)
+    control_settings(d)  # validates the [control] table
     return sc
 
 

@@ -128,6 +128,28 @@ def _notes(notes: dict[str, str]) -> str:
     return "".join(f" {esc(m)}: {esc(n)}." for m, n in notes.items())
 
 
+def _pareto_section(scenario: Scenario) -> str:
+    """The shapers' and the robust family's total move time against their worst residual swing
+    over +-10 % of cable (:func:`antiswing.checks.pareto.pareto`), as an inline figure."""
+    import base64
+
+    from antiswing.checks.pareto import pareto
+    from antiswing.outputs.export import figure_png
+
+    try:
+        res = pareto(scenario, progress=_safe_point)
+    except AntiswingError as e:
+        return f'<p class="note">No comparison: {esc(str(e))}</p>'
+    png = base64.b64encode(figure_png(res.plot())).decode("ascii")
+    return (
+        '<p class="note">Each move replayed open loop on cables 10 % shorter to 10 % longer than '
+        "planned (the robustness replay); the input shapers as points, the robust design at "
+        "durations from its shortest to the longest shaper's (docs/methods.md).</p>"
+        f'<img alt="move time against worst residual swing" style="max-width: 100%" '
+        f'src="data:image/png;base64,{png}">'
+    )
+
+
 def _safe_point(done: int, total: int) -> None:
     """Progress callback: lets a Ctrl-C of the CLI stop the report between simulations."""
     check_interrupt()
@@ -254,6 +276,15 @@ def build_report(
             + ("" if rob is None else _notes(dict(rob.notes))),
         )
     )
+
+    sections.append(_section("pareto", "Move time against robustness", _pareto_section(scenario)))
+    if scenario.vessel.moves:
+        from antiswing.outputs.vessel_section import vessel_section
+
+        own_plan = own if isinstance(own, Plan) else None
+        sections.append(
+            _section("vessel", "On the moving vessel", vessel_section(scenario, own_plan))
+        )
 
     anim_plan = own if isinstance(own, Plan) else next(iter(ok.values()), None)
     if anim_plan is not None:
