@@ -31,6 +31,7 @@ from antiswing.errors import AntiswingError
 
 if TYPE_CHECKING:
     from antiswing.checks.robustness import RobustnessResult
+    from antiswing.planning.planner import Plan
     from antiswing.planning.scenario import Scenario
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_MISSED_OBJECTIVE", "build_parser", "main"]
@@ -247,6 +248,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     mjcf_name, mjcf_path = _placed("--mjcf", args.mjcf)
     video_name, video_path = _placed("--video", args.video)
     p = plan(sc, args.method)
+    if sc.vessel.moves:  # on a moving base: MuJoCo with the closed-loop controller in it
+        return _validate_moving_base(args, sc, p)
     if p.payload_move is not None:  # hoisting: the payload on a MuJoCo winch
         return _validate_payload(args, p)
     res = validate(p, timestep=args.timestep)
@@ -327,6 +330,56 @@ def _validate_payload(args: argparse.Namespace, p: Any) -> int:
             f"{doc['residual_swing_deg']:.4g} deg"
         )
         print(f"wrote validation.json to {out}/")
+    return 0
+
+
+def _validate_moving_base(args: argparse.Namespace, sc: Scenario, p: Plan) -> int:
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.simulation.moving_base import validate_moving_base
+
+    for flag in ("mjcf", "video"):
+        if getattr(args, flag):
+            raise AntiswingError(f"--{flag} is not available on a moving base yet")
+    res = validate_moving_base(p, timestep=args.timestep or 1e-3)
+    doc = {**res.metrics, "model": res.model.metrics}
+    png = figure_png(res.plot())
+    out = _out_dir(args, sc.name)
+    atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
+    atomic_write(out / "fig10_validation.png", png)
+    if not args.quiet:
+        m = res.metrics
+        print(
+            f"{sc.name} on a moving base, method {p.method}: MuJoCo payload error "
+            f"{m['payload_max_error_m'] * 1e3:.3g} mm, hold swing {m['hold_swing_max_deg']:.3g} "
+            f"deg; against the 3-D model: payload {m['payload_vs_model_max_m'] * 1e3:.3g} mm, "
+            f"swing {m['swing_vs_model_max_deg']:.3g} deg"
+        )
+        print(f"wrote validation.json, fig10_validation.png to {out}/")
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from antiswing.outputs.export import write_outputs
+    from antiswing.outputs.simulation import render_simulation
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
+    from antiswing.simulation.closedloop import simulate_scenario
+
+    sc = load_scenario(args.scenario, args.set or [])
+    res = simulate_scenario(sc, the_plan=plan(sc, args.method))
+    files = render_simulation(res, sc.rate_hz, figures=not args.no_figures)
+    out = _out_dir(args, sc.name, args.method or sc.method, "simulation")
+    write_outputs(files, out)
+    if not args.quiet:
+        m = res.metrics
+        print(
+            f"{sc.name}: method {m['method']}, compensation {m['compensation']}, feedback "
+            f"{m['feedback']}: payload error max {m['payload_max_error_m'] * 1e3:.3g} mm (rms "
+            f"{m['payload_rms_error_m'] * 1e3:.3g} mm), world TCP error "
+            f"{m['tcp_world_max_error_m'] * 1e3:.3g} mm, hold swing {m['hold_swing_max_deg']:.3g}"
+            f" deg, {m['realtime_factor']:.0f}x real time; {res.message}"
+        )
+        print(_wrote(out, list(files)))
     return 0
 
 
@@ -491,6 +544,25 @@ def _add_engine_args(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _cmd_pareto(args: argparse.Namespace) -> int:
+    from antiswing.checks.pareto import pareto
+    from antiswing.outputs.export import figure_png, write_result
+    from antiswing.planning.scenario import load_scenario
+    from antiswing.progress import Progress
+
+    sc = load_scenario(args.scenario, args.set or [])
+    with Progress("pareto", enabled=not args.quiet) as bar:
+        res = pareto(sc, tolerance=args.tolerance, methods=args.methods, progress=bar.update)
+    png = figure_png(res.plot())
+    out = _out_dir(args, sc.name, "pareto")
+    files = {"pareto.csv": res.to_csv().encode(), "pareto.png": png}
+    write_result(files, out)
+    if not args.quiet:
+        print(res.to_markdown())
+        print(_wrote(out, list(files)))
+    return 0
+
+
 def _robustness_csv(res: RobustnessResult) -> str:
     methods = list(res.residual_swing_deg)
     lines = ["error_pct," + ",".join(f"{m}_residual_swing_deg" for m in methods)]
@@ -590,6 +662,27 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_robustness)
 
+    from antiswing.checks.pareto import DEFAULT_METHODS
+
+    p = sub.add_parser(
+        "pareto", help="move time against worst residual swing over a cable band: shapers, robust"
+    )
+    _add_scenario_args(p, "out/<name>/pareto")
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.1,
+        help="relative band of cable length, in [0, 0.5] (default 0.1: +-10 %%)",
+    )
+    p.add_argument(
+        "--methods",
+        nargs="+",
+        choices=DEFAULT_METHODS,
+        default=list(DEFAULT_METHODS),
+        help="methods compared with the robust family (default all of them)",
+    )
+    p.set_defaults(func=_cmd_pareto)
+
     p = sub.add_parser("validate", help="run the plan in MuJoCo and compare it with the model")
     _add_scenario_args(p, "out/<name>/<method>/validation")
     p.add_argument("--method", choices=METHODS, help="override planner.method")
@@ -606,6 +699,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="render the move offscreen to a video; a bare name goes into the result directory",
     )
     p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("simulate", help="run the plan in closed loop on the 3-D model, then a hold")
+    _add_scenario_args(p, "out/<name>/<method>/simulation")
+    p.add_argument("--method", choices=METHODS, help="override planner.method")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figure")
+    p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("motion", help="write the vessel motion (motion.csv) and its plot")
     _add_scenario_args(p, "out/<name>/motion")

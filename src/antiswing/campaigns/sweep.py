@@ -410,10 +410,8 @@ def load_closed_loop() -> SimulateFn:
     AntiswingError
         If this installation has no closed-loop simulation yet.
     """
-    try:
-        from antiswing.simulation import closedloop  # type: ignore[attr-defined, unused-ignore]
-    except ImportError:
-        closedloop = None
+    from antiswing.simulation import closedloop
+
     fn = getattr(closedloop, "simulate_scenario", None)
     if fn is None:
         raise AntiswingError(

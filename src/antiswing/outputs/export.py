@@ -86,6 +86,13 @@ RESULT_FILE_NAMES = frozenset(
         "robustness.csv",
         "robustness.png",
         "report.html",
+        "pareto.csv",
+        "pareto.png",
+        "motion.csv",
+        "motion.png",
+        "simulation.json",
+        "simulation.csv",
+        "simulation.png",
     }
 )
 _RESULT_SUFFIXES = (".mp4", ".xml", ".mjcf")

@@ -27,7 +27,9 @@ from antiswing.models.cranes import PRESETS, get_crane, knuckle_boom, preset_tab
 from antiswing.models.kinematics import Crane, ik_all, tcp_position
 from antiswing.models.payload import G, Pendulum
 from antiswing.models.vessel import Vessel
+from antiswing.planning.control import LOOP_DEFAULTS, control_settings
 from antiswing.planning.learning import LearningParams
+from antiswing.planning.minimax import MAX_TOLERANCE, RobustParams
 from antiswing.planning.move_spec import (
     MOVE_DEFAULTS,
     SHORTEST_GUESS_S,
@@ -36,6 +38,7 @@ from antiswing.planning.move_spec import (
 )
 from antiswing.planning.problem import METHODS, LineProblem, Method
 from antiswing.planning.profiles import ProfileKind
+from antiswing.planning.shaping import EI_DEFAULT_V
 from antiswing.planning.vessel_config import (
     CONTROL_DEFAULTS,
     VESSEL_DEFAULTS,
@@ -68,11 +71,13 @@ DEFAULTS: dict[str, Any] = {
         "profile": "quintic",
         "antiswing": {"alpha": 20.0, "beta": 20.0, "gamma": 0.3},
         "learning": {"eta": 3.5, "iterations": 11},
+        "robust": {"tolerance": 0.1},
+        "ei": {"v": EI_DEFAULT_V},
     },
     "limits": {"max_accel": None, "deck_height": None},
     "output": {"rate_hz": 100.0},
     "vessel": VESSEL_DEFAULTS,  # docs/vessel.md
-    "control": CONTROL_DEFAULTS,
+    "control": {**CONTROL_DEFAULTS, **LOOP_DEFAULTS},  # + the closed loop's (planning/control.py)
 }
 for _table, _keys in MOVE_DEFAULTS.items():  # paths, hoisting, shortest duration (move_spec)
     DEFAULTS[_table].update(_keys)
@@ -452,6 +457,10 @@ class Scenario:
         The vessel carrying the crane (``docs/vessel.md``); still by default.
     control : ControlConfig
         Compensation of the vessel motion and the hold after the move.
+    robust : RobustParams
+        ``planner.robust.*``: the band of the ``robust`` method's minimax design.
+    ei_v : float
+        ``planner.ei.v``: the EI shaper's residual vibration at the nominal frequency (fraction).
     """
 
     name: str
@@ -475,6 +484,8 @@ class Scenario:
     vessel: Vessel = field(default_factory=Vessel)
     control: ControlConfig = field(default_factory=lambda: ControlConfig("none"))
     move: MoveSpec = field(default_factory=MoveSpec)
+    robust: RobustParams = field(default_factory=RobustParams)
+    ei_v: float = EI_DEFAULT_V
 
     @property
     def r_start(self) -> FloatArray:
@@ -514,6 +525,8 @@ class Scenario:
             gains=self.gains,
             learning=self.learning,
             profile=self.profile,
+            robust=self.robust,
+            ei_v=self.ei_v,
         )
 
     def with_method(self, method: Method) -> Scenario:
@@ -596,6 +609,8 @@ def scenario_from_dict(
     deck = _num(d, "limits.deck_height", unit="m", allow_none=True, **bound)
     rate = _need(d, "output.rate_hz", lo=0.0, hi=MAX_RATE_HZ, unit="Hz")
     vessel = vessel_from(d, _need, _vec, base_dir)
+    tol = _need(d, "planner.robust.tolerance", lo=0.0, lo_open=False, hi=MAX_TOLERANCE)
+    ei_v = _need(d, "planner.ei.v", lo=0.0, hi=0.5)
     sc = Scenario(
         name=nm,
         crane=crane,
@@ -618,8 +633,11 @@ def scenario_from_dict(
         vessel=vessel,
         control=control_from(d, _need, vessel, duration),
         move=spec,
+        robust=RobustParams(tolerance=tol),
+        ei_v=ei_v,
     )
     _check_physics(sc)
+    control_settings(d)  # validates the [control] table
     return sc
 
 

@@ -8,7 +8,7 @@ matrix and bias forces, partitioned so that the free ball joint is left to the d
 the references: the TCP from the crane's joint references through forward kinematics with
 ``J q'`` and ``J q'' + J' q'`` (``models.kinematics.tcp_motion``), the cable length ``l(t)``
 the winch's reference. The crane's links are not modelled here (their motion only enters as
-the TCP's, which computed torque tracks); ``antiswing.simulation.multibody`` models them with a
+the TCP's, which computed torque tracks); ``antiswing.simulation.mujoco`` models them with a
 fixed cable.
 """
 

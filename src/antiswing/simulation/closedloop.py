@@ -1,0 +1,762 @@
+"""The planned move in closed loop on the 3-D model, on a moving (or fixed) base.
+
+:func:`simulate_scenario` runs the scenario's plan, then a hold of ``control.hold_s`` in which
+the payload must stay still in the world while the vessel keeps moving. Every ``1 / rate_hz``
+a controller reads the measured vessel motion and swing and sets the references of the next
+controller step; the plant follows them and swings the payload. ``docs/vessel.md`` derives the
+pieces; in short:
+
+Measurements
+    The six vessel DOFs (an MRU), ``latency_s`` old, with white noise ``noise.motion_m`` /
+    ``noise.motion_deg``; the swing angles in the world's x-z and y-z planes (not delayed),
+    with noise ``noise.swing_deg`` (seeded by ``noise.seed``).
+Estimation and latency
+    Each measured DOF goes through a fourth-order (position, rate, acceleration, jerk)
+    observer, each swing angle through a third-order one, all poles at ``-w``
+    (``MOTION_OBSERVER_HZ``, ``SWING_OBSERVER_W0``): they estimate the rates the compensation
+    needs and filter the noise; the motion's estimate is then *predicted* over the latency by
+    its own Taylor series (latency is compensated by prediction: the sea's motion is smooth,
+    so the extrapolation over 50 ms errs by about ``W^4 A L^4 / 24``, far less than the
+    ``W A L`` of ignoring it).
+Compensation (``control.compensation = "feedforward"``)
+    The world target ``p`` (the planned world line, then B, plus the feedback offset) is taken
+    into the base frame with the predicted pose: ``x = R^T (p - d + c)``, ``x' = R^T (p' - d' -
+    R' x)``, ``x'' = R^T (p'' - d'' - R'' x - 2 R' x')`` (``x = c + r_b``, r_b the TCP in the
+    base frame). With ``"none"`` the base-frame references are the fixed-base plan's.
+Feedback (``control.feedback = "antiswing"``)
+    Eqs. (18)-(20) in each horizontal world axis ``j`` on the estimated deviation ``th_j`` of
+    the swing from the planned swing: ``e_j'' = gamma s_a''(th_j, th_j') - k_p e_j - k_d e_j'``,
+    the offset ``e`` added to the world target. Linearised, the spherical pendulum is two
+    planar ones (Eq. 17 in x-z and y-z), so the planar law applies per axis; ``k_p, k_d`` bring
+    the TCP back to the plan, which Eq. (20) alone does not. The gains place the linearised
+    loop's poles (:func:`antiswing.planning.control.loop_gains`), unless
+    ``control.antiswing`` gives them (then ``e`` returns at ``RETURN_FRACTION`` of the
+    pendulum's frequency).
+Plant
+    Ideal tracking: the crane's joints follow their references exactly, the references being
+    interpolated between controller samples by a quintic (position, rate and acceleration
+    continuous) in the base frame, the joint references being its IK. The world TCP is
+    ``b + R FK(q) = d - c + R x``; its acceleration ``d'' + R'' x + 2 R' x' + R x''`` (from the
+    vessel's ``omega`` and ``alpha``, :func:`_pose`, :func:`_rigid`) drives the payload of
+    :mod:`antiswing.models.spherical` (RK4, :func:`~antiswing.models.spherical.rk4_step`).
+    A reference beyond a joint's speed or acceleration limit is followed anyway (the ideal
+    plant does not saturate) and reported: ``saturated``, ``joint_speed_usage`` and the
+    message name the joint.
+
+The loop (controller and plant) is compiled with numba: the benchmark
+(``benchmarks/bench_closedloop.py``) runs it far faster than real time.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from antiswing.errors import AntiswingError, SimulationDivergedError
+from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
+from antiswing.models.payload import MAX_STEPS
+from antiswing.models.spherical import rk4_step, swing_angles
+from antiswing.models.vessel import Vessel
+from antiswing.planning.control import ControlSettings, LoopGains, control_settings, loop_gains
+from antiswing.planning.planner import Plan, _sample, plan
+from antiswing.planning.scenario import Scenario
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "ClosedLoopResult",
+    "simulate_scenario",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Bandwidth of the vessel-motion observer, Hz (triple pole at -2 pi f).
+MOTION_OBSERVER_HZ = 1.0
+#: Bandwidth of the swing observer, in units of the pendulum's frequency.
+SWING_OBSERVER_W0 = 8.0
+#: With gains given (``control.antiswing``), the feedback's TCP offset returns to the plan at
+#: this fraction of the pendulum's frequency, critically damped.
+RETURN_FRACTION = 1.0
+#: The plant's RK4 step is at most the swing period over PLANT_STEPS_PER_PERIOD and at most the
+#: controller's period over MIN_PLANT_SUBSTEPS: the references change their jerk at every
+#: controller step, and noise makes those changes large (``tests/simulation/test_closedloop.py``
+#: shows the result converged: halving the step changes the payload by < 0.1 mm).
+PLANT_STEPS_PER_PERIOD = 400
+MIN_PLANT_SUBSTEPS = 4
+
+
+@njit(cache=True)
+def _pose(eta: FloatArray, etad: FloatArray, etadd: FloatArray, out: FloatArray) -> None:
+    """The base's orientation of one pose into ``out`` (5, 3): ``R`` (rows 0-2, ``R = Rz(yaw)
+    Ry(pitch) Rx(roll)``), the world angular velocity ``omega`` (row 3, ``R' = [omega] R``) and
+    acceleration ``alpha`` (row 4). Compiled: the loop's copy of
+    :meth:`antiswing.models.vessel.Vessel.base_state`, which the tests hold it to."""
+    ca, sa = math.cos(eta[3]), math.sin(eta[3])
+    cb, sb = math.cos(eta[4]), math.sin(eta[4])
+    cc, sc = math.cos(eta[5]), math.sin(eta[5])
+    out[0, 0] = cc * cb
+    out[0, 1] = cc * sb * sa - sc * ca
+    out[0, 2] = cc * sb * ca + sc * sa
+    out[1, 0] = sc * cb
+    out[1, 1] = sc * sb * sa + cc * ca
+    out[1, 2] = sc * sb * ca - cc * sa
+    out[2, 0] = -sb
+    out[2, 1] = cb * sa
+    out[2, 2] = cb * ca
+    # omega = psi' e_z + theta' e_2 + phi' e_1, e_2 = (-s_psi, c_psi, 0), e_1 = R's first column
+    dphi, dth, dpsi = etad[3], etad[4], etad[5]
+    e2x, e2y = -sc, cc
+    e1x, e1y, e1z = cc * cb, sc * cb, -sb
+    out[3, 0] = dth * e2x + dphi * e1x
+    out[3, 1] = dth * e2y + dphi * e1y
+    out[3, 2] = dpsi + dphi * e1z
+    # alpha = psi'' e_z + theta'' e_2 + phi'' e_1 + theta' (psi' e_z x e_2)
+    #         + phi' ((psi' e_z + theta' e_2) x e_1)
+    wx, wy, wz = dth * e2x, dth * e2y, dpsi
+    out[4, 0] = etadd[4] * e2x + etadd[3] * e1x + dth * (-dpsi * e2y) + dphi * (wy * e1z - wz * e1y)
+    out[4, 1] = etadd[4] * e2y + etadd[3] * e1y + dth * (dpsi * e2x) + dphi * (wz * e1x - wx * e1z)
+    out[4, 2] = etadd[5] + etadd[3] * e1z + dphi * (wx * e1y - wy * e1x)
+
+
+@njit(cache=True)
+def _rigid(
+    pose: FloatArray, x: FloatArray, xd: FloatArray, xdd: FloatArray, out: FloatArray
+) -> None:
+    """``out`` (3, 3): ``R x``, ``R' x = omega x R x``, ``R'' x + 2 R' x' + R x''`` (rows) for a
+    point ``x`` of the base (m) moving at ``x'``, ``x''`` in it, ``pose`` from :func:`_pose`."""
+    w0, w1, w2 = pose[3, 0], pose[3, 1], pose[3, 2]
+    a0, a1, a2 = pose[4, 0], pose[4, 1], pose[4, 2]
+    for j in range(3):
+        out[0, j] = pose[j, 0] * x[0] + pose[j, 1] * x[1] + pose[j, 2] * x[2]
+        out[1, j] = pose[j, 0] * xd[0] + pose[j, 1] * xd[1] + pose[j, 2] * xd[2]  # R x'
+        out[2, j] = pose[j, 0] * xdd[0] + pose[j, 1] * xdd[1] + pose[j, 2] * xdd[2]
+    r0, r1, r2 = out[0, 0], out[0, 1], out[0, 2]
+    u0, u1, u2 = out[1, 0], out[1, 1], out[1, 2]
+    v0 = w1 * r2 - w2 * r1  # omega x R x
+    v1 = w2 * r0 - w0 * r2
+    v2 = w0 * r1 - w1 * r0
+    out[1, 0], out[1, 1], out[1, 2] = v0, v1, v2
+    # alpha x Rx + omega x (omega x Rx) + 2 omega x R x' + R x''
+    out[2, 0] += a1 * r2 - a2 * r1 + w1 * v2 - w2 * v1 + 2.0 * (w1 * u2 - w2 * u1)
+    out[2, 1] += a2 * r0 - a0 * r2 + w2 * v0 - w0 * v2 + 2.0 * (w2 * u0 - w0 * u2)
+    out[2, 2] += a0 * r1 - a1 * r0 + w0 * v1 - w1 * v0 + 2.0 * (w0 * u1 - w1 * u0)
+
+
+@njit(cache=True)
+def _quintic(
+    p0: float, v0: float, a0: float, p1: float, v1: float, a1: float, h: float, tau: float
+) -> tuple[float, float, float]:
+    """Quintic Hermite from (p0, v0, a0) at 0 to (p1, v1, a1) at h, evaluated at tau."""
+    dp = p1 - p0
+    c3 = (20.0 * dp - (8.0 * v1 + 12.0 * v0) * h - (3.0 * a0 - a1) * h * h) / (2.0 * h**3)
+    c4 = (-30.0 * dp + (14.0 * v1 + 16.0 * v0) * h + (3.0 * a0 - 2.0 * a1) * h * h) / (2.0 * h**4)
+    c5 = (12.0 * dp - 6.0 * (v1 + v0) * h - (a0 - a1) * h * h) / (2.0 * h**5)
+    t = tau
+    p = p0 + t * (v0 + t * (0.5 * a0 + t * (c3 + t * (c4 + t * c5))))
+    v = v0 + t * (a0 + t * (3.0 * c3 + t * (4.0 * c4 + t * 5.0 * c5)))
+    a = a0 + t * (6.0 * c3 + t * (12.0 * c4 + t * 20.0 * c5))
+    return p, v, a
+
+
+@njit(cache=True)
+def _observe(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
+    """One step of the predictor-form third-order observer: state (pos, rate, accel) at the
+    measurement's time -> one step later, corrected by measurement ``y``."""
+    e = y - x[0]
+    p = x[0] + dt * x[1] + 0.5 * dt * dt * x[2]
+    v = x[1] + dt * x[2]
+    x[0] = p + K[0] * e
+    x[1] = v + K[1] * e
+    x[2] = x[2] + K[2] * e
+
+
+@njit(cache=True)
+def _control_tick(
+    k: int, rho: FloatArray, dt_c: float, ff: bool, fb: bool,
+    ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
+    meas_eta: FloatArray, K_m: FloatArray, latency: float,
+    swing_noise: FloatArray, K_s: FloatArray, sw_plan: FloatArray, c: FloatArray,
+    l_model: float, alpha: float, beta: float, gamma: float, kp: float, kd: float, g: float,
+    obs: FloatArray, sw: FloatArray, fbs: FloatArray, work: FloatArray, cmd: FloatArray,
+) -> None:  # fmt: skip
+    """The controller's step ``k`` (compiled): read the measured swing (``rho``, the cable
+    vector from the TCP to the payload, m) and vessel motion (``meas_eta[k]``), update the
+    observers, the feedback and the world target of ``t_{k+1}``, and write the base-frame
+    reference ``x = c + r_b`` of ``t_{k+1}`` with its rate and acceleration into ``cmd`` (3, 3).
+
+    State, updated in place: ``obs`` (6, 4) the motion observer, ``sw`` (2, 3) the swing
+    observer, ``fbs`` (3, 3) the feedback offset ``e``, ``e'`` and acceleration; ``work``
+    (11, 6) scratch. Inputs per tick ``k``: ``ref_*`` (K, 3) the world target (feedforward) or
+    the base-frame plan (no compensation), ``swing_noise`` (K, 2), ``sw_plan`` (K, 4).
+    """
+    # -- measure: the swing's deviation from the plan's, in the x-z and y-z planes --------------
+    thx = math.atan2(rho[0], -rho[2]) + swing_noise[k, 0] - sw_plan[k, 0]
+    thy = math.atan2(rho[1], -rho[2]) + swing_noise[k, 1] - sw_plan[k, 1]
+    if k == 0:
+        sw[0, 0] = thx
+        sw[1, 0] = thy
+    _observe(sw[0], thx, K_s, dt_c)
+    _observe(sw[1], thy, K_s, dt_c)
+    for i in range(6):
+        _observe4(obs[i], meas_eta[k, i], K_m, dt_c)
+    # -- feedback ----------------------------------------------------------------------------
+    e, ed, afb = fbs[0], fbs[1], fbs[2]
+    afb[:] = 0.0
+    if fb:
+        hz = -0.5 * dt_c  # the estimate is of t_{k+1}: take it at the middle of the step
+        for j in range(2):
+            th = sw[j, 0] + hz * sw[j, 1] + 0.5 * hz * hz * sw[j, 2]
+            thd = sw[j, 1] + hz * sw[j, 2]
+            sigma = thd + alpha * th
+            sa = (-g * math.sin(th) + alpha * l_model * thd + beta * sigma) / math.cos(th)
+            afb[j] = gamma * sa
+        for j in range(3):
+            afb[j] += -kp * e[j] - kd * ed[j]
+    for j in range(3):
+        e[j] += dt_c * ed[j] + 0.5 * dt_c * dt_c * afb[j]
+        ed[j] += dt_c * afb[j]
+    # -- reference for t_{k+1} ---------------------------------------------------------------
+    k1 = k + 1
+    if not ff:
+        for j in range(3):
+            cmd[0, j] = c[j] + ref_p[k1, j] + e[j]
+            cmd[1, j] = ref_v[k1, j] + ed[j]
+            cmd[2, j] = ref_a[k1, j] + afb[j]
+        return
+    pose, pred = work[:5, :3], work[5:8]
+    pw, vw, aw = work[8, :3], work[9, :3], work[10, :3]
+    _predict(obs, latency, pred)  # the estimate is of t_{k+1} - latency: predict over it
+    _pose(pred[0], pred[1], pred[2], pose)
+    w0, w1, w2 = pose[3, 0], pose[3, 1], pose[3, 2]
+    a0, a1, a2 = pose[4, 0], pose[4, 1], pose[4, 2]
+    for j in range(3):  # the target seen from the base's origin-at-rest, world axes
+        pw[j] = ref_p[k1, j] + e[j] - pred[0, j] + c[j]
+        vw[j] = ref_v[k1, j] + ed[j] - pred[1, j]
+        aw[j] = ref_a[k1, j] + afb[j] - pred[2, j]
+    # R x = pw; R x' = pw' - omega x pw; R x'' = pw'' - alpha x pw - omega x (omega x pw)
+    # - 2 omega x R x'
+    c0 = w1 * pw[2] - w2 * pw[1]
+    c1 = w2 * pw[0] - w0 * pw[2]
+    c2 = w0 * pw[1] - w1 * pw[0]
+    vw[0] -= c0
+    vw[1] -= c1
+    vw[2] -= c2
+    aw[0] -= a1 * pw[2] - a2 * pw[1] + w1 * c2 - w2 * c1 + 2.0 * (w1 * vw[2] - w2 * vw[1])
+    aw[1] -= a2 * pw[0] - a0 * pw[2] + w2 * c0 - w0 * c2 + 2.0 * (w2 * vw[0] - w0 * vw[2])
+    aw[2] -= a0 * pw[1] - a1 * pw[0] + w0 * c1 - w1 * c0 + 2.0 * (w0 * vw[1] - w1 * vw[0])
+    for j in range(3):  # R^T
+        cmd[0, j] = pose[0, j] * pw[0] + pose[1, j] * pw[1] + pose[2, j] * pw[2]
+        cmd[1, j] = pose[0, j] * vw[0] + pose[1, j] * vw[1] + pose[2, j] * vw[2]
+        cmd[2, j] = pose[0, j] * aw[0] + pose[1, j] * aw[1] + pose[2, j] * aw[2]
+
+
+@njit(cache=True)
+def _observe4(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
+    """As :func:`_observe`, fourth order: (pos, rate, accel, jerk)."""
+    e = y - x[0]
+    p = x[0] + dt * x[1] + 0.5 * dt * dt * x[2] + dt**3 / 6.0 * x[3]
+    v = x[1] + dt * x[2] + 0.5 * dt * dt * x[3]
+    a = x[2] + dt * x[3]
+    x[0] = p + K[0] * e
+    x[1] = v + K[1] * e
+    x[2] = a + K[2] * e
+    x[3] = x[3] + K[3] * e
+
+
+@njit(cache=True)
+def _predict(obs: FloatArray, h: float, pred: FloatArray) -> None:
+    """The motion observers' estimates (6, 4) carried ``h`` s ahead by their Taylor series:
+    DOFs, rates and accelerations into ``pred`` (3, 6)."""
+    for i in range(6):
+        pred[0, i] = obs[i, 0] + h * obs[i, 1] + 0.5 * h * h * obs[i, 2] + h**3 / 6 * obs[i, 3]
+        pred[1, i] = obs[i, 1] + h * obs[i, 2] + 0.5 * h * h * obs[i, 3]
+        pred[2, i] = obs[i, 2] + h * obs[i, 3]
+
+
+@njit(cache=True)
+def _loop(
+    dt_c: float, n_sub: int, n_ticks: int, ff: bool, fb: bool,
+    ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
+    meas_eta: FloatArray, K_m: FloatArray, latency: float,
+    swing_noise: FloatArray, K_s: FloatArray, sw_plan: FloatArray, c: FloatArray,
+    l_model: float, alpha: float, beta: float, gamma: float, kp: float, kd: float, g: float,
+    obs0: FloatArray, true_x: FloatArray, true_xd: FloatArray, true_xdd: FloatArray,
+    x0: FloatArray, state0: FloatArray, l_true: float, zeta: float,
+    out_p: FloatArray, out_rho: FloatArray, out_x: FloatArray, out_cmd: FloatArray,
+    out_est: FloatArray,
+) -> int:  # fmt: skip
+    """The compiled closed loop (:func:`_control_tick` and the plant); fills the ``out_*``
+    arrays; returns -1, or the plant step at which the state became non-finite."""
+    h = dt_c / n_sub
+    obs = obs0.copy()  # (6, 4) motion observer
+    sw = np.zeros((2, 3))  # swing observer (x-z, y-z planes)
+    fbs = np.zeros((3, 3))
+    work = np.empty((11, 6))
+    xs = x0.copy()  # (3, 3): x, x', x'' (rows) now
+    cmd = np.empty((3, 3))
+    st = state0.copy()
+    pose = np.empty((5, 3))  # R, omega, alpha (see _pose)
+    rg = np.empty((3, 3))  # see _rigid
+    dq = np.empty((3, 6))  # the true DOFs (and rates) at a half step
+    ap = np.empty((3, 3))
+    xq = np.empty((3, 3))
+    zero = 0.0
+    for k in range(n_ticks):
+        k1 = k + 1
+        _control_tick(
+            k, st[:3], dt_c, ff, fb, ref_p, ref_v, ref_a, meas_eta, K_m, latency, swing_noise,
+            K_s, sw_plan, c, l_model, alpha, beta, gamma, kp, kd, g, obs, sw, fbs, work, cmd,
+        )  # fmt: skip
+        out_cmd[k1] = cmd
+        out_est[k1, 0] = sw[0, 0]
+        out_est[k1, 1] = sw[1, 0]
+        # -- plant over [t_k, t_{k+1}] ----------------------------------------------------------
+        for m in range(n_sub):
+            n = k * n_sub + m
+            if n > 0:  # half step 2n is the last step's 2n + 2 (the quintics meet at the ticks)
+                for j in range(3):
+                    ap[0, j] = ap[2, j]
+            for q in range(0 if n == 0 else 1, 3):  # half steps 2n, 2n+1, 2n+2
+                tau = (m + 0.5 * q) * h
+                for j in range(3):
+                    pj, vj, aj = _quintic(
+                        xs[0, j], xs[1, j], xs[2, j], cmd[0, j], cmd[1, j], cmd[2, j], dt_c, tau
+                    )
+                    xq[0, j] = pj
+                    xq[1, j] = vj
+                    xq[2, j] = aj
+                # the true vessel: its DOFs are quintic between the ticks (exact values, rates
+                # and accelerations at the ticks; the sea's motion is far slower than 1 / dt_c)
+                for i in range(6):
+                    pj, vj, aj = _quintic(
+                        true_x[k, i], true_xd[k, i], true_xdd[k, i],
+                        true_x[k1, i], true_xd[k1, i], true_xdd[k1, i], dt_c, tau,
+                    )  # fmt: skip
+                    dq[0, i] = pj
+                    dq[1, i] = vj
+                    dq[2, i] = aj
+                _pose(dq[0], dq[1], dq[2], pose)
+                _rigid(pose, xq[0], xq[1], xq[2], rg)
+                for j in range(3):
+                    ap[q, j] = dq[2, j] + rg[2, j]
+                if q != 1:  # the positions at the step's start (first step only) and end
+                    for j in range(3):
+                        out_p[n + q // 2, j] = dq[0, j] - c[j] + rg[0, j]
+                        out_x[n + q // 2, j] = xq[0, j]
+            out_rho[n] = st[:3]
+            rk4_step(
+                st, h, ap[0], ap[1], ap[2], l_true, l_true, l_true, zero, zero, zero, zero, zero,
+                zero, zeta, g,
+            )  # fmt: skip
+            if not math.isfinite(st[0] + st[1] + st[2] + st[3] + st[4] + st[5]):
+                return n
+        xs[:, :] = cmd
+    n = n_ticks * n_sub
+    out_rho[n] = st[:3]
+    return -1
+
+
+def _gains(w: float, dt: float, order: int = 3) -> FloatArray:
+    """Ackermann gains of the predictor observer ``x+ = F x + K (y - H x)`` of a chain of
+    ``order`` integrators (Taylor transition ``F``), all poles at ``exp(-w dt)``."""
+    F = np.array(
+        [[dt ** (j - i) / math.factorial(j - i) if j >= i else 0.0 for j in range(order)]
+         for i in range(order)]
+    )  # fmt: skip
+    H = np.eye(order)[0]
+    A = F - math.exp(-w * dt) * np.eye(order)
+    phi = np.linalg.matrix_power(A, order)
+    O = np.vstack([H @ np.linalg.matrix_power(F, i) for i in range(order)])
+    return np.asarray(phi @ np.linalg.solve(O, np.eye(order)[-1]))
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopResult:
+    """A closed-loop run: plant samples every ``dt`` s (N), controller samples every
+    ``1 / rate_hz`` s (K). SI units, radians.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Plant times, s.
+    tcp, payload : ndarray, shape (N, 3)
+        World TCP and payload, m.
+    tcp_ref, payload_ref : ndarray, shape (N, 3)
+        Where they should be: the planned world line (then B), and the payload below it as
+        planned (then hanging still below B), m.
+    swing_in_plane, swing_out_of_plane, swing_total : ndarray, shape (N,)
+        The cable's angles from the world vertical, rad (see
+        :func:`~antiswing.models.spherical.swing_angles`).
+    t_ctrl : ndarray, shape (K,)
+        Controller times, s.
+    q, q_ref : ndarray, shape (K, 3)
+        Plant joints and the joint references at the controller times, rad (equal under
+        ideal tracking).
+    qd_ref : ndarray, shape (K, 3)
+        Joint speed references, rad/s.
+    swing_estimate : ndarray, shape (K, 2)
+        The controller's estimate of the swing in the x-z and y-z planes, rad.
+    motion_end_s : float
+        End of the move; the hold follows.
+    metrics : dict
+        The fields of ``simulation.json``.
+    success : bool
+    message : str
+    """
+
+    t: FloatArray
+    tcp: FloatArray
+    payload: FloatArray
+    tcp_ref: FloatArray
+    payload_ref: FloatArray
+    swing_in_plane: FloatArray
+    swing_out_of_plane: FloatArray
+    swing_total: FloatArray
+    t_ctrl: FloatArray
+    q: FloatArray
+    q_ref: FloatArray
+    qd_ref: FloatArray
+    swing_estimate: FloatArray
+    motion_end_s: float
+    metrics: dict[str, Any] = field(default_factory=dict)
+    success: bool = True
+    message: str = ""
+
+    def table(self, rate_hz: float) -> tuple[tuple[str, ...], FloatArray]:
+        """The ``simulation.csv`` columns and samples at ``rate_hz`` (plant samples nearest)."""
+        dt = float(self.t[1] - self.t[0])
+        ts = np.arange(0.0, float(self.t[-1]) + 1e-9, 1.0 / rate_hz)
+        i = np.minimum(np.rint(ts / dt).astype(int), self.t.size - 1)
+        dtc = float(self.t_ctrl[1] - self.t_ctrl[0])
+        kc = np.minimum(np.rint(ts / dtc).astype(int), self.t_ctrl.size - 1)
+        cols = (
+            "t", "xw", "yw", "zw", "px", "py", "pz", "swing_in_plane", "swing_out_of_plane",
+            "q1", "q2", "q3", "q1_ref", "q2_ref", "q3_ref",
+        )  # fmt: skip
+        data = np.column_stack(
+            [
+                self.t[i],
+                self.tcp[i],
+                self.payload[i],
+                self.swing_in_plane[i],
+                self.swing_out_of_plane[i],
+                self.q[kc],
+                self.q_ref[kc],
+            ]
+        )
+        return cols, data
+
+    def plot(self) -> Figure:
+        """A matplotlib figure of the run (see :mod:`antiswing.outputs.plots`)."""
+        from antiswing.outputs import plots
+
+        fig: Figure = plots.plot_closed_loop(self)
+        return fig
+
+
+def _plan_on_grid(p: Plan, rate: float, n: int) -> dict[str, FloatArray]:
+    """The plan's ``s, sd, sdd, theta, thetad`` at ``k / rate``, k = 0..n-1, held after the move."""
+    smp = _sample(p.line, rate)  # k / rate up to the end of the move, then the end itself
+    m = min(math.floor(p.line.motion_end_s * rate + 1e-9) + 1, n)
+    out = {}
+    for key in ("s", "sd", "sdd", "theta", "thetad"):
+        a = np.empty(n)
+        a[:m] = smp[key][:m]
+        a[m:] = smp["s"][-1] if key == "s" else 0.0
+        out[key] = a
+    return out
+
+
+def _horizontal(direction: FloatArray) -> FloatArray:
+    """The horizontal unit vector of a move's direction (world x for a vertical one)."""
+    uh = np.array([direction[0], direction[1], 0.0])
+    nu = float(np.linalg.norm(uh))
+    return np.array([1.0, 0.0, 0.0]) if nu < 1e-12 else uh / nu
+
+
+def _planned_swing(direction: FloatArray, grid: dict[str, FloatArray], n_sub: int) -> FloatArray:
+    """The planned swing seen in the world's x-z and y-z planes, and its rates, at the ticks,
+    shape (K, 4): the plan's angle ``th`` in the plane of the move, ``atan(u_j tan th)``."""
+    uh = _horizontal(direction)
+    th = grid["theta"][::n_sub]
+    thd = grid["thetad"][::n_sub]
+    tt = np.tan(th)
+    out = np.empty((th.size, 4))
+    for j in range(2):
+        out[:, j] = np.arctan(uh[j] * tt)
+        out[:, 2 + j] = uh[j] * thd / np.cos(th) ** 2 / (1.0 + (uh[j] * tt) ** 2)
+    return out
+
+
+def _settings(scenario: Scenario) -> ControlSettings:
+    """The scenario's closed-loop settings: ``[control]``, with the compensation and hold that
+    the scenario resolved (``scenario.control``)."""
+    return replace(
+        control_settings(scenario.raw),
+        compensation=scenario.control.compensation,
+        hold_s=scenario.control.hold_s,
+    )
+
+
+def simulate_scenario(
+    scenario: Scenario,
+    *,
+    the_plan: Plan | None = None,
+    settings: ControlSettings | None = None,
+    vessel: Vessel | None = None,
+    plant_refine: int = 1,
+) -> ClosedLoopResult:
+    """Run the scenario's plan in closed loop on the 3-D model: the move, then the hold.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    the_plan : Plan, optional
+        The plan to run (default: :func:`antiswing.planning.planner.plan` of the scenario).
+    settings : ControlSettings, optional
+        Default: the scenario's ``[control]`` table.
+    vessel : Vessel, optional
+        The vessel's motion and the crane's place on it (default: the scenario's).
+    plant_refine : int
+        Divide the plant's RK4 step by this (for convergence checks).
+
+    Returns
+    -------
+    ClosedLoopResult
+
+    Raises
+    ------
+    AntiswingError
+        Bad settings, a plan that breaks a constraint, a plant that leaves the crane's
+        workspace, or a diverging simulation.
+    """
+    cs = _settings(scenario) if settings is None else settings
+    p = plan(scenario) if the_plan is None else the_plan
+    ves = scenario.vessel if vessel is None else vessel
+    inp = _controller_inputs(scenario, p, cs, ves, plant_refine)
+    n_ticks, n_sub = inp.n_ticks, inp.n_sub
+    n_plant = n_ticks * n_sub
+    t = np.arange(n_plant + 1, dtype=float) * (inp.dt_c / n_sub)
+    t_ctrl = np.arange(n_ticks + 1, dtype=float) * inp.dt_c
+    true = ves.motion.dofs(t_ctrl)
+    l_true = cs.true_cable_length or scenario.cable_length
+    out_p = np.empty((n_plant + 1, 3))
+    out_rho = np.empty((n_plant + 1, 3))
+    out_x = np.empty((n_plant + 1, 3))
+    out_cmd = np.empty((n_ticks + 1, 3, 3))
+    out_cmd[0] = inp.x0
+    out_est = np.zeros((n_ticks + 1, 2))
+    wall = time.perf_counter()
+    bad = _loop(  # type: ignore[call-arg]
+        inp.dt_c, n_sub, n_ticks, *inp.args, inp.obs0,
+        np.ascontiguousarray(true.x), np.ascontiguousarray(true.xd),
+        np.ascontiguousarray(true.xdd), inp.x0, inp.state0, l_true, scenario.damping,
+        out_p, out_rho, out_x, out_cmd, out_est,
+    )  # fmt: skip
+    wall = time.perf_counter() - wall
+    if bad >= 0:
+        raise SimulationDivergedError(f"the closed-loop simulation diverged at t = {t[bad]:.3f} s")
+    return _result(scenario, p, cs, t, t_ctrl, ves.crane_position, inp.tcp_ref, inp.grid,
+                   l_true, out_p, out_rho, out_x, out_cmd, out_est, wall, inp.gains)  # fmt: skip
+
+
+class _Inputs(NamedTuple):
+    """What the controller (and the plant) start from; ``args`` are :func:`_control_tick`'s
+    arguments from ``ff`` to ``g``."""
+
+    dt_c: float
+    n_ticks: int
+    n_sub: int
+    args: tuple[Any, ...]
+    obs0: FloatArray
+    x0: FloatArray
+    state0: FloatArray
+    tcp_ref: FloatArray
+    grid: dict[str, FloatArray]
+    gains: LoopGains
+
+
+@dataclass
+class _ControllerState:
+    """The controller's state between steps (see :func:`_control_tick`)."""
+
+    obs: FloatArray
+    sw: FloatArray
+    fbs: FloatArray
+    work: FloatArray
+
+    @classmethod
+    def start(cls, inp: _Inputs) -> _ControllerState:
+        return cls(inp.obs0.copy(), np.zeros((2, 3)), np.zeros((3, 3)), np.empty((11, 6)))
+
+
+def _controller_inputs(
+    scenario: Scenario, p: Plan, cs: ControlSettings, ves: Vessel, plant_refine: int = 1
+) -> _Inputs:
+    """The controller's references, measurements (late, noisy, seeded), gains and start."""
+    c = ves.crane_position
+    dt_c = 1.0 / cs.rate_hz
+    l_true = cs.true_cable_length or scenario.cable_length
+    period = 2 * math.pi * math.sqrt(min(l_true, scenario.cable_length) / scenario.gravity)
+    n_sub = (
+        max(MIN_PLANT_SUBSTEPS, math.ceil(dt_c * PLANT_STEPS_PER_PERIOD / period - 1e-9))
+        * plant_refine
+    )
+    h = dt_c / n_sub
+    t_end = p.line.motion_end_s + cs.hold_s
+    n_ticks = max(1, math.ceil(t_end * cs.rate_hz - 1e-9))
+    if n_ticks * n_sub > MAX_STEPS:
+        raise AntiswingError(
+            f"the closed-loop simulation would need {n_ticks * n_sub:,} steps, more than "
+            f"{MAX_STEPS:,}; shorten control.hold_s or lower control.rate_hz"
+        )
+    t_ctrl = np.arange(n_ticks + 1, dtype=float) * dt_c
+    n_plant = n_ticks * n_sub
+
+    # the plan in the world: r_A + s u, r_A = b(0) + R(0) FK(q_A); on a fixed base: FK(q_A) + s u
+    u = scenario.direction
+    fk_a = np.asarray(tcp_position(scenario.crane, scenario.q_start))
+    bs0 = ves.base_state(np.array([0.0]))
+    m0, R0, w0_, al0 = bs0.dofs, bs0.R[0], bs0.omega[0], bs0.alpha[0]
+    r_a = bs0.to_world(fk_a)[0]
+    grid = _plan_on_grid(p, 1.0 / h, n_plant + 1)
+    tcp_ref = r_a + grid["s"][:, None] * u
+    ticks = slice(None, None, n_sub)
+    origin = r_a if cs.compensation == "feedforward" else fk_a
+    ref_p = np.ascontiguousarray(origin + grid["s"][ticks, None] * u)
+    ref_v = np.ascontiguousarray(grid["sd"][ticks, None] * u)
+    ref_a = np.ascontiguousarray(grid["sdd"][ticks, None] * u)
+
+    # the vessel measured (late, noisy) at the ticks
+    rng = np.random.default_rng(cs.seed)
+    noise_sd = np.array([cs.noise_motion_m] * 3 + [cs.noise_motion_rad] * 3)
+    t_meas = t_ctrl - cs.latency_s  # a recorded log starts at 0: before it, its first pose
+    late = ves.motion.dofs(t_meas if ves.motion.kind != "file" else np.maximum(t_meas, 0.0))
+    meas = np.ascontiguousarray(late.x + rng.standard_normal(late.x.shape) * noise_sd)
+    hj = 1e-4  # the jerk at the start by central differences of the accelerations
+    jerk0 = ves.motion.dofs([t_meas[0] + hj]).xdd[0] - ves.motion.dofs([t_meas[0] - hj]).xdd[0]
+    if ves.motion.kind == "file":
+        jerk0 = np.zeros(6)
+    obs0 = np.ascontiguousarray(
+        np.stack([late.x[0], late.xd[0], late.xdd[0], jerk0 / (2 * hj)], axis=1)
+    )
+    swing_noise = np.ascontiguousarray(rng.standard_normal((n_ticks + 1, 2)) * cs.noise_swing_rad)
+    sw_plan = _planned_swing(scenario.direction, grid, n_sub)
+
+    # the start: the TCP at r_A (compensated: x from the true pose), the payload still below it
+    x0 = np.empty((3, 3))
+    if cs.compensation == "feedforward":
+        pw = r_a - m0.x[0, :3] + c
+        vw = -m0.xd[0, :3] - np.cross(w0_, pw)
+        aw = -m0.xdd[0, :3] - np.cross(al0, pw) - np.cross(w0_, np.cross(w0_, pw))
+        aw -= 2 * np.cross(w0_, vw)
+        x0[0], x0[1], x0[2] = R0.T @ pw, R0.T @ vw, R0.T @ aw
+    else:
+        x0[0], x0[1], x0[2] = c + fk_a, 0.0, 0.0
+    tcp_v0 = m0.xd[0, :3] + np.cross(w0_, R0 @ x0[0]) + R0 @ x0[1]
+    state0 = np.array([0.0, 0.0, -l_true, -tcp_v0[0], -tcp_v0[1], 0.0])
+
+    w0 = math.sqrt(scenario.gravity / scenario.cable_length)
+    wr = RETURN_FRACTION * w0
+    lg = (
+        loop_gains(scenario.cable_length, scenario.gravity)
+        if cs.gains is None
+        else LoopGains(cs.gains, wr * wr, 2 * wr)
+    )
+    g = lg.swing
+    args = (
+        cs.compensation == "feedforward", cs.feedback == "antiswing", ref_p, ref_v, ref_a,
+        meas, _gains(2 * math.pi * MOTION_OBSERVER_HZ, dt_c, 4), float(cs.latency_s), swing_noise,
+        _gains(SWING_OBSERVER_W0 * w0, dt_c), sw_plan, np.ascontiguousarray(c),
+        scenario.cable_length, g.alpha, g.beta, g.gamma, lg.kp, lg.kd, scenario.gravity,
+    )  # fmt: skip
+    return _Inputs(dt_c, n_ticks, n_sub, args, obs0, x0, state0, tcp_ref, grid, lg)
+
+
+def _joints(scenario: Scenario, t: FloatArray, cmd: FloatArray, c: FloatArray) -> JointTrajectory:
+    return joint_trajectory(
+        scenario.crane, t, cmd[:, 0] - c, cmd[:, 1], cmd[:, 2], scenario.q_start
+    )
+
+
+def _result(
+    scenario: Scenario, p: Plan, cs: ControlSettings, t: FloatArray, t_ctrl: FloatArray,
+    c: FloatArray, tcp_ref: FloatArray, grid: dict[str, FloatArray], l_true: float,
+    out_p: FloatArray, out_rho: FloatArray, out_x: FloatArray, out_cmd: FloatArray,
+    out_est: FloatArray, wall: float, lg: LoopGains,
+) -> ClosedLoopResult:  # fmt: skip
+    gains = lg.swing
+    u = scenario.direction
+    uh = _horizontal(u)
+    th = grid["theta"][:, None]
+    payload_ref = tcp_ref + l_true * (np.sin(th) * uh - np.cos(th) * np.array([0.0, 0.0, 1.0]))
+    payload = out_p + out_rho
+    err = np.linalg.norm(payload - payload_ref, axis=1)
+    tcp_err = np.linalg.norm(out_p - tcp_ref, axis=1)
+    sw = swing_angles(out_rho, u)
+    hold = t > p.line.motion_end_s + 1e-9
+    ref = _joints(scenario, t_ctrl, out_cmd, c)
+    q = ref.q  # ideal tracking: the joints are at their references at the controller's times
+    crane = scenario.crane
+    usage = np.abs(ref.qd).max(axis=0) / crane.qd_max
+    acc_usage = np.abs(ref.qdd).max(axis=0) / crane.qdd_max
+    over = [
+        f"joint {crane.joint_names[i]} would need "
+        f"{math.degrees(float(np.abs(arr[:, i]).max())):.3g} {unit}, above its limit "
+        f"{math.degrees(float(lim[i])):.3g} {unit}"
+        for arr, lim, use, unit in ((ref.qd, crane.qd_max, usage, "deg/s"),
+                                    (ref.qdd, crane.qdd_max, acc_usage, "deg/s^2"))
+        for i in range(3) if use[i] > 1.0
+    ]  # fmt: skip
+    sim_time = float(t[-1])
+    metrics: dict[str, Any] = {
+        "method": p.method,
+        "compensation": cs.compensation,
+        "feedback": cs.feedback,
+        "feedback_gains": {
+            "alpha": gains.alpha,
+            "beta": gains.beta,
+            "gamma": gains.gamma,
+            "kp": lg.kp,
+            "kd": lg.kd,
+        },
+        "rate_hz": cs.rate_hz,
+        "latency_s": cs.latency_s,
+        "noise": {
+            "motion_m": cs.noise_motion_m,
+            "motion_deg": math.degrees(cs.noise_motion_rad),
+            "swing_deg": math.degrees(cs.noise_swing_rad),
+            "seed": cs.seed,
+        },
+        "cable_length_m": scenario.cable_length,
+        "true_cable_length_m": l_true,
+        "motion_end_s": p.line.motion_end_s,
+        "hold_s": cs.hold_s,
+        "payload_max_error_m": float(err.max()),
+        "payload_rms_error_m": float(np.sqrt(np.mean(err**2))),
+        "tcp_world_max_error_m": float(tcp_err.max()),
+        "max_swing_deg": math.degrees(float(sw.total.max())),
+        "hold_swing_max_deg": math.degrees(float(sw.total[hold].max())) if hold.any() else 0.0,
+        "joint_speed_usage": usage.tolist(),
+        "joint_accel_usage": acc_usage.tolist(),
+        "saturated": bool(over),
+        "wall_time_s": wall,
+        "realtime_factor": sim_time / wall if wall > 0 else math.inf,
+    }
+    ok = not over
+    msg = "within the crane's joint limits" if ok else "saturated: " + "; ".join(over)
+    metrics["success"] = ok
+    metrics["message"] = msg
+    return ClosedLoopResult(
+        t=t, tcp=out_p, payload=payload, tcp_ref=tcp_ref, payload_ref=payload_ref,
+        swing_in_plane=sw.in_plane, swing_out_of_plane=sw.out_of_plane, swing_total=sw.total,
+        t_ctrl=t_ctrl, q=q, q_ref=ref.q, qd_ref=ref.qd, swing_estimate=out_est,
+        motion_end_s=p.line.motion_end_s, metrics=metrics, success=ok, message=msg,
+    )  # fmt: skip
