@@ -40,9 +40,14 @@ system:
 test: check system
 	$(BIN)/python -m pytest
 
-bench: $(VENV)/.installed
-	$(BIN)/python benchmarks/bench_kinematics.py
-	$(BIN)/python benchmarks/bench_planner.py
+$(VENV)/.installed-bench: $(BIN)/python pyproject.toml
+	$(BIN)/pip install -q -e '.[test,bench]'
+	touch $@ $(VENV)/.installed
+
+# every benchmark: medians and ratios against plain versions run in the same process
+bench: $(VENV)/.installed-bench
+	for b in kinematics planner startup robust payload closedloop sweep; do \
+		$(BIN)/python benchmarks/bench_$$b.py || exit 1; done
 
 docs: $(VENV)/.installed
 	$(BIN)/python -m antiswing.campaigns.reproduction --out docs/reproduction.md

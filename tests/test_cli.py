@@ -735,6 +735,7 @@ def test_robustness_methods_and_error_range(
 ) -> None:
     out = tmp_path / "rob"
     argv = ["robustness", PAPER, "--out", str(out), "--methods", "robust", "zv"]
+    argv += ["--set", "planner.robust.tolerance=0"]  # the first-order design needs 3.061 s
     code, text, err = run([*argv, "--errors-pct", "-10:10:3"], capsys)
     assert code == 0, err
     doc = json.loads((out / "robustness.json").read_text())

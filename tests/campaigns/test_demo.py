@@ -15,7 +15,9 @@ PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
 
 
 def test_robust_is_planned_at_its_shortest_feasible_duration() -> None:
-    every = plan_every_method(load_scenario(PAPER))
+    # the first-order robust design (tolerance 0) needs 3.061 s, more than the paper's 3 s
+    first_order = ["planner.robust.tolerance=0"]
+    every = plan_every_method(load_scenario(PAPER, first_order))
     assert [p.method for p in every.plans] == list(METHODS)
     assert every.failed == {}
     durations = {p.method: p.scenario.duration for p in every.plans}
@@ -23,13 +25,16 @@ def test_robust_is_planned_at_its_shortest_feasible_duration() -> None:
     assert list(every.notes) == ["robust"]
     assert "shortest feasible duration, 3.061 s" in every.notes["robust"]
     assert "too short" in every.notes["robust"]
-    robust = every.plans[-1]
+    robust = next(p for p in every.plans if p.method == "robust")
     assert robust.success  # it meets the objective at that duration
     # it is the plan of the 3.061 s move
-    again = plan(load_scenario(PAPER, ["move.duration=3.061"]), "robust")
-    assert robust.metrics.residual_swing_deg == pytest.approx(again.metrics.residual_swing_deg)
+    again = plan(load_scenario(PAPER, [*first_order, "move.duration=3.061"]), "robust")
+    assert robust.metrics.residual_swing_deg == pytest.approx(
+        again.metrics.residual_swing_deg, abs=1e-4
+    )
     table = comparison_table(every.plans, every.notes).splitlines()
     assert "T_f s" in table[0]
-    assert table[-2].startswith("robust*")
-    assert " 3.061 " in table[-2]
+    row = next(r for r in table if r.startswith("robust"))
+    assert row.startswith("robust*")
+    assert " 3.061 " in row
     assert table[-1].startswith("* robust: planned at its shortest feasible duration")

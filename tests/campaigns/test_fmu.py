@@ -117,16 +117,18 @@ def test_a_hoisting_plan_carries_the_winch(tmp_path: Path) -> None:
         ),
     )
     cols, table = fmu_table(hoisting)
-    assert cols[-3:] == WINCH_COLUMNS
-    assert np.array_equal(table[:, -3], length)
+    assert cols == TRAJECTORY_COLUMNS  # trajectory.csv's columns, the winch among them
+    il = cols.index("l")
+    assert cols[il : il + 3] == WINCH_COLUMNS
+    assert np.array_equal(table[:, il], length)
     fmu = build_fmu(hoisting, tmp_path / "h.fmu")
     n = int(np.floor(T * RATE + 1e-9))
     res = _simulate(fmu, n / RATE, 1.0 / RATE)
     assert np.abs(res["l"] - length[: n + 1]).max() <= 1e-6
     assert np.abs(res["ld"] - 0.4 * t[: n + 1] / T**2).max() <= 1e-6
-    assert cols == (*TRAJECTORY_COLUMNS, *WINCH_COLUMNS)
-    plain_cols, _ = fmu_table(p)
-    assert plain_cols == TRAJECTORY_COLUMNS
+    _, plain = fmu_table(p)  # a fixed cable: l is the cable length, l' = l'' = 0
+    assert np.all(plain[:, il] == p.scenario.cable_length)
+    assert np.all(plain[:, il + 1 : il + 3] == 0.0)
 
 
 @pytest.mark.parametrize(

@@ -1,10 +1,9 @@
 """Operability: worst case over seeds, go / no-go per criterion, the limiting criterion,
 operability.csv and the diagram, through the real sweep engine with a simulation double.
 
-The closed-loop simulation of issue 9 is not installed yet, so ``operability`` and
-``sweep --run simulate`` must refuse with that reason; the logic is tested with
-:func:`fake_simulate`, whose sea state is written to keys that exist today (a test double: the
-scenario keys it reads stand for Hs, Tp, heading and seed).
+The logic is tested with :func:`fake_simulate`, whose sea state is written to plain scenario
+keys (a test double: the keys it reads stand for Hs, Tp, heading and seed); the real closed-loop
+simulation runs in ``test_operability_of_the_north_sea_example``.
 """
 
 from __future__ import annotations
@@ -190,7 +189,7 @@ def test_a_criterion_on_an_unknown_metric_writes_nothing(tmp_path: Path) -> None
 @pytest.mark.parametrize(
     ("extra", "needle"),
     [
-        (["--criterion", "payload_max_error_m<=0.1"], "closed-loop simulation of issue 9"),
+        (["--criterion", "nope_m<=0.1"], "nope_m"),
         (["--criterion", "payload_max_error_m=0.1"], "--criterion takes METRIC<=LIMIT"),
         (["--criterion", "payload_max_error_m<=0.1", "--seeds", "0"], "--seeds must be"),
     ],
@@ -216,3 +215,31 @@ def test_bad_sea_state_ranges(tmp_path: Path) -> None:
     with pytest.raises(AntiswingError, match="n must be >= 1"):
         operability(PAPER, "1:2:0", [8.0], CRITERIA, simulate=fake_simulate, keys=KEYS)
     assert np.isfinite(Criterion.parse("a<=1").limit)
+
+
+def test_operability_of_the_north_sea_example(tmp_path: Path, capsys: Any) -> None:
+    """The real closed-loop simulation through the real engine: the worst payload error of each
+    sea state, read back from operability.csv, is that of the single simulation of its worst
+    seed, and the go / no-go follows the criterion."""
+    from antiswing.planning.scenario import load_scenario
+    from antiswing.simulation.closedloop import simulate_scenario
+
+    north = str(REPO / "examples" / "north-sea.toml")
+    out = tmp_path / "op"
+    argv = ["operability", north, "--hs", "1:3:2", "--tp", "8", "--seeds", "2", "--workers", "2"]
+    code = main([*argv, "--criterion", "payload_max_error_m<=0.05", "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    rows = list(csv.DictReader(io.StringIO((out / "operability.csv").read_text())))
+    assert len(rows) == 2
+    for row in rows:
+        worst = max(
+            simulate_scenario(
+                load_scenario(
+                    north,
+                    [f"vessel.sea.hs_m={row['hs_m']}", "vessel.sea.tp_s=8", f"vessel.sea.seed={s}"],
+                )
+            ).metrics["payload_max_error_m"]
+            for s in (1, 2)
+        )
+        assert float(row["worst:payload_max_error_m<=0.05"]) == pytest.approx(worst, rel=1e-9)
+        assert row["go"] == ("go" if worst <= 0.05 else "no-go")

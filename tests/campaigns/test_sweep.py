@@ -280,7 +280,6 @@ def test_a_bad_value_is_a_refused_row_not_a_crash() -> None:
         (["--vary", "payload.cable_length=1,2", "--set", "payload.nope=1"], "unknown key"),
         (["--vary", "payload.cable_length=1,2", "--scheduler", "nowhere"], "tcp://HOST:PORT"),
         (["--vary", "payload.cable_length=1,2", "--workers", "0"], "--workers must be"),
-        (["--vary", "payload.cable_length=1,2", "--run", "simulate"], "issue 9"),
         (
             ["--vary", "payload.cable_length=1,2", "--workers", "1", "--metric", "nope"],
             "unknown metric 'nope'",

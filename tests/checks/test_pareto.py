@@ -92,7 +92,7 @@ def test_cli_writes_csv_and_png(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert sorted(f.name for f in out.iterdir()) == ["pareto.csv", "pareto.png"]
     text = (out / "pareto.csv").read_text()
     assert text.splitlines()[0] == ",".join(CSV_COLUMNS)
-    assert "wrote pareto.csv, pareto.png" in capsys.readouterr().out
+    assert ": pareto.csv, pareto.png" in capsys.readouterr().out  # every file, by name
 
 
 @pytest.mark.parametrize("tol", ["-0.1", "0.51"])

@@ -45,15 +45,16 @@ def test_grid_is_minus_to_plus_twenty_percent_for_every_method(result: Robustnes
     )
 
 
-def test_first_order_robust_cannot_plan_the_papers_3_s() -> None:
+def test_first_order_robust_is_planned_at_its_shortest_duration() -> None:
     """With planner.robust.tolerance = 0 (the first-order design) robust needs 3.061 s: it is
-    left out, with the reason."""
+    planned at that duration, and the result says so."""
     res = robustness(
         load_scenario(PAPER, ["planner.robust.tolerance=0"]), methods=["exact", "robust"]
     )
-    assert list(res.residual_swing_deg) == ["exact"]
-    assert list(res.failed) == ["robust"]
-    assert "shortest feasible duration is 3.06" in res.failed["robust"]
+    assert list(res.residual_swing_deg) == ["exact", "robust"]
+    assert res.failed == {}
+    assert res.durations_s == {"exact": 3.0, "robust": pytest.approx(3.061)}
+    assert "planned at its shortest feasible duration, 3.061 s" in res.notes["robust"]
 
 
 @pytest.mark.parametrize("method", ["quintic", "zv", "zvd", "exact"])
@@ -132,11 +133,11 @@ def test_custom_errors_and_methods_and_progress() -> None:
     assert doc["notes"] == {}
 
 
-def test_robust_at_its_shortest_duration_is_the_plan_at_that_duration(
+def test_the_robust_column_is_the_replay_of_the_robust_plan(
     result: RobustnessResult,
 ) -> None:
-    """The robust column is the replay of the robust plan of a 3.061 s move (not of 3 s)."""
-    sc = load_scenario(PAPER, ["move.duration=3.061"])
+    """The robust column is the replay of the robust plan of the scenario's move."""
+    sc = load_scenario(PAPER)
     lp = plan_line(sc.line_problem(), "robust")
     for i, e in enumerate(result.errors_pct):
         got = math.degrees(replay_residual_swing(lp, 1.0 + e / 100.0))
@@ -144,9 +145,7 @@ def test_robust_at_its_shortest_duration_is_the_plan_at_that_duration(
     # robust is the flattest across the errors of the methods that cancel the nominal swing
     spread = {m: float(np.ptp(v)) for m, v in result.residual_swing_deg.items()}
     assert spread["robust"] < spread["exact"]
-    table = result.table()
-    assert "robust*" in table
-    assert "* robust: planned at its shortest feasible duration, 3.061 s" in table
+    assert "robust*" not in result.table()  # planned at the scenario's 3 s
 
 
 @pytest.mark.parametrize("errs", [[], [-100.0], [math.nan], [[1.0, 2.0]]])

@@ -414,7 +414,7 @@ def test_shortest_duration_within_joint_limits_does_not_depend_on_the_output_rat
     sc = replace(sc, duration=shortest_feasible_duration(sc.line_problem()))
     found = []
     for rate_hz in (100.0, 0.5):
-        with pytest.raises(InfeasibleDurationError, match="joint limits") as info:
+        with pytest.raises(InfeasibleDurationError, match=r"bound by joint_\w+") as info:
             plan(replace(sc, rate_hz=rate_hz))
         found.append(info.value.shortest_feasible_s)
     assert found[0] == pytest.approx(found[1], abs=1e-3)

@@ -90,10 +90,11 @@ def test_trajectory_csv_gains_world_and_vessel_columns() -> None:
     data = np.loadtxt(text.splitlines()[1:], delimiter=",")
     assert data[-1, 0] == pytest.approx(p.metrics.motion_end_s)  # ends when the move ends
     k = TRAJECTORY_COLUMNS.index("x")
+    w = len(TRAJECTORY_COLUMNS)  # the world TCP and the DOFs follow trajectory.csv's own columns
     # world TCP = b + R (base-frame TCP)
     base = p.scenario.vessel.base_state(data[:, 0])
-    np.testing.assert_allclose(base.to_world(data[:, k : k + 3]), data[:, 18:21], atol=1e-12)
-    np.testing.assert_allclose(data[:, 21:27], base.dofs.x, atol=1e-12)
+    np.testing.assert_allclose(base.to_world(data[:, k : k + 3]), data[:, w : w + 3], atol=1e-12)
+    np.testing.assert_allclose(data[:, w + 3 : w + 9], base.dofs.x, atol=1e-12)
 
 
 def test_compensation_beyond_the_joint_speed_is_an_error() -> None:

@@ -42,6 +42,7 @@ __all__ = [
     "render_outputs",
     "result_dir",
     "ros_trajectory",
+    "table_csv",
     "trajectory_columns",
     "trajectory_table",
     "write_outputs",
@@ -274,7 +275,8 @@ def trajectory_table(plan: Plan) -> np.ndarray[Any, np.dtype[np.float64]]:
     return table
 
 
-def _csv(table: np.ndarray[Any, np.dtype[np.float64]], columns: Sequence[str]) -> bytes:
+def table_csv(table: np.ndarray[Any, np.dtype[np.float64]], columns: Sequence[str]) -> bytes:
+    """``table`` (K, C) as CSV with a header of ``columns``, every float round-tripping."""
     buf = io.StringIO()
     buf.write(",".join(columns) + "\n")
     np.savetxt(buf, table, delimiter=",", fmt="%.17g")
@@ -363,7 +365,7 @@ def render_outputs(
     }
     for fmt in dict.fromkeys(formats):
         if fmt == "csv":
-            out["trajectory.csv"] = _csv(table, trajectory_columns(plan))
+            out["trajectory.csv"] = table_csv(table, trajectory_columns(plan))
         elif fmt == "json":
             out["trajectory.json"] = _json_trajectory(plan, table)
         elif fmt == "ros":

@@ -21,7 +21,6 @@ which the move starts. pythonfmu is imported inside :func:`build_fmu` only.
 from __future__ import annotations
 
 import importlib
-import io
 import shutil
 import tempfile
 from pathlib import Path
@@ -31,7 +30,7 @@ import numpy as np
 
 from antiswing.errors import AntiswingError
 from antiswing.outputs import export
-from antiswing.outputs.export import TRAJECTORY_COLUMNS, atomic_write, trajectory_table
+from antiswing.outputs.export import atomic_write, table_csv, trajectory_table
 
 if TYPE_CHECKING:
     from antiswing.planning.planner import Plan
@@ -45,33 +44,20 @@ WINCH_COLUMNS = ("l", "ld", "ldd")
 
 
 def fmu_table(plan: Plan) -> tuple[tuple[str, ...], np.ndarray[Any, np.dtype[np.float64]]]:
-    """The FMU's table: columns and samples, shape (K, C).
+    """The FMU's table: the columns and samples of ``trajectory.csv``, shape (K, C).
 
-    The columns of ``trajectory.csv`` (:data:`TRAJECTORY_COLUMNS`), then ``l, ld, ldd`` (m,
-    m/s, m/s^2) when ``plan.trajectory`` carries a cable length (a hoisting plan).
+    Those are :func:`antiswing.outputs.export.trajectory_columns`: the joint references, the
+    planned TCP and swing, the winch ``l, ld, ldd`` (m, m/s, m/s^2), the payload where the plan
+    designs it, and the world TCP and the vessel's DOFs where a vessel moves.
     """
     table = trajectory_table(plan)
-    # the columns of trajectory.csv: since issue 9, export.trajectory_columns(plan) adds the
-    # world TCP and the vessel's DOFs when a vessel moves; before it, TRAJECTORY_COLUMNS
-    named: Any = getattr(export, "trajectory_columns", None)
-    cols: tuple[str, ...] = tuple(named(plan)) if named is not None else TRAJECTORY_COLUMNS
+    cols = export.trajectory_columns(plan)
     if len(cols) != table.shape[1]:
         raise AntiswingError(f"trajectory table has {table.shape[1]} columns, {len(cols)} names")
-    tr = plan.trajectory
-    if tr.cable_length is not None:  # hoisting: the winch references ride along
-        zero = np.zeros_like(tr.cable_length)
-        rate = tr.cable_rate if tr.cable_rate is not None else zero
-        accel = tr.cable_accel if tr.cable_accel is not None else zero
-        table = np.column_stack([table, tr.cable_length, rate, accel])
-        cols = cols + WINCH_COLUMNS
+    missing = [c for c in WINCH_COLUMNS if c not in cols]
+    if missing:  # every plan's table carries the winch: a safeguard for the FMU's outputs
+        raise AntiswingError(f"trajectory table misses the winch columns {missing}")
     return cols, table
-
-
-def _csv(cols: tuple[str, ...], table: np.ndarray[Any, np.dtype[np.float64]]) -> bytes:
-    buf = io.StringIO()
-    buf.write(",".join(cols) + "\n")
-    np.savetxt(buf, table, delimiter=",", fmt="%.17g")
-    return buf.getvalue().encode()
 
 
 def build_fmu(plan: Plan, path: str | Path) -> Path:
@@ -100,7 +86,7 @@ def build_fmu(plan: Plan, path: str | Path) -> Path:
         shutil.copyfile(Path(__file__).with_name("fmu_slave.py"), script)
         res = d / "res"
         res.mkdir()
-        (res / "trajectory.csv").write_bytes(_csv(cols, table))
+        (res / "trajectory.csv").write_bytes(table_csv(table, cols))
         built = Path(
             builder.build_FMU(
                 script, dest=d / f"{FMU_MODEL}.fmu", project_files=[res / "trajectory.csv"]

@@ -977,7 +977,7 @@ def plan_size(scenario: Scenario, method: Method | None = None) -> PlanSize:
     motion = problem.duration
     if m == "paper":
         motion += max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * p.damped_period)
-    elif m in ("zv", "zvd"):
+    elif m in SHAPER_METHODS:  # the shaper's length: ZV half a period, ZVD and EI one
         motion += (0.5 if m == "zv" else 1.0) * p.damped_period
     dt, _ = _grid(problem, scenario.rate_hz, closed_loop=m == "paper")
     steps = math.ceil(motion / dt) + math.ceil(

@@ -19,9 +19,10 @@ import numpy as np
 from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
 from antiswing.planning.payload_path import Violation
 from antiswing.planning.planner import (
+    CHECK_STEP,
     _bisect_shortest,
+    _checked_joints,
     _exact_violations,
-    _joints,
     _plan_exact_unchecked,
     _sample,
     plan_line,
@@ -70,7 +71,9 @@ def line_violations(sc: Scenario, method: Method) -> list[Violation]:
             out.append(Violation("max_swing", f"the swing reaches {math.degrees(peak):.3g} deg, "
                                  f"above {math.degrees(sc.move.max_swing):.3g} deg"))  # fmt: skip
     try:
-        jt = _joints(sc, _sample(lp, sc.rate_hz))
+        # on the planning grid, whatever the output rate (as plan() checks them)
+        rate = min(sc.rate_hz, 1.0 / CHECK_STEP)
+        jt = _checked_joints(sc, lp, _sample(lp, rate)).checked
     except AntiswingError as e:
         return [*out, Violation("workspace", str(e))]
     for msg in jt.limit_violations(sc.crane):
@@ -100,14 +103,15 @@ def shortest_line_duration(
     def bad(T: float) -> list[Violation]:
         return line_violations(replace(scenario, duration=T), method)
 
-    slowest = bad(MAX_SEARCH_S)
-    if slowest:
-        raise InfeasibleDurationError(
-            f"no duration up to {MAX_SEARCH_S:g} s meets the limits: {slowest[0].message}",
-            math.inf,
-        )
+    # doubling from 1 s up to MAX_SEARCH_S (a design may fail numerically at absurdly long
+    # durations, such as the minimax robust design at 600 s: searched from below, that is moot)
     hi = 1.0
-    while bad(hi):
+    while slowest := bad(hi):
+        if hi >= MAX_SEARCH_S:
+            raise InfeasibleDurationError(
+                f"no duration up to {MAX_SEARCH_S:g} s meets the limits: {slowest[0].message}",
+                math.inf,
+            )
         hi = min(2.0 * hi, MAX_SEARCH_S)
     lo = 0.5 * hi
     while lo > 0.05 and not bad(lo):

@@ -31,7 +31,7 @@ from report_html import section, tables
 
 from antiswing.checks.robustness import RobustnessResult
 from antiswing.checks.validation import ValidationResult
-from antiswing.errors import AntiswingError
+from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.outputs.report import (
     ANIMATION_FRAMES,
     MAX_POINTS,
@@ -163,12 +163,23 @@ def _planned_methods(sc: Scenario) -> list[str]:
 
 
 def test_report_when_no_method_can_plan_in_time() -> None:
-    """The fixed-shape methods break the limit and show their error; the flat ones are planned
-    at their shortest feasible duration, and the page says so."""
+    """No method can plan the move in the scenario's time: those that can at a longer duration
+    are planned at their shortest feasible one, and the page says so; the others show their
+    error."""
     sc = load_scenario(PAPER, ["limits.max_accel=0.3"])  # far below what 3 m in 3 s needs
+    longer, failed = [], []
+    for m in METHODS:
+        with pytest.raises(AntiswingError) as info:
+            plan(sc, m)
+        short = info.value
+        if isinstance(short, InfeasibleDurationError) and short.shortest_feasible_s > 3.0:
+            longer.append(m)
+        else:
+            failed.append(m)
+    assert set(FLAT_METHODS) <= set(longer)
     page = build_report(sc)
-    assert page.count(">error</td>") == len(METHODS) - len(FLAT_METHODS)
-    for m in FLAT_METHODS:
+    assert page.count(">error</td>") == len(failed)
+    for m in longer:
         assert f"{m}: planned at its shortest feasible duration" in page
     for key in ("motion", "swing", "joints", "learning", "robustness", "animation"):
         assert f'id="{PLOT_IDS[key]}"' in page

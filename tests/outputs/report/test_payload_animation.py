@@ -10,7 +10,7 @@ from antiswing.outputs.report.figures import _animation_states
 from antiswing.planning.planner import plan
 from antiswing.planning.scenario import load_scenario
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 
 
 def test_animation_follows_the_designed_payload_path() -> None:

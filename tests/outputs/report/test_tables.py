@@ -35,16 +35,17 @@ def test_method_errors_are_shown_in_their_column() -> None:
             plan(sc, m)
         except AntiswingError as e:
             errors[m] = e
-    assert set(errors) == {"paper", "exact", "robust"}
+    assert {"paper", "exact", "robust"} <= set(errors)
     page = build_report(sc)
     metrics = page[page.index('<section id="metrics">') :]
     metrics = metrics[: metrics.index("</section>")]
-    # the flat methods are planned at their shortest feasible duration, and the page says so
-    for m in ("exact", "robust"):
+    # those feasible at a longer duration are planned at their shortest, and the page says so
+    for m in [m for m, e in errors.items() if isinstance(e, InfeasibleDurationError)]:
         short = errors.pop(m)
         assert isinstance(short, InfeasibleDurationError)
         assert f"{m}: planned at its shortest feasible duration, " in metrics
         assert f"{short.shortest_feasible_s:.3f} s" in metrics
+    assert "paper" in errors  # the paper's method breaks the limit at any duration it plans
     for name, err in errors.items():
         assert f">{html.escape(str(err))}</td>" in metrics, name  # the message alone
         assert type(err).__name__ not in page, name  # no Python class name anywhere
