@@ -11,9 +11,11 @@ from antiswing.models.cranes import get_crane
 from antiswing.models.kinematics import tcp_position
 from antiswing.models.vessel import HarmonicMotion, Vessel
 from antiswing.planning.trajectory import (
+    BaseFramePath,
     WorldTrajectory,
     joint_references,
     to_base_frame,
+    to_world_frame,
     world_tcp,
 )
 
@@ -83,3 +85,48 @@ def test_base_at_other_times_is_refused() -> None:
     t = np.linspace(0.0, 3.0, 31)
     with pytest.raises(ValueError, match="sampled at the trajectory"):
         to_base_frame(_world_line(t, np.ones(3)), VESSEL.base_state(t + 0.1))
+
+
+def test_world_frame_inverts_the_base_frame() -> None:
+    t = np.linspace(0.2, 2.8, 27)
+    tr = _world_line(t, np.array([1.0, 1.2, 0.9]))
+    base = VESSEL.base_state(t)
+    back = to_world_frame(to_base_frame(tr, base), base)
+    np.testing.assert_array_equal(back.t, tr.t)
+    for a, b in ((back.r, tr.r), (back.v, tr.v), (back.a, tr.a)):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+
+
+def test_world_frame_matches_finite_differences_of_the_world_tcp() -> None:
+    # joints moving on their own (not compensating): the world TCP b + R FK(q), differenced
+    crane = get_crane("paper")
+    q0 = np.radians([-50.0, 60.0, -60.0])
+    t = np.linspace(0.2, 2.8, 27)
+    h = 1e-4
+
+    def joints(tt: np.ndarray) -> BaseFramePath:
+        jt = joint_references(crane, _world_line(tt, tcp_position(crane, q0)), q0)
+        return BaseFramePath(jt.r, jt.v, jt.a)
+
+    w = to_world_frame(joints(t), VESSEL.base_state(t))
+
+    def tcp(tt: np.ndarray) -> np.ndarray:
+        return world_tcp(
+            crane,
+            joint_references(crane, _world_line(tt, tcp_position(crane, q0)), q0).q,
+            VESSEL.base_state(tt),
+        )
+
+    rp, rm, r = tcp(t + h), tcp(t - h), tcp(t)
+    np.testing.assert_allclose(w.r, r, atol=1e-12)
+    np.testing.assert_allclose((rp - rm) / (2 * h), w.v, atol=1e-7)
+    np.testing.assert_allclose((rp - 2 * r + rm) / h**2, w.a, atol=2e-5)
+    # the base's motion is in it: the world velocity differs from the base-frame one
+    assert np.abs(w.v - joints(t).v).max() > 0.01
+
+
+def test_world_frame_refuses_a_base_of_another_length() -> None:
+    t = np.linspace(0.0, 3.0, 31)
+    p = to_base_frame(_world_line(t, np.ones(3)), VESSEL.base_state(t))
+    with pytest.raises(ValueError, match="one sample per row"):
+        to_world_frame(p, VESSEL.base_state(t[:-1]))

@@ -21,7 +21,14 @@ from numpy.typing import ArrayLike, NDArray
 from antiswing.models.kinematics import Crane, JointTrajectory, joint_trajectory, tcp_position
 from antiswing.models.vessel import BaseState
 
-__all__ = ["BaseFramePath", "WorldTrajectory", "joint_references", "to_base_frame", "world_tcp"]
+__all__ = [
+    "BaseFramePath",
+    "WorldTrajectory",
+    "joint_references",
+    "to_base_frame",
+    "to_world_frame",
+    "world_tcp",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -150,6 +157,49 @@ def to_base_frame(traj: WorldTrajectory, base: BaseState) -> BaseFramePath:
         r=np.einsum("nij,nj->ni", RT, rho),
         v=np.einsum("nij,nj->ni", RT, rel_v),
         a=np.einsum("nij,nj->ni", RT, rel_a),
+    )
+
+
+def to_world_frame(path: BaseFramePath, base: BaseState) -> WorldTrajectory:
+    """A base-frame TCP motion in the world: the inverse of :func:`to_base_frame`.
+
+    With ``rho = R r_b`` (world components), ``r = b + rho``,
+    ``v = b' + omega x rho + R v_b`` and
+    ``a = b'' + alpha x rho + omega x (omega x rho) + 2 omega x (R v_b) + R a_b``
+    (``docs/vessel.md``).
+
+    Parameters
+    ----------
+    path : BaseFramePath
+        TCP position (m), velocity (m/s), acceleration (m/s^2), base frame, shape (N, 3) each.
+    base : BaseState
+        The base at the ``N`` times of ``path``.
+
+    Returns
+    -------
+    WorldTrajectory
+        At ``base.t``, without payload or cable.
+
+    Raises
+    ------
+    ValueError
+        If ``base`` does not have one sample per row of ``path``.
+    """
+    if base.b.shape != path.r.shape:
+        raise ValueError("the base state must have one sample per row of the path")
+    rho = np.einsum("nij,nj->ni", base.R, path.r)
+    rel_v = np.einsum("nij,nj->ni", base.R, path.v)
+    rel_a = np.einsum("nij,nj->ni", base.R, path.a)
+    w, al = base.omega, base.alpha
+    return WorldTrajectory(
+        t=base.t,
+        r=base.b + rho,
+        v=base.bd + np.cross(w, rho) + rel_v,
+        a=base.bdd
+        + np.cross(al, rho)
+        + np.cross(w, np.cross(w, rho))
+        + 2.0 * np.cross(w, rel_v)
+        + rel_a,
     )
 
 
