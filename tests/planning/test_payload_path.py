@@ -28,6 +28,7 @@ from antiswing.planning.paths import ArcPath, LinePath, TimingLaw, WaypointPath,
 from antiswing.planning.payload_path import PayloadMove, design_payload_move, tcp_from_payload
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import scenario_from_dict
+from antiswing.planning.trajectory import world_tcp
 
 FloatArray = NDArray[np.float64]
 REPO = Path(__file__).resolve().parents[2]
@@ -218,10 +219,12 @@ def test_payload_follows_its_path_and_stops_still(case: str) -> None:
 
 
 def second_replay(p: Plan) -> float:
-    """Largest distance (m) of an independently replayed payload from the designed one."""
+    """Largest distance (m) of an independently replayed payload from the designed one (the
+    pendulum hung from the world TCP, its acceleration from a cubic spline of it)."""
     assert p.payload_move is not None
     jt = p.joints_at(1000.0)
-    r = tcp_position(p.scenario.crane, jt.q)
+    vessel = p.scenario.vessel  # on a moving vessel, the world TCP b + R FK(q)
+    r = world_tcp(p.scenario.crane, jt.q, vessel.base_state(jt.t) if vessel.moves else None)
     acc = CubicSpline(jt.t, r, axis=0).derivative(2)
     mv = p.payload_move
     d = design_payload_move(mv, jt.t)

@@ -27,6 +27,15 @@ The design is checked by an independent replay (:func:`replay_payload`): the joi
 acceleration ``J q'' + J' q'`` from the joints, and the winch's ``l(t)`` drive the
 variable-length 3-D pendulum (:func:`antiswing.models.spherical.simulate_spherical`).
 
+On a moving vessel (``docs/vessel.md``) the flat output lives in the world frame. With
+``control.compensation = "feedforward"`` the path starts below the world TCP at A
+(``b(0) + R(0) FK(q_A)``), an arc turns about the slew axis where it is at ``t = 0`` (world
++z), and the joint references take the designed world TCP into the base frame before IK; the
+replay drives the pendulum with the world TCP ``b + R FK(q)``, its velocity and acceleration
+from the joints' and the base's twist (:func:`~antiswing.planning.trajectory.to_world_frame`).
+With ``"none"`` the references are those of the same move on a still base, and the replay
+shows what the vessel does to the payload.
+
 The model has no swing damping: the planar model's damping acts on the cable's rate relative
 to the TCP, which would make the TCP a solution of a differential equation in ``y`` rather than
 an algebraic function of it; the method refuses ``payload.damping > 0``.
@@ -45,9 +54,16 @@ from numpy.typing import ArrayLike, NDArray
 from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.models.kinematics import Crane, JointTrajectory, tcp_motion
 from antiswing.models.spherical import simulate_spherical, swing_angles
+from antiswing.models.vessel import Vessel
 from antiswing.planning.paths import PathDerivatives, PathGeometry, TimingLaw, compose
 from antiswing.planning.scenario import Scenario
-from antiswing.planning.trajectory import WorldTrajectory, joint_references
+from antiswing.planning.trajectory import (
+    BaseFramePath,
+    WorldTrajectory,
+    joint_references,
+    to_world_frame,
+)
+from antiswing.planning.vessel_config import Compensation
 
 __all__ = [
     "MAX_DESIGN_SWING_DEG",
@@ -433,6 +449,11 @@ class PayloadReplay(NamedTuple):
         Designed position (m), speed (m/s), acceleration (m/s^2) along the path.
     udd_half : ndarray, shape (2 M - 1,)
         ``udd`` at the half steps.
+    tcp, tcp_v : ndarray, shape (M, 3)
+        The world TCP the joint references realise, ``b + R FK(q)`` (m), and its velocity
+        (m/s) (on a still base, ``FK(q)`` and ``J q'``).
+    tcp_world_max_error : float or None
+        Largest distance of ``tcp`` from the designed TCP, m; None on a still base.
     """
 
     t: FloatArray
@@ -450,6 +471,9 @@ class PayloadReplay(NamedTuple):
     ud: FloatArray
     udd: FloatArray
     udd_half: FloatArray
+    tcp: FloatArray
+    tcp_v: FloatArray
+    tcp_world_max_error: float | None
 
 
 def replay_payload(
@@ -459,8 +483,14 @@ def replay_payload(
     *,
     max_step: float = 2e-2,
     joints: References | None = None,
+    vessel: Vessel | None = None,
+    compensation: Compensation = "feedforward",
 ) -> PayloadReplay:
     """Replay a payload move from its joint references (module docstring).
+
+    The payload starts hanging still below the TCP (at rest relative to it), as designed. After
+    ``T`` the joints hold still: with feedforward compensation (or a still base) the TCP then
+    stays still in the world; without, the vessel carries it on.
 
     Parameters
     ----------
@@ -470,7 +500,13 @@ def replay_payload(
         Largest RK4 step, s (also at most ``T / 200`` and a swing period / 100).
     joints : callable, optional
         Joint references of a world trajectory (default :func:`joint_references` from
-        ``q_start``); the replay reads only their ``q, q', q''``.
+        ``q_start``, with the base state where ``vessel`` moves and ``compensation`` is
+        ``"feedforward"``); the replay reads only their ``q, q', q''``.
+    vessel : Vessel, optional
+        The vessel carrying the crane (None: a still base). The pendulum hangs from the world
+        TCP ``b + R FK(q)``.
+    compensation : {"feedforward", "none"}
+        Whether the references compensate the vessel motion (what the crane does after ``T``).
     """
     T = move.duration
     lmin = min(move.cable_start, move.cable_start + move.hoist)
@@ -480,21 +516,32 @@ def replay_payload(
     th = np.arange(2 * n + 1) * (0.5 * h)
     d = design_payload_move(move, th)
     traj = d.trajectory()
-    jt = joints(traj) if joints is not None else joint_references(crane, traj, q_start)
-    r_fk, v_fk, a_fk = tcp_motion(crane, jt.q, jt.qd, jt.qdd)  # FK, J q', J q'' + J' q'
-    rho0 = d.y.p[0] - r_fk[0]
+    moving = vessel if vessel is not None and vessel.moves else None
+    base = None if moving is None else moving.base_state(th)
+    ff = compensation == "feedforward"
+    if joints is None:
+        jt = joint_references(crane, traj, q_start, base if ff else None)
+    else:
+        jt = joints(traj)
+    fk = BaseFramePath(*tcp_motion(crane, jt.q, jt.qd, jt.qdd))  # FK, J q', J q'' + J' q'
+    tcp = fk if base is None else to_world_frame(fk, base)
     sim = simulate_spherical(
-        a_fk, h, d.l, cable_rate=d.ld, cable_accel=d.ldd, gravity=move.gravity, rho0=rho0,
-        rhod0=d.y.d1[0] - v_fk[0],
+        tcp.a, h, d.l, cable_rate=d.ld, cable_accel=d.ldd, gravity=move.gravity,
+        rho0=d.y.p[0] - d.tcp.r[0], rhod0=d.y.d1[0] - d.tcp.v[0],
     )  # fmt: skip
-    pay = r_fk[::2] + sim.rho
+    pay = tcp.r[::2] + sim.rho
     err = np.linalg.norm(pay - d.y.p[::2], axis=1)
     l_end = float(d.l[-1])
     span = RESIDUAL_PERIODS * 2 * math.pi * math.sqrt(l_end / move.gravity)
     m = HOLD_STEPS_PER_PERIOD * RESIDUAL_PERIODS
+    hold_a = np.zeros((2 * m + 1, 3))
+    if moving is not None and not ff:  # the joints still, the vessel moving on
+        tb = T + np.arange(2 * m + 1) * (0.5 * span / m)
+        still = np.broadcast_to(fk.r[-1], hold_a.shape)
+        zero = np.zeros_like(hold_a)
+        hold_a = to_world_frame(BaseFramePath(still, zero, zero), moving.base_state(tb)).a
     hold = simulate_spherical(
-        np.zeros((2 * m + 1, 3)), span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1],
-        rhod0=sim.rhod[-1],
+        hold_a, span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1], rhod0=sim.rhod[-1],
     )  # fmt: skip
     sw = swing_angles(hold.rho).total
     return PayloadReplay(
@@ -513,6 +560,11 @@ def replay_payload(
         ud=d.ud[::2],
         udd=d.udd[::2],
         udd_half=d.udd,
+        tcp=tcp.r[::2],
+        tcp_v=tcp.v[::2],
+        tcp_world_max_error=(
+            None if base is None else float(np.linalg.norm(tcp.r - d.tcp.r, axis=1).max())
+        ),
     )
 
 
@@ -525,17 +577,26 @@ def payload_path_of(sc: Scenario) -> PathGeometry:
     """The payload's path of a scenario: from below the TCP at the start, along its
     ``move.path`` (``line``: ``move.direction`` by ``move.distance`` or to ``move.to``;
     ``arc``: ``move.slew_deg`` about the slew axis at constant radius, the height changing by
-    ``-move.hoist_m``; ``waypoints``: through ``move.waypoints``)."""
+    ``-move.hoist_m``; ``waypoints``: through ``move.waypoints``).
+
+    World frame: on a moving vessel with feedforward compensation the path starts below the
+    world TCP at A (``sc.r_start_world``) and an arc turns about the slew axis's world position
+    at ``t = 0``; otherwise (a still base, or ``control.compensation = "none"``) both are the
+    base frame's at rest."""
     from antiswing.planning.paths import ArcPath, LinePath, WaypointPath
 
-    p0 = sc.r_start - np.array([0.0, 0.0, sc.cable_length])
+    ff = _feedforward(sc)
+    p0 = (sc.r_start_world if ff else sc.r_start) - np.array([0.0, 0.0, sc.cable_length])
     spec = sc.move
     try:
         if spec.path == "arc":
             w = sc.crane.Slist[:3, 0]
             if abs(abs(float(w[2])) - 1.0) > 1e-9:
                 raise AntiswingError("move.path = 'arc' needs a crane whose slew axis is vertical")
-            return ArcPath(p0, sc.crane.link_points[0], spec.slew, -spec.hoist)
+            axis = np.asarray(sc.crane.link_points[0], dtype=float)
+            if ff:
+                axis = sc.vessel.base_state([0.0]).to_world(axis)[0]
+            return ArcPath(p0, axis, spec.slew, -spec.hoist)
         if spec.path == "waypoints":
             assert spec.waypoints is not None
             return WaypointPath(p0, spec.waypoints)
@@ -560,14 +621,23 @@ def payload_limits_of(sc: Scenario) -> PayloadLimits:
     )
 
 
+def _feedforward(sc: Scenario) -> bool:
+    """True where the vessel moves and the references compensate it."""
+    return sc.vessel.moves and sc.control.compensation == "feedforward"
+
+
 def references_of(sc: Scenario) -> References:
     """The joint references of a world trajectory for this scenario: the one place where a
-    moving base (the vessel issue) enters the ``payload`` method, as in
+    moving base enters the ``payload`` method, through
     :func:`~antiswing.planning.trajectory.joint_references`: the flat output ``y`` and the TCP
-    live in the world frame."""
+    live in the world frame. With feedforward compensation on a moving vessel the base state at
+    the trajectory's times takes them to the base frame before IK; otherwise (``"none"``, or a
+    still base) they are the references of the same move on a still base."""
+    ff = _feedforward(sc)
 
     def refs(traj: WorldTrajectory) -> JointTrajectory:
-        return joint_references(sc.crane, traj, sc.q_start)
+        base = sc.vessel.base_state(traj.t) if ff else None
+        return joint_references(sc.crane, traj, sc.q_start, base)
 
     return refs
 
@@ -667,7 +737,10 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
         )
     assert d is not None
     assert jt is not None
-    rp = replay_payload(sc.crane, move, sc.q_start, joints=refs)
+    rp = replay_payload(
+        sc.crane, move, sc.q_start, joints=refs, vessel=sc.vessel,
+        compensation=sc.control.compensation,
+    )  # fmt: skip
     return PayloadPlanned(move, d, jt, rp, binding)
 
 
@@ -717,15 +790,17 @@ def payload_metrics(res: PayloadPlanned) -> PayloadMetrics:
         "motion_end_s": mv.duration,
         "final_position_error_m": rp.end_error,
         "rest_position_error_m": rp.end_error,
-        "tcp_speed_at_tf_m_s": float(np.linalg.norm(res.joints.v[-1])),
+        "tcp_speed_at_tf_m_s": float(np.linalg.norm(rp.tcp_v[-1])),
         "swing_at_tf_deg": math.degrees(float(total[-1])),
         "max_swing_deg": math.degrees(float(total.max())),
         "residual_swing_deg": math.degrees(rp.residual_swing),
-        "peak_tcp_accel_m_s2": float(np.linalg.norm(res.joints.a, axis=1).max()),
+        "peak_tcp_accel_m_s2": float(np.linalg.norm(d.tcp.a, axis=1).max()),
         "overshoot_m": max(0.0, float(d.u.max()) - mv.path.length),
         "min_tcp_speed_m_s": float(d.ud.min()),
         "payload_path_max_error_m": rp.max_error,
     }
+    if rp.tcp_world_max_error is not None:  # a moving vessel (docs/vessel.md)
+        values["tcp_world_max_error_m"] = rp.tcp_world_max_error
     misses = []
     if rp.end_error > OBJECTIVE_POSITION_M:
         misses.append(f"the payload ends {rp.end_error:.4g} m from the target")
