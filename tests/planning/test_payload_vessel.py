@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from test_payload_path import MM, assert_meets_objective, second_replay
 
-from antiswing.models.vessel import Vessel
+from antiswing.models.vessel import FileMotion, Vessel
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import Scenario, load_scenario
 from antiswing.planning.trajectory import world_tcp
@@ -88,3 +88,21 @@ def test_without_compensation_the_vessel_swings_the_payload(move: str) -> None:
     assert not p.success
     # the second replay (world TCP from b + R FK(q), splined) sees the same departure
     assert second_replay(p) == pytest.approx(m.payload_path_max_error_m, abs=MM)
+
+
+def test_without_compensation_the_hold_ends_with_a_motion_log() -> None:
+    # the stewart motion recorded for the move and 5 s after it: shorter than the replay's hold
+    # (10 swing periods, 20 s); the hold stops at the log's end, and the swing is as with the
+    # harmonic motion over those 5 s
+    sc = stewart("line", "none")
+    t = np.arange(0.0, sc.duration + 5.0 + 1e-9, 0.01)
+    log = Vessel(FileMotion(t, sc.vessel.motion.dofs(t).x), sc.vessel.crane_position)
+    p = plan(replace(sc, vessel=log))
+    assert p.line.t_hold[-1] == pytest.approx(t[-1])
+    harmonic = plan(sc)
+    assert p.metrics.payload_path_max_error_m == pytest.approx(
+        harmonic.metrics.payload_path_max_error_m, abs=MM
+    )
+    upto = harmonic.line.t_hold <= t[-1]
+    peak = float(np.degrees(harmonic.line.theta_hold[upto]).max())
+    assert p.metrics.residual_swing_deg == pytest.approx(peak, abs=0.02)

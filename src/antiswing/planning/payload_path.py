@@ -507,6 +507,7 @@ def replay_payload(
         TCP ``b + R FK(q)``.
     compensation : {"feedforward", "none"}
         Whether the references compensate the vessel motion (what the crane does after ``T``).
+        Without, the hold after ``T`` ends at the latest where a motion log does.
     """
     T = move.duration
     lmin = min(move.cable_start, move.cable_start + move.hoist)
@@ -536,6 +537,12 @@ def replay_payload(
     m = HOLD_STEPS_PER_PERIOD * RESIDUAL_PERIODS
     hold_a = np.zeros((2 * m + 1, 3))
     if moving is not None and not ff:  # the joints still, the vessel moving on
+        span = min(span, moving.motion.t_end - T)  # at most to the end of a motion log
+        if span <= 0:
+            raise AntiswingError(
+                f"the vessel motion ends at {moving.motion.t_end:g} s, before the hold after "
+                f"the payload move ({T:g} s)"
+            )
         tb = T + np.arange(2 * m + 1) * (0.5 * span / m)
         still = np.broadcast_to(fk.r[-1], hold_a.shape)
         zero = np.zeros_like(hold_a)
