@@ -106,3 +106,17 @@ def test_without_compensation_the_hold_ends_with_a_motion_log() -> None:
     upto = harmonic.line.t_hold <= t[-1]
     peak = float(np.degrees(harmonic.line.theta_hold[upto]).max())
     assert p.metrics.residual_swing_deg == pytest.approx(peak, abs=0.02)
+
+
+def test_feedforward_on_the_north_sea() -> None:
+    # the offshore preset in an irregular sea (RAOs), a 3 m line of the payload in 8 s
+    sc = load_scenario(
+        REPO / "examples" / "north-sea.toml",
+        ['planner.method="payload"', "move.distance=3.0", "move.duration=8.0",
+         "output.rate_hz=20.0"],
+    )  # fmt: skip
+    assert sc.vessel.moves
+    assert sc.control.compensation == "feedforward"
+    p = plan(sc)
+    assert_meets_objective(p)
+    assert second_replay(p) < MM
