@@ -37,16 +37,19 @@ jt = p.joints
 print(f"{jt.t.size} samples at {scenario.rate_hz:g} Hz, joints {', '.join(jt.joint_names)}")
 print(f"q at the end: {np.round(np.degrees(jt.q[-1]), 2)} deg")
 
-# %% A method that needs a longer move raises a named error that says how long
+# %% A move too short for the limits raises a named error that says how long it must be
+short = antiswing.scenario_from_dict(
+    {**scenario.raw, "move": {**scenario.raw["move"], "duration": 1.5}}, name="api-example-short"
+)
 try:
-    antiswing.plan(scenario, "robust")
+    antiswing.plan(short, "exact")
 except antiswing.InfeasibleDurationError as err:
-    print(f"robust: shortest feasible duration {err.shortest_feasible_s:.3f} s")
+    print(f"exact in 1.5 s: shortest feasible duration {err.shortest_feasible_s:.3f} s")
     longer = antiswing.scenario_from_dict(
         {**scenario.raw, "move": {**scenario.raw["move"], "duration": err.shortest_feasible_s}},
-        name="api-example-robust",
+        name="api-example-longer",
     )
-    print(f"robust at {longer.duration:.3f} s: {antiswing.plan(longer, 'robust').message}")
+    print(f"exact at {longer.duration:.3f} s: {antiswing.plan(longer, 'exact').message}")
 
 # %% A scenario file with overrides, as the command line's --set
 overrides = ["payload.cable_length=2.0", "move.duration=4", "planner.method=exact"]

@@ -454,7 +454,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     varies = [parse_vary(v) for v in args.vary]
     metrics = tuple(args.metric or _SWEEP_METRICS[args.run])
-    out = Path(args.out) if args.out else Path("out") / f"sweep-{Path(args.scenario).stem}"
+    out = Path(args.out) if args.out else Path("out") / Path(args.scenario).stem / "sweep"
     with Progress("sweep", enabled=not args.quiet) as bar:
         res = sweep(
             args.scenario,
@@ -487,7 +487,7 @@ def _cmd_operability(args: argparse.Namespace) -> int:
     from antiswing.outputs.export import atomic_write, figure_png
     from antiswing.progress import Progress
 
-    out = Path(args.out) if args.out else Path("out") / f"operability-{Path(args.scenario).stem}"
+    out = Path(args.out) if args.out else Path("out") / Path(args.scenario).stem / "operability"
     with Progress("operability", enabled=not args.quiet) as bar:
         res = operability(
             args.scenario,
@@ -722,7 +722,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_report)
 
     p = sub.add_parser("sweep", help="plan (or simulate) every combination of varied keys, on Dask")
-    _add_campaign_args(p, "DIR for results.csv, sweep.json, sweep.png (default out/sweep-<file>)")
+    _add_campaign_args(p, "DIR for results.csv, sweep.json, sweep.png (default out/<file>/sweep)")
     p.add_argument(
         "--vary",
         action="append",
@@ -738,7 +738,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "operability", help="go / no-go per sea state (Hs x Tp), worst over wave seeds"
     )
-    _add_campaign_args(p, "DIR for operability.csv/.png and the sweep (out/operability-<file>)")
+    _add_campaign_args(p, "DIR for operability.csv/.png and the sweep (out/<file>/operability)")
     p.add_argument("--hs", required=True, metavar="VALUES", help="Hs, m: start:stop:n or a,b,c")
     p.add_argument("--tp", required=True, metavar="VALUES", help="Tp, s: start:stop:n or a,b,c")
     p.add_argument("--headings", metavar="VALUES", help="wave headings, deg (default: scenario)")
@@ -789,12 +789,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     Ctrl-C (128 + the signal number for SIGTERM and SIGHUP).
     """
     try:
-        from antiswing.progress import deferred_interrupts, immediate_interrupts
+        from antiswing.progress import check_interrupt, deferred_interrupts
 
-        with immediate_interrupts():  # start-up: imports, parsing
+        # one deferred block from start-up on: a signal during an import (numpy's C extensions
+        # would turn it into an ImportError) or between start-up and the command waits for the
+        # next safe point
+        with deferred_interrupts():
             parser = build_parser()
             args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
-        with deferred_interrupts():
+            check_interrupt()
             code: int = args.func(args)
     except (ValueError, OSError) as e:  # AntiswingError is a ValueError
         print(f"antiswing: error: {_one_line(str(e))}", file=sys.stderr)

@@ -26,7 +26,6 @@ __all__ = [
     "Progress",
     "check_interrupt",
     "deferred_interrupts",
-    "immediate_interrupts",
     "signals_blocked",
 ]
 
@@ -71,24 +70,6 @@ def _handlers(handler: Any) -> Iterator[None]:
     finally:
         for s, h in old.items():
             signal.signal(s, h)
-
-
-@contextmanager
-def immediate_interrupts() -> Iterator[None]:
-    """SIGTERM and SIGHUP raise :class:`Interrupted` at once, as SIGINT does by default.
-
-    For start-up (imports), before :func:`deferred_interrupts` takes over. Main thread only;
-    elsewhere a no-op.
-    """
-    if not _in_main_thread():
-        yield
-        return
-
-    def handler(signum: int, frame: FrameType | None) -> None:
-        raise Interrupted(signum)
-
-    with _handlers(handler):
-        yield
 
 
 @contextmanager

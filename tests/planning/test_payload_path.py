@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
@@ -273,7 +273,12 @@ def test_random_waypoint_paths_meet_the_objective(pts: list[tuple[float, float, 
             step = step + np.array([0.1, 0.1, 0.0])
         cur = cur + step
         wps.append(cur.tolist())
-    assert_meets_objective(plan_of(waypoints=wps, duration="shortest"))
+    try:
+        p = plan_of(waypoints=wps, duration="shortest")
+    except InfeasibleDurationError as e:  # a path that leaves a joint's range at any duration
+        assume("outside its range" not in str(e))  # is no move the limits allow: drawn again
+        raise
+    assert_meets_objective(p)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -704,7 +704,7 @@ def _start_engine(workers: int | None, scheduler: str | None) -> _Engine:
             n_workers=n,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # a free port: never the default 8787 another cluster holds
             silence_logs=logging.ERROR,
         )
     client = Client(cluster, set_as_default=False)

@@ -234,6 +234,6 @@ def validate(
     t_model = np.concatenate([ln.t, ln.t_hold[1:]])
     th_model = np.concatenate([ln.theta, ln.theta_hold[1:]])
     theta_model = np.interp(sim.t, t_model, th_model)
-    s_plan = np.interp(sim.t, ln.t, ln.s)
-    r_plan = sc.r_start + s_plan[:, None] * sc.direction
+    # the planned TCP (the world trajectory at MuJoCo's rate), held at its end after the motion
+    r_plan = np.column_stack([np.interp(sim.t, jt.t, jt.r[:, i]) for i in range(3)])
     return ValidationResult(plan=plan, sim=sim, theta_model=theta_model, r_plan=r_plan)
