@@ -19,6 +19,7 @@ vectorised over them.
 
 from __future__ import annotations
 
+import math
 import weakref
 from dataclasses import dataclass, field
 from typing import Literal
@@ -404,6 +405,7 @@ class _KnuckleGeometry:
     Lb: float
     phib: float
     s3: float  # w3 = s3 * b
+    lengths: FloatArray  # (y_off, La, phia, Lb, phib, s3), for the compiled IK
 
 
 #: :func:`_knuckle_geometry` per live crane (by id, checked against a weak reference): every
@@ -448,18 +450,21 @@ def _knuckle_geometry_of(crane: Crane) -> _KnuckleGeometry:
     for what, d in (("boom (joint 2 to joint 3)", dA), ("jib (joint 3 to the TCP)", dB)):
         if np.hypot(*d) < 1e-9:  # the law of cosines would divide by it
             raise ValueError(f"crane {crane.name!r}: the {what} has no length in the arm plane")
+    La, phia = float(np.hypot(*dA)), float(np.arctan2(dA[1], dA[0]))
+    Lb, phib = float(np.hypot(*dB)), float(np.arctan2(dB[1], dB[0]))
     return _KnuckleGeometry(
-        p1=p1,
-        a=a,
-        b=b,
-        ex=ex,
+        p1=np.ascontiguousarray(p1),
+        a=np.ascontiguousarray(a),
+        b=np.ascontiguousarray(b),
+        ex=np.ascontiguousarray(ex),
         y_off=y_off,
         P2=P2,
-        La=float(np.hypot(*dA)),
-        phia=float(np.arctan2(dA[1], dA[0])),
-        Lb=float(np.hypot(*dB)),
-        phib=float(np.arctan2(dB[1], dB[0])),
+        La=La,
+        phia=phia,
+        Lb=Lb,
+        phib=phib,
         s3=s3,
+        lengths=np.array([y_off, La, phia, Lb, phib, s3]),
     )
 
 
@@ -498,33 +503,104 @@ class IKSolutions:
     branches: tuple[BranchName, ...]
 
 
+@njit(cache=True)
+def _max_nan(x: float, y: float) -> float:
+    """``np.maximum`` of two floats (NaN if either is)."""
+    return x if (x >= y or x != x) else y
+
+
+@njit(cache=True)
+def _wrap1(x: float) -> float:
+    return (x + np.pi) % (2 * np.pi) - np.pi
+
+
+@njit(cache=True)
+def _ik_rows(
+    p1: FloatArray,
+    a: FloatArray,
+    b: FloatArray,
+    ex: FloatArray,
+    P2: FloatArray,
+    lengths: FloatArray,
+    r: FloatArray,
+    reach: FloatArray,
+    elbow: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`_ik_planar` sample by sample (compiled); ``lengths`` holds ``y_off, La, phia,
+    Lb, phib, s3``, ``reach`` and ``elbow`` one sign per sample."""
+    y_off, La, phia, Lb, phib, s3 = (
+        lengths[0],
+        lengths[1],
+        lengths[2],
+        lengths[3],
+        lengths[4],
+        lengths[5],
+    )
+    N = r.shape[0]
+    q = np.empty((N, 3))
+    outside = np.empty(N)
+    for k in range(N):
+        d0, d1, d2 = r[k, 0] - p1[0], r[k, 1] - p1[1], r[k, 2] - p1[2]
+        Z = d0 * a[0] + d1 * a[1] + d2 * a[2]
+        hx = d0 * ex[0] + d1 * ex[1] + d2 * ex[2]
+        hb = d0 * b[0] + d1 * b[1] + d2 * b[2]
+        h2 = hx * hx + hb * hb
+        X = reach[k] * math.sqrt(_max_nan(h2 - y_off**2, 0.0))
+        outside_axis = abs(y_off) - math.sqrt(h2)
+        q1 = math.atan2(hb, hx) - math.atan2(y_off, X)
+        Dx, Dz = X - P2[0], Z - P2[1]
+        rho = math.hypot(Dx, Dz)
+        out = _max_nan(rho - (La + Lb), abs(La - Lb) - rho)
+        outside[k] = _max_nan(out, outside_axis)
+        cg = min(max((rho * rho - La**2 - Lb**2) / (2 * La * Lb), -1.0), 1.0)
+        gam = elbow[k] * math.acos(cg)
+        psia = math.atan2(Dz, Dx) - math.atan2(Lb * math.sin(gam), La + Lb * math.cos(gam))
+        q[k, 0] = _wrap1(q1)
+        q[k, 1] = _wrap1(phia - psia)
+        q[k, 2] = _wrap1(s3 * (phib - phia - gam))
+    return q, outside
+
+
+@njit(cache=True)
+def _unwrap_rows(q: FloatArray) -> None:
+    """``np.unwrap(q, axis=0)`` in place (compiled; the same operations, column by column)."""
+    N, n = q.shape
+    for i in range(n):
+        corr = 0.0
+        prev = q[0, i]
+        for k in range(1, N):
+            cur = q[k, i]
+            dd = cur - prev
+            ddmod = (dd + np.pi) % (2 * np.pi) - np.pi
+            if ddmod == -np.pi and dd > 0:
+                ddmod = np.pi
+            ph = ddmod - dd
+            if abs(dd) < np.pi:
+                ph = 0.0
+            corr += ph
+            q[k, i] = cur + corr
+            prev = cur
+
+
 def _ik_planar(
     g: _KnuckleGeometry, r: FloatArray, reach: float | FloatArray, elbow: float | FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """IK of one branch; returns q (N, 3) and how far outside the workspace (m, <= 0 inside).
 
     ``reach`` and ``elbow`` may also be arrays of shape (N,): branch ``(reach[k], elbow[k])``
-    for target ``r[k]`` (every operation is elementwise, so each row is what a one-branch call
-    gives)."""
-    d = r - g.p1
-    Z = d @ g.a
-    hx = d @ g.ex
-    hb = d @ g.b
-    h2 = hx * hx + hb * hb
-    X = reach * np.sqrt(np.maximum(h2 - g.y_off**2, 0.0))
-    outside_axis = np.abs(g.y_off) - np.sqrt(h2)
-    q1 = np.arctan2(hb, hx) - np.arctan2(g.y_off, X)
-    Dx, Dz = X - g.P2[0], Z - g.P2[1]
-    rho = np.hypot(Dx, Dz)
-    outside = np.maximum(rho - (g.La + g.Lb), abs(g.La - g.Lb) - rho)
-    outside = np.maximum(outside, outside_axis)
-    cg = np.clip((rho * rho - g.La**2 - g.Lb**2) / (2 * g.La * g.Lb), -1.0, 1.0)
-    gam = elbow * np.arccos(cg)
-    psia = np.arctan2(Dz, Dx) - np.arctan2(g.Lb * np.sin(gam), g.La + g.Lb * np.cos(gam))
-    q2 = g.phia - psia
-    q3 = g.s3 * (g.phib - g.phia - gam)
-    q = _wrap(np.stack([q1, q2, q3], axis=-1))
-    return q, outside
+    for target ``r[k]``. The planar two-link solution per sample (:func:`_ik_rows`)."""
+    n = r.shape[0]
+    return _ik_rows(
+        g.p1,
+        g.a,
+        g.b,
+        g.ex,
+        g.P2,
+        g.lengths,
+        np.ascontiguousarray(r, dtype=float),
+        np.broadcast_to(np.asarray(reach, dtype=float), (n,)).copy(),
+        np.broadcast_to(np.asarray(elbow, dtype=float), (n,)).copy(),
+    )
 
 
 def _raise_unreachable(crane: Crane, r: FloatArray, outside: FloatArray) -> None:
@@ -681,7 +757,7 @@ def ik_path(crane: Crane, r: ArrayLike, q_start: ArrayLike) -> FloatArray:
     best = _BRANCHES[int(np.argmin(dist))]
     q, outside = _ik_planar(g, ra, *best)
     _raise_unreachable(crane, ra, outside)
-    q = np.unwrap(q, axis=0)
+    _unwrap_rows(q)
     return np.asarray(q + (_nearest(q[0], qs) - q[0]), dtype=float)
 
 

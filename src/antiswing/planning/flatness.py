@@ -101,9 +101,23 @@ class FlatMove:
         return _swing(self.coefficients, self.duration, ta)
 
     def acceleration(self, t: ArrayLike) -> FloatArray:
-        """TCP acceleration ``s''`` (m/s^2) at times ``t`` (s); zero outside ``[0, T]``."""
-        th, thd, thdd = self.swing(t)
-        return _sdd(self.pendulum, th, thd, thdd)
+        """TCP acceleration ``s''`` (m/s^2) at times ``t`` (s); zero outside ``[0, T]``.
+
+        ``_sdd(pendulum, *swing(t))`` sample by sample in one compiled pass (the same
+        operations in the same order; a plan samples it at every half step)."""
+        ta = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)))
+        p, T = self.pendulum, self.duration
+        l = p.cable_length
+        return _acceleration(
+            _COEF[: self.coefficients.size],
+            np.ascontiguousarray(self.coefficients, dtype=float),
+            np.array([T**j for j in range(3)]),
+            ta,
+            l,
+            2 * p.damping_ratio * p.omega0 * l,
+            p.g,
+            p.elevation,
+        )
 
 
 class Swing(NamedTuple):
@@ -142,6 +156,46 @@ def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> Floa
     l = p.cable_length
     num = l * thdd + 2 * p.damping_ratio * p.omega0 * l * thd + p.g * np.sin(th)
     return np.asarray(-num / np.cos(th - p.elevation))
+
+
+@njit(cache=True)
+def _acceleration(
+    coef: FloatArray,
+    c: FloatArray,
+    Tj: FloatArray,
+    t: FloatArray,
+    l: float,
+    cd: float,
+    g: float,
+    phi: float,
+) -> FloatArray:
+    """``s''`` of the swing ``sum_k c_k b_k(t / T)`` at times ``t`` (compiled): per sample the
+    operations of :func:`_basis_values` (Horner), :func:`_swing` (``Tj = T**j``) and
+    :func:`_sdd` (``cd = 2 zeta w0 l``)."""
+    nb, nd, ne = coef.shape
+    N = t.shape[0]
+    tau = np.empty(N)
+    for m in range(N):
+        tau[m] = min(max(t[m] / Tj[1], 0.0), 1.0)
+    sw = np.zeros((nd, N))
+    y = np.empty(N)
+    for k in range(nb):
+        for j in range(nd):
+            ck, top = c[k], coef[k, j, ne - 1]
+            for m in range(N):
+                y[m] = top
+            for e in range(ne - 2, -1, -1):
+                ce = coef[k, j, e]
+                for m in range(N):  # independent samples: the loop vectorises
+                    y[m] = y[m] * tau[m] + ce
+            for m in range(N):
+                sw[j, m] += ck * y[m] / Tj[j]
+    out = np.empty(N)
+    for m in range(N):
+        th = sw[0, m]
+        num = l * sw[2, m] + cd * sw[1, m] + g * math.sin(th)
+        out[m] = -num / math.cos(th - phi)
+    return out
 
 
 @njit(cache=True)

@@ -54,7 +54,7 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
-from antiswing.planning.flatness import _sensitivity_end, solve_flat_move
+from antiswing.planning.flatness import _acceleration, _sensitivity_end, solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
 from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Method
 from antiswing.planning.profiles import make_profile
@@ -526,6 +526,7 @@ def _load_kernels() -> None:
     pend = Pendulum(1.0)
     simulate_line(pend, np.zeros(3), 1e-3, gains=AntiswingGains())
     _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
+    _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
     crane = paper_crane()
     q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
     r = tcp_position(crane, q)
@@ -812,11 +813,12 @@ def _checked_joints(
         for k in np.argmax(y, axis=0)
     }
     half = stride * lp.dt * (1 + 1e-9)
-    fine = np.unique(
-        np.concatenate(
-            [np.flatnonzero(np.abs(lp.t[:n] - first.t[k]) < half) for k in sorted(peaks)]
-        )
-    )
+    # every grid sample within ``half`` of a peak: on the uniform grid (step lp.dt) they lie in
+    # the 2 stride + 4 samples from just before ``t_peak - half``
+    t_peak = first.t[sorted(peaks)][:, None]
+    lo = np.searchsorted(lp.t[:n], t_peak - half) - 1
+    win = np.clip(lo + np.arange(2 * stride + 4), 0, n - 1)
+    fine = np.unique(win[np.abs(lp.t[win] - t_peak) < half])
     fine = np.setdiff1d(fine, coarse, assume_unique=True)
     if fine.size == 0:
         return CheckedJoints(_take(first, out), first)
