@@ -20,10 +20,23 @@ if TYPE_CHECKING:
 __all__ = ["plot_joints", "plot_learning", "plot_motion", "plot_plan", "plot_robustness"]
 
 
+#: Margins of every figure, inches: fixed, where matplotlib's constrained layout would solve
+#: for them at each draw (about half the time of drawing these figures; ``plan`` draws three).
+_MARGIN_IN = {"left": 0.85, "right": 0.2, "top": 0.4, "bottom": 0.5, "gap": 0.45}
+
+
 def _figure(rows: int, height: float = 2.6) -> tuple[Figure, list[Axes]]:
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8.0, height * rows), layout="constrained")
+    w, h, m = 8.0, height * rows, _MARGIN_IN
+    fig = Figure(figsize=(w, h))
+    fig.subplots_adjust(
+        left=m["left"] / w,
+        right=1 - m["right"] / w,
+        top=1 - m["top"] / h,
+        bottom=m["bottom"] / h,
+        hspace=m["gap"] * rows / (h - m["top"] - m["bottom"] - m["gap"] * (rows - 1)),
+    )
     axes = [fig.add_subplot(rows, 1, i + 1) for i in range(rows)]
     return fig, axes
 
@@ -42,11 +55,12 @@ def plot_motion(plans: Sequence[Plan]) -> Figure:
     pd = plans[0].scenario.distance
     tf = plans[0].scenario.duration
     ax1.axhline(pd, color="0.6", lw=0.8)
-    for ax in (ax1, ax2):
+    # legends at fixed places: "best" searches the lines' ~10^4 vertices at every draw
+    for ax, where in ((ax1, "lower right"), (ax2, "upper right")):
         ax.axvline(tf, color="0.6", lw=0.8)
         ax.set_xlim(0, max(2.5 * tf, max(p.line.motion_end_s for p in plans) + 1))
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc=where, fontsize=8)
     ax1.set_ylabel("TCP displacement s [m]")
     ax2.set_ylabel("swing angle [deg]")
     ax2.set_xlabel("time [s]")
@@ -83,7 +97,7 @@ def plot_joints(plan: Plan) -> Figure:
             ax.plot(jt.t, np.degrees(arr[:, i]), label=name)
         ax.set_ylabel(lab)
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(f"joint references, method {plan.method}")
     return fig
