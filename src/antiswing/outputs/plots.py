@@ -56,11 +56,12 @@ def plot_motion(plans: Sequence[Plan]) -> Figure:
     tf = plans[0].scenario.duration
     ax1.axhline(pd, color="0.6", lw=0.8)
     # legends at fixed places: "best" searches the lines' ~10^4 vertices at every draw
-    for ax, where in ((ax1, "lower right"), (ax2, "upper right")):
+    for ax in (ax1, ax2):
         ax.axvline(tf, color="0.6", lw=0.8)
         ax.set_xlim(0, max(2.5 * tf, max(p.line.motion_end_s for p in plans) + 1))
         ax.grid(True, alpha=0.3)
-        ax.legend(loc=where, fontsize=8)
+    ax1.legend(loc="lower right", fontsize=8)
+    ax2.legend(loc="upper right", fontsize=8)
     ax1.set_ylabel("TCP displacement s [m]")
     ax2.set_ylabel("swing angle [deg]")
     ax2.set_xlabel("time [s]")
