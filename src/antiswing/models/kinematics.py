@@ -590,16 +590,12 @@ def _ik_planar(
     ``reach`` and ``elbow`` may also be arrays of shape (N,): branch ``(reach[k], elbow[k])``
     for target ``r[k]``. The planar two-link solution per sample (:func:`_ik_rows`)."""
     n = r.shape[0]
+    signs = [
+        np.full(n, x) if isinstance(x, float) else np.ascontiguousarray(x, dtype=float)
+        for x in (reach, elbow)
+    ]
     return _ik_rows(
-        g.p1,
-        g.a,
-        g.b,
-        g.ex,
-        g.P2,
-        g.lengths,
-        np.ascontiguousarray(r, dtype=float),
-        np.broadcast_to(np.asarray(reach, dtype=float), (n,)).copy(),
-        np.broadcast_to(np.asarray(elbow, dtype=float), (n,)).copy(),
+        g.p1, g.a, g.b, g.ex, g.P2, g.lengths, np.ascontiguousarray(r, dtype=float), *signs
     )
 
 

@@ -142,6 +142,12 @@ def _basis_values(nb: int, tau: FloatArray) -> FloatArray:
     return y
 
 
+def _combine(c: FloatArray, basis: FloatArray) -> FloatArray:
+    """``np.tensordot(c, basis, axes=1)`` (shape ``basis.shape[1:]``) by the one ``np.dot`` that
+    it makes, without its generic set-up (a Newton iteration makes several)."""
+    return np.asarray(np.dot(c.reshape(1, -1), basis.reshape(c.size, -1)).reshape(basis.shape[1:]))
+
+
 def _swing(c: FloatArray, T: float, t: FloatArray) -> Swing:
     tau = np.clip(t / T, 0.0, 1.0)
     y = _basis_values(c.size, tau)
@@ -236,7 +242,7 @@ def _length_sensitivity(p: Pendulum, c: FloatArray, T: float, grid: FloatArray) 
     """
     l, g, phi = p.cable_length, p.g, p.elevation
     n = (grid.shape[2] - 1) // 2
-    th, thd, thdd = np.tensordot(c, grid, axes=1)
+    th, thd, thdd = _combine(c, grid)
     sdd = _sdd(p, th, thd, thdd)
     cd = 2 * p.damping_ratio * math.sqrt(g * l)
     a = (g * np.cos(th) - sdd * np.sin(th - phi)) / l
@@ -297,14 +303,14 @@ def solve_flat_move(
     sens_rows: FloatArray | None = None
 
     def conditions(c: FloatArray) -> FloatArray:
-        th, thd, thdd = np.tensordot(c, basis, axes=1)
+        th, thd, thdd = _combine(c, basis)
         sdd = -(l * thdd + cdamp * thd + g * np.sin(th)) / np.cos(th - phi)
         F = weights @ sdd - target
         return np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)]) if robust else F
 
     for _ in range(50):
         it += 1
-        th, thd, thdd = np.tensordot(c, basis, axes=1)
+        th, thd, thdd = _combine(c, basis)
         num = l * thdd + cdamp * thd + g * np.sin(th)
         den = np.cos(th - phi)
         F = weights @ (-num / den) - target  # conditions(c), the swing evaluated once
