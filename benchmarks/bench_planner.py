@@ -19,7 +19,8 @@ at least 50x faster.
 Run:  PYTHONPATH=src python benchmarks/bench_planner.py [--scenario FILE] [--repeats R]
       [--profile]
 
-Timings are wall-clock medians and vary with the machine and its load.
+Timings are wall-clock medians (with the thread's CPU time beside the whole plans' medians, which
+the other work on a shared machine inflates less) and vary with the machine and its load (printed).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import cProfile
 import functools
 import io
 import math
+import os
 import pstats
 import statistics
 import sys
@@ -98,12 +100,21 @@ def plain_paper(sc: Scenario) -> tuple[Arr, Arr, Arr]:
     return np.array(errors), np.array(prs), np.asarray(final.y)
 
 
+#: The CPU time of this thread, s, beside the wall time: on a machine shared with other work
+#: the wall time also counts the time the process waits for a core.
+CPU_MS: dict[int, float] = {}
+
+
 def median_ms(fn: Callable[[], object], repeats: int) -> float:
-    times = []
+    """Median wall time of ``fn()``, ms; its median CPU time goes to ``CPU_MS[id(fn)]``."""
+    times, cpu = [], []
     for _ in range(repeats):
+        c0 = time.thread_time()
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
+        cpu.append(time.thread_time() - c0)
+    CPU_MS[id(fn)] = 1e3 * statistics.median(cpu)
     return 1e3 * statistics.median(times)
 
 
@@ -134,19 +145,23 @@ def main() -> int:
 
     print(
         f"scenario {sc.name}: {sc.distance:g} m in {sc.duration:g} s, cable {sc.cable_length:g} m, "
-        f"joint references at {sc.rate_hz:g} Hz"
+        f"joint references at {sc.rate_hz:g} Hz; load average "
+        + ", ".join(f"{x:.2f}" for x in os.getloadavg())
+        + f" on {os.cpu_count()} CPUs"
     )
     medians: dict[str, float] = {}
     plan_ms: dict[str, float] = {}
     for m in METHODS:
         ours(m)()  # warm-up: numba compiles or loads its cache
-        plan_ms[m] = median_ms(functools.partial(plan, scen[m], m), args.repeats)
+        whole = functools.partial(plan, scen[m], m)
+        plan_ms[m] = median_ms(whole, args.repeats)
         medians[m] = median_ms(ours(m), args.repeats)
         goal = GOAL_PLAN_MS.get(m, GOAL_MS)
         ok = "ok" if plan_ms[m] <= goal else "MISSED"
         print(
             f"  {m:<8} whole plan: median {plan_ms[m]:7.3f} ms over {args.repeats} "
-            f"(goal <= {goal:g} ms: {ok}); with joints_at(1 kHz) on top {medians[m]:7.3f} ms"
+            f"(CPU {CPU_MS[id(whole)]:.3f} ms; goal <= {goal:g} ms: {ok}); "
+            f"with joints_at(1 kHz) on top {medians[m]:7.3f} ms"
         )
     if args.profile:
         for m in GOAL_PLAN_MS:

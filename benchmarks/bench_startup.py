@@ -18,7 +18,7 @@ and the ratios against the goals.
 
 Run:  PYTHONPATH=src python benchmarks/bench_startup.py [--repeats R]
 
-Timings are wall-clock medians and vary with the machine and its load.
+Timings are wall-clock medians and vary with the machine and its load (printed).
 """
 
 from __future__ import annotations
@@ -73,7 +73,11 @@ def main() -> int:
                 times[name].append(wall_s(cmd, env))
     med = {k: statistics.median(v) for k, v in times.items()}
     ref = med["import numpy, scipy.integrate"]
-    print(f"cold start, median wall time over {args.repeats} interleaved repeats:")
+    load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(
+        f"cold start, median wall time over {args.repeats} interleaved repeats "
+        f"(load average {load} on {os.cpu_count()} CPUs):"
+    )
     for name, m in med.items():
         print(f"  {name:<36} {m:7.3f} s  ({m / ref:4.2f}x the numpy + scipy import)")
     ok_a = med["antiswing plan --no-figures"] / ref <= GOAL_NO_FIGURES
