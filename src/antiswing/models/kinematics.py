@@ -277,14 +277,9 @@ def fk(crane: Crane, q: ArrayLike) -> FloatArray:
 
 
 def tcp_position(crane: Crane, q: ArrayLike) -> FloatArray:
-    """TCP position ``r = r_{4/0}``, m, shape (3,) or (N, 3), for ``q`` of shape (n,) or (N, n).
-
-    The translation of :func:`fk`'s ``T(q)`` (to rounding: the compiled product of exponentials
-    of :func:`joint_trajectory`, which costs microseconds for one sample where :func:`fk`'s
-    array operations cost tens)."""
-    qa, single = _as_samples(q, crane.n_joints, "q")
-    r = _tcp_positions(crane.Slist, crane.M, np.ascontiguousarray(qa))
-    return r[0] if single else r
+    """TCP position ``r = r_{4/0}``, m, shape (3,) or (N, 3), for ``q`` of shape (n,) or (N, n)."""
+    T = fk(crane, q)
+    return T[..., :3, 3]
 
 
 def crane_points(crane: Crane, q: ArrayLike) -> FloatArray:
@@ -847,90 +842,6 @@ def _solve3_into(J: FloatArray, b0: float, b1: float, b2: float, out: FloatArray
 
 
 @njit(cache=True)
-def _poe_into(
-    Slist: FloatArray,
-    q: FloatArray,
-    k: int,
-    R: FloatArray,
-    p: FloatArray,
-    W: FloatArray,
-    V: FloatArray,
-    R2: FloatArray,
-    Ri: FloatArray,
-    ti: FloatArray,
-) -> None:
-    """Product of exponentials at sample ``k`` of ``q`` (compiled, allocation-free): ``R``
-    (3, 3) and ``p`` (3,) of ``exp([S_1] q_1) ... exp([S_n] q_n)``, and the current axes
-    ``W`` (n, 3) (directions ``w_i'``) and ``V`` (n, 3) (moments ``v_i'``); ``R2``, ``Ri``,
-    ``ti`` are work space."""
-    n = q.shape[1]
-    for u in range(3):
-        p[u] = 0.0
-        for c in range(3):
-            R[u, c] = 1.0 if u == c else 0.0
-    for i in range(n):
-        wx, wy, wz = Slist[0, i], Slist[1, i], Slist[2, i]
-        vx, vy, vz = Slist[3, i], Slist[4, i], Slist[5, i]
-        for u in range(3):
-            W[i, u] = R[u, 0] * wx + R[u, 1] * wy + R[u, 2] * wz
-            V[i, u] = R[u, 0] * vx + R[u, 1] * vy + R[u, 2] * vz
-        # V_i' = R v_i + p x w_i'
-        V[i, 0] += p[1] * W[i, 2] - p[2] * W[i, 1]
-        V[i, 1] += p[2] * W[i, 0] - p[0] * W[i, 2]
-        V[i, 2] += p[0] * W[i, 1] - p[1] * W[i, 0]
-        # exp([S_i] q_i) by Rodrigues: Ri = I + s [w] + (1 - c) [w]^2,
-        # ti = (th I + (1 - c) [w] + (th - s) [w]^2) v
-        th = q[k, i]
-        s = np.sin(th)
-        c1 = 1.0 - np.cos(th)
-        ts = th - s
-        # [w] v and [w]^2 v = w (w . v) - v |w|^2 (|w| = 1)
-        wvx = wy * vz - wz * vy
-        wvy = wz * vx - wx * vz
-        wvz = wx * vy - wy * vx
-        wdv = wx * vx + wy * vy + wz * vz
-        ti[0] = th * vx + c1 * wvx + ts * (wx * wdv - vx)
-        ti[1] = th * vy + c1 * wvy + ts * (wy * wdv - vy)
-        ti[2] = th * vz + c1 * wvz + ts * (wz * wdv - vz)
-        Ri[0, 0] = 1.0 + c1 * (wx * wx - 1.0)
-        Ri[1, 1] = 1.0 + c1 * (wy * wy - 1.0)
-        Ri[2, 2] = 1.0 + c1 * (wz * wz - 1.0)
-        Ri[0, 1] = -s * wz + c1 * wx * wy
-        Ri[1, 0] = s * wz + c1 * wx * wy
-        Ri[0, 2] = s * wy + c1 * wx * wz
-        Ri[2, 0] = -s * wy + c1 * wx * wz
-        Ri[1, 2] = -s * wx + c1 * wy * wz
-        Ri[2, 1] = s * wx + c1 * wy * wz
-        for u in range(3):
-            p[u] += R[u, 0] * ti[0] + R[u, 1] * ti[1] + R[u, 2] * ti[2]
-            for cc in range(3):
-                R2[u, cc] = R[u, 0] * Ri[0, cc] + R[u, 1] * Ri[1, cc] + R[u, 2] * Ri[2, cc]
-        for u in range(3):
-            for cc in range(3):
-                R[u, cc] = R2[u, cc]
-
-
-@njit(cache=True)
-def _tcp_positions(Slist: FloatArray, M: FloatArray, q: FloatArray) -> FloatArray:
-    """TCP positions ``r`` (N, 3), m, of ``q`` (N, n) by the product of exponentials (compiled;
-    the same operations as :func:`_joint_rates` uses for its ``r``)."""
-    N, n = q.shape
-    out = np.empty((N, 3))
-    W = np.empty((n, 3))
-    V = np.empty((n, 3))
-    R = np.empty((3, 3))
-    R2 = np.empty((3, 3))
-    Ri = np.empty((3, 3))
-    p = np.empty(3)
-    ti = np.empty(3)
-    for k in range(N):
-        _poe_into(Slist, q, k, R, p, W, V, R2, Ri, ti)
-        for u in range(3):
-            out[k, u] = R[u, 0] * M[0, 3] + R[u, 1] * M[1, 3] + R[u, 2] * M[2, 3] + p[u]
-    return out
-
-
-@njit(cache=True)
 def _joint_rates(
     Slist: FloatArray, M: FloatArray, q: FloatArray, v: FloatArray, a: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -957,7 +868,50 @@ def _joint_rates(
     x = np.empty(3)
     jdq = np.empty(3)
     for k in range(N):
-        _poe_into(Slist, q, k, R, p, W, V, R2, Ri, ti)
+        for u in range(3):
+            p[u] = 0.0
+            for c in range(3):
+                R[u, c] = 1.0 if u == c else 0.0
+        for i in range(n):
+            wx, wy, wz = Slist[0, i], Slist[1, i], Slist[2, i]
+            vx, vy, vz = Slist[3, i], Slist[4, i], Slist[5, i]
+            for u in range(3):
+                W[i, u] = R[u, 0] * wx + R[u, 1] * wy + R[u, 2] * wz
+                V[i, u] = R[u, 0] * vx + R[u, 1] * vy + R[u, 2] * vz
+            # V_i' = R v_i + p x w_i'
+            V[i, 0] += p[1] * W[i, 2] - p[2] * W[i, 1]
+            V[i, 1] += p[2] * W[i, 0] - p[0] * W[i, 2]
+            V[i, 2] += p[0] * W[i, 1] - p[1] * W[i, 0]
+            # exp([S_i] q_i) by Rodrigues: Ri = I + s [w] + (1 - c) [w]^2,
+            # ti = (th I + (1 - c) [w] + (th - s) [w]^2) v
+            th = q[k, i]
+            s = np.sin(th)
+            c1 = 1.0 - np.cos(th)
+            ts = th - s
+            # [w] v and [w]^2 v = w (w . v) - v |w|^2 (|w| = 1)
+            wvx = wy * vz - wz * vy
+            wvy = wz * vx - wx * vz
+            wvz = wx * vy - wy * vx
+            wdv = wx * vx + wy * vy + wz * vz
+            ti[0] = th * vx + c1 * wvx + ts * (wx * wdv - vx)
+            ti[1] = th * vy + c1 * wvy + ts * (wy * wdv - vy)
+            ti[2] = th * vz + c1 * wvz + ts * (wz * wdv - vz)
+            Ri[0, 0] = 1.0 + c1 * (wx * wx - 1.0)
+            Ri[1, 1] = 1.0 + c1 * (wy * wy - 1.0)
+            Ri[2, 2] = 1.0 + c1 * (wz * wz - 1.0)
+            Ri[0, 1] = -s * wz + c1 * wx * wy
+            Ri[1, 0] = s * wz + c1 * wx * wy
+            Ri[0, 2] = s * wy + c1 * wx * wz
+            Ri[2, 0] = -s * wy + c1 * wx * wz
+            Ri[1, 2] = -s * wx + c1 * wy * wz
+            Ri[2, 1] = s * wx + c1 * wy * wz
+            for u in range(3):
+                p[u] += R[u, 0] * ti[0] + R[u, 1] * ti[1] + R[u, 2] * ti[2]
+                for cc in range(3):
+                    R2[u, cc] = R[u, 0] * Ri[0, cc] + R[u, 1] * Ri[1, cc] + R[u, 2] * Ri[2, cc]
+            for u in range(3):
+                for cc in range(3):
+                    R[u, cc] = R2[u, cc]
         for u in range(3):
             r[u] = R[u, 0] * M[0, 3] + R[u, 1] * M[1, 3] + R[u, 2] * M[2, 3] + p[u]
         for i in range(n):

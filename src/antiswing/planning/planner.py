@@ -54,7 +54,7 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
-from antiswing.planning.flatness import _acceleration, _sensitivity_end, solve_flat_move
+from antiswing.planning.flatness import _sensitivity_end, solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
 from antiswing.planning.problem import FLAT_METHODS, METHODS, LineProblem, Method
 from antiswing.planning.profiles import make_profile
@@ -526,6 +526,8 @@ def _load_kernels() -> None:
     pend = Pendulum(1.0)
     simulate_line(pend, np.zeros(3), 1e-3, gains=AntiswingGains())
     _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
+    from antiswing.planning.flatness import _acceleration  # exact's kernel
+
     _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
     crane = paper_crane()
     q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
