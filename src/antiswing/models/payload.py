@@ -140,6 +140,8 @@ def _accel(
     gamma: float,
 ) -> tuple[float, float]:
     sth = math.sin(th)
+    if gamma == 0.0 and sddr == 0.0:  # the TCP at rest (the hold): s'' cos(th - phi) adds 0
+        return sddr, -c * thd - (g * sth) / length
     cth = math.cos(th)
     sdd = sddr
     if gamma != 0.0:
