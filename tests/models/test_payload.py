@@ -249,3 +249,20 @@ def test_theta_ddot_is_the_model() -> None:
     w0 = math.sqrt(9.81 / 2.0)
     expect = -2 * 0.1 * w0 * thd - (sdd * math.cos(th - 0.3) + 9.81 * math.sin(th)) / 2.0
     assert float(pend.theta_ddot(th, thd, sdd)) == pytest.approx(expect, rel=1e-14)
+
+
+def test_the_hold_shortcut_is_the_free_pendulum() -> None:
+    """With s'' = 0 and no antiswing term RK4 skips the zero s'' cos(th - phi) term: the swing
+    is still the free damped pendulum l th'' + 2 zeta w0 l th' + g sin th = 0 (solve_ivp)."""
+    p = Pendulum(1.5, damping_ratio=0.02, elevation=0.4)
+    n, dt = 4000, 2.5e-3
+    sim = simulate_line(p, np.zeros(2 * n + 1), dt, x0=(0.0, 0.0, 0.6, -0.3))
+    c = 2 * p.damping_ratio * p.omega0
+
+    def rhs(_: float, x: NDArray[np.float64]) -> list[float]:
+        return [x[1], -c * x[1] - p.g * math.sin(x[0]) / p.cable_length]
+
+    ref = solve_ivp(rhs, (0.0, n * dt), [0.6, -0.3], t_eval=sim.t, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(sim.theta, ref.y[0], atol=1e-8)
+    for col in (sim.s, sim.sd, sim.sdd):
+        assert not np.any(col)

@@ -177,3 +177,15 @@ def test_cable_length_sensitivity_matches_finite_differences() -> None:
     ) / (2 * h)
     np.testing.assert_allclose(eta, [l * fd[0], l * T * fd[1]], rtol=1e-5, atol=1e-9)
     assert np.abs(eta).max() > 1e-2  # a real sensitivity, not zero
+
+
+@pytest.mark.parametrize("robust", [False, True])
+def test_compiled_acceleration_is_the_model_of_the_designed_swing(robust: bool) -> None:
+    """FlatMove.acceleration (one compiled pass) is the pendulum model's s'' of the swing that
+    FlatMove.swing samples (numpy), to the bit, on a damped inclined line and outside [0, T]."""
+    from antiswing.planning.flatness import _sdd
+
+    p = Pendulum(2.0, damping_ratio=0.05, elevation=0.3)
+    mv = solve_flat_move(p, 3.0, 8.0 if robust else 4.0, robust=robust)
+    t = np.concatenate([np.linspace(-1.0, mv.duration + 1.0, 2001), [0.0, mv.duration]])
+    np.testing.assert_array_equal(mv.acceleration(t), _sdd(p, *mv.swing(t)))
