@@ -633,6 +633,21 @@ def test_joint_trajectory_realises_the_cartesian_path() -> None:
 # ----------------------------------------------------------------------------------------------
 
 
+def test_compiled_unwrap_is_numpys() -> None:
+    """The IK path's compiled unwrap gives np.unwrap's angles to the bit (jumps of every size,
+    exact multiples of pi included)."""
+    from antiswing.models.kinematics import _unwrap_rows
+
+    rng = np.random.default_rng(5)
+    q = np.cumsum(rng.normal(0.0, 2.5, (400, 3)), axis=0)
+    q[::17] = np.pi * rng.integers(-3, 4, (q[::17].shape[0], 3))
+    q = (q + np.pi) % (2 * np.pi) - np.pi
+    q[200:210, 0] = 0.5 * np.pi * (-1.0) ** np.arange(10)  # steps of exactly +-pi
+    got = q.copy()
+    _unwrap_rows(got)
+    np.testing.assert_array_equal(got, np.unwrap(q, axis=0))
+
+
 def test_unreachable_error_is_a_value_error() -> None:
     assert issubclass(UnreachableError, ValueError)
     assert issubclass(SingularPoseError, ValueError)
@@ -958,18 +973,3 @@ def test_ik_answers_within_the_ranges_for_any_q_near(
     assert _within(crane, got)
     np.testing.assert_allclose(tcp_position(crane, got), r, atol=1e-8)
     np.testing.assert_allclose(ik(crane, r, q_near=q), q, atol=1e-8)
-
-
-def test_compiled_unwrap_is_numpys() -> None:
-    """The IK path's compiled unwrap gives np.unwrap's angles to the bit (jumps of every size,
-    exact multiples of pi included)."""
-    from antiswing.models.kinematics import _unwrap_rows
-
-    rng = np.random.default_rng(5)
-    q = np.cumsum(rng.normal(0.0, 2.5, (400, 3)), axis=0)
-    q[::17] = np.pi * rng.integers(-3, 4, (q[::17].shape[0], 3))
-    q = (q + np.pi) % (2 * np.pi) - np.pi
-    q[200:210, 0] = 0.5 * np.pi * (-1.0) ** np.arange(10)  # steps of exactly +-pi
-    got = q.copy()
-    _unwrap_rows(got)
-    np.testing.assert_array_equal(got, np.unwrap(q, axis=0))
