@@ -3,11 +3,12 @@ feasible duration and said so (issue 8, user 4)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 
-from antiswing.campaigns.demo import comparison_table, plan_every_method
+from antiswing.campaigns.demo import comparison_table, plan_every_method, validation_table
 from antiswing.planning.planner import METHODS, plan
 from antiswing.planning.scenario import load_scenario
 
@@ -38,3 +39,16 @@ def test_robust_is_planned_at_its_shortest_feasible_duration() -> None:
     assert row.startswith("robust*")
     assert " 3.061 " in row
     assert table[-1].startswith("* robust: planned at its shortest feasible duration")
+
+
+def test_the_mujoco_table_checks_a_payload_plan_on_its_winch(tmp_path: Path) -> None:
+    """The demo's MuJoCo table takes every method: a payload plan goes to the winch model."""
+    sc = load_scenario(PAPER)
+    plans = [plan(sc, "exact"), plan(sc, "payload")]
+    table = validation_table(plans, tmp_path).splitlines()
+    assert table[1].startswith("exact ")
+    assert table[2].startswith("payload  (MuJoCo winch) payload off its designed path by up to ")
+    doc = json.loads((tmp_path / "payload" / "validation.json").read_text())
+    assert doc["path_max_error_m"] < 0.01  # the issue's 1 cm during the move
+    assert doc["rest_max_error_m"] < 1e-3
+    assert doc["residual_swing_deg"] < 0.1

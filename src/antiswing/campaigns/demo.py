@@ -144,7 +144,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(validation_table(plans, out, rendered, every.notes))
     print(
         f"\noutputs: {out.resolve()}/<method>/ (metrics.json, trajectory.csv/.json/.ros.yaml, "
-        "fig7_motion.png, fig8_learning.png, fig9_joints.png, validation.json, "
+        "fig7_motion.png, fig8_learning.png (paper), fig9_joints.png, validation.json, "
         "fig10_validation.png)"
     )
     return 0
@@ -166,7 +166,11 @@ def validation_table(
         f"{'method':<8} {'TCP err mm':>10} {'swing err deg':>13} {'out-of-plane deg':>16} "
         f"{'residual deg':>12} {'model resid deg':>15} {'wall s':>7}"
     ]
+    winch: list[str] = []
     for p in plans:
+        if p.payload_move is not None:  # a 3-D payload path on a winch: its own MuJoCo model
+            winch.append(_payload_row(p, out, rendered.get(p.method, {})))
+            continue
         v = validate(p)
         d = v.to_dict()
         write_result(
@@ -183,7 +187,29 @@ def validation_table(
             f"{d['out_of_plane_max_deg']:>16.4f} {d['residual_swing_deg']:>12.4g} "
             f"{d['model_residual_swing_deg']:>15.4g} {d['wall_time_s']:>7.2f}"
         )
-    return "\n".join(rows)
+    return "\n".join(rows + winch)
+
+
+def _payload_row(p: Plan, out: Path, rendered: dict[str, bytes]) -> str:
+    """The MuJoCo check of a ``payload`` plan (the cable on a winch), its result directory and
+    its line of the table."""
+    from antiswing.checks.payload_validation import validate_payload
+
+    v = validate_payload(p)
+    d = {
+        "method": p.method,
+        "path_max_error_m": v.path_max_error_m,
+        "rest_max_error_m": v.rest_max_error_m,
+        "residual_swing_deg": v.residual_swing_deg,
+    }
+    write_result(
+        {**rendered, "validation.json": (json.dumps(d, indent=2) + "\n").encode()}, out / p.method
+    )
+    return (
+        f"{p.method:<8} (MuJoCo winch) payload off its designed path by up to "
+        f"{v.path_max_error_m * 1e3:.4f} mm during the move, {v.rest_max_error_m * 1e3:.4f} mm "
+        f"after it; residual swing {v.residual_swing_deg:.4g} deg"
+    )
 
 
 if __name__ == "__main__":
