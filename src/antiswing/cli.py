@@ -395,7 +395,9 @@ def _cmd_report(args: argparse.Namespace) -> int:
     except AntiswingError:
         rob = None  # no method plans: the report says why, method by method
     validation = None
-    if not args.no_validation:
+    # on a moving vessel the fixed-base MuJoCo check would mislead: `antiswing validate` runs the
+    # moving-base one, and the report's vessel section compares the closed loops
+    if not args.no_validation and not sc.vessel.moves:
         from antiswing.checks.validation import validate
 
         try:
