@@ -39,8 +39,10 @@ be the planner's model (the judge replays the plan in it, :mod:`antiswing.checks
 from __future__ import annotations
 
 import math
+import os
+import sys
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -128,6 +130,18 @@ def _sample(n: int, T: float, tau: FloatArray) -> FloatArray:
     return np.array([[poly(x) / T**j for j, poly in enumerate(ps)] for ps in _bases(n)])
 
 
+_END_ROWS: dict[int, FloatArray] = {}
+
+
+def _end_rows(n: int) -> FloatArray:
+    """The fourth derivative in ``tau`` of each basis function at ``tau = 0`` and minus it at
+    ``tau = 1``, over ``24 * 256``, shape (2, n); cached per ``n``."""
+    if n not in _END_ROWS:
+        d4 = np.array([[ps[0].deriv(4)(-1.0), ps[0].deriv(4)(1.0)] for ps in _bases(n)]) * 16.0
+        _END_ROWS[n] = np.stack([d4[:, 0], -d4[:, 1]]) / (24.0 * 256.0)
+    return _END_ROWS[n]
+
+
 _GRIDS: dict[tuple[int, int], FloatArray] = {}
 _GL_GRIDS: dict[int, FloatArray] = {}
 
@@ -213,14 +227,36 @@ def _sdd_and_gradient(
     p: Pendulum, c: FloatArray, basis: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """``s''`` (M,) and ``d s'' / d c`` (K, M) on the sample points of ``basis`` (K, 3, M)."""
-    l, phi = p.cable_length, p.elevation
-    cd = 2 * p.damping_ratio * p.omega0 * l
-    th, thd, thdd = np.tensordot(c, basis, axes=1)
-    num = l * thdd + cd * thd + p.g * np.sin(th)
-    den = np.cos(th - phi)
-    dnum = l * basis[:, 2] + cd * basis[:, 1] + p.g * np.cos(th) * basis[:, 0]
-    dden = -np.sin(th - phi) * basis[:, 0]
-    return -num / den, -(dnum * den - num * dden) / den**2
+    cd = 2 * p.damping_ratio * p.omega0 * p.cable_length
+    return _sdd_kernel(c, basis, p.cable_length, cd, p.g, p.elevation)
+
+
+@njit(cache=True)
+def _sdd_kernel(
+    c: FloatArray, basis: FloatArray, l: float, cd: float, g: float, phi: float
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`_sdd_and_gradient`'s loop (numba: one pass over the points, no temporaries)."""
+    nk, _, m = basis.shape
+    u = np.empty(m)
+    du = np.empty((nk, m))
+    for i in range(m):
+        th = 0.0
+        thd = 0.0
+        thdd = 0.0
+        for k in range(nk):
+            th += c[k] * basis[k, 0, i]
+            thd += c[k] * basis[k, 1, i]
+            thdd += c[k] * basis[k, 2, i]
+        num = l * thdd + cd * thd + g * math.sin(th)
+        den = math.cos(th - phi)
+        sd = math.sin(th - phi)
+        ct = g * math.cos(th)
+        u[i] = -num / den
+        for k in range(nk):
+            dnum = l * basis[k, 2, i] + cd * basis[k, 1, i] + ct * basis[k, 0, i]
+            dden = -sd * basis[k, 0, i]
+            du[k, i] = -(dnum * den - num * dden) / (den * den)
+    return u, du
 
 
 @njit(cache=True)
@@ -332,6 +368,109 @@ _ROW_STRIDE = 32
 _LIMIT_REFINE = 8
 
 
+_SOLVER: list[object] = []
+
+
+def _highs() -> Any:
+    """One HiGHS instance for the process (``highspy``), silent.
+
+    HiGHS's constructor prints its banner on the C level's stdout once per process, before any
+    option can be set; that one construction runs with file descriptor 1 on ``/dev/null`` so that
+    a command's output (``--json``, CSV on stdout) stays clean.
+    """
+    if not _SOLVER:
+        import highspy
+
+        sys.stdout.flush()
+        saved = os.dup(1)
+        try:
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 1)
+                h = highspy.Highs()  # type: ignore[no-untyped-call]
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+        h.setOptionValue("output_flag", False)
+        h.setOptionValue("presolve", "off")
+        _SOLVER.append(h)
+    return _SOLVER[0]
+
+
+class _LinearProgram:
+    """``min cost x`` s.t. ``row_lo <= M x <= row_hi``, ``lo <= x <= hi``, in HiGHS (``highspy``).
+
+    scipy's ``linprog`` (the same HiGHS) re-validates and copies its whole problem on every call
+    and cannot add rows to a solved LP nor start from a basis; the SLP solves some 30 small LPs
+    per design, so their overhead was most of its time. Here rows are added to the solved LP
+    (the dual simplex re-solves from its basis) and a basis is carried over between LPs.
+    """
+
+    def __init__(
+        self,
+        cost: FloatArray,
+        lo: FloatArray,
+        hi: FloatArray,
+        M: FloatArray,
+        row_lo: FloatArray,
+        row_hi: FloatArray,
+    ) -> None:
+        import highspy
+
+        self.h = h = _highs()
+        lp = highspy.HighsLp()
+        n = cost.size
+        lp.num_col_, lp.num_row_ = n, M.shape[0]
+        lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, lo, hi
+        lp.row_lower_, lp.row_upper_ = row_lo, row_hi
+        lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
+        lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = n, M.shape[0]
+        lp.a_matrix_.start_ = np.arange(0, M.size + 1, n)
+        lp.a_matrix_.index_ = np.tile(np.arange(n), M.shape[0])
+        lp.a_matrix_.value_ = M.ravel()
+        h.passModel(lp)
+        self.n = n
+
+    def add_rows(self, M: FloatArray, row_hi: FloatArray) -> None:
+        """Append the rows ``M x <= row_hi`` (dense, shape (m, n))."""
+        m = M.shape[0]
+        if m == 0:
+            return
+        starts = np.arange(0, M.size, self.n)
+        index = np.tile(np.arange(self.n), m)
+        self.h.addRows(m, np.full(m, -np.inf), row_hi, M.size, starts, index, M.ravel())
+
+    def solve(self) -> FloatArray | None:
+        """The optimal ``x``, or None if HiGHS finds none."""
+        import highspy
+
+        self.h.run()
+        if self.h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None
+        return np.asarray(self.h.getSolution().col_value, dtype=float)
+
+    def basis(self) -> tuple[list[Any], list[Any]]:
+        """The optimal basis: column and row statuses."""
+        b = self.h.getBasis()
+        return list(b.col_status), list(b.row_status)
+
+    def warm_start(self, cols: list[Any], rows: list[Any]) -> None:
+        """Start the next solve from these statuses (an 'alien' basis: HiGHS repairs it)."""
+        import highspy
+
+        b = highspy.HighsBasis()
+        b.col_status, b.row_status = cols, rows
+        b.alien = True
+        b.valid = True
+        self.h.setBasis(b)
+
+
+def _basic_status() -> Any:
+    """HiGHS's status of a basic row (a new row enters the basis with its slack basic)."""
+    import highspy
+
+    return highspy.HighsBasisStatus.kBasic
+
+
 class _Linearised(NamedTuple):
     """The design model linearised at ``c`` (see :func:`solve_minimax_move`)."""
 
@@ -390,12 +529,12 @@ class _Design:
         self.speed_floor = SPEED_MARGIN * (4 * tin * (1 - tin)) ** 3
         # near the ends s' = th''''(0) t^3 (-l / 6 cos phi) and (T - t)^3 th''''(T) (l / 6 cos phi):
         # rows that keep both signs right (s'' = s''' = 0 there, so a grid cannot see it)
-        d4 = np.array([[ps[0].deriv(4)(-1.0), ps[0].deriv(4)(1.0)] for ps in _bases(K)]) * 16.0
-        self.end_rows = np.stack([d4[:, 0], -d4[:, 1]]) / (24.0 * 256.0)
+        self.end_rows = _end_rows(K)
         # s' ~ (l |th''''| / (6 T cos phi)) tau^3 near the ends, th'''' in tau; ask twice the
         # floor's 64 SPEED_MARGIN (p / T) tau^3, in the rows' units
         cphi = math.cos(pendulum.elevation)
         self.rows: NDArray[np.bool_] | None = None
+        self.basis: tuple[list[Any], list[Any], dict[int, Any]] | None = None
         self.end_margin = 2 * 64 * SPEED_MARGIN * self.vscale * 6 * T * cphi / (l0 * 6144.0)
         half_margin = np.full(2 * nf + 1, 0.5 * ACCEL_MARGIN)
         self.tolerance = np.concatenate(
@@ -467,10 +606,10 @@ class _Design:
 
         The limit rows are many (every grid point) and mostly slack: the LP takes every
         ``_ROW_STRIDE``-th of them, the near-active local peaks, and any row the step would break
-        (a cutting-plane loop), so that it stays small.
+        (a cutting-plane loop: the rows are added to the solved LP, which HiGHS's dual simplex
+        re-solves from its basis), so that it stays small. Each step's LP starts from the
+        previous step's optimal basis (the rows are the same constraints, re-linearised).
         """
-        from scipy.optimize import linprog
-
         K = self.K
         g, G = lin.gval, lin.gjac
         rows = self.rows.copy() if self.rows is not None else np.zeros(g.size, dtype=bool)
@@ -478,44 +617,47 @@ class _Design:
         inner = np.zeros(g.size, dtype=bool)
         inner[1:-1] = (g[1:-1] >= g[:-2]) & (g[1:-1] >= g[2:])
         rows |= inner & (g > -0.3)
-        nr = lin.e0.size
+        lo = np.append(np.maximum(-radius, -COEFFICIENT_BOUND - lin.c), -np.inf)
+        hi = np.append(np.minimum(radius, COEFFICIENT_BOUND - lin.c), np.inf)
         cost = np.zeros(K + 1)
         cost[K] = 1.0
-        A_eq = np.hstack([lin.A, np.zeros((2, 1))])
-        lo = np.maximum(-radius, -COEFFICIENT_BOUND - lin.c)
-        hi = np.minimum(radius, COEFFICIENT_BOUND - lin.c)
-        bounds = [(float(a), float(b)) for a, b in zip(lo, hi, strict=True)] + [(None, None)]
+        nr = lin.e0.size
+        head = np.zeros((nr + 2, K + 1))  # the polygon rows, then the terminal conditions
+        head[:nr, :K] = lin.j0
+        head[:nr, K] = -1.0
+        head[nr:, :K] = lin.A
+        head_hi = np.concatenate([-lin.e0, -lin.F])
+        head_lo = np.concatenate([np.full(nr, -np.inf), -lin.F])
+        idx = np.flatnonzero(rows)
+        lp = _LinearProgram(cost, lo, hi, head, head_lo, head_hi)
+        lp.add_rows(np.hstack([G[idx], np.zeros((idx.size, 1))]), -g[idx])
+        if self.basis is not None:  # the previous step's basis, row by row
+            cols, head_rows, limit_rows = self.basis
+            basic = _basic_status()
+            lp.warm_start(cols, head_rows + [limit_rows.get(i, basic) for i in idx.tolist()])
         for _ in range(6):
-            idx = np.flatnonzero(rows)
-            A_ub = np.zeros((nr + idx.size, K + 1))
-            A_ub[:nr, :K] = lin.j0
-            A_ub[:nr, K] = -1.0
-            A_ub[nr:, :K] = G[idx]
-            b_ub = np.concatenate([-lin.e0, -g[idx]])
-            res = linprog(
-                cost,
-                A_ub=A_ub,
-                b_ub=b_ub,
-                A_eq=A_eq,
-                b_eq=-lin.F,
-                bounds=bounds,
-                method="highs",
-                options={"presolve": False},
-            )
-            if res.status != 0 or res.x is None:
+            x = lp.solve()
+            if x is None:
                 return None
-            s = np.asarray(res.x[:K], dtype=float)
+            s = x[:K]
             pred = g + G @ s
             bad = (pred > 0.5 * self.tolerance) & ~rows
             if not bad.any():
                 self.rows = rows  # the rows that mattered, kept for the next step
+                cols, row_status = lp.basis()
+                limit = dict(zip(idx.tolist(), row_status[nr + 2 :], strict=True))
+                self.basis = (cols, row_status[: nr + 2], limit)
                 return s
             # add the worst predicted violation of each run of broken rows
             peak = np.zeros(g.size, dtype=bool)
             peak[1:-1] = (pred[1:-1] >= pred[:-2]) & (pred[1:-1] >= pred[2:])
             peak[[0, -1]] = True
-            rows |= bad & peak
-            rows[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
+            new = bad & peak
+            new[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
+            add = np.flatnonzero(new)
+            lp.add_rows(np.hstack([G[add], np.zeros((add.size, 1))]), -g[add])
+            rows |= new
+            idx = np.concatenate([idx, add])
         return None
 
 
