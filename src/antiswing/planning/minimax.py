@@ -42,6 +42,7 @@ import math
 import os
 import sys
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -203,14 +204,27 @@ class MinimaxMove:
         """Largest residual swing amplitude over the band in the design model, rad."""
         return float(self.residual_swing.max())
 
+    @cached_property
+    def _series(self) -> tuple[Legendre, Legendre, Legendre]:
+        """``th`` and its two derivatives in ``tau`` as single Legendre series in ``2 tau - 1``
+        (the basis summed once, so that sampling costs three series, not ``3 K``)."""
+        bases = _bases(self.coefficients.size)
+        th, thd, thdd = (
+            sum(
+                (float(c) * ps[j] for c, ps in zip(self.coefficients, bases, strict=True)),
+                Legendre([0.0]),
+            )
+            for j in range(3)
+        )
+        return th, thd, thdd
+
     def swing(self, t: ArrayLike) -> Swing:
         """Designed ``th, th', th''`` (rad, rad/s, rad/s^2) at times ``t`` (s); zero outside."""
         ta = np.atleast_1d(np.asarray(t, dtype=float))
-        tau = np.clip(ta / self.duration, 0.0, 1.0)
-        th, thd, thdd = np.tensordot(
-            self.coefficients, _sample(self.coefficients.size, self.duration, tau), axes=1
-        )
-        return Swing(th, thd, thdd)
+        x = 2.0 * np.clip(ta / self.duration, 0.0, 1.0) - 1.0
+        th, thd, thdd = self._series
+        T = self.duration
+        return Swing(th(x), thd(x) / T, thdd(x) / T**2)
 
     def acceleration(self, t: ArrayLike) -> FloatArray:
         """TCP acceleration ``s''`` (m/s^2) at times ``t`` (s); zero outside ``[0, T]``."""
@@ -396,6 +410,10 @@ def _highs() -> Any:
     return _SOLVER[0]
 
 
+#: How many LPs the solver was given (a :class:`_LinearProgram` knows whether it is the last).
+_MODELS = [0]
+
+
 class _LinearProgram:
     """``min cost x`` s.t. ``row_lo <= M x <= row_hi``, ``lo <= x <= hi``, in HiGHS (``highspy``).
 
@@ -429,6 +447,16 @@ class _LinearProgram:
         lp.a_matrix_.value_ = M.ravel()
         h.passModel(lp)
         self.n = n
+        _MODELS[0] += 1
+        self.model = _MODELS[0]
+
+    def current(self) -> bool:
+        """Whether the solver still holds this LP (no other was passed since)."""
+        return self.model == _MODELS[0]
+
+    def bounds(self, lo: FloatArray, hi: FloatArray) -> None:
+        """New bounds on all columns; the basis is kept."""
+        self.h.changeColsBounds(self.n, np.arange(self.n, dtype=np.int32), lo, hi)
 
     def add_rows(self, M: FloatArray, row_hi: FloatArray) -> None:
         """Append the rows ``M x <= row_hi`` (dense, shape (m, n))."""
@@ -469,6 +497,15 @@ def _basic_status() -> Any:
     import highspy
 
     return highspy.HighsBasisStatus.kBasic
+
+
+class _LastLP(NamedTuple):
+    """The last step's solved LP, kept to re-solve in a smaller trust region."""
+
+    lin: _Linearised
+    lp: _LinearProgram
+    rows: NDArray[np.bool_]
+    idx: NDArray[np.intp]
 
 
 class _Linearised(NamedTuple):
@@ -535,6 +572,7 @@ class _Design:
         cphi = math.cos(pendulum.elevation)
         self.rows: NDArray[np.bool_] | None = None
         self.basis: tuple[list[Any], list[Any], dict[int, Any]] | None = None
+        self.last: _LastLP | None = None
         self.end_margin = 2 * 64 * SPEED_MARGIN * self.vscale * 6 * T * cphi / (l0 * 6144.0)
         half_margin = np.full(2 * nf + 1, 0.5 * ACCEL_MARGIN)
         self.tolerance = np.concatenate(
@@ -612,13 +650,56 @@ class _Design:
         """
         K = self.K
         g, G = lin.gval, lin.gjac
+        lo = np.append(np.maximum(-radius, -COEFFICIENT_BOUND - lin.c), -np.inf)
+        hi = np.append(np.minimum(radius, COEFFICIENT_BOUND - lin.c), np.inf)
+        nr = lin.e0.size
+        last = self.last
+        if last is not None and last.lin is lin and last.lp.current():
+            # the same linearisation in a smaller trust region (the last step was rejected):
+            # the solved LP with new bounds, from its optimal basis
+            lp, rows, idx = last.lp, last.rows.copy(), last.idx
+            lp.bounds(lo, hi)
+        else:
+            lp, rows, idx = self._new_lp(lin, lo, hi)
+        self.last = None
+        for _ in range(6):
+            x = lp.solve()
+            if x is None:
+                return None
+            s = x[:K]
+            pred = g + G @ s
+            bad = (pred > 0.5 * self.tolerance) & ~rows
+            if not bad.any():
+                self.rows = rows  # the rows that mattered, kept for the next step
+                cols, row_status = lp.basis()
+                limit = dict(zip(idx.tolist(), row_status[nr + 2 :], strict=True))
+                self.basis = (cols, row_status[: nr + 2], limit)
+                self.last = _LastLP(lin, lp, rows, idx)
+                return s
+            # add the worst predicted violation of each run of broken rows
+            peak = np.zeros(g.size, dtype=bool)
+            peak[1:-1] = (pred[1:-1] >= pred[:-2]) & (pred[1:-1] >= pred[2:])
+            peak[[0, -1]] = True
+            new = bad & peak
+            new[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
+            add = np.flatnonzero(new)
+            lp.add_rows(np.hstack([G[add], np.zeros((add.size, 1))]), -g[add])
+            rows |= new
+            idx = np.concatenate([idx, add])
+        return None
+
+    def _new_lp(
+        self, lin: _Linearised, lo: FloatArray, hi: FloatArray
+    ) -> tuple[_LinearProgram, NDArray[np.bool_], NDArray[np.intp]]:
+        """The step's LP at ``lin`` with its first rows (see :meth:`step`), warm-started from the
+        previous step's basis; returns it, the limit rows in it (mask) and their order."""
+        K = self.K
+        g, G = lin.gval, lin.gjac
         rows = self.rows.copy() if self.rows is not None else np.zeros(g.size, dtype=bool)
         rows[::_ROW_STRIDE] = True
         inner = np.zeros(g.size, dtype=bool)
         inner[1:-1] = (g[1:-1] >= g[:-2]) & (g[1:-1] >= g[2:])
         rows |= inner & (g > -0.3)
-        lo = np.append(np.maximum(-radius, -COEFFICIENT_BOUND - lin.c), -np.inf)
-        hi = np.append(np.minimum(radius, COEFFICIENT_BOUND - lin.c), np.inf)
         cost = np.zeros(K + 1)
         cost[K] = 1.0
         nr = lin.e0.size
@@ -635,30 +716,7 @@ class _Design:
             cols, head_rows, limit_rows = self.basis
             basic = _basic_status()
             lp.warm_start(cols, head_rows + [limit_rows.get(i, basic) for i in idx.tolist()])
-        for _ in range(6):
-            x = lp.solve()
-            if x is None:
-                return None
-            s = x[:K]
-            pred = g + G @ s
-            bad = (pred > 0.5 * self.tolerance) & ~rows
-            if not bad.any():
-                self.rows = rows  # the rows that mattered, kept for the next step
-                cols, row_status = lp.basis()
-                limit = dict(zip(idx.tolist(), row_status[nr + 2 :], strict=True))
-                self.basis = (cols, row_status[: nr + 2], limit)
-                return s
-            # add the worst predicted violation of each run of broken rows
-            peak = np.zeros(g.size, dtype=bool)
-            peak[1:-1] = (pred[1:-1] >= pred[:-2]) & (pred[1:-1] >= pred[2:])
-            peak[[0, -1]] = True
-            new = bad & peak
-            new[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
-            add = np.flatnonzero(new)
-            lp.add_rows(np.hstack([G[add], np.zeros((add.size, 1))]), -g[add])
-            rows |= new
-            idx = np.concatenate([idx, add])
-        return None
+        return lp, rows, idx
 
 
 _COS, _SIN = np.cos(_PHI), np.sin(_PHI)
