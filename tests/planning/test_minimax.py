@@ -9,6 +9,9 @@ pendulum's energy. Neither the planner's RK4 nor its own residual figures are us
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -27,6 +30,7 @@ from antiswing.planning.flatness import solve_flat_move
 from antiswing.planning.minimax import (
     RobustParams,
     _band_end_states,
+    _LinearProgram,
     _sample,
     _sdd_and_gradient,
     solve_minimax_move,
@@ -249,3 +253,80 @@ def test_cli_bad_robust_input_one_line_exit_2_nothing_written(
         assert "shortest feasible duration is" in err
     else:
         assert "planner.robust.tolerance" in err
+
+
+def _linprog_value(
+    c: FloatArray,
+    M: FloatArray,
+    hi_rows: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    eq: FloatArray,
+    beq: FloatArray,
+) -> float:
+    from scipy.optimize import linprog
+
+    res = linprog(
+        c,
+        A_ub=M,
+        b_ub=hi_rows,
+        A_eq=eq,
+        b_eq=beq,
+        bounds=list(zip(lo, hi, strict=True)),
+        method="highs",
+    )
+    assert res.status == 0
+    return float(res.fun)
+
+
+def test_the_lp_wrapper_agrees_with_scipy_linprog_through_rows_and_bounds() -> None:
+    """The SLP's LP (highspy, rows added to a solved LP, new bounds, a carried-over basis) has
+    the optimum scipy's ``linprog`` finds for the same LP built from scratch."""
+    rng = np.random.default_rng(3)
+    n = 6
+    c = rng.normal(size=n)
+    eq = rng.normal(size=(1, n))
+    beq = np.array([0.1])
+    M = rng.normal(size=(20, n))
+    b = rng.uniform(0.5, 1.0, size=20)
+    lo, hi = np.full(n, -1.0), np.full(n, 1.0)
+    lp = _LinearProgram(
+        c,
+        lo,
+        hi,
+        np.vstack([eq, M[:10]]),
+        np.append(beq, np.full(10, -np.inf)),
+        np.append(beq, b[:10]),
+    )
+
+    def value(x: FloatArray | None) -> float:
+        assert x is not None
+        return float(c @ x)
+
+    ref = _linprog_value(c, M[:10], b[:10], lo, hi, eq, beq)
+    assert value(lp.solve()) == pytest.approx(ref, abs=1e-9)
+    lp.add_rows(M[10:], b[10:])
+    ref = _linprog_value(c, M, b, lo, hi, eq, beq)
+    assert value(lp.solve()) == pytest.approx(ref, abs=1e-9)
+    cols, rows = lp.basis()
+    lp.bounds(np.full(n, -0.3), np.full(n, 0.3))
+    ref = _linprog_value(c, M, b, np.full(n, -0.3), np.full(n, 0.3), eq, beq)
+    assert value(lp.solve()) == pytest.approx(ref, abs=1e-9)
+    again = _LinearProgram(
+        c, lo, hi, np.vstack([eq, M]), np.append(beq, np.full(20, -np.inf)), np.append(beq, b)
+    )
+    assert not lp.current()
+    again.warm_start(cols, rows)
+    assert value(again.solve()) == pytest.approx(_linprog_value(c, M, b, lo, hi, eq, beq), abs=1e-9)
+
+
+def test_highs_prints_nothing_on_stdout() -> None:
+    """HiGHS's banner (printed by its constructor on the C level) stays out of a command's
+    stdout (``--json``, CSV)."""
+    src = str(Path(__file__).resolve().parents[2] / "src")
+    env = {**os.environ, "PYTHONPATH": src}
+    code = "from antiswing.planning.minimax import _highs; _highs(); print('done')"
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+    )
+    assert out.stdout == "done\n"
