@@ -516,7 +516,7 @@ class _Linearised(NamedTuple):
     e0: FloatArray  # (J D,) the polygon rows' values, rad
     j0: FloatArray  # (J D, K) their gradients
     gval: FloatArray  # (G,) limit rows, <= 0 when met
-    gjac: FloatArray  # (G, K)
+    gjac: FloatArray  # (G, K + 1): the last column (the LP's bound r) is zero
     F: FloatArray  # (2,) terminal conditions, scaled
     A: FloatArray  # (2, K)
 
@@ -612,8 +612,13 @@ class _Design:
         sd = _speed(uf, dtf) / self.vscale
         ends = self.end_rows @ c + self.end_margin
         gval = np.concatenate([(uf - a) / a, (-uf - a) / a, self.speed_floor - sd, ends])
-        dut = duf.T / a
-        gjac = np.vstack([dut, -dut, -_speed(duf, dtf).T / self.vscale, self.end_rows])
+        m = uf.size
+        gjac = np.zeros((gval.size, self.K + 1))  # filled in place: no stacked temporaries
+        np.divide(duf.T, a, out=gjac[:m, : self.K])
+        np.negative(gjac[:m, : self.K], out=gjac[m : 2 * m, : self.K])
+        gjac[2 * m : -2, : self.K] = _speed(duf, dtf).T
+        gjac[2 * m : -2, : self.K] /= -self.vscale
+        gjac[-2:, : self.K] = self.end_rows
         F, A = self.terminal(c)
         return _Linearised(c, end, e0, j0, gval, gjac, F, A)
 
@@ -667,7 +672,7 @@ class _Design:
             if x is None:
                 return None
             s = x[:K]
-            pred = g + G @ s
+            pred = g + G[:, :K] @ s
             bad = (pred > 0.5 * self.tolerance) & ~rows
             if not bad.any():
                 self.rows = rows  # the rows that mattered, kept for the next step
@@ -683,7 +688,7 @@ class _Design:
             new = bad & peak
             new[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
             add = np.flatnonzero(new)
-            lp.add_rows(np.hstack([G[add], np.zeros((add.size, 1))]), -g[add])
+            lp.add_rows(G[add], -g[add])
             rows |= new
             idx = np.concatenate([idx, add])
         return None
@@ -711,7 +716,7 @@ class _Design:
         head_lo = np.concatenate([np.full(nr, -np.inf), -lin.F])
         idx = np.flatnonzero(rows)
         lp = _LinearProgram(cost, lo, hi, head, head_lo, head_hi)
-        lp.add_rows(np.hstack([G[idx], np.zeros((idx.size, 1))]), -g[idx])
+        lp.add_rows(G[idx], -g[idx])
         if self.basis is not None:  # the previous step's basis, row by row
             cols, head_rows, limit_rows = self.basis
             basic = _basic_status()
