@@ -4,7 +4,12 @@ Times ``antiswing.planning.planner.plan(scenario, "robust")`` (the minimax desig
 plan, the joint references and the metrics), median over R repeats after one warm-up call, at
 the scenario's duration and at the ZV and ZVD shapers' total times. Goal: under 50 ms warm.
 
-In the same process it times a plain version of the same design: the same sequential linear
+In the same process, alternating with ours, it times the design with its LPs solved by
+``scipy.optimize.linprog`` (the same HiGHS, each LP built from scratch: no rows added to a solved
+LP, no basis carried over), as the design did before it called ``highspy`` directly; it prints
+both medians, their ratio and each one's worst residual swing.
+
+It also times a plain version of the same design: the same sequential linear
 programs, but the band's pendulums integrated by ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-9)
 and their gradients by forward finite differences (one more integration per coefficient)
 instead of the numba RK4 with its variational equations, run once (it takes minutes). It
@@ -34,7 +39,7 @@ from scipy.integrate import solve_ivp
 
 import antiswing.planning.minimax as minimax
 from antiswing.planning.planner import LineProblem, plan, plan_line
-from antiswing.planning.scenario import load_scenario
+from antiswing.planning.scenario import Scenario, load_scenario
 
 Arr = NDArray[np.float64]
 GOAL_MS = 50.0
@@ -68,6 +73,52 @@ def plain_band_end_states(
     return end, jac
 
 
+class LinprogLP:
+    """``minimax._LinearProgram`` by ``scipy.optimize.linprog``: each solve from scratch."""
+
+    def __init__(self, cost: Arr, lo: Arr, hi: Arr, M: Arr, row_lo: Arr, row_hi: Arr) -> None:
+        self.cost, self.lo, self.hi = cost, lo, hi
+        eq = row_lo == row_hi
+        self.A_eq, self.b_eq = M[eq], row_hi[eq]
+        self.A_ub, self.b_ub = M[~eq], row_hi[~eq]
+
+    def add_rows(self, M: Arr, row_hi: Arr) -> None:
+        self.A_ub = np.vstack([self.A_ub, M])
+        self.b_ub = np.concatenate([self.b_ub, row_hi])
+
+    def bounds(self, lo: Arr, hi: Arr) -> None:
+        self.lo, self.hi = lo, hi
+
+    def current(self) -> bool:
+        return True
+
+    def solve(self) -> Arr | None:
+        from scipy.optimize import linprog
+
+        bounds = [
+            (None if math.isinf(a) else float(a), None if math.isinf(b) else float(b))
+            for a, b in zip(self.lo, self.hi, strict=True)
+        ]
+        res = linprog(
+            self.cost,
+            A_ub=self.A_ub,
+            b_ub=self.b_ub,
+            A_eq=self.A_eq,
+            b_eq=self.b_eq,
+            bounds=bounds,
+            method="highs",
+            options={"presolve": False},
+        )
+        return None if res.status != 0 or res.x is None else np.asarray(res.x, dtype=float)
+
+    def basis(self) -> tuple[list[object], list[object]]:
+        rows = self.b_eq.size + self.b_ub.size
+        return [None] * self.cost.size, [None] * rows
+
+    def warm_start(self, cols: list[object], rows: list[object]) -> None:
+        pass
+
+
 def median_ms(fn: Callable[[], object], repeats: int) -> float:
     times = []
     for _ in range(repeats):
@@ -75,6 +126,20 @@ def median_ms(fn: Callable[[], object], repeats: int) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return 1e3 * statistics.median(times)
+
+
+def alternate_ms(
+    fn: Callable[[], object], ref: Callable[[], object], repeats: int
+) -> tuple[float, float]:
+    """Medians (ms) of ``fn`` and ``ref`` timed in turn, ``repeats`` times each."""
+    ours: list[float] = []
+    theirs: list[float] = []
+    for _ in range(repeats):
+        for f, out in ((fn, ours), (ref, theirs)):
+            t0 = time.perf_counter()
+            f()
+            out.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(ours), 1e3 * statistics.median(theirs)
 
 
 def main() -> int:
@@ -91,7 +156,15 @@ def main() -> int:
     for label, duration in cases:
         s = replace(sc, duration=duration)
         p = plan(s, "robust")  # warm-up (numba loads its cache)
-        ours = median_ms(lambda s=s: plan(s, "robust"), args.repeats)
+
+        def plan_linprog(s: Scenario = s) -> object:
+            with mock.patch.object(minimax, "_LinearProgram", LinprogLP):
+                return plan(s, "robust")
+
+        def plan_ours(s: Scenario = s) -> object:
+            return plan(s, "robust")
+
+        ours, ours_lp = alternate_ms(plan_ours, plan_linprog, args.repeats)
         line = median_ms(
             lambda s=s: plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz), args.repeats
         )
@@ -103,18 +176,32 @@ def main() -> int:
             )
 
         move = design()
-        ours_design = median_ms(design, args.repeats)
+
+        def design_linprog(
+            design: Callable[[], minimax.MinimaxMove] = design,
+        ) -> minimax.MinimaxMove:
+            with mock.patch.object(minimax, "_LinearProgram", LinprogLP):
+                return design()
+
+        move_lp = design_linprog()
+        ours_design, linprog_design = alternate_ms(design, design_linprog, args.repeats)
         fast = ours < GOAL_MS
         ok &= fast
         print(
             f"{sc.name}, robust at {label} {duration:.3f} s (+-{100 * s.robust.tolerance:g} %): "
-            f"plan() median {ours:7.2f} ms over {args.repeats} "
+            f"plan() median {ours:7.2f} ms over {args.repeats} (with linprog {ours_lp:7.2f} ms, "
+            f"alternating) "
             f"(goal < {GOAL_MS:g} ms: {'ok' if fast else 'MISSED'}); line plan alone "
             f"{line:7.2f} ms; worst residual (design model) "
             f"{math.degrees(move.worst_residual_swing):.4g} deg, objective: {p.message}"
         )
+        worst_lp = math.degrees(move_lp.worst_residual_swing)
+        print(
+            f"  the minimax design alone, alternating: ours (highspy) {ours_design:7.2f} ms, "
+            f"with scipy's linprog {linprog_design:7.2f} ms (worst residual {worst_lp:.4g} deg); "
+            f"ratio linprog / ours {linprog_design / ours_design:.2f}x"
+        )
         if args.skip_plain:
-            print(f"  the minimax design alone: ours {ours_design:7.2f} ms")
             continue
         with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
             t0 = time.perf_counter()
