@@ -330,3 +330,15 @@ def test_highs_prints_nothing_on_stdout() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
     )
     assert out.stdout == "done\n"
+
+
+def test_the_summed_series_is_the_sum_of_the_basis() -> None:
+    """``MinimaxMove.swing`` (one Legendre series per derivative) equals ``sum c_k b_k`` sampled
+    function by function, inside the move and (clipped) outside it."""
+    pend = Pendulum(cable_length=1.0)
+    move = solve_minimax_move(pend, 0.5, 4.0, 5.0)
+    t = np.linspace(-0.5, 4.5, 2001)
+    tau = np.clip(t / move.duration, 0.0, 1.0)
+    ref = np.tensordot(move.coefficients, _sample(move.coefficients.size, move.duration, tau), 1)
+    got = np.array(move.swing(t))
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * float(np.abs(ref).max()))

@@ -132,6 +132,21 @@ def _sample(n: int, T: float, tau: FloatArray) -> FloatArray:
 
 
 _END_ROWS: dict[int, FloatArray] = {}
+_COEFFICIENTS: dict[int, FloatArray] = {}
+
+
+def _basis_coefficients(n: int) -> FloatArray:
+    """The Legendre coefficients of the basis and its two derivatives in ``tau``, shape
+    (3, n, degree + 1) (zero-padded); cached per ``n``."""
+    if n not in _COEFFICIENTS:
+        bases = _bases(n)
+        width = max(ps[0].coef.size for ps in bases)
+        out = np.zeros((3, n, width))
+        for k, ps in enumerate(bases):
+            for j in range(3):
+                out[j, k, : ps[j].coef.size] = ps[j].coef
+        _COEFFICIENTS[n] = out
+    return _COEFFICIENTS[n]
 
 
 def _end_rows(n: int) -> FloatArray:
@@ -208,14 +223,8 @@ class MinimaxMove:
     def _series(self) -> tuple[Legendre, Legendre, Legendre]:
         """``th`` and its two derivatives in ``tau`` as single Legendre series in ``2 tau - 1``
         (the basis summed once, so that sampling costs three series, not ``3 K``)."""
-        bases = _bases(self.coefficients.size)
-        th, thd, thdd = (
-            sum(
-                (float(c) * ps[j] for c, ps in zip(self.coefficients, bases, strict=True)),
-                Legendre([0.0]),
-            )
-            for j in range(3)
-        )
+        coef = _basis_coefficients(self.coefficients.size)
+        th, thd, thdd = (Legendre(self.coefficients @ coef[j]) for j in range(3))
         return th, thd, thdd
 
     def swing(self, t: ArrayLike) -> Swing:
