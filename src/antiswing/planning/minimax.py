@@ -27,13 +27,15 @@ Problem (the epigraph form of the minimax)::
 ``(th_j, th_j')`` is the state at ``T`` of a pendulum of length ``L_j`` (``w_j = sqrt(g / L_j)``)
 driven open loop by the planned ``s''``; the 12 directions bound the residual amplitude
 ``sqrt(th_j^2 + (th_j' / w_j)^2)`` by a polygon (within 3.5 %). Solver: the small-swing model
-makes this one linear program (``scipy.optimize.linprog``, HiGHS); the nonlinear model is then
-met by sequential linear programming: the pendulums of the band are integrated by RK4 with their
-variational equations (the gradient in ``c`` in one pass per length), the LP step is taken in a
-trust region, projected back onto the terminal conditions by Newton steps, and kept if a merit
-(worst residual plus penalised limit violation) went down. scipy's LP solver is the field's
-well-kept one; the model, its variational equations and the RK4 kernel are ours because they must
-be the planner's model (the judge replays the plan in it, :mod:`antiswing.checks.robustness`).
+makes this one linear program (HiGHS's dual simplex through ``highspy``); the nonlinear model
+is then met by sequential linear programming: the pendulums of the band are integrated by RK4
+with their variational equations (the gradient in ``c`` in one pass per length), the LP step is
+taken in a trust region, projected back onto the terminal conditions by Newton steps, and kept
+if a merit (worst residual plus penalised limit violation) went down. HiGHS is the field's
+well-kept LP solver (scipy's ``linprog`` wraps it, but cannot add rows to a solved LP nor start
+from a basis: see :class:`_LinearProgram`); the model, its variational equations and the RK4
+kernel are ours because they must be the planner's model (the judge replays the plan in it,
+:mod:`antiswing.checks.robustness`).
 """
 
 from __future__ import annotations
@@ -198,7 +200,7 @@ class MinimaxMove:
     residual : float
         ``max(|s'(T)| (m/s), |s(T) - p| (m))`` by quadrature.
     iterations : int
-        SLSQP iterations.
+        Sequential-LP steps taken.
     success : bool
     message : str
     """
