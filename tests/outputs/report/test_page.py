@@ -511,3 +511,27 @@ def test_report_command_runs_the_mujoco_check_and_writes_one_file(tmp_path: Path
     rows = {r[0]: r for r in tables(page)["validation"][1:]}
     assert float(rows["TCP error against the plan"][1]) < 1.0  # mm
     assert rows["TCP error against the plan"][2] == "mm"
+
+
+def test_report_shows_the_pareto_comparison(page: str) -> None:
+    """The shapers and the robust family, move time against worst residual (issue 12), as an
+    inline PNG that decodes; a still vessel has no vessel section."""
+    start = page.index('<section id="pareto">')
+    sec = page[start : page.index("</section>", start)]
+    b64 = re.search(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', sec)
+    assert b64 is not None, sec[:300]
+    assert base64.b64decode(b64.group(1)).startswith(b"\x89PNG")
+    assert "input shapers as points" in sec
+    assert '<section id="vessel">' not in page
+
+
+def test_report_on_a_moving_vessel_has_its_vessel_section() -> None:
+    """examples/stewart.toml: the sea/platform motion and the same move without compensation,
+    with feedforward, and with feedforward and feedback, side by side (issue 9)."""
+    stewart = load_scenario(Path(PAPER).with_name("stewart.toml"))
+    page = build_report(stewart)
+    start = page.index('<section id="vessel">')
+    sec = page[start : page.index("</section>", start)]
+    for case in ("no compensation", "feedforward", "feedforward + feedback"):
+        assert case in sec, case
+    assert "payload error max (mm)" in sec
