@@ -913,36 +913,6 @@ def line_metrics(lp: LinePlan) -> dict[str, float]:
     }
 
 
-def _shortest_within_joint_limits(
-    scenario: Scenario, method: Method, resolution: float = 1e-3
-) -> float:
-    """Shortest duration (s) of an ``exact`` or ``robust`` move within the line and joint limits."""
-
-    r0 = scenario.r_start
-    # the check does not depend on the output rate: sample at most every CHECK_STEP, which
-    # also bounds the samples of the long durations the search may try
-    rate = min(scenario.rate_hz, 1.0 / CHECK_STEP)
-
-    def feasible(duration: float) -> bool:
-        sc = replace(scenario, duration=duration)
-        try:
-            lp = plan_line(sc.line_problem(), method, rate_hz=sc.rate_hz)
-            jt = _checked_joints(sc, lp, _sample(lp, rate), r0).checked
-        except LimitViolationError:
-            return False
-        return not jt.limit_violations(sc.crane)
-
-    lo = scenario.duration
-    hi = 2.0 * lo
-    while not feasible(hi):
-        lo, hi = hi, 2.0 * hi
-        if hi > 1e4:
-            raise InfeasibleDurationError(
-                "no duration up to 10000 s meets the crane's joint limits", math.inf
-            )
-    return _bisect_shortest(feasible, lo, hi, resolution)
-
-
 def _world_error(scenario: Scenario, traj: WorldTrajectory, jt: JointTrajectory) -> float | None:
     """Largest distance (m) of the world TCP ``b + R FK(q)`` from the planned world line at
     equal times; None on a still vessel."""
@@ -1108,14 +1078,7 @@ def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
             f"compensating the vessel motion (feedforward), {bad[0]}"
             + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
         )
-    if bad and m in FLAT_METHODS:
-        shortest = _shortest_within_joint_limits(scenario, m)
-        raise InfeasibleDurationError(
-            f"duration {scenario.duration:g} s is too short for the crane's joint limits "
-            f"({bad[0]}); the shortest feasible duration is {shortest:.3f} s",
-            shortest,
-        )
-    checked.check_limits(scenario.crane)
+    checked.check_limits(scenario.crane)  # plan() turns it into the shortest feasible duration
     lm = line_metrics(lp)
     max_swing = scenario.move.max_swing
     if max_swing is not None and lm["max_swing_deg"] > math.degrees(max_swing):
