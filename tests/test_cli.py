@@ -817,3 +817,14 @@ def test_import_antiswing_exposes_the_api_without_mujoco() -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+def test_the_readme_crane_file_round_trips(capsys: pytest.CaptureFixture[str]) -> None:
+    """README: `antiswing ik --crane examples/my-crane.toml --r 10 2 8`; fk gives the point back."""
+    crane = str(REPO / "examples" / "my-crane.toml")
+    code, out, err = run(["ik", "--crane", crane, "--r", "10", "2", "8"], capsys)
+    assert code == 0, err
+    q = json.loads(out)["q_deg"]
+    code, out, err = run(["fk", "--crane", crane, "--q-deg", *map(repr, q)], capsys)
+    assert code == 0, err
+    np.testing.assert_allclose(json.loads(out)["r"], [10.0, 2.0, 8.0], atol=1e-9)
