@@ -9,7 +9,7 @@ import pytest
 from scipy.ndimage import uniform_filter1d
 from scipy.signal import welch
 
-from antiswing.models.waves import JonswapSpectrum, dnv_gamma, realise
+from antiswing.models.waves import MIN_TP_S, JonswapSpectrum, dnv_gamma, realise
 
 
 @pytest.mark.parametrize("gamma", [1.0, 2.0, 3.3, 5.0, 7.0, None])
@@ -74,7 +74,17 @@ def test_realisation_statistics(gamma: float | None, seed: int) -> None:
     assert not np.allclose(realise(sp, seed=seed + 1).elevation(t[:50]), eta[:50])
 
 
-@pytest.mark.parametrize(("hs", "tp", "gamma"), [(-1.0, 8.0, None), (2.0, 0.0, None), (2, 8, 9.0)])
+@pytest.mark.parametrize(
+    ("hs", "tp", "gamma"), [(-1.0, 8.0, None), (2.0, 0.0, None), (2.0, 0.5, None), (2, 8, 9.0)]
+)
 def test_bad_parameters(hs: float, tp: float, gamma: float | None) -> None:
     with pytest.raises(ValueError, match="must be"):
         JonswapSpectrum(hs, tp, gamma)
+
+
+def test_the_shortest_peak_period_has_a_finite_spectrum() -> None:
+    """At MIN_TP_S the density and its moments are finite (below it the scenario refuses)."""
+    sp = JonswapSpectrum(2.5, MIN_TP_S)
+    w = np.linspace(0.1, 5 * sp.omega_p, 200)
+    assert np.all(np.isfinite(sp.density(w)))
+    assert sp.moment(0) == pytest.approx(2.5**2 / 16, rel=0.01)

@@ -133,6 +133,11 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
     [
         (['vessel.motion="sea"', "vessel.sea.hs_m=-1"], "vessel.sea.hs_m must be"),
         (['vessel.motion="sea"', "vessel.sea.tp_s=0"], "vessel.sea.tp_s must be"),
+        # found by the fuzz test below in CI: Tp = 2e-121 s overflowed the spectrum
+        (
+            ['vessel.motion="sea"', "vessel.sea.tp_s=2e-121"],
+            r"vessel.sea.tp_s must be a finite number >= 1 and <= 40 s",
+        ),
         (["vessel.harmonic.period_s=[1,1,0,1,1,1]"], r"period_s\[2\] must be > 0"),
         (['vessel.motion="sea"', 'vessel.raos="tanker"'], "unknown RAO preset 'tanker'"),
         (['vessel.motion="sea"', 'vessel.raos="nowhere.csv"'], "does not exist"),

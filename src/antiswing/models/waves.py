@@ -47,6 +47,10 @@ FloatArray = NDArray[np.float64]
 #: below exp(-20) of its peak, above 5 omega_p lies 0.2 % of its variance.
 BAND_LOW = 0.5
 BAND_HIGH = 5.0
+#: Shortest peak period, s. Shorter waves carry no energy at the frequencies a vessel moves
+#: with (the supply RAOs stop at 2.6 rad/s, a 2.4 s period), and towards Tp = 0 the spectrum's
+#: ``omega_p^4`` overflows.
+MIN_TP_S = 1.0
 #: Default number of wave components of a realisation.
 N_COMPONENTS = 400
 #: Samples evaluated at once by a sum of waves (bounds the (samples, components) matrix).
@@ -91,8 +95,8 @@ class JonswapSpectrum:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.hs_m) and self.hs_m > 0):
             raise ValueError(f"the significant wave height must be > 0 m, got {self.hs_m!r}")
-        if not (math.isfinite(self.tp_s) and self.tp_s > 0):
-            raise ValueError(f"the peak period must be > 0 s, got {self.tp_s!r}")
+        if not (math.isfinite(self.tp_s) and self.tp_s >= MIN_TP_S):
+            raise ValueError(f"the peak period must be >= {MIN_TP_S:g} s, got {self.tp_s!r}")
         if self.gamma is not None and not (1.0 <= self.gamma <= 7.0):
             raise ValueError(f"the JONSWAP gamma must be in [1, 7], got {self.gamma!r}")
 

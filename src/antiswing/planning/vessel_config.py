@@ -32,7 +32,7 @@ from antiswing.models.vessel import (
     Vessel,
     VesselMotion,
 )
-from antiswing.models.waves import JonswapSpectrum
+from antiswing.models.waves import MIN_TP_S, JonswapSpectrum
 
 __all__ = [
     "CONTROL_DEFAULTS",
@@ -105,7 +105,7 @@ def _path(value: Any, key: str, base_dir: Path | None) -> Path:
 
 def _spectrum(d: dict[str, Any], need: Need) -> JonswapSpectrum:
     hs = need(d, "vessel.sea.hs_m", lo=0.0, hi=MAX_HS_M, unit="m")
-    tp = need(d, "vessel.sea.tp_s", lo=0.0, hi=MAX_TP_S, unit="s")
+    tp = need(d, "vessel.sea.tp_s", lo=MIN_TP_S, lo_open=False, hi=MAX_TP_S, unit="s")
     gamma = d["vessel"]["sea"]["gamma"]
     if gamma is not None:
         gamma = need(d, "vessel.sea.gamma", lo=1.0, lo_open=False, hi=7.0)

@@ -1,0 +1,18 @@
+"""Shared pytest set-up.
+
+Hypothesis runs fixed examples by default, so that CI on a clean clone is reproducible: a
+property test that once failed on a random draw (CI, vessel.sea.tp_s = 2e-121 s) is a test
+that can fail at random on an unrelated change. To search afresh, as before a release, run
+``HYPOTHESIS_PROFILE=explore make test`` (random draws); pin what it
+finds as an explicit example or a case of a parametrized test.
+"""
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import settings
+
+settings.register_profile("ci", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
