@@ -287,10 +287,13 @@ def test_random_waypoint_paths_meet_the_objective(pts: list[tuple[float, float, 
     assert_meets_objective(p)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10, open: found by the property test above")
 def test_a_short_vertical_waypoint_path_at_its_shortest_duration() -> None:
-    """Up 6.25 cm, then down 12.5 cm, at the shortest duration (the boom's acceleration binds):
-    the replay leaves 0.013 deg of residual swing, above the 0.01 deg of the objective."""
+    """Up 6.25 cm, then down 12.5 cm, at the shortest duration (2.604 s, the boom's acceleration
+    binds), found by the property test above. The TCP's acceleration reaches 8 m/s^2 and changes
+    at up to 160 m/s^3 where the path turns back: a replay at a fixed 13 ms step left 0.013 deg of
+    residual swing, 0.0056 deg at 10 ms, 7e-5 deg at 2 ms, 1.4e-5 deg at 0.5 ms, i.e. the
+    integrator's error, not the design's. The replay now halves its step until halving it
+    changes the result by less than a tenth of the objective."""
     r0 = tcp_position(scenario_from_dict({}).crane, np.radians([-50.0, 60.0, -60.0]))
     p0 = r0 - [0.0, 0.0, 1.0]
     a = p0 + np.array([0.1, 0.1, 0.0])  # the test above lifts a step under 5 cm to (0.1, 0.1, 0)

@@ -53,7 +53,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.models.kinematics import Crane, JointTrajectory, tcp_motion
-from antiswing.models.spherical import simulate_spherical, swing_angles
+from antiswing.models.payload import MAX_STEPS
+from antiswing.models.spherical import SphericalSimulation, simulate_spherical, swing_angles
 from antiswing.models.vessel import Vessel
 from antiswing.planning.paths import PathDerivatives, PathGeometry, TimingLaw, compose
 from antiswing.planning.scenario import Scenario
@@ -104,6 +105,12 @@ MAX_SEARCH_S = 600.0
 RESIDUAL_PERIODS = 10
 #: RK4 steps per swing period of that hold.
 HOLD_STEPS_PER_PERIOD = 40
+#: The replay halves its step until halving it moves the payload by at most this, m ...
+REPLAY_TOL_M = 1e-4
+#: ... and changes the residual swing by at most this, deg (a tenth of the control objective's).
+REPLAY_TOL_DEG = 1e-3
+#: Smallest step the replay refines to, s.
+MIN_REPLAY_STEP_S = 1e-4
 
 
 class TcpMotion(NamedTuple):
@@ -492,12 +499,20 @@ def replay_payload(
     ``T`` the joints hold still: with feedforward compensation (or a still base) the TCP then
     stays still in the world; without, the vessel carries it on.
 
+    The RK4 step controls its own error (step doubling): each replay is integrated twice, at
+    its step ``h`` and at ``2 h`` on the same inputs, and the step is halved until the two
+    agree to :data:`REPLAY_TOL_M` in the payload's position and :data:`REPLAY_TOL_DEG` in the
+    residual swing (a tenth of the control objective's), or the step reaches
+    :data:`MIN_REPLAY_STEP_S`. A fixed step left a short move at its shortest duration (a
+    TCP acceleration of 8 m/s^2 changing at up to 160 m/s^3) 0.013 deg of residual swing
+    that was the integrator's error, not the design's (``tests/planning/test_payload_path.py``).
+
     Parameters
     ----------
     crane, move, q_start
         As planned.
     max_step : float
-        Largest RK4 step, s (also at most ``T / 200`` and a swing period / 100).
+        Largest first RK4 step, s (also at most ``T / 200`` and a swing period / 100).
     joints : callable, optional
         Joint references of a world trajectory (default :func:`joint_references` from
         ``q_start``, with the base state where ``vessel`` moves and ``compensation`` is
@@ -512,7 +527,28 @@ def replay_payload(
     T = move.duration
     lmin = min(move.cable_start, move.cable_start + move.hoist)
     period = 2 * math.pi * math.sqrt(lmin / move.gravity)
-    n = max(1, math.ceil(T / min(max_step, T / 200.0, period / 100.0) - 1e-9))
+    n = 2 * max(1, math.ceil(T / min(max_step, T / 200.0, period / 100.0) / 2 - 1e-9))
+    while True:
+        rp, (d_pos, d_swing) = _replay_steps(crane, move, q_start, n, joints, vessel, compensation)
+        converged = d_pos <= REPLAY_TOL_M and d_swing <= math.radians(REPLAY_TOL_DEG)
+        if converged or T / (2 * n) < MIN_REPLAY_STEP_S or 2 * n > MAX_STEPS:
+            return rp
+        n *= 2
+
+
+def _replay_steps(
+    crane: Crane,
+    move: PayloadMove,
+    q_start: ArrayLike,
+    n: int,
+    joints: References | None,
+    vessel: Vessel | None,
+    compensation: Compensation,
+) -> tuple[PayloadReplay, tuple[float, float]]:
+    """The replay of :func:`replay_payload` in ``n`` (even) RK4 steps, and how far the same
+    replay in ``n / 2`` steps is from it: the payload's largest distance (m) and the residual
+    swing's difference (rad)."""
+    T = move.duration
     h = T / n
     th = np.arange(2 * n + 1) * (0.5 * h)
     d = design_payload_move(move, th)
@@ -526,12 +562,6 @@ def replay_payload(
         jt = joints(traj)
     fk = BaseFramePath(*tcp_motion(crane, jt.q, jt.qd, jt.qdd))  # FK, J q', J q'' + J' q'
     tcp = fk if base is None else to_world_frame(fk, base)
-    sim = simulate_spherical(
-        tcp.a, h, d.l, cable_rate=d.ld, cable_accel=d.ldd, gravity=move.gravity,
-        rho0=d.y.p[0] - d.tcp.r[0], rhod0=d.y.d1[0] - d.tcp.v[0],
-    )  # fmt: skip
-    pay = tcp.r[::2] + sim.rho
-    err = np.linalg.norm(pay - d.y.p[::2], axis=1)
     l_end = float(d.l[-1])
     span = RESIDUAL_PERIODS * 2 * math.pi * math.sqrt(l_end / move.gravity)
     m = HOLD_STEPS_PER_PERIOD * RESIDUAL_PERIODS
@@ -547,11 +577,26 @@ def replay_payload(
         still = np.broadcast_to(fk.r[-1], hold_a.shape)
         zero = np.zeros_like(hold_a)
         hold_a = to_world_frame(BaseFramePath(still, zero, zero), moving.base_state(tb)).a
-    hold = simulate_spherical(
-        hold_a, span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1], rhod0=sim.rhod[-1],
-    )  # fmt: skip
+
+    def run(k: int) -> tuple[SphericalSimulation, SphericalSimulation]:
+        """The move in RK4 steps of ``k h`` (inputs every ``k h / 2``), then the hold."""
+        sim = simulate_spherical(
+            tcp.a[::k], k * h, d.l[::k], cable_rate=d.ld[::k], cable_accel=d.ldd[::k],
+            gravity=move.gravity, rho0=d.y.p[0] - d.tcp.r[0], rhod0=d.y.d1[0] - d.tcp.v[0],
+        )  # fmt: skip
+        hold = simulate_spherical(
+            hold_a, span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1], rhod0=sim.rhod[-1],
+        )  # fmt: skip
+        return sim, hold
+
+    sim, hold = run(1)
+    sim2, hold2 = run(2)
+    pay = tcp.r[::2] + sim.rho
+    err = np.linalg.norm(pay - d.y.p[::2], axis=1)
     sw = swing_angles(hold.rho).total
-    return PayloadReplay(
+    d_pos = float(np.linalg.norm(sim.rho[::2] - sim2.rho, axis=1).max())
+    d_swing = abs(float(sw.max()) - float(swing_angles(hold2.rho).total.max()))
+    rp = PayloadReplay(
         t=sim.t,
         payload=pay,
         designed=d.y.p[::2],
@@ -573,6 +618,7 @@ def replay_payload(
             None if base is None else float(np.linalg.norm(tcp.r - d.tcp.r, axis=1).max())
         ),
     )
+    return rp, (d_pos, d_swing)
 
 
 # ----------------------------------------------------------------------------------------------
