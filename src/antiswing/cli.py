@@ -248,10 +248,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     mjcf_name, mjcf_path = _placed("--mjcf", args.mjcf)
     video_name, video_path = _placed("--video", args.video)
     p = plan(sc, args.method)
+    if p.payload_move is not None:  # the crane's joints and its winch driven, on any base
+        return _validate_payload(args, p)
     if sc.vessel.moves:  # on a moving base: MuJoCo with the closed-loop controller in it
         return _validate_moving_base(args, sc, p)
-    if p.payload_move is not None:  # hoisting: the payload on a MuJoCo winch
-        return _validate_payload(args, p)
     res = validate(p, timestep=args.timestep)
     doc = res.to_dict()
     files = {
@@ -303,8 +303,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _validate_payload(args: argparse.Namespace, p: Any) -> int:
-    """``validate`` of a ``payload`` plan: MuJoCo with the cable on a winch (validation.json,
-    and with ``--mjcf`` the winch model)."""
+    """``validate`` of a ``payload`` plan: the crane in MuJoCo with its cable on a winch
+    (validation.json, and with ``--mjcf`` that model)."""
     from antiswing.checks.payload_validation import validate_payload
     from antiswing.outputs.export import atomic_write
     from antiswing.simulation.winch import winch_mjcf
@@ -320,11 +320,14 @@ def _validate_payload(args: argparse.Namespace, p: Any) -> int:
     sc = p.scenario
     out = _out_dir(args, sc.name)
     if args.mjcf:
-        atomic_write(Path(args.mjcf), winch_mjcf(sc.payload_mass, step, sc.gravity).encode())
+        xml = winch_mjcf(sc.crane, cable_length=sc.cable_length, payload_mass=sc.payload_mass,
+                         timestep=step, gravity=sc.gravity, vessel=sc.vessel)  # fmt: skip
+        atomic_write(Path(args.mjcf), xml.encode())
     atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
     if not args.quiet:
         print(
-            f"{sc.name}, method payload on a MuJoCo winch: payload off its path by up to "
+            f"{sc.name}, method payload, the crane in MuJoCo with its cable on a winch: payload "
+            "off its path by up to "
             f"{doc['payload_path_max_error_m'] * 1e3:.4f} mm, off the target after the move by "
             f"{doc['payload_rest_max_error_m'] * 1e3:.4f} mm, residual swing "
             f"{doc['residual_swing_deg']:.4g} deg"

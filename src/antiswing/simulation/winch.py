@@ -1,61 +1,72 @@
-"""MuJoCo check of a hoisting move: the payload on a winch under a TCP driven along a plan.
+"""MuJoCo check of a hoisting move: the crane's joints and the winch driven, the payload free.
 
-A second, independent library for the 3-D variable-length pendulum (``models.spherical``): a
-MuJoCo model of the TCP (three prescribed slide joints, x, y, z), the cable (a ball joint at the
-TCP) and the winch (a prescribed slide joint along the cable, ``qpos = l``), the payload a point
-mass at its end. The prescribed joints are driven by computed torque (MuJoCo's joint-space mass
-matrix and bias forces, partitioned so that the free ball joint is left to the dynamics) towards
-the references: the TCP from the crane's joint references through forward kinematics with
-``J q'`` and ``J q'' + J' q'`` (``models.kinematics.tcp_motion``), the cable length ``l(t)``
-the winch's reference. The crane's links are not modelled here (their motion only enters as
-the TCP's, which computed torque tracks); ``antiswing.simulation.mujoco`` models them with a
-fixed cable.
+The model is the crane's own (:func:`antiswing.simulation.mujoco.build_mjcf` with
+``winch=True``): one hinge per crane joint, the cable on a ball joint at the TCP and the
+payload's mass sliding along it on the winch joint (its position is the cable length). On a
+moving vessel the crane's chain rides the vessel body of
+:func:`antiswing.simulation.moving_base.vessel_mjcf` (six joints: surge, sway, heave, then yaw,
+pitch, roll about the motion reference point).
+
+The prescribed joints (the vessel's, the crane's hinges, the winch) are driven by computed
+torque towards their references, exactly as :mod:`antiswing.simulation.mujoco.run` drives the
+crane: with MuJoCo's joint-space mass matrix ``M`` and bias forces ``c`` split into prescribed
+DOFs ``p`` and the free ball joint ``f`` (``tau_f = 0``),
+
+    a_p   = qdd_ref + Kp (q_ref - q) + Kd (qd_ref - qd)
+    a_f   = M_ff^-1 (-c_f - M_fp a_p)
+    tau_p = M_pp a_p + M_pf a_f + c_p
+
+so the crane, the vessel and the winch move as referenced whatever the payload does, and the
+payload feels them only through the cable. Every joint is found by name.
 """
 
 from __future__ import annotations
 
-import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import SimulationDivergedError
+from antiswing.models.kinematics import Crane
+from antiswing.models.vessel import Vessel
+from antiswing.progress import check_interrupt
 
 __all__ = ["WinchResult", "simulate_winch", "winch_mjcf"]
 
 FloatArray = NDArray[np.float64]
 
+#: ``|qvel|`` above this (rad/s or m/s) counts as divergence.
+QVEL_LIMIT = 1e4
 
-def winch_mjcf(payload_mass: float, timestep: float, gravity: float) -> str:
-    """The MJCF text of the TCP-cable-winch-payload model (SI units)."""
-    m = float(payload_mass)
-    tiny = 1e-9 * max(m, 1.0)
-    return f"""<mujoco model="antiswing-winch">
-  <option timestep="{timestep:.9g}" gravity="0 0 {-gravity:.9g}" integrator="RK4"/>
-  <worldbody>
-    <body name="tcp">
-      <joint name="tcp_x" type="slide" axis="1 0 0"/>
-      <joint name="tcp_y" type="slide" axis="0 1 0"/>
-      <joint name="tcp_z" type="slide" axis="0 0 1"/>
-      <inertial pos="0 0 0" mass="{m:.9g}" diaginertia="{m:.9g} {m:.9g} {m:.9g}"/>
-      <body name="cable">
-        <joint name="cable" type="ball"/>
-        <inertial pos="0 0 0" mass="{1e-6 * m:.9g}" diaginertia="{tiny:.3g} {tiny:.3g} {tiny:.3g}"/>
-        <body name="payload">
-          <joint name="winch" type="slide" axis="0 0 -1"/>
-          <inertial pos="0 0 0" mass="{m:.9g}" diaginertia="{tiny:.3g} {tiny:.3g} {tiny:.3g}"/>
-        </body>
-      </body>
-    </body>
-  </worldbody>
-</mujoco>
-"""
+
+def winch_mjcf(
+    crane: Crane,
+    *,
+    cable_length: float,
+    payload_mass: float,
+    timestep: float,
+    gravity: float,
+    vessel: Vessel | None = None,
+) -> str:
+    """The MJCF text of the crane with its cable on a winch, on the vessel where one moves
+    (SI units; the cable ``cable_length`` long at the model's default configuration)."""
+    from antiswing.simulation.moving_base import vessel_mjcf
+    from antiswing.simulation.mujoco import build_mjcf
+
+    xml = build_mjcf(
+        crane, cable_length=cable_length, payload_mass=payload_mass, timestep=timestep,
+        gravity=gravity, winch=True,
+    )  # fmt: skip
+    if vessel is not None and vessel.moves:
+        xml = vessel_mjcf(xml, f"{crane.joint_names[0]}_link", vessel.crane_position)
+    return xml
 
 
 @dataclass(frozen=True, eq=False)
 class WinchResult:
-    """A MuJoCo run of the winch model, ``K`` samples at the MuJoCo step.
+    """A MuJoCo run of the crane with its cable on a winch, ``K`` samples at the MuJoCo step.
 
     Attributes
     ----------
@@ -63,96 +74,179 @@ class WinchResult:
         s.
     tcp, payload : ndarray, shape (K, 3)
         TCP and payload positions, m, world frame.
+    q : ndarray, shape (K, n)
+        The crane's joint angles, rad.
     cable_length : ndarray, shape (K,)
         The winch joint's position, m.
     swing : ndarray, shape (K,)
         Cable angle from the vertical, rad.
+    joint_max_error : float
+        Largest distance of a prescribed joint (crane, winch, vessel) from its reference, rad or
+        m.
+    wall_time_s : float
+        Wall-clock time of the integration, s.
     """
 
     t: FloatArray
     tcp: FloatArray
     payload: FloatArray
+    q: FloatArray
     cable_length: FloatArray
     swing: FloatArray
+    joint_max_error: float
+    wall_time_s: float
+
+
+def _rows(x: ArrayLike, shape: tuple[int, ...], name: str) -> FloatArray:
+    a = np.asarray(x, dtype=float)
+    if a.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite")
+    return a
 
 
 def simulate_winch(
+    crane: Crane,
     t: ArrayLike,
-    r: ArrayLike,
-    v: ArrayLike,
-    a: ArrayLike,
+    q: ArrayLike,
+    qd: ArrayLike,
+    qdd: ArrayLike,
     l: ArrayLike,
     ld: ArrayLike,
     ldd: ArrayLike,
     *,
     payload_mass: float,
     gravity: float,
-    settle_time: float,
+    vessel: Vessel | None = None,
     bandwidth: float = 50.0,
 ) -> WinchResult:
-    """Drive the winch model along TCP and cable references sampled at its step.
+    """Drive the crane's MuJoCo model along joint and winch references sampled at its step.
+
+    The payload starts hanging still below the TCP (the cable vertical, not turning in the
+    world), the crane, the winch and the vessel on their references.
 
     Parameters
     ----------
+    crane : Crane
     t : array_like, shape (N,)
-        Uniform times from 0, s; their step is MuJoCo's.
-    r, v, a : array_like, shape (N, 3)
-        TCP references, m, m/s, m/s^2.
+        Uniform times from 0, s; their step is MuJoCo's. The references cover the whole run
+        (a hold after the move included).
+    q, qd, qdd : array_like, shape (N, n)
+        Crane joint references, rad, rad/s, rad/s^2 (in the base frame's sense: on a vessel,
+        the joints that compensate its motion, or not).
     l, ld, ldd : array_like, shape (N,)
         Cable length references, m, m/s, m/s^2.
     payload_mass, gravity : float
         kg, m/s^2.
-    settle_time : float
-        Time held still after the references end, s.
+    vessel : Vessel, optional
+        The vessel carrying the crane; its six DOFs are driven along ``vessel.motion`` at ``t``.
+        None (or a still vessel): the crane's base is the world's.
     bandwidth : float
         Feedback of the computed torque, rad/s (``Kp = w^2``, ``Kd = 2 w``).
+
+    Raises
+    ------
+    SimulationDivergedError
+        If the state becomes non-finite or explodes (``|qvel| >`` :data:`QVEL_LIMIT`), or MuJoCo
+        warns of a bad state.
     """
     import mujoco
 
-    ta = np.asarray(t, dtype=float)
+    from antiswing.simulation.moving_base import VESSEL_JOINTS
+    from antiswing.simulation.mujoco.model import PAYLOAD_JOINT, WINCH_JOINT, load_model
+
+    bad_warnings = (
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+        mujoco.mjtWarning.mjWARN_INERTIA,
+    )
+    ta = np.asarray(t, dtype=float).reshape(-1)
+    n_s, n = ta.size, crane.n_joints
+    if n_s < 2 or not np.all(np.isfinite(ta)) or np.any(np.diff(ta) <= 0):
+        raise ValueError("t must be finite and increasing, with at least 2 samples")
     dt = float(ta[1] - ta[0])
-    ra, va, aa = (np.asarray(x, dtype=float) for x in (r, v, a))
-    la, lda, ldda = (np.asarray(x, dtype=float) for x in (l, ld, ldd))
-    n_hold = math.ceil(settle_time / dt)
-    n = ta.size + n_hold
-    ref_q = np.zeros((n, 4))
-    ref_v = np.zeros((n, 4))
-    ref_a = np.zeros((n, 4))
-    ref_q[: ta.size, :3], ref_q[: ta.size, 3] = ra, la
-    ref_v[: ta.size, :3], ref_v[: ta.size, 3] = va, lda
-    ref_a[: ta.size, :3], ref_a[: ta.size, 3] = aa, ldda
-    ref_q[ta.size :] = ref_q[ta.size - 1]
-    model = mujoco.MjModel.from_xml_string(winch_mjcf(payload_mass, dt, gravity))
+    refs = [_rows(x, (n_s, n), k) for x, k in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
+    wrefs = [_rows(x, (n_s,), k) for x, k in ((l, "l"), (ld, "ld"), (ldd, "ldd"))]
+    moving = vessel is not None and vessel.moves
+    names = [*crane.joint_names, WINCH_JOINT]
+    if moving:
+        assert vessel is not None
+        base = vessel.motion.dofs(ta)
+        names = [f"vessel_{k}" for k in VESSEL_JOINTS] + names
+        stack = [np.column_stack([b, r, w]) for b, r, w in zip(base, refs, wrefs, strict=True)]
+    else:
+        stack = [np.column_stack([r, w]) for r, w in zip(refs, wrefs, strict=True)]
+    ref_q, ref_v, ref_a = stack
+    xml = winch_mjcf(crane, cable_length=float(wrefs[0][0]), payload_mass=payload_mass,
+                     timestep=dt, gravity=gravity, vessel=vessel)  # fmt: skip
+    model = load_model(xml)
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_ACTUATION)
+    model.dof_damping[:] = 0.0
     data = mujoco.MjData(model)
-    data.qpos[:3] = ra[0]
-    data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
-    data.qpos[7] = la[0]
-    p_dof, f_dof = np.array([0, 1, 2, 6]), np.array([3, 4, 5])
-    p_qpos = np.array([0, 1, 2, 7])
+    qadr = np.array([int(model.joint(k).qposadr[0]) for k in names])
+    pdof = np.array([int(model.joint(k).dofadr[0]) for k in names])
+    cadr = qadr[-n - 1 : -1]
+    pj = model.joint(PAYLOAD_JOINT)
+    pq, f0 = int(pj.qposadr[0]), int(pj.dofadr[0])
+    fdof = np.arange(f0, f0 + 3)
+    parent = int(model.body_parentid[model.body(PAYLOAD_JOINT).id])
+    tcp_site, pay_site = int(model.site("tcp").id), int(model.site(PAYLOAD_JOINT).id)
+
+    # the prescribed joints on their references; the cable hanging straight down, still
+    data.qpos[qadr] = ref_q[0]
+    data.qvel[pdof] = ref_v[0]
+    mujoco.mj_forward(model, data)
+    quat = np.zeros(4)
+    mujoco.mju_negQuat(quat, data.xquat[parent])  # the cable's frame is the world's
+    data.qpos[pq : pq + 4] = quat
+    mujoco.mj_forward(model, data)
+    data.qvel[fdof] = -np.asarray(data.cvel[parent][:3])  # no world rotation of the cable
+    mujoco.mj_forward(model, data)
+
     kp, kd = bandwidth**2, 2.0 * bandwidth
     M = np.zeros((model.nv, model.nv))
-    body = model.body("payload").id
-    tcp_body = model.body("tcp").id
-    tcp, pay, cab = np.empty((n, 3)), np.empty((n, 3)), np.empty(n)
-    mujoco.mj_forward(model, data)
-    for k in range(n):
-        tcp[k], pay[k], cab[k] = data.xpos[tcp_body], data.xpos[body], data.qpos[7]
-        if k == n - 1:
+    ix_pp, ix_pf = np.ix_(pdof, pdof), np.ix_(pdof, fdof)
+    ix_fp, ix_ff = np.ix_(fdof, pdof), np.ix_(fdof, fdof)
+    tcp, pay = np.empty((n_s, 3)), np.empty((n_s, 3))
+    qs, cab = np.empty((n_s, n)), np.empty(n_s)
+    err = 0.0
+    warn0 = sum(int(data.warning[w].number) for w in bad_warnings)
+    wall0 = time.perf_counter()
+    for k in range(n_s):
+        mujoco.mj_fwdPosition(model, data)  # mj_step leaves data at its last RK4 stage
+        mujoco.mj_fwdVelocity(model, data)
+        tcp[k], pay[k] = data.site_xpos[tcp_site], data.site_xpos[pay_site]
+        qs[k], cab[k] = data.qpos[cadr], data.qpos[qadr[-1]]
+        err = max(err, float(np.abs(data.qpos[qadr] - ref_q[k]).max()))
+        if k == n_s - 1:
             break
+        if k % 1000 == 0:
+            check_interrupt()
         mujoco.mj_fullM(model, data, M)
-        qp, vp = data.qpos[p_qpos], data.qvel[p_dof]
-        acc_p = ref_a[k] + kd * (ref_v[k] - vp) + kp * (ref_q[k] - qp)
-        bias = data.qfrc_bias
-        acc_f = np.linalg.solve(
-            M[np.ix_(f_dof, f_dof)], -bias[f_dof] - M[np.ix_(f_dof, p_dof)] @ acc_p
-        )
-        tau = M[np.ix_(p_dof, p_dof)] @ acc_p + M[np.ix_(p_dof, f_dof)] @ acc_f + bias[p_dof]
+        c = data.qfrc_bias - data.qfrc_passive
+        a_p = ref_a[k] + kd * (ref_v[k] - data.qvel[pdof]) + kp * (ref_q[k] - data.qpos[qadr])
+        a_f = np.linalg.solve(M[ix_ff], -c[fdof] - M[ix_fp] @ a_p)
         data.qfrc_applied[:] = 0.0
-        data.qfrc_applied[p_dof] = tau
+        data.qfrc_applied[pdof] = M[ix_pp] @ a_p + M[ix_pf] @ a_f + c[pdof]
         mujoco.mj_step(model, data)
-        if not np.all(np.isfinite(data.qpos)):
-            raise SimulationDivergedError(f"the MuJoCo winch model diverged at t = {k * dt:.3f} s")
+        why = ""
+        if sum(int(data.warning[w].number) for w in bad_warnings) > warn0:
+            why = "MuJoCo reported a bad qacc, qpos or qvel"
+        elif not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+            why = "non-finite state"
+        elif float(np.abs(data.qvel).max()) > QVEL_LIMIT:
+            why = f"a joint speed exceeds {QVEL_LIMIT:g}"
+        if why:
+            raise SimulationDivergedError(
+                f"the MuJoCo crane-and-winch model diverged at t = {ta[k + 1]:.3f} s ({why}); "
+                f"timestep {dt:g} s, tracking bandwidth {bandwidth:g} rad/s"
+            )
+    wall = time.perf_counter() - wall0
     d = pay - tcp
     swing = np.arctan2(np.hypot(d[:, 0], d[:, 1]), -d[:, 2])
-    times = np.arange(n, dtype=np.float64) * dt
-    return WinchResult(t=times, tcp=tcp, payload=pay, cable_length=cab, swing=swing)
+    return WinchResult(
+        t=ta.copy(), tcp=tcp, payload=pay, q=qs, cable_length=cab, swing=swing,
+        joint_max_error=err, wall_time_s=wall,
+    )  # fmt: skip

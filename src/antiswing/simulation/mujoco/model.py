@@ -26,8 +26,10 @@ from antiswing.models.kinematics import Crane
 
 __all__ = [
     "GRAVITY",
+    "LOAD_BODY",
     "PAYLOAD_JOINT",
     "SWING_DAMPING_NUMERIC",
+    "WINCH_JOINT",
     "build_mjcf",
     "load_model",
     "swing_damping",
@@ -40,6 +42,13 @@ GRAVITY = 9.81
 
 #: Name of the ball joint, body and site of the payload.
 PAYLOAD_JOINT = "payload"
+
+#: With a winch (``build_mjcf(..., winch=True)``): the slide joint along the cable, whose
+#: position is the cable length (m), and the body of the payload's mass at its end (the body
+#: :data:`PAYLOAD_JOINT` is then the cable's, turning on the ball joint at the TCP; the site
+#: :data:`PAYLOAD_JOINT` is on :data:`LOAD_BODY`).
+WINCH_JOINT = "winch"
+LOAD_BODY = "load"
 
 #: Name of the MJCF custom numeric that carries the swing damping, N m s/rad (see
 #: :func:`load_model` for why it is not the ball joint's ``damping`` attribute).
@@ -134,6 +143,7 @@ def _mjcf(
     fixed_crane: bool,
     servo_kp: FloatArray | None,
     gravity: float,
+    winch: bool = False,
 ) -> str:
     n = crane.n_joints
     P = _chain_points(crane)
@@ -262,23 +272,41 @@ def _mjcf(
     add(f'{indent}<body name="{PAYLOAD_JOINT}" pos="{_v(tcp_rel)}">')
     ind = indent + "  "
     add(f'{ind}<joint name="{PAYLOAD_JOINT}" type="ball"/>')
-    add(
-        f'{ind}<inertial pos="0 0 {_f(-l)}" mass="{_f(payload_mass)}" '
-        f'diaginertia="{_v([inertia] * 3)}"/>'
-    )
-    add(
-        f'{ind}<geom name="cable" type="capsule" fromto="0 0 0 0 0 {_f(-l)}" '
-        f'size="{_f(r_cable)}" mass="0" material="cable"/>'
-    )
-    add(
-        f'{ind}<geom name="payload" type="sphere" pos="0 0 {_f(-l)}" size="{_f(r_vis)}" '
-        'mass="0" material="payload"/>'
-    )
-    add(f'{ind}<site name="{PAYLOAD_JOINT}" pos="0 0 {_f(-l)}" size="{_f(0.5 * r_vis)}"/>')
+    if winch:  # the cable's body turns at the TCP; the load slides along it (qpos = l)
+        tiny = 1e-6 * inertia
+        add(f'{ind}<inertial pos="0 0 0" mass="{_f(1e-6 * payload_mass)}" '
+            f'diaginertia="{_v([tiny] * 3)}"/>')  # fmt: skip
+        add(f'{ind}<body name="{LOAD_BODY}" pos="0 0 {_f(-l)}">')
+        add(f'{ind}  <joint name="{WINCH_JOINT}" type="slide" axis="0 0 -1" ref="{_f(l)}"/>')
+        add(f'{ind}  <inertial pos="0 0 0" mass="{_f(payload_mass)}" '
+            f'diaginertia="{_v([inertia] * 3)}"/>')  # fmt: skip
+        add(f'{ind}  <geom name="payload" type="sphere" size="{_f(r_vis)}" mass="0" '
+            'material="payload"/>')  # fmt: skip
+        add(f'{ind}  <site name="{PAYLOAD_JOINT}" size="{_f(0.5 * r_vis)}"/>')
+        add(f"{ind}</body>")
+    else:
+        add(
+            f'{ind}<inertial pos="0 0 {_f(-l)}" mass="{_f(payload_mass)}" '
+            f'diaginertia="{_v([inertia] * 3)}"/>'
+        )
+        add(
+            f'{ind}<geom name="cable" type="capsule" fromto="0 0 0 0 0 {_f(-l)}" '
+            f'size="{_f(r_cable)}" mass="0" material="cable"/>'
+        )
+        add(
+            f'{ind}<geom name="payload" type="sphere" pos="0 0 {_f(-l)}" size="{_f(r_vis)}" '
+            'mass="0" material="payload"/>'
+        )
+        add(f'{ind}<site name="{PAYLOAD_JOINT}" pos="0 0 {_f(-l)}" size="{_f(0.5 * r_vis)}"/>')
     add(f"{indent}</body>")
     for i in range(n - 1, -1, -1):
         add("    " + "  " * i + "</body>")
     add("  </worldbody>")
+    if winch:  # the cable drawn as a tendon from the TCP to the load (it exerts no force)
+        add("  <tendon>")
+        add(f'    <spatial name="cable" width="{_f(r_cable)}" material="cable">'
+            f'<site site="tcp"/><site site="{PAYLOAD_JOINT}"/></spatial>')  # fmt: skip
+        add("  </tendon>")
     if servo_kp is not None:
         add(
             "  <!-- Position servos so that the crane holds its pose in MuJoCo's viewer; "
@@ -294,6 +322,11 @@ def _mjcf(
                 f'    <position name="{name}_servo" joint="{name}" kp="{_f(servo_kp[i])}" '
                 f'dampratio="1"{rng}/>'
             )
+        if winch:  # ctrl: the cable paid out since the start, m
+            kw = payload_mass * (2 * math.pi * _SERVO_HZ) ** 2
+            kv = 2 * payload_mass * 2 * math.pi * _SERVO_HZ
+            add(f'    <general name="{WINCH_JOINT}_servo" joint="{WINCH_JOINT}" '
+                f'gainprm="{_f(kw)}" biasprm="{_f(kw * l)} {_f(-kw)} {_f(-kv)}"/>')  # fmt: skip
         add("  </actuator>")
     add("</mujoco>")
     return "\n".join(out) + "\n"
@@ -309,6 +342,7 @@ def build_mjcf(
     timestep: float = 1e-3,
     fixed_crane: bool = False,
     gravity: float = GRAVITY,
+    winch: bool = False,
 ) -> str:
     """MJCF model of ``crane`` with a payload hung from its TCP, generated from its screws.
 
@@ -359,6 +393,13 @@ def build_mjcf(
         and the payload's ball joint is the only joint (a pendulum on a crane held still).
     gravity : float
         ``g``, m/s^2 (default 9.81).
+    winch : bool
+        If True, the cable is on a winch: the body ``"payload"`` (the cable's, of negligible
+        mass) turns on the ball joint at the TCP, and the payload's mass (body :data:`LOAD_BODY`,
+        site ``"payload"``) slides along it on the joint :data:`WINCH_JOINT`, whose position is
+        the cable length (m; ``cable_length`` at the model's default configuration). The cable is
+        drawn as a spatial tendon from the TCP to the payload (no force), and the viewer's
+        servo ``"winch_servo"`` holds the cable paid out since the start at ``ctrl`` (m).
 
     Returns
     -------
@@ -369,8 +410,9 @@ def build_mjcf(
     for name in (crane.name, *crane.joint_names):
         if not name or any(ch in name for ch in "\"'<>&"):
             raise ValueError(f"crane and joint names must be plain, non-empty text, got {name!r}")
-    if PAYLOAD_JOINT in crane.joint_names:
-        raise ValueError(f"the crane joint name {PAYLOAD_JOINT!r} is taken by the payload")
+    for taken in (PAYLOAD_JOINT, WINCH_JOINT) if winch else (PAYLOAD_JOINT,):
+        if taken in crane.joint_names:
+            raise ValueError(f"the crane joint name {taken!r} is taken by the payload")
     if not (math.isfinite(timestep) and timestep > 0):
         raise ValueError(f"timestep must be a finite time > 0 s, got {timestep}")
     if not (math.isfinite(gravity) and gravity > 0):
@@ -383,6 +425,7 @@ def build_mjcf(
         payload_radius=payload_radius,
         timestep=timestep,
         fixed_crane=fixed_crane,
+        winch=winch,
     )
     if fixed_crane:
         return _mjcf(crane, servo_kp=None, **kwargs)
