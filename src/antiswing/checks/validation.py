@@ -80,7 +80,7 @@ class ValidationResult:
         ~1e-10 deg): compare the difference with the largest swing of the move instead.
         """
         sim = self.sim
-        model_resid = math.degrees(self.plan.line.residual_swing)
+        model_resid = self.plan.metrics.residual_swing_deg  # (TCP waypoints: from the vertical)
         return {
             "scenario": self.plan.scenario.name,
             "method": self.plan.method,

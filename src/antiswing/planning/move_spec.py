@@ -81,10 +81,10 @@ class MoveSpec:
 
     def line_method_refusal(self) -> str | None:
         """Why a line method cannot plan this move, or None if it can."""
-        if self.path != "line":
+        if self.path == "arc":
             return (
-                f"move.path = {self.path!r} needs planner.method = 'payload' (the line methods "
-                "move the TCP along one straight line)"
+                "move.path = 'arc' needs planner.method = 'payload' (the line methods move the "
+                "TCP along one straight line, or through move.waypoints)"
             )
         if self.hoist != 0.0:
             return "move.hoist_m needs planner.method = 'payload' (the line methods keep the cable)"

@@ -61,6 +61,7 @@ from antiswing.planning.scenario import Scenario
 from antiswing.planning.trajectory import (
     BaseFramePath,
     WorldTrajectory,
+    carried_hold,
     joint_references,
     to_world_frame,
 )
@@ -567,16 +568,7 @@ def _replay_steps(
     m = HOLD_STEPS_PER_PERIOD * RESIDUAL_PERIODS
     hold_a = np.zeros((2 * m + 1, 3))
     if moving is not None and not ff:  # the joints still, the vessel moving on
-        span = min(span, moving.motion.t_end - T)  # at most to the end of a motion log
-        if span <= 0:
-            raise AntiswingError(
-                f"the vessel motion ends at {moving.motion.t_end:g} s, before the hold after "
-                f"the payload move ({T:g} s)"
-            )
-        tb = T + np.arange(2 * m + 1) * (0.5 * span / m)
-        still = np.broadcast_to(fk.r[-1], hold_a.shape)
-        zero = np.zeros_like(hold_a)
-        hold_a = to_world_frame(BaseFramePath(still, zero, zero), moving.base_state(tb)).a
+        span, hold_a = carried_hold(moving, fk.r[-1], T, span, m)
 
     def run(k: int) -> tuple[SphericalSimulation, SphericalSimulation]:
         """The move in RK4 steps of ``k h`` (inputs every ``k h / 2``), then the hold."""

@@ -733,6 +733,10 @@ def _world(
 ) -> WorldTrajectory:
     """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u`` (``r0`` is
     ``scenario.r_start`` where the caller has it already: it costs a forward kinematics)."""
+    if scenario.move.path == "waypoints":
+        from antiswing.planning.tcp_path import along_path, tcp_path_of
+
+        return along_path(tcp_path_of(scenario), smp["t"], smp["s"], smp["sd"], smp["sdd"])
     if scenario.vessel.moves:  # the world line starts at b(0) + R(0) FK(q_A)
         start = scenario.r_start_world
     else:
@@ -787,6 +791,10 @@ def _line_joints(
     without compensation, the same line as on a still base (its base axes), which the vessel
     then carries through the world.
     """
+    if scenario.move.path == "waypoints":  # along the TCP path (planning/tcp_path.py)
+        from antiswing.planning.tcp_path import along_path, path_references, tcp_path_of
+
+        return path_references(scenario, along_path(tcp_path_of(scenario), *cols), q_start)
     vessel = scenario.vessel
     ff = vessel.moves and scenario.control.compensation == "feedforward"
     start = scenario.r_start_world if ff else r0
@@ -1026,6 +1034,10 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     m: Method = method or scenario.method
     if m == "payload":
         return _plan_payload(scenario, t0)
+    if scenario.move.path == "waypoints":  # TCP waypoints: the profile along the path's arc
+        from antiswing.planning.tcp_path import line_scenario
+
+        scenario = line_scenario(scenario)
     refusal = scenario.move.line_method_refusal()
     if refusal is None and abs(scenario.elevation) > math.radians(MAX_ELEVATION_DEG):
         refusal = f"the line methods take lines up to {MAX_ELEVATION_DEG:g} deg from horizontal"
@@ -1062,6 +1074,31 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     return replace(p, metrics=replace(p.metrics, binding_limit=binding))
 
 
+def _replayed_on_path(scenario: Scenario, lp: LinePlan) -> tuple[LinePlan, dict[str, float]]:
+    """A line plan along a TCP waypoint path with the swing of its 3-D replay
+    (:func:`antiswing.planning.tcp_path.replay_tcp_path`): ``theta`` and ``theta_hold`` the
+    cable's angle in the vertical plane through ``scenario.direction``; the metrics' swings
+    (``swing_at_tf_deg``, ``max_swing_deg``, ``residual_swing_deg``) its angle from the
+    vertical in any direction."""
+    from antiswing.planning.tcp_path import replay_tcp_path
+
+    h = lp.dt  # the grid's half steps: s and s' by their cubic Hermite midpoints
+    s_half, sd_half = _midpoints(lp.s), _midpoints(lp.sd)
+    s_half[1::2] += 0.125 * h * (lp.sd[:-1] - lp.sd[1:])
+    sd_half[1::2] += 0.125 * h * (lp.sdd[:-1] - lp.sdd[1:])
+    rp = replay_tcp_path(
+        scenario, _half_times(h, lp.t.size - 1), s_half, sd_half, lp.sdd_half, h,
+        residual_periods=RESIDUAL_PERIODS, hold_steps_per_period=HOLD_STEPS_PER_PERIOD,
+    )  # fmt: skip
+    lp = replace(lp, theta=rp.theta, thetad=rp.thetad, t_hold=rp.t_hold, theta_hold=rp.theta_hold)
+    lm = line_metrics(lp)
+    lm["residual_swing_deg"] = math.degrees(float(rp.total_hold.max()))
+    k = int(np.clip(round(lp.problem.duration / lp.dt), 0, lp.t.size - 1))
+    lm["swing_at_tf_deg"] = math.degrees(float(rp.total[k]))
+    lm["max_swing_deg"] = math.degrees(float(rp.total.max()))
+    return lp, lm
+
+
 def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
     """:func:`plan` for a line method."""
     problem = scenario.line_problem()
@@ -1086,6 +1123,9 @@ def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
             f"the swing reaches {lm['max_swing_deg']:.3g} deg, above limits.max_swing_deg = "
             f"{math.degrees(max_swing):g}"
         )
+    if scenario.move.path == "waypoints":  # the swing of the 3-D replay, not the planar model's
+        lp, lm = _replayed_on_path(scenario, lp)
+        smp = _sample(lp, scenario.rate_hz)
     ok, msg = _objective(lp, lm)
     metrics = PlanMetrics(
         method=m,

@@ -18,12 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from antiswing.errors import AntiswingError
 from antiswing.models.kinematics import Crane, JointTrajectory, joint_trajectory, tcp_position
-from antiswing.models.vessel import BaseState
+from antiswing.models.vessel import BaseState, Vessel
 
 __all__ = [
     "BaseFramePath",
     "WorldTrajectory",
+    "carried_hold",
     "joint_references",
     "to_base_frame",
     "to_world_frame",
@@ -242,3 +244,28 @@ def world_tcp(crane: Crane, q: ArrayLike, base: BaseState | None = None) -> Floa
     shape (N, 3); ``FK(q)`` on the inertial base."""
     r = np.asarray(tcp_position(crane, q), dtype=float)
     return r if base is None else base.to_world(r)
+
+
+def carried_hold(
+    vessel: Vessel, r_base: ArrayLike, t_end: float, span: float, n: int
+) -> tuple[float, FloatArray]:
+    """The hold after a move whose joints then stand still on a moving vessel: the TCP fixed at
+    ``r_base`` (m, base frame), carried by the vessel from ``t_end`` (s) for ``span`` s, cut at
+    the end of a motion log. Returns the span (s) and the world TCP's acceleration at the
+    ``2 n + 1`` half steps of ``n`` steps over it (m/s^2, shape (2 n + 1, 3)).
+
+    Raises
+    ------
+    AntiswingError
+        If the vessel motion ends before ``t_end``.
+    """
+    span = min(span, vessel.motion.t_end - t_end)
+    if span <= 0:
+        raise AntiswingError(
+            f"the vessel motion ends at {vessel.motion.t_end:g} s, before the hold after the "
+            f"move ({t_end:g} s)"
+        )
+    tb = t_end + np.arange(2 * n + 1) * (0.5 * span / n)
+    still = np.broadcast_to(np.asarray(r_base, dtype=float), (2 * n + 1, 3))
+    zero = np.zeros_like(still)
+    return span, to_world_frame(BaseFramePath(still, zero, zero), vessel.base_state(tb)).a
