@@ -547,8 +547,8 @@ def _replay_steps(
     compensation: Compensation,
 ) -> tuple[PayloadReplay, tuple[float, float]]:
     """The replay of :func:`replay_payload` in ``n`` (even) RK4 steps, and how far the same
-    replay in ``n / 2`` steps is from it: the payload's largest distance (m) and the residual
-    swing's difference (rad)."""
+    move in ``n / 2`` steps is from it: the payload's largest distance (m), and the change of
+    the residual swing (rad) that the two states at ``T`` imply."""
     T = move.duration
     h = T / n
     th = np.arange(2 * n + 1) * (0.5 * h)
@@ -570,24 +570,26 @@ def _replay_steps(
     if moving is not None and not ff:  # the joints still, the vessel moving on
         span, hold_a = carried_hold(moving, fk.r[-1], T, span, m)
 
-    def run(k: int) -> tuple[SphericalSimulation, SphericalSimulation]:
-        """The move in RK4 steps of ``k h`` (inputs every ``k h / 2``), then the hold."""
-        sim = simulate_spherical(
+    def move_in(k: int) -> SphericalSimulation:
+        """The move in RK4 steps of ``k h`` (inputs every ``k h / 2``)."""
+        return simulate_spherical(
             tcp.a[::k], k * h, d.l[::k], cable_rate=d.ld[::k], cable_accel=d.ldd[::k],
             gravity=move.gravity, rho0=d.y.p[0] - d.tcp.r[0], rhod0=d.y.d1[0] - d.tcp.v[0],
         )  # fmt: skip
-        hold = simulate_spherical(
-            hold_a, span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1], rhod0=sim.rhod[-1],
-        )  # fmt: skip
-        return sim, hold
 
-    sim, hold = run(1)
-    sim2, hold2 = run(2)
+    sim, sim2 = move_in(1), move_in(2)
+    hold = simulate_spherical(
+        hold_a, span / m, l_end, gravity=move.gravity, rho0=sim.rho[-1], rhod0=sim.rhod[-1],
+    )  # fmt: skip
     pay = tcp.r[::2] + sim.rho
     err = np.linalg.norm(pay - d.y.p[::2], axis=1)
     sw = swing_angles(hold.rho).total
     d_pos = float(np.linalg.norm(sim.rho[::2] - sim2.rho, axis=1).max())
-    d_swing = abs(float(sw.max()) - float(swing_angles(hold2.rho).total.max()))
+    # what the coarse run's state at T would change in the swing after it: the free swing's
+    # amplitude (small angles) differs by at most |d theta| + |d theta'| / w0
+    dr, dv = sim.rho[-1] - sim2.rho[-1], sim.rhod[-1] - sim2.rhod[-1]
+    w0 = math.sqrt(move.gravity / l_end)
+    d_swing = float(math.hypot(dr[0], dr[1]) + math.hypot(dv[0], dv[1]) / w0) / l_end
     rp = PayloadReplay(
         t=sim.t,
         payload=pay,
