@@ -190,3 +190,9 @@ def test_cli_validates_a_payload_plan_on_a_moving_vessel(tmp_path: Path) -> None
     m = mujoco.MjModel.from_xml_path(str(xml))
     for name in ("vessel_heave", "vessel_roll", "slew", "boom", "jib", WINCH_JOINT):
         m.joint(name)
+
+
+def test_a_check_too_long_for_its_timestep_is_refused_first() -> None:
+    p = plan(scenario_from_dict(PAPER_ARC))
+    with pytest.raises(AntiswingError, match="more than 1,000,000: use a timestep of at least"):
+        validate_payload(p, timestep=1e-5)

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from antiswing.checks.validation import MAX_VALIDATION_STEPS
 from antiswing.errors import AntiswingError
 from antiswing.planning.payload_path import design_payload_move, references_of
 from antiswing.planning.planner import Plan
@@ -99,8 +100,9 @@ def validate_payload(plan: Plan, *, timestep: float = 1e-3) -> PayloadValidation
     Raises
     ------
     AntiswingError
-        If the plan is not one of the ``payload`` method, the timestep is not a time > 0 s, or a
-        vessel motion log ends before the move does.
+        If the plan is not one of the ``payload`` method, the timestep is not a time > 0 s, the
+        check would take more than ``MAX_VALIDATION_STEPS`` steps, or a vessel motion log ends
+        before the move does.
     SimulationDivergedError
         If MuJoCo's state blows up.
     """
@@ -112,9 +114,8 @@ def validate_payload(plan: Plan, *, timestep: float = 1e-3) -> PayloadValidation
     sc = plan.scenario
     n = max(2, math.ceil(mv.duration / timestep - 1e-9))
     dt = mv.duration / n
-    t = np.arange(n + 1) * dt
-    d = design_payload_move(mv, t)
-    settle = SETTLE_PERIODS * 2 * math.pi * math.sqrt(float(d.l[-1]) / mv.gravity)
+    l_end = mv.cable_start + mv.hoist
+    settle = SETTLE_PERIODS * 2 * math.pi * math.sqrt(l_end / mv.gravity)
     if sc.vessel.moves:  # at most to the end of a motion log
         settle = min(settle, sc.vessel.motion.t_end - mv.duration)
         if settle <= 0:
@@ -123,7 +124,16 @@ def validate_payload(plan: Plan, *, timestep: float = 1e-3) -> PayloadValidation
                 f"move ({mv.duration:g} s)"
             )
     n_hold = math.ceil(settle / dt - 1e-9)
+    if n + n_hold > MAX_VALIDATION_STEPS:  # before anything long is allocated
+        span = mv.duration + settle
+        raise AntiswingError(
+            f"the MuJoCo check would take {n + n_hold:.3g} steps ({span:.4g} s at a timestep of "
+            f"{timestep:g} s), more than {MAX_VALIDATION_STEPS:,}: use a timestep of at least "
+            f"{span / MAX_VALIDATION_STEPS:.2g} s"
+        )
     t_all = np.arange(n + n_hold + 1, dtype=np.float64) * dt
+    t = t_all[: n + 1]
+    d = design_payload_move(mv, t)
 
     def held(x: np.ndarray, rest: float | None = None) -> np.ndarray:
         """``x`` over the move, then its last value (or ``rest``) over the hold."""
