@@ -25,7 +25,13 @@ from scipy.interpolate import CubicSpline
 from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.models.kinematics import tcp_position
 from antiswing.planning.paths import ArcPath, LinePath, TimingLaw, WaypointPath, compose
-from antiswing.planning.payload_path import PayloadMove, design_payload_move, tcp_from_payload
+from antiswing.planning.payload_path import (
+    PayloadMove,
+    design_payload_move,
+    references_of,
+    replay_payload,
+    tcp_from_payload,
+)
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import scenario_from_dict
 from antiswing.planning.trajectory import world_tcp
@@ -299,7 +305,14 @@ def test_a_short_vertical_waypoint_path_at_its_shortest_duration() -> None:
     a = p0 + np.array([0.1, 0.1, 0.0])  # the test above lifts a step under 5 cm to (0.1, 0.1, 0)
     up, down = np.array([0.0, 0.0, 0.0625]), np.array([0.0, 0.0, -0.0625])
     wps = [a.tolist(), (a + up).tolist(), (a + down).tolist()]
-    assert_meets_objective(plan_of(waypoints=wps, duration="shortest"))
+    p = plan_of(waypoints=wps, duration="shortest")
+    assert_meets_objective(p)
+    # the replay's step control: a replay at a fixed 0.5 ms step agrees to its tolerance
+    sc, mv = p.scenario, p.payload_move
+    assert mv is not None
+    fine = replay_payload(sc.crane, mv, sc.q_start, max_step=5e-4, joints=references_of(sc))
+    assert abs(p.metrics.residual_swing_deg - math.degrees(fine.residual_swing)) < 1e-3
+    assert math.degrees(fine.residual_swing) < 1e-4
 
 
 # ----------------------------------------------------------------------------------------------
