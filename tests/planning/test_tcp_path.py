@@ -178,3 +178,13 @@ def test_docs_table_is_current() -> None:
     assert mod.waypoints_table() in page, (
         "docs/methods.md is stale: run tools/tcp_waypoints_table.py"
     )
+
+
+def test_the_closed_loop_refuses_a_waypoint_path_it_would_run_straight() -> None:
+    """The closed loop (``antiswing simulate``, the moving-base MuJoCo check) follows a straight
+    TCP line: given a line method's waypoint plan it refuses rather than run another move."""
+    from antiswing.simulation.closedloop import simulate_scenario
+
+    p = waypoint_plan("quintic", duration=10.0)
+    with pytest.raises(AntiswingError, match="the closed loop follows a straight TCP line"):
+        simulate_scenario(p.scenario, the_plan=p)

@@ -601,6 +601,12 @@ def _controller_inputs(
     scenario: Scenario, p: Plan, cs: ControlSettings, ves: Vessel, plant_refine: int = 1
 ) -> _Inputs:
     """The controller's references, measurements (late, noisy, seeded), gains and start."""
+    if p.payload_move is None and p.scenario.move.path == "waypoints":
+        raise AntiswingError(
+            "the closed loop follows a straight TCP line; a line method's move through "
+            "move.waypoints is checked by `antiswing plan` (its 3-D replay) and, on a still "
+            "base, `antiswing validate`"
+        )
     c = ves.crane_position
     dt_c = 1.0 / cs.rate_hz
     l_true = cs.true_cable_length or scenario.cable_length
