@@ -25,7 +25,13 @@ from scipy.interpolate import CubicSpline
 from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.models.kinematics import tcp_position
 from antiswing.planning.paths import ArcPath, LinePath, TimingLaw, WaypointPath, compose
-from antiswing.planning.payload_path import PayloadMove, design_payload_move, tcp_from_payload
+from antiswing.planning.payload_path import (
+    PayloadMove,
+    design_payload_move,
+    references_of,
+    replay_payload,
+    tcp_from_payload,
+)
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import scenario_from_dict
 from antiswing.planning.trajectory import world_tcp
@@ -287,16 +293,26 @@ def test_random_waypoint_paths_meet_the_objective(pts: list[tuple[float, float, 
     assert_meets_objective(p)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10, open: found by the property test above")
 def test_a_short_vertical_waypoint_path_at_its_shortest_duration() -> None:
-    """Up 6.25 cm, then down 12.5 cm, at the shortest duration (the boom's acceleration binds):
-    the replay leaves 0.013 deg of residual swing, above the 0.01 deg of the objective."""
+    """Up 6.25 cm, then down 12.5 cm, at the shortest duration (2.604 s, the boom's acceleration
+    binds), found by the property test above. The TCP's acceleration reaches 8 m/s^2 and changes
+    at up to 160 m/s^3 where the path turns back: a replay at a fixed 13 ms step left 0.013 deg of
+    residual swing, 0.0056 deg at 10 ms, 7e-5 deg at 2 ms, 1.4e-5 deg at 0.5 ms, i.e. the
+    integrator's error, not the design's. The replay now halves its step until halving it
+    changes the result by less than a tenth of the objective."""
     r0 = tcp_position(scenario_from_dict({}).crane, np.radians([-50.0, 60.0, -60.0]))
     p0 = r0 - [0.0, 0.0, 1.0]
     a = p0 + np.array([0.1, 0.1, 0.0])  # the test above lifts a step under 5 cm to (0.1, 0.1, 0)
     up, down = np.array([0.0, 0.0, 0.0625]), np.array([0.0, 0.0, -0.0625])
     wps = [a.tolist(), (a + up).tolist(), (a + down).tolist()]
-    assert_meets_objective(plan_of(waypoints=wps, duration="shortest"))
+    p = plan_of(waypoints=wps, duration="shortest")
+    assert_meets_objective(p)
+    # the replay's step control: a replay at a fixed 0.5 ms step agrees to its tolerance
+    sc, mv = p.scenario, p.payload_move
+    assert mv is not None
+    fine = replay_payload(sc.crane, mv, sc.q_start, max_step=5e-4, joints=references_of(sc))
+    assert abs(p.metrics.residual_swing_deg - math.degrees(fine.residual_swing)) < 1e-3
+    assert math.degrees(fine.residual_swing) < 1e-4
 
 
 # ----------------------------------------------------------------------------------------------
