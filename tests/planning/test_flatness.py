@@ -103,6 +103,29 @@ def test_inclined_move_uses_both_basis_functions() -> None:
     assert move.residual < 1e-12 * 4.0
 
 
+@pytest.mark.parametrize(("pend", "p", "T"), CASES, ids=IDS)
+def test_compiled_newton_finds_scipys_root(pend: Pendulum, p: float, T: float) -> None:
+    # the terminal conditions by adaptive quadrature and solved by scipy's root finder: the
+    # compiled Newton iteration (quadrature nodes, Cramer's rule) must land on the same c
+    from scipy.integrate import quad
+    from scipy.optimize import root
+
+    from antiswing.planning.flatness import FlatMove
+
+    def conditions(c: FloatArray) -> list[float]:
+        mv = FlatMove(pend, p, T, np.asarray(c, dtype=float), 0.0, 0)
+        sdd = lambda t: float(mv.acceleration(t)[0])  # noqa: E731
+        stop = quad(sdd, 0.0, T, epsabs=1e-12, epsrel=1e-11, limit=200)[0]
+        at = quad(lambda t: (T - t) * sdd(t), 0.0, T, epsabs=1e-12, epsrel=1e-11, limit=200)[0]
+        return [stop, at - p]
+
+    move = solve_flat_move(pend, p, T)
+    ref = root(conditions, np.zeros(2), tol=1e-13)
+    assert ref.success
+    np.testing.assert_allclose(move.coefficients, ref.x, rtol=0, atol=1e-9)
+    assert move.iterations <= 20
+
+
 def test_longer_moves_swing_less() -> None:
     pend = Pendulum(1.0)
     peaks = [

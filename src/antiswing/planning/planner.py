@@ -547,9 +547,10 @@ def _load_kernels() -> None:
     pend = Pendulum(1.0)
     simulate_line(pend, np.zeros(3), 1e-3, gains=AntiswingGains())
     _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
-    from antiswing.planning.flatness import _acceleration  # exact's kernel
+    from antiswing.planning.flatness import _acceleration, _flat_newton  # exact's kernels
 
     _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
+    _flat_newton(np.zeros((2, 3, 1)), np.zeros((2, 1)), np.zeros(2), 1.0, 0.0, 1.0, 0.0, 1.0, 1)
     crane = paper_crane()
     q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
     r = tcp_position(crane, q)
