@@ -628,6 +628,38 @@ def test_joint_trajectory_realises_the_cartesian_path() -> None:
     jt.check_limits(PAPER)
 
 
+@pytest.mark.parametrize(
+    ("crane", "q_deg", "direction"),
+    [
+        (PAPER, (-50.0, 60.0, -60.0), (-1.0, 2.0, 0.0)),
+        (PAPER, (170.0, 50.0, 60.0), (-0.3, 0.2, -1.0)),  # the slew near pi, down
+        (OFFSHORE, (-179.0, 30.0, -40.0), (0.0, 1.0, 0.0)),  # the slew crosses +-180 deg
+    ],
+)
+def test_line_joint_trajectory_is_joint_trajectory_of_the_line(
+    crane: Crane, q_deg: tuple[float, float, float], direction: tuple[float, float, float]
+) -> None:
+    """The compiled pass along a line gives joint_trajectory's values of the same line to the
+    bit (the branch of q_start, unwrapped, shifted to q_start's turn)."""
+    from antiswing.models.kinematics import line_joint_trajectory
+
+    q0 = np.radians(q_deg)
+    r0 = tcp_position(crane, q0)
+    u = np.asarray(direction) / np.linalg.norm(direction)
+    prof = Quintic(0.8, 2.0)
+    t = np.linspace(0.0, 2.0, 257)
+    ev = prof.evaluate(t)
+    s, sd, sdd = ev.s, ev.sd, ev.sdd
+    ref = joint_trajectory(crane, t, r0 + s[:, None] * u, sd[:, None] * u, sdd[:, None] * u, q0)
+    got = line_joint_trajectory(crane, t, r0, u, s, sd, sdd, q0)
+    for name in ("t", "q", "qd", "qdd", "r", "v", "a", "det_J"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(ref, name))
+    turn = line_joint_trajectory(crane, t, r0, u, s, sd, sdd, q0 + 2 * np.pi)
+    np.testing.assert_allclose(turn.q, ref.q + 2 * np.pi, rtol=0, atol=1e-12)  # q_start's turn
+    with pytest.raises(UnreachableError, match="outside the workspace"):
+        line_joint_trajectory(crane, t, r0, u, 100.0 * s, sd, sdd, q0)
+
+
 # ----------------------------------------------------------------------------------------------
 # error paths
 # ----------------------------------------------------------------------------------------------

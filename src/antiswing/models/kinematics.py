@@ -45,6 +45,7 @@ __all__ = [
     "jacobian",
     "jdot_qdot",
     "joint_trajectory",
+    "line_joint_trajectory",
     "singular_threshold",
     "skew",
     "tcp_motion",
@@ -1074,14 +1075,135 @@ def joint_trajectory(
     qd, qdd, det = _joint_rates(
         np.ascontiguousarray(crane.Slist), np.ascontiguousarray(crane.M), q, va, aa
     )
+    _raise_singular(crane, ta, ra, det)
+    return JointTrajectory(
+        t=ta, q=q, qd=qd, qdd=qdd, r=ra, v=va, a=aa, det_J=det, joint_names=crane.joint_names
+    )
+
+
+def _raise_singular(crane: Crane, t: FloatArray, r: FloatArray, det: FloatArray) -> None:
     tol = singular_threshold(crane)
     if np.any(np.abs(det) < tol):
         i = int(np.argmin(np.abs(det)))
         raise SingularPoseError(
-            f"the path passes near a singular pose at t = {ta[i]:.3f} s, "
-            f"r = ({ra[i, 0]:.3f}, {ra[i, 1]:.3f}, {ra[i, 2]:.3f}) m: |det J| = "
+            f"the path passes near a singular pose at t = {t[i]:.3f} s, "
+            f"r = ({r[i, 0]:.3f}, {r[i, 1]:.3f}, {r[i, 2]:.3f}) m: |det J| = "
             f"{abs(det[i]):.3g} m^3 < {tol:.3g} m^3"
         )
+
+
+@njit(cache=True)
+def _line_rates(
+    geo: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    Slist: FloatArray,
+    M: FloatArray,
+    r0: FloatArray,
+    u: FloatArray,
+    s: FloatArray,
+    sd: FloatArray,
+    sdd: FloatArray,
+    qs: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray,
+           FloatArray, float]:  # fmt: skip
+    """The line ``r = r0 + s u`` and :func:`joint_trajectory` along it in one compiled pass:
+    per sample the operations of ``r0 + s u`` (and ``s' u``, ``s'' u``), the branch that
+    :func:`ik_path` picks at the first sample, :func:`_ik_rows` on it, :func:`_unwrap_rows`, the
+    shift of :func:`ik_path` and :func:`_joint_rates`. Returns ``r, v, a, q, qd, qdd, det J,
+    outside`` and how far outside the workspace of every branch the first sample is (m).
+    ``geo`` holds the arguments of :func:`_ik_rows` before ``r``."""
+    N = s.shape[0]
+    n = qs.shape[0]
+    r = np.empty((N, 3))
+    v = np.empty((N, 3))
+    acc = np.empty((N, 3))
+    for k in range(N):
+        for j in range(3):
+            r[k, j] = r0[j] + s[k] * u[j]
+            v[k, j] = sd[k] * u[j]
+            acc[k, j] = sdd[k] * u[j]
+    nbr = _REACH.shape[0]
+    first = np.empty((nbr, 3))
+    for i in range(nbr):
+        first[i] = r[0]
+    q0, o0 = _ik_rows(*geo, first, _REACH, _ELBOW)
+    best, best_d, o_min = 0, math.inf, math.inf
+    for i in range(nbr):
+        o_min = o0[i] if (o0[i] <= o_min or o0[i] != o0[i]) else o_min
+        if o0[i] <= 1e-12:
+            d2 = 0.0
+            for j in range(n):
+                w = _wrap1(q0[i, j] - qs[j])
+                d2 += w * w
+            d = math.sqrt(d2)
+            if d < best_d or (d != d and best_d == best_d):  # np.argmin: the first NaN or min
+                best, best_d = i, d
+    none = np.empty((0, n))
+    if o_min > 1e-12:  # the caller raises: the first sample is out of reach
+        return r, v, acc, none, none, none, np.empty(0), np.empty(0), o_min
+    q, outside = _ik_rows(*geo, r, np.full(N, _REACH[best]), np.full(N, _ELBOW[best]))
+    for k in range(N):
+        if outside[k] > 1e-12:  # the caller raises (no joint rates of an unreachable path)
+            return r, v, acc, q, none, none, np.empty(0), outside, o_min
+    _unwrap_rows(q)
+    shift = np.empty(n)
+    for i in range(n):  # _nearest(q[0], qs) - q[0]
+        shift[i] = (qs[i] + _wrap1(q[0, i] - qs[i])) - q[0, i]
+    for k in range(N):
+        for i in range(n):
+            q[k, i] = q[k, i] + shift[i]
+    qd, qdd, det = _joint_rates(Slist, M, q, v, acc)
+    return r, v, acc, q, qd, qdd, det, outside, o_min
+
+
+def line_joint_trajectory(
+    crane: Crane,
+    t: FloatArray,
+    r0: FloatArray,
+    u: FloatArray,
+    s: FloatArray,
+    sd: FloatArray,
+    sdd: FloatArray,
+    q_start: FloatArray,
+) -> JointTrajectory:
+    """:func:`joint_trajectory` of the straight line ``r = r0 + s u``, ``v = s' u``,
+    ``a = s'' u`` (the same values, to the bit), in one compiled pass.
+
+    Parameters
+    ----------
+    crane : Crane
+        A 3-joint knuckle-boom crane.
+    t : ndarray, shape (N,)
+        Sample times, s, increasing.
+    r0, u : ndarray, shape (3,)
+        Start of the line (m) and its unit direction, base frame.
+    s, sd, sdd : ndarray, shape (N,)
+        Position (m), speed (m/s) and acceleration (m/s^2) along the line.
+    q_start : ndarray, shape (3,)
+        Configuration at the first sample, rad; selects the IK branch.
+
+    Raises
+    ------
+    ValueError
+        A sample is not finite or the times do not increase.
+    UnreachableError, SingularPoseError
+        As :func:`joint_trajectory`.
+    """
+    cols = [np.ascontiguousarray(x, dtype=float) for x in (t, s, sd, sdd)]
+    ta = cols[0]
+    if ta.size < 1 or not all(np.isfinite(x).all() for x in cols) or (np.diff(ta) <= 0).any():
+        raise ValueError("a line's samples must be finite, at increasing times")
+    g = _knuckle_geometry(crane)
+    r0a = np.ascontiguousarray(r0, dtype=float).reshape(3)
+    ua = np.ascontiguousarray(u, dtype=float).reshape(3)
+    qs = np.ascontiguousarray(q_start, dtype=float).reshape(-1)
+    r, v, a, q, qd, qdd, det, outside, o_first = _line_rates(
+        (g.p1, g.a, g.b, g.ex, g.P2, g.lengths), np.ascontiguousarray(crane.Slist),
+        np.ascontiguousarray(crane.M), r0a, ua, cols[1], cols[2], cols[3], qs,
+    )  # fmt: skip
+    if o_first > 1e-12:
+        _raise_unreachable(crane, r[:1], np.array([o_first]))
+    _raise_unreachable(crane, r, outside)
+    _raise_singular(crane, ta, r, det)
     return JointTrajectory(
-        t=ta, q=q, qd=qd, qdd=qdd, r=ra, v=va, a=aa, det_J=det, joint_names=crane.joint_names
+        t=ta, q=q, qd=qd, qdd=qdd, r=r, v=v, a=a, det_J=det, joint_names=crane.joint_names
     )

@@ -54,7 +54,12 @@ from antiswing.errors import (
 )
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
-from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
+from antiswing.models.kinematics import (
+    JointTrajectory,
+    joint_trajectory,
+    line_joint_trajectory,
+    tcp_position,
+)
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
 from antiswing.planning.flatness import FlatMove, _sensitivity_end, solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
@@ -555,6 +560,8 @@ def _load_kernels() -> None:
     q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
     r = tcp_position(crane, q)
     joint_trajectory(crane, np.arange(2.0), r, np.zeros((2, 3)), np.zeros((2, 3)), q[0])
+    line_joint_trajectory(crane, np.arange(2.0), r[0], r[1] - r[0], np.arange(2.0),
+                          np.zeros(2), np.zeros(2), q[0])  # fmt: skip
 
 
 def startup_time() -> float:
@@ -757,9 +764,9 @@ class CheckedJoints(NamedTuple):
     joints : JointTrajectory
         At the output samples (``K`` of them).
     checked : JointTrajectory
-        At the output samples, the planning grid every ``CHECK_STEP`` and the planning grid
-        around each peak (time-sorted): what the joint limits and the metrics' maxima are
-        taken over, whatever the output rate.
+        At the output samples and the planning grid every ``CHECK_STEP`` (time-sorted), then
+        the planning grid around each peak (time-sorted): what the joint limits and the
+        metrics' maxima are taken over, whatever the output rate.
     """
 
     joints: JointTrajectory
@@ -790,10 +797,11 @@ def _line_joints(
     """
     vessel = scenario.vessel
     ff = vessel.moves and scenario.control.compensation == "feedforward"
-    start = scenario.r_start_world if ff else r0
-    w = WorldTrajectory.along_line(cols[0], start, scenario.direction, *cols[1:])
-    base = vessel.base_state(w.t) if ff else None
-    return joint_references(scenario.crane, w, q_start, base)
+    if not ff:  # the base frame's line: one compiled pass
+        t, s, sd, sdd = cols
+        return line_joint_trajectory(scenario.crane, t, r0, scenario.direction, s, sd, sdd, q_start)
+    w = WorldTrajectory.along_line(cols[0], scenario.r_start_world, scenario.direction, *cols[1:])
+    return joint_references(scenario.crane, w, q_start, vessel.base_state(w.t))
 
 
 def _merge(
@@ -841,7 +849,9 @@ def _checked_joints(
     r0 = scenario.r_start if r0 is None else r0
     n = int(np.searchsorted(lp.t, smp["t"][-1] + 1e-12))  # grid samples up to the last output
     stride = max(1, int(CHECK_STEP / lp.dt + 1e-9))
-    coarse = np.unique(np.append(np.arange(0, n, stride), n - 1))
+    coarse = np.arange(0, n, stride)
+    if coarse[-1] != n - 1:
+        coarse = np.append(coarse, n - 1)
     first, out = _merge(scenario, lp, smp, coarse, r0)
     peaks = {
         int(k)
@@ -854,23 +864,26 @@ def _checked_joints(
     t_peak = first.t[sorted(peaks)][:, None]
     lo = np.searchsorted(lp.t[:n], t_peak - half) - 1
     win = np.clip(lo + np.arange(2 * stride + 4), 0, n - 1)
-    fine = np.unique(win[np.abs(lp.t[win] - t_peak) < half])
-    fine = np.setdiff1d(fine, coarse, assume_unique=True)
+    take = np.zeros(n, dtype=bool)  # the window samples, sorted, less the first pass's
+    take[win[np.abs(lp.t[win] - t_peak) < half]] = True
+    take[coarse] = False
+    fine = np.flatnonzero(take)
+    # the output samples: all of the first pass where no grid sample was merged in
+    at_out = first if out.size == first.t.size else _take(first, out)
     if fine.size == 0:
-        return CheckedJoints(_take(first, out), first)
+        return CheckedJoints(at_out, first)
     nearest = np.clip(np.searchsorted(first.t, lp.t[fine]), 0, first.t.size - 1)
     cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
     second = _line_joints(scenario, cols, first.q[nearest[0]], r0)
     # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
     turns = np.round((first.q[nearest] - second.q) / (2 * np.pi))
     second = replace(second, q=second.q + 2 * np.pi * turns)
-    both = np.argsort(np.concatenate([first.t, second.t]), kind="stable")
     arrays: dict[str, Any] = {
-        f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])[both]
+        f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])
         for f in fields(first)
         if f.name != "joint_names"
     }
-    return CheckedJoints(_take(first, out), replace(first, **arrays))
+    return CheckedJoints(at_out, replace(first, **arrays))
 
 
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
