@@ -519,6 +519,35 @@ def test_plan_time_leaves_out_the_one_time_start_up(monkeypatch: pytest.MonkeyPa
     assert planner.startup_time() == first.startup_s
 
 
+def test_start_up_loads_a_methods_own_kernels_at_its_first_plan(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # the swing design's kernels (exact, robust) are loaded at the first plan that needs them,
+    # outside its plan_time_s, and only once; a plan of another method does not load them
+    import time
+
+    loads: list[str] = []
+
+    def flat() -> None:
+        loads.append("flat")
+        time.sleep(0.5)
+
+    monkeypatch.setattr(planner, "_startup_s", None)
+    monkeypatch.setattr(planner, "_loaded", set())
+    monkeypatch.setattr(planner, "_load_kernels", lambda: loads.append("line"))
+    monkeypatch.setitem(planner._METHOD_KERNELS, "exact", flat)
+    sc = load_scenario(PAPER)
+    first = plan(sc, "quintic").metrics
+    assert loads == ["line"]
+    exact = plan(sc, "exact").metrics
+    assert loads == ["line", "flat"]
+    assert exact.startup_s >= first.startup_s + 0.5
+    assert exact.plan_time_s < 0.5
+    assert plan(sc, "exact").metrics.startup_s == exact.startup_s
+    assert plan(sc, "quintic").metrics.startup_s == exact.startup_s
+    assert loads == ["line", "flat"]
+
+
 @pytest.mark.parametrize("method", ["quintic", "paper", "zv", "zvd", "exact"])
 @pytest.mark.parametrize("case", ["paper", "offshore"])
 def test_the_joint_check_finds_the_whole_planning_grids_extremes(method: str, case: str) -> None:

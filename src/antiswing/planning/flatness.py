@@ -24,6 +24,7 @@ rest-to-rest polynomial whose first five derivatives vanish at both ends.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -56,7 +57,16 @@ _BASIS = (
     _scaled(_BUMP4 * (1 - 2 * _TAU) ** 3),
     _scaled(_TAU**5 * (1 - _TAU) ** 5 * (1 - 2 * _TAU) ** 2),
 )
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(96)
+
+
+@functools.cache
+def _flat_nodes() -> tuple[FloatArray, FloatArray]:
+    """The 96 Gauss-Legendre nodes and weights on [-1, 1] of the terminal conditions (computed
+    at the first design: numpy takes about 15 ms for them)."""
+    x, w = np.polynomial.legendre.leggauss(96)
+    return x, w
+
+
 #: The power-series coefficients (ascending in tau) of each basis function and its first two
 #: derivatives, zero-padded at the top to one length: shape (4, 3, 13).
 _COEF = np.array([[np.pad(p.coef, (0, 13 - p.coef.size)) for p in ps] for ps in _BASIS])
@@ -349,8 +359,9 @@ def solve_flat_move(
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration must be > 0 s, got {duration}")
     T = float(duration)
-    t = 0.5 * T * (_GL_X + 1.0)
-    w = 0.5 * T * _GL_W
+    gl_x, gl_w = _flat_nodes()
+    t = 0.5 * T * (gl_x + 1.0)
+    w = 0.5 * T * gl_w
     tau = t / T
     nb = 4 if robust else 2
 

@@ -56,12 +56,16 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import (
     JointTrajectory,
-    joint_trajectory,
     line_joint_trajectory,
     tcp_position,
 )
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
-from antiswing.planning.flatness import FlatMove, _sensitivity_end, solve_flat_move
+from antiswing.planning.flatness import (
+    FlatMove,
+    _flat_nodes,
+    _sensitivity_end,
+    solve_flat_move,
+)
 from antiswing.planning.learning import LearningHistory, learn_displacement
 from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
 from antiswing.planning.payload_path import (
@@ -547,36 +551,57 @@ _startup_s: float | None = None
 
 
 def _load_kernels() -> None:
-    """Run each compiled kernel a plan uses once on a tiny input (numba compiles it or loads it
-    from its cache on the first call)."""
+    """Run each compiled kernel every line plan uses once on a tiny input (numba compiles it or
+    loads it from its cache on the first call): the swing simulation and the joint references
+    along the line."""
     pend = Pendulum(1.0)
     simulate_line(pend, np.zeros(3), 1e-3, gains=AntiswingGains())
-    _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
-    from antiswing.planning.flatness import _acceleration, _flat_newton  # exact's kernels
-
-    _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
-    _flat_newton(np.zeros((2, 3, 1)), np.zeros((2, 1)), np.zeros(2), 1.0, 0.0, 1.0, 0.0, 1.0, 1)
     crane = paper_crane()
     q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
     r = tcp_position(crane, q)
-    joint_trajectory(crane, np.arange(2.0), r, np.zeros((2, 3)), np.zeros((2, 3)), q[0])
     line_joint_trajectory(crane, np.arange(2.0), r[0], r[1] - r[0], np.arange(2.0),
                           np.zeros(2), np.zeros(2), q[0])  # fmt: skip
 
 
-def startup_time() -> float:
-    """This process's one-time start-up before its first plan can compute, s.
+def _load_flat_kernels() -> None:
+    """:func:`_load_kernels` for the kernels of ``exact`` and ``robust`` alone."""
+    from antiswing.planning.flatness import _acceleration, _flat_newton
+
+    _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
+    _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
+    _flat_newton(np.zeros((2, 3, 1)), np.zeros((2, 1)), np.zeros(2), 1.0, 0.0, 1.0, 0.0, 1.0, 1)
+    _flat_nodes()
+
+
+#: Kernels that only some methods use, loaded at the first plan of such a method.
+_METHOD_KERNELS: dict[str, Callable[[], None]] = {
+    "exact": _load_flat_kernels,
+    "robust": _load_flat_kernels,
+}
+_loaded: set[Callable[[], None]] = set()
+
+
+def startup_time(method: Method | None = None) -> float:
+    """This process's one-time start-up before its plans can compute, s.
 
     The import of the package (from the start of ``import antiswing`` to the end of this
     module's import: numpy, numba, the models) plus loading the compiled kernels (each run once
-    on a tiny input, which makes numba compile them or load them from its cache). Measured at
-    the first call in a process (:func:`plan` makes it); later calls return the same number.
+    on a tiny input, which makes numba compile them or load them from its cache): those of every
+    line plan at the first call in a process (:func:`plan` makes it), and those that only
+    ``method`` uses (``exact`` and ``robust``: the swing design's) at the first call with it.
+    Without ``method``, or with a method whose kernels are loaded, it returns the number so far.
     """
     global _startup_s
     if _startup_s is None:
         t0 = time.perf_counter()
         _load_kernels()
         _startup_s = (_IMPORTED - IMPORT_STARTED) + (time.perf_counter() - t0)
+    more = _METHOD_KERNELS.get(method or "")
+    if more is not None and more not in _loaded:
+        t0 = time.perf_counter()
+        more()
+        _loaded.add(more)
+        _startup_s += time.perf_counter() - t0
     return _startup_s
 
 
@@ -1035,9 +1060,9 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         Any hard constraint broken: unreachable or singular path, a joint limit, the
         acceleration limit, an infeasible duration, diverging learning.
     """
-    startup_time()  # once per process, not part of the plan's own time
-    t0 = time.perf_counter()
     m: Method = method or scenario.method
+    startup_time(m)  # once per process (and method), not part of the plan's own time
+    t0 = time.perf_counter()
     if m == "payload":
         return _plan_payload(scenario, t0)
     refusal = scenario.move.line_method_refusal()
