@@ -205,3 +205,21 @@ def test_result_dir_refuses_what_is_not_a_result(tmp_path: Path) -> None:
         write_result({"metrics.json": b"1"}, "/")
     assert (tmp_path / "src" / "deep" / "code.py").read_text() == "x"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "src"]
+
+
+def test_figure_png_holds_the_pixels_of_matplotlibs_default_png(paper_plan: Plan) -> None:
+    # the faster zlib level changes the file's compression, not one pixel of the figure
+    from PIL import Image
+
+    from antiswing.outputs import plots
+    from antiswing.outputs.export import figure_png
+
+    fig = plots.plot_joints(paper_plan)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    ours = figure_png(fig)
+    assert ours[:8] == b"\x89PNG\r\n\x1a\n"
+    a, b = (np.asarray(Image.open(io.BytesIO(x))) for x in (ours, buf.getvalue()))
+    assert a.shape == b.shape
+    assert a.shape[:2] == (round(7.8 * 110), 880)
+    np.testing.assert_array_equal(a, b)

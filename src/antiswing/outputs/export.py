@@ -332,10 +332,15 @@ def _ros_yaml(plan: Plan) -> bytes:
     return text.encode()
 
 
+#: zlib level of the PNG files: 1 compresses these line plots to within ~15 % of the default
+#: level 6's size in about half its time (the pixels are the same).
+PNG_COMPRESS_LEVEL = 1
+
+
 def figure_png(fig: Figure) -> bytes:
-    """A matplotlib figure rendered to PNG bytes."""
+    """A matplotlib figure rendered to PNG bytes (Agg, 110 dpi)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=110, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     return buf.getvalue()
 
 
