@@ -789,20 +789,20 @@ class JointTrajectory:
 
     def limit_violations(self, crane: Crane) -> list[str]:
         """Describe every joint limit of ``crane`` this trajectory breaks (empty if none)."""
+        lo, hi = self.q.min(axis=0), self.q.max(axis=0)  # each joint's extremes at once
+        peaks = np.abs(self.qd).max(axis=0), np.abs(self.qdd).max(axis=0)
         out: list[str] = []
         for i, name in enumerate(self.joint_names):
-            lo, hi = float(self.q[:, i].min()), float(self.q[:, i].max())
-            if lo < crane.q_min[i] or hi > crane.q_max[i]:
+            if lo[i] < crane.q_min[i] or hi[i] > crane.q_max[i]:
                 out.append(
-                    f"joint {name} moves over [{np.degrees(lo):.2f}, {np.degrees(hi):.2f}] deg, "
-                    f"outside its range [{np.degrees(crane.q_min[i]):.2f}, "
-                    f"{np.degrees(crane.q_max[i]):.2f}] deg"
+                    f"joint {name} moves over [{np.degrees(lo[i]):.2f}, "
+                    f"{np.degrees(hi[i]):.2f}] deg, outside its range "
+                    f"[{np.degrees(crane.q_min[i]):.2f}, {np.degrees(crane.q_max[i]):.2f}] deg"
                 )
-            for arr, lim, what, unit in (
-                (self.qd, crane.qd_max, "speed", "deg/s"),
-                (self.qdd, crane.qdd_max, "acceleration", "deg/s^2"),
+            for peak, lim, what, unit in (
+                (peaks[0][i], crane.qd_max, "speed", "deg/s"),
+                (peaks[1][i], crane.qdd_max, "acceleration", "deg/s^2"),
             ):
-                peak = float(np.abs(arr[:, i]).max())
                 if peak > lim[i]:
                     out.append(
                         f"joint {name} reaches {what} {np.degrees(peak):.2f} {unit}, "
@@ -810,9 +810,10 @@ class JointTrajectory:
                     )
         return out
 
-    def check_limits(self, crane: Crane) -> None:
-        """Raise :class:`LimitViolationError` naming the first broken joint limit."""
-        bad = self.limit_violations(crane)
+    def check_limits(self, crane: Crane, violations: list[str] | None = None) -> None:
+        """Raise :class:`LimitViolationError` naming the first broken joint limit
+        (``violations``: this trajectory's :meth:`limit_violations`, where known already)."""
+        bad = self.limit_violations(crane) if violations is None else violations
         if bad:
             more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
             raise LimitViolationError(bad[0] + more)

@@ -657,21 +657,23 @@ def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
     u = x - i
     h = lp.dt
 
-    h00 = 2 * u**3 - 3 * u**2 + 1
-    h10 = u**3 - 2 * u**2 + u
-    h01 = -2 * u**3 + 3 * u**2
-    h11 = u**3 - u**2
+    u2, u3 = u**2, u**3
+    h00 = 2 * u3 - 3 * u2 + 1
+    h10 = u3 - 2 * u2 + u
+    h01 = -2 * u3 + 3 * u2
+    h11 = u3 - u2
+    i1 = i + 1
 
     def herm(y: FloatArray, yd: FloatArray, yd1: FloatArray | None = None) -> FloatArray:
         """``yd1`` is ``yd[i + 1]`` where ``yd`` is given at ``i`` only."""
         if yd1 is None:
-            yd, yd1 = yd[i], yd[i + 1]
-        return np.asarray(h00 * y[i] + h10 * h * yd + h01 * y[i + 1] + h11 * h * yd1)
+            yd, yd1 = yd[i], yd[i1]
+        return np.asarray(h00 * y[i] + h10 * h * yd + h01 * y[i1] + h11 * h * yd1)
 
     def lin(y: FloatArray) -> FloatArray:
-        return np.asarray((1 - u) * y[i] + u * y[i + 1])
+        return np.asarray((1 - u) * y[i] + u * y[i1])
 
-    j = np.concatenate([i, i + 1])  # th'' only where the interpolation reads it
+    j = np.concatenate([i, i1])  # th'' only where the interpolation reads it
     thdd = lp.problem.pendulum.theta_ddot(lp.theta[j], lp.thetad[j], lp.sdd[j])
     return {
         "t": t,
@@ -1117,7 +1119,7 @@ def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
             f"compensating the vessel motion (feedforward), {bad[0]}"
             + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
         )
-    checked.check_limits(scenario.crane)  # plan() turns it into the shortest feasible duration
+    checked.check_limits(scenario.crane, bad)  # plan() makes it the shortest feasible duration
     lm = line_metrics(lp)
     max_swing = scenario.move.max_swing
     if max_swing is not None and lm["max_swing_deg"] > math.degrees(max_swing):
