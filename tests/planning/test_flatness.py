@@ -104,9 +104,9 @@ def test_inclined_move_uses_both_basis_functions() -> None:
 
 
 @pytest.mark.parametrize(("pend", "p", "T"), CASES, ids=IDS)
-def test_compiled_newton_finds_scipys_root(pend: Pendulum, p: float, T: float) -> None:
+def test_newton_finds_scipys_root(pend: Pendulum, p: float, T: float) -> None:
     # the terminal conditions by adaptive quadrature and solved by scipy's root finder: the
-    # compiled Newton iteration (quadrature nodes, Cramer's rule) must land on the same c
+    # design's Newton iteration (96 Gauss-Legendre nodes) must land on the same c
     from scipy.integrate import quad
     from scipy.optimize import root
 

@@ -261,73 +261,6 @@ def _length_sensitivity(p: Pendulum, c: FloatArray, T: float, grid: FloatArray) 
     return np.array([l * e, l * T * ed])
 
 
-@njit(cache=True)
-def _flat_newton(
-    basis: FloatArray,
-    weights: FloatArray,
-    target: FloatArray,
-    l: float,
-    cd: float,
-    g: float,
-    phi: float,
-    stop: float,
-    max_iter: int,
-) -> tuple[FloatArray, float, int, bool]:
-    """The Newton iteration of :func:`solve_flat_move` for two basis functions (compiled).
-
-    Per iteration the same model as the numpy loop: the swing at the quadrature nodes, ``s''``
-    and its derivative in each ``c_k``, the two conditions and their 2 x 2 Jacobian (solved by
-    Cramer's rule, where the numpy loop calls ``lstsq``), the same damping of the step.
-    ``basis`` is (2, 3, n), ``weights`` (2, n). Returns ``(c, residual, iterations, ok)``;
-    ``ok`` is False if a Jacobian was singular (the caller then runs the numpy loop).
-    """
-    nb = basis.shape[0]
-    n = basis.shape[2]
-    c = np.zeros(nb)
-    resid = math.inf
-    it = 0
-    F = np.empty(2)
-    J = np.empty((2, 2))
-    for _ in range(max_iter):
-        it += 1
-        F[0] = -target[0]
-        F[1] = -target[1]
-        J[:, :] = 0.0
-        for m in range(n):
-            th = c[0] * basis[0, 0, m] + c[1] * basis[1, 0, m]
-            thd = c[0] * basis[0, 1, m] + c[1] * basis[1, 1, m]
-            thdd = c[0] * basis[0, 2, m] + c[1] * basis[1, 2, m]
-            num = l * thdd + cd * thd + g * math.sin(th)
-            den = math.cos(th - phi)
-            sdd = -num / den
-            dden0 = -math.sin(th - phi)
-            cth = math.cos(th)
-            for i in range(2):
-                F[i] += weights[i, m] * sdd
-            for k in range(2):
-                dnum = l * basis[k, 2, m] + cd * basis[k, 1, m] + g * cth * basis[k, 0, m]
-                dden = dden0 * basis[k, 0, m]
-                dsdd = -(dnum * den - num * dden) / (den * den)
-                for i in range(2):
-                    J[i, k] += weights[i, m] * dsdd
-        a0, a1 = abs(F[0]), abs(F[1])
-        resid = a0 if (a0 >= a1 or a0 != a0) else a1
-        if resid <= stop or not (math.isfinite(F[0]) and math.isfinite(F[1])):
-            break
-        det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
-        if not (math.isfinite(det) and det != 0.0):
-            return c, resid, it, False
-        s0 = (-F[0] * J[1, 1] + F[1] * J[0, 1]) / det
-        s1 = (-F[1] * J[0, 0] + F[0] * J[1, 0]) / det
-        # damp the step so that the swing stays well inside (-pi/2, pi/2)
-        while abs(c[0] + s0) + abs(c[1] + s1) > 1.4 and max(abs(s0), abs(s1)) > 1e-12:
-            s0 *= 0.5
-            s1 *= 0.5
-        c[0] += s0
-        c[1] += s1
-    return c, resid, it, True
-
-
 def solve_flat_move(
     pendulum: Pendulum,
     distance: float,
@@ -386,12 +319,7 @@ def solve_flat_move(
         F = weights @ sdd - target
         return np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)]) if robust else F
 
-    done = False
-    if not robust:  # the square system in one compiled pass (numpy below if a step is singular)
-        cc, r, k, ok = _flat_newton(basis, weights, target, l, cdamp, g, phi, tol * scale, 50)
-        if ok:
-            c, resid, it, done = cc, r, k, True
-    for _ in range(0 if done else 50):
+    for _ in range(50):
         it += 1
         th, thd, thdd = _combine(c, basis)
         num = l * thdd + cdamp * thd + g * np.sin(th)

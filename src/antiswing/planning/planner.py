@@ -565,11 +565,10 @@ def _load_kernels() -> None:
 
 def _load_flat_kernels() -> None:
     """:func:`_load_kernels` for the kernels of ``exact`` and ``robust`` alone."""
-    from antiswing.planning.flatness import _acceleration, _flat_newton
+    from antiswing.planning.flatness import _acceleration
 
     _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
     _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
-    _flat_newton(np.zeros((2, 3, 1)), np.zeros((2, 1)), np.zeros(2), 1.0, 0.0, 1.0, 0.0, 1.0, 1)
     _flat_nodes()
 
 
