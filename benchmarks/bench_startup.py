@@ -14,7 +14,7 @@ The numba cache (``cache=True`` on every kernel) and Python's bytecode cache are
 untimed run first, as they are after the first use on a machine (``PYTHONDONTWRITEBYTECODE`` is
 unset for the runs: with it, antiswing's modules would be compiled from source every time,
 while numpy's and scipy's come compiled with their install). Prints medians over R repeats
-and the ratios against the goals.
+and the ratios against the goals (the goals are judged on the wall times).
 
 Run:  PYTHONPATH=src python benchmarks/bench_startup.py [--repeats R]
 
@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -38,11 +39,14 @@ GOAL_NO_FIGURES = 1.5
 GOAL_FIGURES = 2.5
 
 
-def wall_s(cmd: list[str], env: dict[str, str]) -> float:
-    """Wall time (s) of one run of ``cmd``; it must succeed."""
+def wall_s(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """Wall time and CPU time (user + system), s, of one run of ``cmd``; it must succeed."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env, cwd=REPO, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def main() -> int:
@@ -68,18 +72,28 @@ def main() -> int:
         for cmd in cmds.values():  # warm the numba cache and the OS file cache
             wall_s(cmd, env)
         times: dict[str, list[float]] = {k: [] for k in cmds}
+        cpu: dict[str, list[float]] = {k: [] for k in cmds}
         for _ in range(args.repeats):
             for name, cmd in cmds.items():
-                times[name].append(wall_s(cmd, env))
+                w, c = wall_s(cmd, env)
+                times[name].append(w)
+                cpu[name].append(c)
     med = {k: statistics.median(v) for k, v in times.items()}
+    med_cpu = {k: statistics.median(v) for k, v in cpu.items()}
     ref = med["import numpy, scipy.integrate"]
+    ref_cpu = med_cpu["import numpy, scipy.integrate"]
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     print(
         f"cold start, median wall time over {args.repeats} interleaved repeats "
-        f"(load average {load} on {os.cpu_count()} CPUs):"
+        f"(load average {load} on {os.cpu_count()} CPUs); beside it the median CPU time "
+        "(user + system), which other work on a shared machine inflates less:"
     )
     for name, m in med.items():
-        print(f"  {name:<36} {m:7.3f} s  ({m / ref:4.2f}x the numpy + scipy import)")
+        c = med_cpu[name]
+        print(
+            f"  {name:<36} {m:7.3f} s  ({m / ref:4.2f}x the numpy + scipy import); "
+            f"CPU {c:6.3f} s ({c / ref_cpu:4.2f}x)"
+        )
     ok_a = med["antiswing plan --no-figures"] / ref <= GOAL_NO_FIGURES
     ok_b = med["antiswing plan (figures)"] / ref <= GOAL_FIGURES
     print(
