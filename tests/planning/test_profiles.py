@@ -103,3 +103,10 @@ def test_bad_profile_parameters_raise(p: float, T: float) -> None:
 def test_unknown_profile_kind() -> None:
     with pytest.raises(ValueError, match="unknown profile"):
         make_profile("trapezoid", 1.0, 1.0)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("kind", ["quintic", "cycloidal"])
+def test_acceleration_alone_is_evaluates_to_the_bit(kind: str) -> None:
+    prof = make_profile(kind, 2.5, 3.7)  # type: ignore[arg-type]
+    t = np.concatenate([[-1.0, 0.0], np.linspace(0.0, 3.7, 1001), [3.7, 5.0]])
+    np.testing.assert_array_equal(prof.acceleration(t), prof.evaluate(t).sdd)

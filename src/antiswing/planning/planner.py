@@ -329,7 +329,8 @@ def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -
     end = float(prof.duration)
     dt, _ = _grid(problem, rate_hz)
     n = _steps(end / dt - 1e-9)
-    sdd = prof.evaluate(_half_times(dt, n)).sdd
+    times = _half_times(dt, n)
+    sdd = ref.acceleration(times) if prof is ref else prof.evaluate(times).sdd
     return _open_loop(method, problem, sdd, dt, end)
 
 
@@ -339,7 +340,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     th = _half_times(dt, n)
 
     # the reference is linear in its displacement: sample the unit profile once
-    unit = make_profile(problem.profile, 1.0, T).evaluate(th).sdd
+    unit = make_profile(problem.profile, 1.0, T).acceleration(th)
 
     learnt: dict[float, LineSimulation] = {}  # the learning's last run, over [0, T_f]
 

@@ -87,6 +87,16 @@ class _Profile:
     def _unit(self, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         raise NotImplementedError
 
+    def _unit_acceleration(self, tau: FloatArray) -> FloatArray:
+        raise NotImplementedError
+
+    def acceleration(self, t: ArrayLike) -> FloatArray:
+        """``evaluate(t).sdd`` (m/s^2, shape (N,)), the same values, without the other samples."""
+        ta = np.atleast_1d(np.asarray(t, dtype=float))
+        T, p = self.duration, self.distance
+        udd = self._unit_acceleration(np.clip(ta / T, 0.0, 1.0))
+        return np.where((ta > 0) & (ta < T), p / T**2 * udd, 0.0)
+
     def evaluate(self, t: ArrayLike) -> ProfileSamples:
         """Sample the profile at times ``t`` (s), shape (N,); constant outside ``[0, T]``."""
         ta = np.atleast_1d(np.asarray(t, dtype=float))
@@ -124,9 +134,11 @@ class Quintic(_Profile):
     def _unit(self, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         u = tau**3 * (10 - 15 * tau + 6 * tau**2)
         ud = 30 * tau**2 * (1 - tau) ** 2
-        udd = 60 * tau * (1 - tau) * (1 - 2 * tau)
         uddd = 60 * (1 - 6 * tau + 6 * tau**2)
-        return u, ud, udd, uddd
+        return u, ud, self._unit_acceleration(tau), uddd
+
+    def _unit_acceleration(self, tau: FloatArray) -> FloatArray:
+        return np.asarray(60 * tau * (1 - tau) * (1 - 2 * tau))
 
 
 @dataclass(frozen=True)
@@ -145,9 +157,12 @@ class Cycloidal(_Profile):
         w = 2 * np.pi
         u = tau - np.sin(w * tau) / w
         ud = 1 - np.cos(w * tau)
-        udd = w * np.sin(w * tau)
         uddd = w * w * np.cos(w * tau)
-        return u, ud, udd, uddd
+        return u, ud, self._unit_acceleration(tau), uddd
+
+    def _unit_acceleration(self, tau: FloatArray) -> FloatArray:
+        w = 2 * np.pi
+        return np.asarray(w * np.sin(w * tau))
 
 
 def make_profile(kind: ProfileKind, distance: float, duration: float) -> Quintic | Cycloidal:
