@@ -319,11 +319,14 @@ def solve_flat_move(
         F = weights @ sdd - target
         return np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)]) if robust else F
 
+    dnum_c = l * basis[:, 2] + cdamp * basis[:, 1]  # the part of dnum that c does not change
     for _ in range(50):
         it += 1
         th, thd, thdd = _combine(c, basis)
-        num = l * thdd + cdamp * thd + g * np.sin(th)
-        den = np.cos(th - phi)
+        sth = np.sin(th)
+        num = l * thdd + cdamp * thd + g * sth
+        # th - phi is th itself on a horizontal line: its sine and cosine are th's
+        den = np.cos(th) if phi == 0.0 else np.cos(th - phi)
         F = weights @ (-num / den) - target  # conditions(c), the swing evaluated once
         if robust:
             F = np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)])
@@ -331,8 +334,8 @@ def solve_flat_move(
         if resid <= tol * scale or not np.all(np.isfinite(F)):
             break
         # d sdd / d c_k = -(dnum_k den - num dden_k) / den^2
-        dnum = l * basis[:, 2] + cdamp * basis[:, 1] + g * np.cos(th) * basis[:, 0]
-        dden = -np.sin(th - phi) * basis[:, 0]
+        dnum = dnum_c + g * (den if phi == 0.0 else np.cos(th)) * basis[:, 0]
+        dden = -(sth if phi == 0.0 else np.sin(th - phi)) * basis[:, 0]
         dsdd = -(dnum * den - num * dden) / den**2  # (nb, n)
         Jm = weights @ dsdd.T
         if robust:
