@@ -847,6 +847,9 @@ def _merge(
     lo = np.abs(t_grid - t_out[np.clip(near - 1, 0, t_out.size - 1)])
     hi = np.abs(t_grid - t_out[np.clip(near, 0, t_out.size - 1)])
     grid = grid[np.minimum(lo, hi) > 1e-9]
+    if grid.size == 0:  # every grid sample is an output sample (an output step of CHECK_STEP)
+        at_out = (t_out, smp["s"], smp["sd"], smp["sdd"])
+        return _line_joints(scenario, at_out, scenario.q_start, r0), np.arange(t_out.size)
     order = np.argsort(np.concatenate([t_out, lp.t[grid]]), kind="stable")
     cols = tuple(
         np.concatenate([smp[key], y[grid]])[order]
