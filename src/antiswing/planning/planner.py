@@ -192,7 +192,7 @@ class LinePlan:
 
     def at(self, time_s: float) -> LineState:
         """The state at a grid-aligned time (nearest grid sample, clipped to the plan)."""
-        k = int(np.clip(round(time_s / self.dt), 0, self.t.size - 1))
+        k = min(max(round(time_s / self.dt), 0), self.t.size - 1)  # clipped, as an int
         return LineState(
             float(self.t[k]), float(self.s[k]), float(self.sd[k]), float(self.theta[k])
         )
