@@ -216,11 +216,12 @@ def main() -> int:
         f"  line planning only (the same work as the plain version): ours {line_only:.3f} ms, "
         f"speed-up {ratio_line:.1f}x"
     )
-    rk4 = median_ms(functools.partial(learning_runs, sc, ours_paper.line), args.repeats)
+    runs = functools.partial(learning_runs, sc, ours_paper.line)
+    rk4 = median_ms(runs, args.repeats)
     print(
         f"  of which the {sc.learning.iterations} learning runs alone (compiled RK4 of Eqs. "
         f"17-20 over [0, T_f], {round(sc.duration / ours_paper.line.dt)} steps each): "
-        f"{rk4:.3f} ms; the plan also keeps "
+        f"{rk4:.3f} ms (CPU {CPU_MS[id(runs)]:.3f} ms); the plan also keeps "
         f"{ours_paper.line.t.size - round(sc.duration / ours_paper.line.dt) - 1} steps of its "
         f"settling run after T_f and {ours_paper.line.t_hold.size - 1} of the hold"
     )
