@@ -8,7 +8,9 @@ machine's load hits every command alike), and takes their wall time:
 * ``python -m antiswing plan examples/paper.toml --no-figures`` (goal: within 1.5x the
   reference);
 * the same with its figures (goal: within 2.5x the reference);
-* for the breakdown, ``python -c "import antiswing.planning.planner"`` (the import alone).
+* for the breakdown, ``python -c "import antiswing.planning.planner"`` (the import alone), and
+  then, in as many fresh processes, the clock at each stage of a plan with figures (numpy, numba,
+  numba's one-time set-up at its first kernel call, antiswing, the plan, matplotlib, the figures).
 
 The numba cache (``cache=True`` on every kernel) and Python's bytecode cache are warmed by one
 untimed run first, as they are after the first use on a machine (``PYTHONDONTWRITEBYTECODE`` is
@@ -24,6 +26,7 @@ Timings are wall-clock medians and vary with the machine and its load (printed).
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import statistics
@@ -37,6 +40,48 @@ REPO = Path(__file__).resolve().parents[1]
 SCENARIO = REPO / "examples" / "paper.toml"
 GOAL_NO_FIGURES = 1.5
 GOAL_FIGURES = 2.5
+
+
+#: Run in a fresh process: the clock at each stage of ``antiswing plan`` (JSON on stdout).
+BREAKDOWN = """
+import json, sys, time
+t = [time.perf_counter()]
+import numpy
+t.append(time.perf_counter())
+import numba
+t.append(time.perf_counter())
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh()  # what numba's first call of any kernel sets up
+t.append(time.perf_counter())
+import antiswing.cli
+antiswing.cli.build_parser()
+from antiswing.outputs.export import render_outputs
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
+t.append(time.perf_counter())
+sc = load_scenario(sys.argv[1])
+t.append(time.perf_counter())
+p = plan(sc)
+t.append(time.perf_counter())
+render_outputs(p, figures=False)
+t.append(time.perf_counter())
+import matplotlib.figure, matplotlib.backends.backend_agg
+t.append(time.perf_counter())
+render_outputs(p, baseline=plan(sc, "quintic"), figures=True)
+t.append(time.perf_counter())
+print(json.dumps([b - a for a, b in zip(t, t[1:])]))
+"""
+STAGES = (
+    "import numpy",
+    "import numba",
+    "numba's first-call set-up (imports scipy.linalg)",
+    "import antiswing (cli, planner, scenario, export)",
+    "load the scenario (its first kernel call)",
+    "plan (start-up: the kernels loaded; the plan)",
+    "outputs without figures",
+    "import matplotlib (figure, Agg)",
+    "the baseline plan and three figures",
+)
 
 
 def wall_s(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
@@ -94,6 +139,16 @@ def main() -> int:
             f"  {name:<36} {m:7.3f} s  ({m / ref:4.2f}x the numpy + scipy import); "
             f"CPU {c:6.3f} s ({c / ref_cpu:4.2f}x)"
         )
+    stages: list[list[float]] = []
+    for _ in range(args.repeats):
+        run = subprocess.run(
+            [py, "-c", BREAKDOWN, str(SCENARIO)], check=True, env=env, cwd=REPO,
+            capture_output=True, text=True,
+        )  # fmt: skip
+        stages.append(json.loads(run.stdout))
+    print("  where a cold plan's time goes (median of as many fresh processes, their own clocks):")
+    for name, col in zip(STAGES, zip(*stages, strict=True), strict=True):
+        print(f"    {name:<52} {statistics.median(col):6.3f} s")
     ok_a = med["antiswing plan --no-figures"] / ref <= GOAL_NO_FIGURES
     ok_b = med["antiswing plan (figures)"] / ref <= GOAL_FIGURES
     print(
