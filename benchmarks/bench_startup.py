@@ -8,13 +8,15 @@ machine's load hits every command alike), and takes their wall time:
 * ``python -m antiswing plan examples/paper.toml --no-figures`` (goal: within 1.5x the
   reference);
 * the same with its figures (goal: within 2.5x the reference);
-* for the breakdown, ``python -c "import antiswing.planning.planner"`` (the import alone).
+* for the breakdown, ``python -c "import antiswing.planning.planner"`` (the import alone), and
+  then, in as many fresh processes, the clock at each stage of a plan with figures (numpy, numba,
+  numba's one-time set-up at its first kernel call, antiswing, the plan, matplotlib, the figures).
 
 The numba cache (``cache=True`` on every kernel) and Python's bytecode cache are warmed by one
 untimed run first, as they are after the first use on a machine (``PYTHONDONTWRITEBYTECODE`` is
 unset for the runs: with it, antiswing's modules would be compiled from source every time,
 while numpy's and scipy's come compiled with their install). Prints medians over R repeats
-and the ratios against the goals.
+and the ratios against the goals (the goals are judged on the wall times).
 
 Run:  PYTHONPATH=src python benchmarks/bench_startup.py [--repeats R]
 
@@ -24,7 +26,9 @@ Timings are wall-clock medians and vary with the machine and its load (printed).
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -38,11 +42,56 @@ GOAL_NO_FIGURES = 1.5
 GOAL_FIGURES = 2.5
 
 
-def wall_s(cmd: list[str], env: dict[str, str]) -> float:
-    """Wall time (s) of one run of ``cmd``; it must succeed."""
+#: Run in a fresh process: the clock at each stage of ``antiswing plan`` (JSON on stdout).
+BREAKDOWN = """
+import json, sys, time
+t = [time.perf_counter()]
+import numpy
+t.append(time.perf_counter())
+import numba
+t.append(time.perf_counter())
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh()  # what numba's first call of any kernel sets up
+t.append(time.perf_counter())
+import antiswing.cli
+antiswing.cli.build_parser()
+from antiswing.outputs.export import render_outputs
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
+t.append(time.perf_counter())
+sc = load_scenario(sys.argv[1])
+t.append(time.perf_counter())
+p = plan(sc)
+t.append(time.perf_counter())
+render_outputs(p, figures=False)
+t.append(time.perf_counter())
+import matplotlib.figure, matplotlib.backends.backend_agg
+t.append(time.perf_counter())
+render_outputs(p, baseline=plan(sc, "quintic"), figures=True)
+t.append(time.perf_counter())
+print(json.dumps([b - a for a, b in zip(t, t[1:])]))
+"""
+STAGES = (
+    "import numpy",
+    "import numba",
+    "numba's first-call set-up (imports scipy.linalg)",
+    "import antiswing (cli, planner, scenario, export)",
+    "load the scenario (its first kernel call)",
+    "plan (start-up: the kernels loaded; the plan)",
+    "outputs without figures",
+    "import matplotlib (figure, Agg)",
+    "the baseline plan and three figures",
+)
+
+
+def wall_s(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """Wall time and CPU time (user + system), s, of one run of ``cmd``; it must succeed."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env, cwd=REPO, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def main() -> int:
@@ -68,18 +117,38 @@ def main() -> int:
         for cmd in cmds.values():  # warm the numba cache and the OS file cache
             wall_s(cmd, env)
         times: dict[str, list[float]] = {k: [] for k in cmds}
+        cpu: dict[str, list[float]] = {k: [] for k in cmds}
         for _ in range(args.repeats):
             for name, cmd in cmds.items():
-                times[name].append(wall_s(cmd, env))
+                w, c = wall_s(cmd, env)
+                times[name].append(w)
+                cpu[name].append(c)
     med = {k: statistics.median(v) for k, v in times.items()}
+    med_cpu = {k: statistics.median(v) for k, v in cpu.items()}
     ref = med["import numpy, scipy.integrate"]
+    ref_cpu = med_cpu["import numpy, scipy.integrate"]
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     print(
         f"cold start, median wall time over {args.repeats} interleaved repeats "
-        f"(load average {load} on {os.cpu_count()} CPUs):"
+        f"(load average {load} on {os.cpu_count()} CPUs); beside it the median CPU time "
+        "(user + system), which other work on a shared machine inflates less:"
     )
     for name, m in med.items():
-        print(f"  {name:<36} {m:7.3f} s  ({m / ref:4.2f}x the numpy + scipy import)")
+        c = med_cpu[name]
+        print(
+            f"  {name:<36} {m:7.3f} s  ({m / ref:4.2f}x the numpy + scipy import); "
+            f"CPU {c:6.3f} s ({c / ref_cpu:4.2f}x)"
+        )
+    stages: list[list[float]] = []
+    for _ in range(args.repeats):
+        run = subprocess.run(
+            [py, "-c", BREAKDOWN, str(SCENARIO)], check=True, env=env, cwd=REPO,
+            capture_output=True, text=True,
+        )  # fmt: skip
+        stages.append(json.loads(run.stdout))
+    print("  where a cold plan's time goes (median of as many fresh processes, their own clocks):")
+    for name, col in zip(STAGES, zip(*stages, strict=True), strict=True):
+        print(f"    {name:<52} {statistics.median(col):6.3f} s")
     ok_a = med["antiswing plan --no-figures"] / ref <= GOAL_NO_FIGURES
     ok_b = med["antiswing plan (figures)"] / ref <= GOAL_FIGURES
     print(

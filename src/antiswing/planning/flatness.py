@@ -24,6 +24,7 @@ rest-to-rest polynomial whose first five derivatives vanish at both ends.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -56,7 +57,16 @@ _BASIS = (
     _scaled(_BUMP4 * (1 - 2 * _TAU) ** 3),
     _scaled(_TAU**5 * (1 - _TAU) ** 5 * (1 - 2 * _TAU) ** 2),
 )
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(96)
+
+
+@functools.cache
+def _flat_nodes() -> tuple[FloatArray, FloatArray]:
+    """The 96 Gauss-Legendre nodes and weights on [-1, 1] of the terminal conditions (computed
+    at the first design: numpy takes about 15 ms for them)."""
+    x, w = np.polynomial.legendre.leggauss(96)
+    return x, w
+
+
 #: The power-series coefficients (ascending in tau) of each basis function and its first two
 #: derivatives, zero-padded at the top to one length: shape (4, 3, 13).
 _COEF = np.array([[np.pad(p.coef, (0, 13 - p.coef.size)) for p in ps] for ps in _BASIS])
@@ -282,8 +292,9 @@ def solve_flat_move(
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration must be > 0 s, got {duration}")
     T = float(duration)
-    t = 0.5 * T * (_GL_X + 1.0)
-    w = 0.5 * T * _GL_W
+    gl_x, gl_w = _flat_nodes()
+    t = 0.5 * T * (gl_x + 1.0)
+    w = 0.5 * T * gl_w
     tau = t / T
     nb = 4 if robust else 2
 
@@ -308,11 +319,14 @@ def solve_flat_move(
         F = weights @ sdd - target
         return np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)]) if robust else F
 
+    dnum_c = l * basis[:, 2] + cdamp * basis[:, 1]  # the part of dnum that c does not change
     for _ in range(50):
         it += 1
         th, thd, thdd = _combine(c, basis)
-        num = l * thdd + cdamp * thd + g * np.sin(th)
-        den = np.cos(th - phi)
+        sth = np.sin(th)
+        num = l * thdd + cdamp * thd + g * sth
+        # th - phi is th itself on a horizontal line: its sine and cosine are th's
+        den = np.cos(th) if phi == 0.0 else np.cos(th - phi)
         F = weights @ (-num / den) - target  # conditions(c), the swing evaluated once
         if robust:
             F = np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)])
@@ -320,8 +334,8 @@ def solve_flat_move(
         if resid <= tol * scale or not np.all(np.isfinite(F)):
             break
         # d sdd / d c_k = -(dnum_k den - num dden_k) / den^2
-        dnum = l * basis[:, 2] + cdamp * basis[:, 1] + g * np.cos(th) * basis[:, 0]
-        dden = -np.sin(th - phi) * basis[:, 0]
+        dnum = dnum_c + g * (den if phi == 0.0 else np.cos(th)) * basis[:, 0]
+        dden = -(sth if phi == 0.0 else np.sin(th - phi)) * basis[:, 0]
         dsdd = -(dnum * den - num * dden) / den**2  # (nb, n)
         Jm = weights @ dsdd.T
         if robust:

@@ -54,9 +54,18 @@ from antiswing.errors import (
 )
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
-from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
+from antiswing.models.kinematics import (
+    JointTrajectory,
+    line_joint_trajectory,
+    tcp_position,
+)
 from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
-from antiswing.planning.flatness import FlatMove, _sensitivity_end, solve_flat_move
+from antiswing.planning.flatness import (
+    FlatMove,
+    _flat_nodes,
+    _sensitivity_end,
+    solve_flat_move,
+)
 from antiswing.planning.learning import LearningHistory, learn_displacement
 from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
 from antiswing.planning.payload_path import (
@@ -183,7 +192,7 @@ class LinePlan:
 
     def at(self, time_s: float) -> LineState:
         """The state at a grid-aligned time (nearest grid sample, clipped to the plan)."""
-        k = int(np.clip(round(time_s / self.dt), 0, self.t.size - 1))
+        k = min(max(round(time_s / self.dt), 0), self.t.size - 1)  # clipped, as an int
         return LineState(
             float(self.t[k]), float(self.s[k]), float(self.sd[k]), float(self.theta[k])
         )
@@ -320,7 +329,8 @@ def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -
     end = float(prof.duration)
     dt, _ = _grid(problem, rate_hz)
     n = _steps(end / dt - 1e-9)
-    sdd = prof.evaluate(_half_times(dt, n)).sdd
+    times = _half_times(dt, n)
+    sdd = ref.acceleration(times) if prof is ref else prof.evaluate(times).sdd
     return _open_loop(method, problem, sdd, dt, end)
 
 
@@ -330,7 +340,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     th = _half_times(dt, n)
 
     # the reference is linear in its displacement: sample the unit profile once
-    unit = make_profile(problem.profile, 1.0, T).evaluate(th).sdd
+    unit = make_profile(problem.profile, 1.0, T).acceleration(th)
 
     learnt: dict[float, LineSimulation] = {}  # the learning's last run, over [0, T_f]
 
@@ -542,33 +552,56 @@ _startup_s: float | None = None
 
 
 def _load_kernels() -> None:
-    """Run each compiled kernel a plan uses once on a tiny input (numba compiles it or loads it
-    from its cache on the first call)."""
+    """Run each compiled kernel every line plan uses once on a tiny input (numba compiles it or
+    loads it from its cache on the first call): the swing simulation and the joint references
+    along the line."""
     pend = Pendulum(1.0)
     simulate_line(pend, np.zeros(3), 1e-3, gains=AntiswingGains())
-    _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
-    from antiswing.planning.flatness import _acceleration  # exact's kernel
-
-    _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
     crane = paper_crane()
     q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
     r = tcp_position(crane, q)
-    joint_trajectory(crane, np.arange(2.0), r, np.zeros((2, 3)), np.zeros((2, 3)), q[0])
+    line_joint_trajectory(crane, np.arange(2.0), r[0], r[1] - r[0], np.arange(2.0),
+                          np.zeros(2), np.zeros(2), q[0])  # fmt: skip
 
 
-def startup_time() -> float:
-    """This process's one-time start-up before its first plan can compute, s.
+def _load_flat_kernels() -> None:
+    """:func:`_load_kernels` for the kernels of ``exact`` and ``robust`` alone."""
+    from antiswing.planning.flatness import _acceleration
+
+    _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
+    _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
+    _flat_nodes()
+
+
+#: Kernels that only some methods use, loaded at the first plan of such a method.
+_METHOD_KERNELS: dict[str, Callable[[], None]] = {
+    "exact": _load_flat_kernels,
+    "robust": _load_flat_kernels,
+}
+_loaded: set[Callable[[], None]] = set()
+
+
+def startup_time(method: Method | None = None) -> float:
+    """This process's one-time start-up before its plans can compute, s.
 
     The import of the package (from the start of ``import antiswing`` to the end of this
     module's import: numpy, numba, the models) plus loading the compiled kernels (each run once
-    on a tiny input, which makes numba compile them or load them from its cache). Measured at
-    the first call in a process (:func:`plan` makes it); later calls return the same number.
+    on a tiny input, which makes numba compile them or load them from its cache): those of every
+    line plan at the first call in a process (:func:`plan` makes it), and those that only
+    ``method`` uses (``exact`` and ``robust``: the swing design's) at the first call with it.
+    Without ``method``, or with a method whose kernels are loaded, it returns the number so far.
     """
     global _startup_s
     if _startup_s is None:
         t0 = time.perf_counter()
         _load_kernels()
         _startup_s = (_IMPORTED - IMPORT_STARTED) + (time.perf_counter() - t0)
+    more = _METHOD_KERNELS.get(method or "")
+    if more is not None and more not in _loaded:
+        t0 = time.perf_counter()
+        more()
+        _loaded.add(more)
+        _startup_s += time.perf_counter() - t0
     return _startup_s
 
 
@@ -624,21 +657,23 @@ def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
     u = x - i
     h = lp.dt
 
-    h00 = 2 * u**3 - 3 * u**2 + 1
-    h10 = u**3 - 2 * u**2 + u
-    h01 = -2 * u**3 + 3 * u**2
-    h11 = u**3 - u**2
+    u2, u3 = u**2, u**3
+    h00 = 2 * u3 - 3 * u2 + 1
+    h10 = u3 - 2 * u2 + u
+    h01 = -2 * u3 + 3 * u2
+    h11 = u3 - u2
+    i1 = i + 1
 
     def herm(y: FloatArray, yd: FloatArray, yd1: FloatArray | None = None) -> FloatArray:
         """``yd1`` is ``yd[i + 1]`` where ``yd`` is given at ``i`` only."""
         if yd1 is None:
-            yd, yd1 = yd[i], yd[i + 1]
-        return np.asarray(h00 * y[i] + h10 * h * yd + h01 * y[i + 1] + h11 * h * yd1)
+            yd, yd1 = yd[i], yd[i1]
+        return np.asarray(h00 * y[i] + h10 * h * yd + h01 * y[i1] + h11 * h * yd1)
 
     def lin(y: FloatArray) -> FloatArray:
-        return np.asarray((1 - u) * y[i] + u * y[i + 1])
+        return np.asarray((1 - u) * y[i] + u * y[i1])
 
-    j = np.concatenate([i, i + 1])  # th'' only where the interpolation reads it
+    j = np.concatenate([i, i1])  # th'' only where the interpolation reads it
     thdd = lp.problem.pendulum.theta_ddot(lp.theta[j], lp.thetad[j], lp.sdd[j])
     return {
         "t": t,
@@ -760,9 +795,9 @@ class CheckedJoints(NamedTuple):
     joints : JointTrajectory
         At the output samples (``K`` of them).
     checked : JointTrajectory
-        At the output samples, the planning grid every ``CHECK_STEP`` and the planning grid
-        around each peak (time-sorted): what the joint limits and the metrics' maxima are
-        taken over, whatever the output rate.
+        At the output samples and the planning grid every ``CHECK_STEP`` (time-sorted), then
+        the planning grid around each peak (time-sorted): what the joint limits and the
+        metrics' maxima are taken over, whatever the output rate.
     """
 
     joints: JointTrajectory
@@ -797,10 +832,11 @@ def _line_joints(
         return path_references(scenario, along_path(tcp_path_of(scenario), *cols), q_start)
     vessel = scenario.vessel
     ff = vessel.moves and scenario.control.compensation == "feedforward"
-    start = scenario.r_start_world if ff else r0
-    w = WorldTrajectory.along_line(cols[0], start, scenario.direction, *cols[1:])
-    base = vessel.base_state(w.t) if ff else None
-    return joint_references(scenario.crane, w, q_start, base)
+    if not ff:  # the base frame's line: one compiled pass
+        t, s, sd, sdd = cols
+        return line_joint_trajectory(scenario.crane, t, r0, scenario.direction, s, sd, sdd, q_start)
+    w = WorldTrajectory.along_line(cols[0], scenario.r_start_world, scenario.direction, *cols[1:])
+    return joint_references(scenario.crane, w, q_start, vessel.base_state(w.t))
 
 
 def _merge(
@@ -819,6 +855,9 @@ def _merge(
     lo = np.abs(t_grid - t_out[np.clip(near - 1, 0, t_out.size - 1)])
     hi = np.abs(t_grid - t_out[np.clip(near, 0, t_out.size - 1)])
     grid = grid[np.minimum(lo, hi) > 1e-9]
+    if grid.size == 0:  # every grid sample is an output sample (an output step of CHECK_STEP)
+        at_out = (t_out, smp["s"], smp["sd"], smp["sdd"])
+        return _line_joints(scenario, at_out, scenario.q_start, r0), np.arange(t_out.size)
     order = np.argsort(np.concatenate([t_out, lp.t[grid]]), kind="stable")
     cols = tuple(
         np.concatenate([smp[key], y[grid]])[order]
@@ -848,7 +887,9 @@ def _checked_joints(
     r0 = scenario.r_start if r0 is None else r0
     n = int(np.searchsorted(lp.t, smp["t"][-1] + 1e-12))  # grid samples up to the last output
     stride = max(1, int(CHECK_STEP / lp.dt + 1e-9))
-    coarse = np.unique(np.append(np.arange(0, n, stride), n - 1))
+    coarse = np.arange(0, n, stride)
+    if coarse[-1] != n - 1:
+        coarse = np.append(coarse, n - 1)
     first, out = _merge(scenario, lp, smp, coarse, r0)
     peaks = {
         int(k)
@@ -861,23 +902,26 @@ def _checked_joints(
     t_peak = first.t[sorted(peaks)][:, None]
     lo = np.searchsorted(lp.t[:n], t_peak - half) - 1
     win = np.clip(lo + np.arange(2 * stride + 4), 0, n - 1)
-    fine = np.unique(win[np.abs(lp.t[win] - t_peak) < half])
-    fine = np.setdiff1d(fine, coarse, assume_unique=True)
+    take = np.zeros(n, dtype=bool)  # the window samples, sorted, less the first pass's
+    take[win[np.abs(lp.t[win] - t_peak) < half]] = True
+    take[coarse] = False
+    fine = np.flatnonzero(take)
+    # the output samples: all of the first pass where no grid sample was merged in
+    at_out = first if out.size == first.t.size else _take(first, out)
     if fine.size == 0:
-        return CheckedJoints(_take(first, out), first)
+        return CheckedJoints(at_out, first)
     nearest = np.clip(np.searchsorted(first.t, lp.t[fine]), 0, first.t.size - 1)
     cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
     second = _line_joints(scenario, cols, first.q[nearest[0]], r0)
     # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
     turns = np.round((first.q[nearest] - second.q) / (2 * np.pi))
     second = replace(second, q=second.q + 2 * np.pi * turns)
-    both = np.argsort(np.concatenate([first.t, second.t]), kind="stable")
     arrays: dict[str, Any] = {
-        f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])[both]
+        f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])
         for f in fields(first)
         if f.name != "joint_names"
     }
-    return CheckedJoints(_take(first, out), replace(first, **arrays))
+    return CheckedJoints(at_out, replace(first, **arrays))
 
 
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
@@ -1029,9 +1073,9 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
         Any hard constraint broken: unreachable or singular path, a joint limit, the
         acceleration limit, an infeasible duration, diverging learning.
     """
-    startup_time()  # once per process, not part of the plan's own time
-    t0 = time.perf_counter()
     m: Method = method or scenario.method
+    startup_time(m)  # once per process (and method), not part of the plan's own time
+    t0 = time.perf_counter()
     if m == "payload":
         return _plan_payload(scenario, t0)
     if scenario.move.path == "waypoints":  # TCP waypoints: the profile along the path's arc
@@ -1115,7 +1159,7 @@ def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
             f"compensating the vessel motion (feedforward), {bad[0]}"
             + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
         )
-    checked.check_limits(scenario.crane)  # plan() turns it into the shortest feasible duration
+    checked.check_limits(scenario.crane, bad)  # plan() makes it the shortest feasible duration
     lm = line_metrics(lp)
     max_swing = scenario.move.max_swing
     if max_swing is not None and lm["max_swing_deg"] > math.degrees(max_swing):
