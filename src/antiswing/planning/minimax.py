@@ -363,11 +363,56 @@ def _band_end_states(
     return end, jac
 
 
-def _speed(u: FloatArray, dt: float) -> FloatArray:
-    """``s'`` at the inner integer steps from ``s''`` at the half steps (last axis), by Simpson's
-    rule step by step; shape (..., n - 1)."""
-    inc = dt / 6.0 * (u[..., 0:-2:2] + 4.0 * u[..., 1:-1:2] + u[..., 2::2])
-    return np.asarray(np.cumsum(inc, axis=-1)[..., :-1])
+@njit(cache=True)
+def _limit_rows(
+    uf: FloatArray,
+    duf: FloatArray,
+    a: float,
+    dtf: float,
+    vscale: float,
+    floor: FloatArray,
+    ends: FloatArray,
+    end_rows: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """The limit rows ``g <= 0`` and their gradients in one pass (numba, no temporaries).
+
+    Rows, in order: ``(s'' - a) / a`` and ``(-s'' - a) / a`` at the ``M`` fine points (``uf``,
+    m/s^2, gradient ``duf`` (K, M)), ``floor - s' / vscale`` at the ``(M - 1) / 2 - 1`` inner
+    integer points (``s'`` from ``s''`` at the half steps by Simpson's rule step by step, steps
+    ``dtf``), then the two end rows (values ``ends``, gradients ``end_rows`` (2, K)). Returns
+    ``g`` (G,) and its gradient (G, K + 1) with a zero last column (the LP's bound ``r``).
+    """
+    nk, m = duf.shape
+    ns = (m - 1) // 2 - 1
+    ng = 2 * m + ns + 2
+    gval = np.empty(ng)
+    gjac = np.empty((ng, nk + 1))
+    w = dtf / 6.0
+    for i in range(m):
+        gval[i] = (uf[i] - a) / a
+        gval[m + i] = (-uf[i] - a) / a
+        for k in range(nk):
+            v = duf[k, i] / a
+            gjac[i, k] = v
+            gjac[m + i, k] = -v
+        gjac[i, nk] = 0.0
+        gjac[m + i, nk] = 0.0
+    acc = 0.0
+    for j in range(ns):
+        acc += w * (uf[2 * j] + 4.0 * uf[2 * j + 1] + uf[2 * j + 2])
+        gval[2 * m + j] = floor[j] - acc / vscale
+        gjac[2 * m + j, nk] = 0.0
+    for k in range(nk):
+        acc = 0.0
+        for j in range(ns):
+            acc += w * (duf[k, 2 * j] + 4.0 * duf[k, 2 * j + 1] + duf[k, 2 * j + 2])
+            gjac[2 * m + j, k] = acc / -vscale
+    for r in range(2):
+        gval[ng - 2 + r] = ends[r]
+        for k in range(nk):
+            gjac[ng - 2 + r, k] = end_rows[r, k]
+        gjac[ng - 2 + r, nk] = 0.0
+    return gval, gjac
 
 
 #: Directions of the polygon that bounds the 2-norm of each residual state in the LP: the LP's
@@ -618,18 +663,10 @@ class _Design:
             jac[:, 0, None, :] * _COS[None, :, None]
             + (jac[:, 1, :] / om[:, None])[:, None, :] * _SIN[None, :, None]
         ).reshape(-1, self.K)
-        a = self.amax
-        dtf = self.dt / _LIMIT_REFINE
-        sd = _speed(uf, dtf) / self.vscale
         ends = self.end_rows @ c + self.end_margin
-        gval = np.concatenate([(uf - a) / a, (-uf - a) / a, self.speed_floor - sd, ends])
-        m = uf.size
-        gjac = np.zeros((gval.size, self.K + 1))  # filled in place: no stacked temporaries
-        np.divide(duf.T, a, out=gjac[:m, : self.K])
-        np.negative(gjac[:m, : self.K], out=gjac[m : 2 * m, : self.K])
-        gjac[2 * m : -2, : self.K] = _speed(duf, dtf).T
-        gjac[2 * m : -2, : self.K] /= -self.vscale
-        gjac[-2:, : self.K] = self.end_rows
+        dtf = self.dt / _LIMIT_REFINE
+        gval, gjac = _limit_rows(uf, duf, self.amax, dtf, self.vscale, self.speed_floor, ends,
+                                 self.end_rows)  # fmt: skip
         F, A = self.terminal(c)
         return _Linearised(c, end, e0, j0, gval, gjac, F, A)
 
