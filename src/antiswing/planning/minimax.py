@@ -272,10 +272,14 @@ def _sdd_kernel(
             th += c[k] * basis[k, 0, i]
             thd += c[k] * basis[k, 1, i]
             thdd += c[k] * basis[k, 2, i]
-        num = l * thdd + cd * thd + g * math.sin(th)
-        den = math.cos(th - phi)
-        sd = math.sin(th - phi)
-        ct = g * math.cos(th)
+        st = math.sin(th)
+        cth = math.cos(th)
+        if phi == 0.0:  # th - 0 is th: one sine and cosine, not two
+            den, sd = cth, st
+        else:
+            den, sd = math.cos(th - phi), math.sin(th - phi)
+        num = l * thdd + cd * thd + g * st
+        ct = g * cth
         u[i] = -num / den
         for k in range(nk):
             dnum = l * basis[k, 2, i] + cd * basis[k, 1, i] + ct * basis[k, 0, i]
@@ -305,61 +309,63 @@ def _band_end_states(
     nl = lengths.shape[0]
     end = np.empty((nl, 2))
     jac = np.empty((nl, 2, nk))
+    duT = np.empty((u.shape[0], nk))  # contiguous in k at each half step
+    for k in range(nk):
+        for i in range(u.shape[0]):
+            duT[i, k] = du[k, i]
     h2 = 0.5 * dt
+    w6 = dt / 6.0
     cphi = math.cos(phi)
     sphi = math.sin(phi)
-    x = np.empty(2 + 2 * nk)
-    k1 = np.empty_like(x)
-    k2 = np.empty_like(x)
-    k3 = np.empty_like(x)
-    k4 = np.empty_like(x)
-    xs = np.empty_like(x)
+    # the sensitivities (rows d th / d c_k, d th' / d c_k) and their RK4 stages' derivatives
+    e = np.empty((2, nk))
+    es = np.empty((2, nk))
+    kk = np.empty((4, 2, nk))
+    kt = np.empty((4, 2))
     for j in range(nl):
         L = lengths[j]
         cw = 2.0 * zeta * math.sqrt(g / L)
-        x[:] = 0.0
+        th = 0.0
+        thd = 0.0
+        e[:] = 0.0
         for i in range(n):
             for stage in range(4):
                 if stage == 0:
-                    xs[:] = x
+                    ths = th
+                    thds = thd
+                    for k in range(nk):
+                        es[0, k] = e[0, k]
+                        es[1, k] = e[1, k]
                     idx = 2 * i
-                    out = k1
-                elif stage == 1:
-                    for m in range(x.shape[0]):
-                        xs[m] = x[m] + h2 * k1[m]
-                    idx = 2 * i + 1
-                    out = k2
-                elif stage == 2:
-                    for m in range(x.shape[0]):
-                        xs[m] = x[m] + h2 * k2[m]
-                    idx = 2 * i + 1
-                    out = k3
                 else:
-                    for m in range(x.shape[0]):
-                        xs[m] = x[m] + dt * k3[m]
-                    idx = 2 * i + 2
-                    out = k4
-                th = xs[0]
+                    hh = h2 if stage < 3 else dt
+                    ths = th + hh * kt[stage - 1, 0]
+                    thds = thd + hh * kt[stage - 1, 1]
+                    for k in range(nk):
+                        es[0, k] = e[0, k] + hh * kk[stage - 1, 0, k]
+                        es[1, k] = e[1, k] + hh * kk[stage - 1, 1, k]
+                    idx = 2 * i + 1 if stage < 3 else 2 * i + 2
                 a = u[idx]
-                ct = math.cos(th)
-                st = math.sin(th)
+                ct = math.cos(ths)
+                st = math.sin(ths)
                 cdel = ct * cphi + st * sphi  # cos(th - phi)
                 sdel = st * cphi - ct * sphi  # sin(th - phi)
-                out[0] = xs[1]
-                out[1] = -cw * xs[1] - (a * cdel + g * st) / L
+                kt[stage, 0] = thds
+                kt[stage, 1] = -cw * thds - (a * cdel + g * st) / L
                 stiff = (g * ct - a * sdel) / L
                 for k in range(nk):
-                    e = xs[2 + 2 * k]
-                    ed = xs[3 + 2 * k]
-                    out[2 + 2 * k] = ed
-                    out[3 + 2 * k] = -cw * ed - stiff * e - du[k, idx] * cdel / L
-            for m in range(x.shape[0]):
-                x[m] += dt / 6.0 * (k1[m] + 2.0 * k2[m] + 2.0 * k3[m] + k4[m])
-        end[j, 0] = x[0]
-        end[j, 1] = x[1]
+                    kk[stage, 0, k] = es[1, k]
+                    kk[stage, 1, k] = -cw * es[1, k] - stiff * es[0, k] - duT[idx, k] * cdel / L
+            th += w6 * (kt[0, 0] + 2.0 * kt[1, 0] + 2.0 * kt[2, 0] + kt[3, 0])
+            thd += w6 * (kt[0, 1] + 2.0 * kt[1, 1] + 2.0 * kt[2, 1] + kt[3, 1])
+            for k in range(nk):
+                e[0, k] += w6 * (kk[0, 0, k] + 2.0 * kk[1, 0, k] + 2.0 * kk[2, 0, k] + kk[3, 0, k])
+                e[1, k] += w6 * (kk[0, 1, k] + 2.0 * kk[1, 1, k] + 2.0 * kk[2, 1, k] + kk[3, 1, k])
+        end[j, 0] = th
+        end[j, 1] = thd
         for k in range(nk):
-            jac[j, 0, k] = x[2 + 2 * k]
-            jac[j, 1, k] = x[3 + 2 * k]
+            jac[j, 0, k] = e[0, k]
+            jac[j, 1, k] = e[1, k]
     return end, jac
 
 
