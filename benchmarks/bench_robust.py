@@ -31,6 +31,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 from unittest import mock
 
 import numpy as np
@@ -114,6 +115,10 @@ class LinprogLP:
     def basis(self) -> tuple[list[object], list[object]]:
         rows = self.b_eq.size + self.b_ub.size
         return [None] * self.cost.size, [None] * rows
+
+    def snapshot(self) -> SimpleNamespace:
+        cols, rows = self.basis()
+        return SimpleNamespace(col_status=cols, row_status=rows)
 
     def warm_start(self, cols: list[object], rows: list[object]) -> None:
         pass

@@ -421,6 +421,42 @@ def _limit_rows(
     return gval, gjac
 
 
+@njit(cache=True)
+def _cuts(pred: FloatArray, tol: FloatArray, rows: NDArray[np.bool_]) -> NDArray[np.int64]:
+    """The limit rows to add to the step's LP (the cutting plane of :meth:`_Design.step`).
+
+    ``pred`` (G,) are the linearised limit rows after the LP's step. If a row not in the LP
+    (``rows`` false) is broken, ``pred > tol``, the cuts are the broken rows at a local peak of
+    ``pred`` (the worst of each run of broken rows; both ends count as peaks) and the largest
+    ``pred`` among the rows not in the LP; none otherwise. Returns their indices, ascending
+    (empty: the step stands).
+    """
+    n = pred.shape[0]
+    broken = False
+    for i in range(n):
+        if pred[i] > tol[i] and not rows[i]:
+            broken = True
+            break
+    if not broken:
+        return np.empty(0, dtype=np.int64)
+    new = np.zeros(n, dtype=np.bool_)
+    worst = -np.inf
+    at = 0
+    for i in range(n):
+        if not rows[i] and pred[i] > tol[i]:
+            inner = 0 < i < n - 1
+            new[i] = not inner or (pred[i] >= pred[i - 1] and pred[i] >= pred[i + 1])
+        if not rows[i]:
+            v = pred[i]
+            if v != v:  # NaN counts as the largest (as np.argmax)
+                if worst == worst:
+                    worst, at = v, i
+            elif v > worst:
+                worst, at = v, i
+    new[at] = True
+    return np.flatnonzero(new)
+
+
 #: Directions of the polygon that bounds the 2-norm of each residual state in the LP: the LP's
 #: bound is within 1 / cos(pi / 12) - 1 = 3.5 % of the norm.
 _DIRECTIONS = 12
@@ -472,6 +508,18 @@ def _highs() -> Any:
     return _SOLVER[0]
 
 
+_INDEX: dict[int, NDArray[np.int32]] = {}
+
+
+def _dense_index(n: int, m: int) -> NDArray[np.int32]:
+    """The column indices of ``m`` dense rows of ``n`` entries, row by row (HiGHS's sparse
+    format), ``(0 .. n - 1)`` repeated ``m`` times; one array per ``n``, grown as needed."""
+    have = _INDEX.get(n)
+    if have is None or have.size < n * m:
+        have = _INDEX[n] = np.tile(np.arange(n, dtype=np.int32), max(m, 1024))
+    return have[: n * m]
+
+
 #: How many LPs the solver was given (a :class:`_LinearProgram` knows whether it is the last).
 _MODELS = [0]
 
@@ -505,7 +553,7 @@ class _LinearProgram:
         lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
         lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = n, M.shape[0]
         lp.a_matrix_.start_ = np.arange(0, M.size + 1, n)
-        lp.a_matrix_.index_ = np.tile(np.arange(n), M.shape[0])
+        lp.a_matrix_.index_ = _dense_index(n, M.shape[0])
         lp.a_matrix_.value_ = M.ravel()
         h.passModel(lp)
         self.n = n
@@ -526,7 +574,7 @@ class _LinearProgram:
         if m == 0:
             return
         starts = np.arange(0, M.size, self.n)
-        index = np.tile(np.arange(self.n), m)
+        index = _dense_index(self.n, m)
         self.h.addRows(m, np.full(m, -np.inf), row_hi, M.size, starts, index, M.ravel())
 
     def solve(self) -> FloatArray | None:
@@ -538,9 +586,14 @@ class _LinearProgram:
             return None
         return np.asarray(self.h.getSolution().col_value, dtype=float)
 
+    def snapshot(self) -> Any:
+        """The optimal basis as HiGHS holds it (a ``HighsBasis``, a copy: its ``col_status``
+        and ``row_status`` become Python lists only when read)."""
+        return self.h.getBasis()
+
     def basis(self) -> tuple[list[Any], list[Any]]:
         """The optimal basis: column and row statuses."""
-        b = self.h.getBasis()
+        b = self.snapshot()
         return list(b.col_status), list(b.row_status)
 
     def warm_start(self, cols: list[Any], rows: list[Any]) -> None:
@@ -549,7 +602,7 @@ class _LinearProgram:
 
         b = highspy.HighsBasis()
         b.col_status, b.row_status = cols, rows
-        b.alien = True
+        b.alien = False
         b.valid = True
         self.h.setBasis(b)
 
@@ -633,13 +686,15 @@ class _Design:
         # floor's 64 SPEED_MARGIN (p / T) tau^3, in the rows' units
         cphi = math.cos(pendulum.elevation)
         self.rows: NDArray[np.bool_] | None = None
-        self.basis: tuple[list[Any], list[Any], dict[int, Any]] | None = None
+        # the last step's optimal basis (HiGHS's), its limit rows and how many rows precede them
+        self.basis: tuple[Any, NDArray[np.intp], int] | None = None
         self.last: _LastLP | None = None
         self.end_margin = 2 * 64 * SPEED_MARGIN * self.vscale * 6 * T * cphi / (l0 * 6144.0)
         half_margin = np.full(2 * nf + 1, 0.5 * ACCEL_MARGIN)
         self.tolerance = np.concatenate(
             [half_margin, half_margin, 0.5 * self.speed_floor, np.full(2, 0.5 * self.end_margin)]
         )
+        self.half_tolerance = 0.5 * self.tolerance  # a row the step breaks by more is a cut
 
     def terminal(self, c: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(s'(T), s(T) - p)`` scaled by ``(p / T, p)``, shape (2,), and its Jacobian (2, K)."""
@@ -726,24 +781,14 @@ class _Design:
             if x is None:
                 return None
             s = x[:K]
-            pred = g + G[:, :K] @ s
-            bad = (pred > 0.5 * self.tolerance) & ~rows
-            if not bad.any():
+            add = _cuts(g + G[:, :K] @ s, self.half_tolerance, rows)
+            if add.size == 0:
                 self.rows = rows  # the rows that mattered, kept for the next step
-                cols, row_status = lp.basis()
-                limit = dict(zip(idx.tolist(), row_status[nr + 2 :], strict=True))
-                self.basis = (cols, row_status[: nr + 2], limit)
+                self.basis = (lp.snapshot(), idx, nr + 2)
                 self.last = _LastLP(lin, lp, rows, idx)
                 return s
-            # add the worst predicted violation of each run of broken rows
-            peak = np.zeros(g.size, dtype=bool)
-            peak[1:-1] = (pred[1:-1] >= pred[:-2]) & (pred[1:-1] >= pred[2:])
-            peak[[0, -1]] = True
-            new = bad & peak
-            new[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
-            add = np.flatnonzero(new)
             lp.add_rows(G[add], -g[add])
-            rows |= new
+            rows[add] = True
             idx = np.concatenate([idx, add])
         return None
 
@@ -762,19 +807,23 @@ class _Design:
         cost = np.zeros(K + 1)
         cost[K] = 1.0
         nr = lin.e0.size
-        head = np.zeros((nr + 2, K + 1))  # the polygon rows, then the terminal conditions
-        head[:nr, :K] = lin.j0
-        head[:nr, K] = -1.0
-        head[nr:, :K] = lin.A
-        head_hi = np.concatenate([-lin.e0, -lin.F])
-        head_lo = np.concatenate([np.full(nr, -np.inf), -lin.F])
         idx = np.flatnonzero(rows)
-        lp = _LinearProgram(cost, lo, hi, head, head_lo, head_hi)
-        lp.add_rows(G[idx], -g[idx])
-        if self.basis is not None:  # the previous step's basis, row by row
-            cols, head_rows, limit_rows = self.basis
-            basic = _basic_status()
-            lp.warm_start(cols, head_rows + [limit_rows.get(i, basic) for i in idx.tolist()])
+        # the polygon rows, the terminal conditions, then the limit rows
+        M = np.zeros((nr + 2 + idx.size, K + 1))
+        M[:nr, :K] = lin.j0
+        M[:nr, K] = -1.0
+        M[nr : nr + 2, :K] = lin.A
+        np.take(G, idx, axis=0, out=M[nr + 2 :])
+        row_hi = np.concatenate([-lin.e0, -lin.F, -g[idx]])
+        row_lo = np.full(row_hi.size, -np.inf)
+        row_lo[nr : nr + 2] = row_hi[nr : nr + 2]
+        lp = _LinearProgram(cost, lo, hi, M, row_lo, row_hi)
+        if self.basis is not None:  # the previous step's basis, row by row; new rows basic
+            snap, last_idx, nh = self.basis
+            status = snap.row_status
+            by_row = np.full(g.size, _basic_status(), dtype=object)
+            by_row[last_idx] = status[nh:]
+            lp.warm_start(snap.col_status, status[:nh] + by_row[idx].tolist())
         return lp, rows, idx
 
 
