@@ -545,17 +545,26 @@ class _LinearProgram:
         import highspy
 
         self.h = h = _highs()
-        lp = highspy.HighsLp()
-        n = cost.size
-        lp.num_col_, lp.num_row_ = n, M.shape[0]
-        lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, lo, hi
-        lp.row_lower_, lp.row_upper_ = row_lo, row_hi
-        lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
-        lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = n, M.shape[0]
-        lp.a_matrix_.start_ = np.arange(0, M.size + 1, n)
-        lp.a_matrix_.index_ = _dense_index(n, M.shape[0])
-        lp.a_matrix_.value_ = M.ravel()
-        h.passModel(lp)
+        n, m = cost.size, M.shape[0]
+        # the arrays' overload: numpy arrays reach HiGHS as buffers (a HighsLp's fields would
+        # be converted element by element)
+        h.passModel(
+            n,
+            m,
+            M.size,
+            int(highspy.MatrixFormat.kRowwise),
+            int(highspy.ObjSense.kMinimize),
+            0.0,
+            cost,
+            lo,
+            hi,
+            row_lo,
+            row_hi,
+            np.arange(0, M.size + 1, n, dtype=np.int32),
+            _dense_index(n, m),
+            np.ascontiguousarray(M, dtype=float).ravel(),
+            np.zeros(n, dtype=np.int32),  # all continuous (HiGHS reads n entries even if empty)
+        )
         self.n = n
         _MODELS[0] += 1
         self.model = _MODELS[0]
