@@ -30,7 +30,9 @@ from antiswing.planning.flatness import solve_flat_move
 from antiswing.planning.minimax import (
     RobustParams,
     _band_end_states,
+    _cuts,
     _LinearProgram,
+    _predict,
     _sample,
     _sdd_and_gradient,
     solve_minimax_move,
@@ -342,3 +344,40 @@ def test_the_summed_series_is_the_sum_of_the_basis() -> None:
     ref = np.tensordot(move.coefficients, _sample(move.coefficients.size, move.duration, tau), 1)
     got = np.array(move.swing(t))
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * float(np.abs(ref).max()))
+
+
+def _cuts_reference(pred: FloatArray, tol: FloatArray, rows: NDArray[np.bool_]) -> FloatArray:
+    """The cutting plane's row choice as numpy expressions: the broken rows outside the LP at a
+    local peak of ``pred`` (both ends count), and the largest ``pred`` outside the LP."""
+    bad = (pred > tol) & ~rows
+    if not bad.any():
+        return np.empty(0, dtype=np.int64)
+    peak = np.zeros(pred.size, dtype=bool)
+    peak[1:-1] = (pred[1:-1] >= pred[:-2]) & (pred[1:-1] >= pred[2:])
+    peak[[0, -1]] = True
+    new = bad & peak
+    new[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
+    return np.flatnonzero(new)
+
+
+def test_the_cuts_and_predicted_rows_are_the_numpy_expressions() -> None:
+    """``_predict`` is ``g + G[:, :K] s`` (to rounding) and ``_cuts`` picks the rows the numpy
+    expressions pick, on random rows with plateaus (ties), runs of broken rows at both ends,
+    and rows already in the LP."""
+    rng = np.random.default_rng(7)
+    for trial in range(40):
+        m, ns, K = 37 + trial, 11 + trial % 5, 1 + trial % 12
+        n = 2 * m + ns + 2
+        G = rng.normal(size=(n, K + 1))
+        G[m : 2 * m] = -G[:m]  # the lower acceleration rows: the upper rows negated
+        G[:, K] = 0.0
+        g, s = rng.normal(size=n), rng.normal(size=K)
+        pred = _predict(g, G, s, m)
+        np.testing.assert_allclose(pred, g + G[:, :K] @ s, rtol=0, atol=1e-13)
+        pred = np.round(pred, 1)  # plateaus: equal neighbours
+        tol = np.full(n, 0.3 * (trial % 4))
+        rows = rng.random(n) < 0.3 * (trial % 3)
+        if trial % 7 == 0:
+            rows[:] = True  # nothing outside the LP: nothing to add
+        got = _cuts(pred, tol, rows)
+        np.testing.assert_array_equal(got, _cuts_reference(pred, tol, rows))

@@ -422,6 +422,53 @@ def _limit_rows(
 
 
 @njit(cache=True)
+def _dots(G: FloatArray, s: FloatArray, lo: int, hi: int, out: FloatArray) -> None:
+    """``out[i - lo] = G[i, :K] s`` for the rows ``lo <= i < hi``, four rows at a time
+    (independent sums, so that the products' latency overlaps)."""
+    nk = s.shape[0]
+    i = lo
+    while i + 4 <= hi:
+        v0 = v1 = v2 = v3 = 0.0
+        for k in range(nk):
+            sk = s[k]
+            v0 += G[i, k] * sk
+            v1 += G[i + 1, k] * sk
+            v2 += G[i + 2, k] * sk
+            v3 += G[i + 3, k] * sk
+        out[i - lo] = v0
+        out[i - lo + 1] = v1
+        out[i - lo + 2] = v2
+        out[i - lo + 3] = v3
+        i += 4
+    while i < hi:
+        acc = 0.0
+        for k in range(nk):
+            acc += G[i, k] * s[k]
+        out[i - lo] = acc
+        i += 1
+
+
+@njit(cache=True)
+def _predict(g: FloatArray, G: FloatArray, s: FloatArray, m: int) -> FloatArray:
+    """The limit rows after the step ``s`` (K,) in the linearised model, ``g + G[:, :K] s``.
+
+    The first ``m`` rows (``s'' <= a``) and the next ``m`` (``-s'' <= a``) have opposite
+    gradients: one product serves both. No BLAS call (its threads only compete for the cores
+    at this size)."""
+    n = g.shape[0]
+    pred = np.empty(n)
+    dot = np.empty(max(m, n - 2 * m))
+    _dots(G, s, 0, m, dot)
+    for j in range(m):
+        pred[j] = g[j] + dot[j]
+        pred[m + j] = g[m + j] - dot[j]
+    _dots(G, s, 2 * m, n, dot)
+    for j in range(n - 2 * m):
+        pred[2 * m + j] = g[2 * m + j] + dot[j]
+    return pred
+
+
+@njit(cache=True)
 def _cuts(pred: FloatArray, tol: FloatArray, rows: NDArray[np.bool_]) -> NDArray[np.int64]:
     """The limit rows to add to the step's LP (the cutting plane of :meth:`_Design.step`).
 
@@ -790,7 +837,7 @@ class _Design:
             if x is None:
                 return None
             s = x[:K]
-            add = _cuts(g + G[:, :K] @ s, self.half_tolerance, rows)
+            add = _cuts(_predict(g, G, s, self.fine.shape[2]), self.half_tolerance, rows)
             if add.size == 0:
                 self.rows = rows  # the rows that mattered, kept for the next step
                 self.basis = (lp.snapshot(), idx, nr + 2)
