@@ -48,7 +48,14 @@ DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "paper.tom
 
 
 def plain_band_end_states(
-    u: Arr, du: Arr, lengths: Arr, zeta: float, g: float, phi: float, dt: float
+    u: Arr,
+    du: Arr,
+    lengths: Arr,
+    zeta: float,
+    g: float,
+    phi: float,
+    dt: float,
+    gradient: bool = True,
 ) -> tuple[Arr, Arr]:
     """``minimax._band_end_states`` with solve_ivp and forward finite differences."""
     t_half = np.arange(u.size) * (dt / 2)
@@ -65,11 +72,12 @@ def plain_band_end_states(
         return np.asarray(sol.y[:, -1])
 
     end = np.empty((lengths.size, 2))
-    jac = np.empty((lengths.size, 2, du.shape[0]))
+    nk = du.shape[0] if gradient else 0
+    jac = np.empty((lengths.size, 2, nk))
     h = 1e-6
     for j, L in enumerate(lengths):
         end[j] = final(u, float(L))
-        for k in range(du.shape[0]):
+        for k in range(nk):
             jac[j, :, k] = (final(u + h * du[k], float(L)) - end[j]) / h
     return end, jac
 

@@ -31,6 +31,7 @@ from antiswing.planning.minimax import (
     RobustParams,
     _band_end_states,
     _cuts,
+    _Design,
     _LinearProgram,
     _predict,
     _sample,
@@ -381,3 +382,29 @@ def test_the_cuts_and_predicted_rows_are_the_numpy_expressions() -> None:
             rows[:] = True  # nothing outside the LP: nothing to add
         got = _cuts(pred, tol, rows)
         np.testing.assert_array_equal(got, _cuts_reference(pred, tol, rows))
+
+
+@pytest.mark.parametrize("elevation_deg", [0.0, -15.0])
+def test_values_alone_are_the_linearisation_s_values_and_its_gradients_differentiate_them(
+    elevation_deg: float,
+) -> None:
+    """A trial step is judged by ``_Design.linearise(c, gradient=False)``: its final states,
+    polygon rows and limit rows are the full linearisation's bit for bit. And the full one's
+    limit-row gradients are central differences of the limit rows."""
+    pend = Pendulum(1.3, damping_ratio=0.05, elevation=math.radians(elevation_deg))
+    prm = RobustParams(steps=60)
+    d = _Design(pend, 2.0, 4.0, 3.0, prm)
+    c = 0.05 * np.random.default_rng(2).standard_normal(prm.basis)
+    full, values = d.linearise(c), d.linearise(c, gradient=False)
+    assert full.gradient
+    assert not values.gradient
+    for name in ("end", "e0", "gval"):
+        np.testing.assert_array_equal(getattr(values, name), getattr(full, name))
+    assert full.gjac.shape == (full.gval.size, prm.basis + 1)
+    np.testing.assert_array_equal(full.gjac[:, -1], 0.0)
+    h = 1e-6
+    for k in range(prm.basis):
+        e = np.zeros(prm.basis)
+        e[k] = h
+        fd = (d.linearise(c + e, False).gval - d.linearise(c - e, False).gval) / (2 * h)
+        np.testing.assert_allclose(full.gjac[:, k], fd, rtol=1e-5, atol=1e-6)

@@ -164,20 +164,27 @@ _GRIDS: dict[tuple[int, int], FloatArray] = {}
 _GL_GRIDS: dict[int, FloatArray] = {}
 
 
+def _by_point(samples: FloatArray) -> FloatArray:
+    """:func:`_sample`'s (n, 3, M) point by point: (M, 3, n), contiguous."""
+    return np.ascontiguousarray(samples.transpose(2, 1, 0))
+
+
 def _sample_uniform_gl(n: int, T: float) -> FloatArray:
-    """:func:`_sample` at the Gauss-Legendre nodes mapped to ``[0, T]`` (cached in ``tau``)."""
+    """:func:`_sample` at the Gauss-Legendre nodes mapped to ``[0, T]``, point by point
+    (shape (96, 3, n); cached in ``tau``)."""
     if n not in _GL_GRIDS:
-        _GL_GRIDS[n] = _sample(n, 1.0, 0.5 * (_GL_X + 1.0))
+        _GL_GRIDS[n] = _by_point(_sample(n, 1.0, 0.5 * (_GL_X + 1.0)))
     scale = np.array([1.0, 1.0 / T, 1.0 / T**2])[None, :, None]
     return np.asarray(_GL_GRIDS[n] * scale)
 
 
 def _sample_uniform(n: int, T: float, points: int) -> FloatArray:
-    """:func:`_sample` on ``points`` uniform points of ``[0, 1]``; the ``tau`` samples are
-    computed once per ``(n, points)`` and scaled by ``T``."""
+    """:func:`_sample` on ``points`` uniform points of ``[0, 1]``, point by point (shape
+    (points, 3, n)); the ``tau`` samples are computed once per ``(n, points)`` and scaled by
+    ``T``."""
     key = (n, points)
     if key not in _GRIDS:
-        _GRIDS[key] = _sample(n, 1.0, np.linspace(0.0, 1.0, points))
+        _GRIDS[key] = _by_point(_sample(n, 1.0, np.linspace(0.0, 1.0, points)))
     scale = np.array([1.0, 1.0 / T, 1.0 / T**2])[None, :, None]
     return np.asarray(_GRIDS[key] * scale)
 
@@ -252,26 +259,35 @@ def _sdd_and_gradient(
     p: Pendulum, c: FloatArray, basis: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """``s''`` (M,) and ``d s'' / d c`` (K, M) on the sample points of ``basis`` (K, 3, M)."""
+    u, du = _sdd_by_point(p, c, _by_point(basis))
+    return u, du.T
+
+
+def _sdd_by_point(
+    p: Pendulum, c: FloatArray, basis: FloatArray, gradient: bool = True
+) -> tuple[FloatArray, FloatArray]:
+    """``s''`` (M,) and ``d s'' / d c`` (M, K) at the points of ``basis`` (M, 3, K), the basis
+    point by point; without ``gradient`` the gradient has no columns (shape (M, 0))."""
     cd = 2 * p.damping_ratio * p.omega0 * p.cable_length
-    return _sdd_kernel(c, basis, p.cable_length, cd, p.g, p.elevation)
+    return _sdd_kernel(c, basis, p.cable_length, cd, p.g, p.elevation, gradient)
 
 
 @njit(cache=True)
 def _sdd_kernel(
-    c: FloatArray, basis: FloatArray, l: float, cd: float, g: float, phi: float
+    c: FloatArray, basis: FloatArray, l: float, cd: float, g: float, phi: float, gradient: bool
 ) -> tuple[FloatArray, FloatArray]:
-    """:func:`_sdd_and_gradient`'s loop (numba: one pass over the points, no temporaries)."""
-    nk, _, m = basis.shape
+    """:func:`_sdd_by_point`'s loop (numba: one pass over the points, no temporaries)."""
+    m, _, nk = basis.shape
     u = np.empty(m)
-    du = np.empty((nk, m))
+    du = np.empty((m, nk if gradient else 0))
     for i in range(m):
         th = 0.0
         thd = 0.0
         thdd = 0.0
         for k in range(nk):
-            th += c[k] * basis[k, 0, i]
-            thd += c[k] * basis[k, 1, i]
-            thdd += c[k] * basis[k, 2, i]
+            th += c[k] * basis[i, 0, k]
+            thd += c[k] * basis[i, 1, k]
+            thdd += c[k] * basis[i, 2, k]
         st = math.sin(th)
         cth = math.cos(th)
         if phi == 0.0:  # th - 0 is th: one sine and cosine, not two
@@ -281,10 +297,12 @@ def _sdd_kernel(
         num = l * thdd + cd * thd + g * st
         ct = g * cth
         u[i] = -num / den
+        if not gradient:
+            continue
         for k in range(nk):
-            dnum = l * basis[k, 2, i] + cd * basis[k, 1, i] + ct * basis[k, 0, i]
-            dden = -sd * basis[k, 0, i]
-            du[k, i] = -(dnum * den - num * dden) / (den * den)
+            dnum = l * basis[i, 2, k] + cd * basis[i, 1, k] + ct * basis[i, 0, k]
+            dden = -sd * basis[i, 0, k]
+            du[i, k] = -(dnum * den - num * dden) / (den * den)
     return u, du
 
 
@@ -297,15 +315,17 @@ def _band_end_states(
     g: float,
     phi: float,
     dt: float,
+    gradient: bool = True,
 ) -> tuple[FloatArray, FloatArray]:
     """RK4 of the pendulum of each length driven by ``u`` (half steps, m/s^2), with sensitivities.
 
     ``th'' = -2 zeta w th' - (u cos(th - phi) + g sin th) / L``; the variational equation for
     ``d th / d c_k`` is driven by ``du[k]``. Returns the final ``(th, th')`` per length, shape
-    (J, 2), and their derivatives in ``c``, shape (J, 2, K).
+    (J, 2), and their derivatives in ``c``, shape (J, 2, K) (K = 0 without ``gradient``: the
+    states alone, the same numbers).
     """
     n = (u.shape[0] - 1) // 2
-    nk = du.shape[0]
+    nk = du.shape[0] if gradient else 0
     nl = lengths.shape[0]
     end = np.empty((nl, 2))
     jac = np.empty((nl, 2, nk))
@@ -383,41 +403,44 @@ def _limit_rows(
     """The limit rows ``g <= 0`` and their gradients in one pass (numba, no temporaries).
 
     Rows, in order: ``(s'' - a) / a`` and ``(-s'' - a) / a`` at the ``M`` fine points (``uf``,
-    m/s^2, gradient ``duf`` (K, M)), ``floor - s' / vscale`` at the ``(M - 1) / 2 - 1`` inner
-    integer points (``s'`` from ``s''`` at the half steps by Simpson's rule step by step, steps
-    ``dtf``), then the two end rows (values ``ends``, gradients ``end_rows`` (2, K)). Returns
-    ``g`` (G,) and its gradient (G, K + 1) with a zero last column (the LP's bound ``r``).
+    m/s^2, gradient ``duf`` (M, K), point by point), ``floor - s' / vscale`` at the
+    ``(M - 1) / 2 - 1`` inner integer points (``s'`` from ``s''`` at the half steps by Simpson's
+    rule step by step, steps ``dtf``), then the two end rows (values ``ends``, gradients
+    ``end_rows`` (2, K)). Returns ``g`` (G,) and its gradient (G, K + 1) with a zero last column
+    (the LP's bound ``r``); if ``duf`` has no columns (no gradient), the gradient has no rows.
     """
-    nk, m = duf.shape
+    m = uf.shape[0]
+    nk = end_rows.shape[1]
+    gradient = duf.shape[1] > 0
     ns = (m - 1) // 2 - 1
     ng = 2 * m + ns + 2
     gval = np.empty(ng)
-    gjac = np.empty((ng, nk + 1))
+    gjac = np.zeros((ng if gradient else 0, nk + 1))
     w = dtf / 6.0
     for i in range(m):
         gval[i] = (uf[i] - a) / a
         gval[m + i] = (-uf[i] - a) / a
-        for k in range(nk):
-            v = duf[k, i] / a
-            gjac[i, k] = v
-            gjac[m + i, k] = -v
-        gjac[i, nk] = 0.0
-        gjac[m + i, nk] = 0.0
     acc = 0.0
     for j in range(ns):
         acc += w * (uf[2 * j] + 4.0 * uf[2 * j + 1] + uf[2 * j + 2])
         gval[2 * m + j] = floor[j] - acc / vscale
-        gjac[2 * m + j, nk] = 0.0
-    for k in range(nk):
-        acc = 0.0
-        for j in range(ns):
-            acc += w * (duf[k, 2 * j] + 4.0 * duf[k, 2 * j + 1] + duf[k, 2 * j + 2])
-            gjac[2 * m + j, k] = acc / -vscale
+    gval[ng - 2] = ends[0]
+    gval[ng - 1] = ends[1]
+    if not gradient:
+        return gval, gjac
+    for i in range(m):
+        for k in range(nk):
+            v = duf[i, k] / a
+            gjac[i, k] = v
+            gjac[m + i, k] = -v
+    sums = np.zeros(nk)  # s' of each gradient column, step by step
+    for j in range(ns):
+        for k in range(nk):
+            sums[k] += w * (duf[2 * j, k] + 4.0 * duf[2 * j + 1, k] + duf[2 * j + 2, k])
+            gjac[2 * m + j, k] = sums[k] / -vscale
     for r in range(2):
-        gval[ng - 2 + r] = ends[r]
         for k in range(nk):
             gjac[ng - 2 + r, k] = end_rows[r, k]
-        gjac[ng - 2 + r, nk] = 0.0
     return gval, gjac
 
 
@@ -685,7 +708,7 @@ class _Linearised(NamedTuple):
     c: FloatArray
     end: FloatArray  # (J, 2) final th, th' per cable length
     e0: FloatArray  # (J D,) the polygon rows' values, rad
-    j0: FloatArray  # (J D, K) their gradients
+    j0: FloatArray  # (J D, K) their gradients (these and the rest empty without gradients)
     gval: FloatArray  # (G,) limit rows, <= 0 when met
     gjac: FloatArray  # (G, K + 1): the last column (the LP's bound r) is zero
     F: FloatArray  # (2,) terminal conditions, scaled
@@ -695,6 +718,11 @@ class _Linearised(NamedTuple):
     def worst(self) -> float:
         """The polygon's bound on the largest residual amplitude, rad."""
         return float(self.e0.max())
+
+    @property
+    def gradient(self) -> bool:
+        """Whether the gradients are there (see :meth:`_Design.linearise`)."""
+        return bool(self.gjac.shape[0] > 0)
 
 
 class _Design:
@@ -754,8 +782,9 @@ class _Design:
 
     def terminal(self, c: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(s'(T), s(T) - p)`` scaled by ``(p / T, p)``, shape (2,), and its Jacobian (2, K)."""
-        uq, duq = _sdd_and_gradient(self.pendulum, c, self.quad)
+        uq, duq = _sdd_by_point(self.pendulum, c, self.quad)
         F = (self.terminal_w @ uq - self.target) / self.eq_scale
+        duq = np.ascontiguousarray(duq.T)  # (K, 96): the layout BLAS saw, the same sums
         return F, (self.terminal_w @ duq.T) / self.eq_scale[:, None]
 
     def project(self, c: FloatArray) -> FloatArray:
@@ -767,23 +796,31 @@ class _Design:
             c = c + np.linalg.lstsq(A, -F, rcond=None)[0]
         return c
 
-    def linearise(self, c: FloatArray, linear_model: bool = False) -> _Linearised:
-        """The model and its gradient at ``c``; with ``linear_model`` the small-swing model."""
+    def linearise(self, c: FloatArray, gradient: bool = True) -> _Linearised:
+        """The model and its gradient at ``c``.
+
+        Without ``gradient``: the values alone (the final states, the polygon and limit rows,
+        the same numbers bit for bit), enough for :meth:`merit`; the gradients and terminal
+        conditions are empty. A trial step is judged so, and linearised only if it is kept.
+        """
         pend = self.pendulum
-        uf, duf = _sdd_and_gradient(pend, c, self.fine)
-        u, du = uf[::_LIMIT_REFINE], duf[:, ::_LIMIT_REFINE]
+        uf, duf = _sdd_by_point(pend, c, self.fine, gradient)
+        u, du = uf[::_LIMIT_REFINE], duf[::_LIMIT_REFINE].T
         z, g, phi = pend.damping_ratio, pend.g, pend.elevation
-        end, jac = _band_end_states(u, du, self.lengths, z, g, phi, self.dt)
+        end, jac = _band_end_states(u, du, self.lengths, z, g, phi, self.dt, gradient)
         om = self.omegas
         e0 = (np.outer(end[:, 0], _COS) + np.outer(end[:, 1] / om, _SIN)).ravel()
-        j0 = (
-            jac[:, 0, None, :] * _COS[None, :, None]
-            + (jac[:, 1, :] / om[:, None])[:, None, :] * _SIN[None, :, None]
-        ).reshape(-1, self.K)
         ends = self.end_rows @ c + self.end_margin
         dtf = self.dt / _LIMIT_REFINE
         gval, gjac = _limit_rows(uf, duf, self.amax, dtf, self.vscale, self.speed_floor, ends,
                                  self.end_rows)  # fmt: skip
+        if not gradient:
+            none = np.empty((0, self.K))
+            return _Linearised(c, end, e0, none, gval, gjac, np.empty(0), none)
+        j0 = (
+            jac[:, 0, None, :] * _COS[None, :, None]
+            + (jac[:, 1, :] / om[:, None])[:, None, :] * _SIN[None, :, None]
+        ).reshape(-1, self.K)
         F, A = self.terminal(c)
         return _Linearised(c, end, e0, j0, gval, gjac, F, A)
 
@@ -837,7 +874,7 @@ class _Design:
             if x is None:
                 return None
             s = x[:K]
-            add = _cuts(_predict(g, G, s, self.fine.shape[2]), self.half_tolerance, rows)
+            add = _cuts(_predict(g, G, s, self.fine.shape[0]), self.half_tolerance, rows)
             if add.size == 0:
                 self.rows = rows  # the rows that mattered, kept for the next step
                 self.basis = (lp.snapshot(), idx, nr + 2)
@@ -917,17 +954,19 @@ def _refine(d: _Design, lin: _Linearised) -> tuple[_Linearised, int]:
     iterations = 0
     while iterations < MAX_REFINEMENTS:
         iterations += 1
+        if not lin.gradient:
+            lin = d.linearise(lin.c)
         s = d.step(lin, radius)
         if s is None:
             radius *= 0.5
             continue
         if float(np.abs(s).max()) < 1e-10:
             break
-        trial = d.linearise(d.project(lin.c + s))
+        trial = d.linearise(d.project(lin.c + s), gradient=False)  # judged by its values
         predicted = d.merit(lin) - d.predicted_worst(lin, s)
         actual = d.merit(lin) - d.merit(trial)
         if np.isfinite(actual) and actual > 0.1 * predicted and actual > 0:
-            lin = trial
+            lin = trial  # linearised (with its gradients, the same values) if a step follows
             if d.violation(lin) == 0.0 and (best is None or lin.worst < best.worst):
                 best = lin
             if actual < REFINE_RTOL * lin.worst and d.violation(lin) == 0.0:
