@@ -32,6 +32,7 @@ from antiswing.planning.minimax import (
     _band_end_states,
     _cuts,
     _Design,
+    _legendre_series,
     _LinearProgram,
     _predict,
     _sample,
@@ -408,3 +409,18 @@ def test_values_alone_are_the_linearisation_s_values_and_its_gradients_different
         e[k] = h
         fd = (d.linearise(c + e, False).gval - d.linearise(c - e, False).gval) / (2 * h)
         np.testing.assert_allclose(full.gjac[:, k], fd, rtol=1e-5, atol=1e-6)
+
+
+def test_the_series_kernel_is_numpy_s_legendre_bit_for_bit() -> None:
+    """``_legendre_series`` (the design's swing sampled in one pass) gives numpy's
+    ``Legendre(c)(x)`` exactly, for every length of series and at the ends and zeros of x."""
+    from numpy.polynomial import Legendre
+
+    rng = np.random.default_rng(5)
+    x = np.concatenate([[-1.0, -0.0, 0.0, 1.0], rng.uniform(-1.0, 1.0, 500)])
+    for nc in (1, 2, 3, 9, 21):
+        coef = rng.normal(size=(3, nc))
+        coef[1, -2:] = 0.0  # zero-padded, as the derivatives' series are
+        got = _legendre_series(coef, x)
+        for r in range(3):
+            np.testing.assert_array_equal(got[r], Legendre(coef[r])(x))

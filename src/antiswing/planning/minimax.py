@@ -229,24 +229,54 @@ class MinimaxMove:
         return float(self.residual_swing.max())
 
     @cached_property
-    def _series(self) -> tuple[Legendre, Legendre, Legendre]:
-        """``th`` and its two derivatives in ``tau`` as single Legendre series in ``2 tau - 1``
-        (the basis summed once, so that sampling costs three series, not ``3 K``)."""
+    def _series(self) -> FloatArray:
+        """The Legendre coefficients of ``th`` and its two derivatives in ``tau``, as single
+        series in ``2 tau - 1``, shape (3, degree + 1) (the basis summed once, so that sampling
+        costs three series, not ``3 K``)."""
         coef = _basis_coefficients(self.coefficients.size)
-        th, thd, thdd = (Legendre(self.coefficients @ coef[j]) for j in range(3))
-        return th, thd, thdd
+        return np.stack([self.coefficients @ coef[j] for j in range(3)])
 
     def swing(self, t: ArrayLike) -> Swing:
         """Designed ``th, th', th''`` (rad, rad/s, rad/s^2) at times ``t`` (s); zero outside."""
         ta = np.atleast_1d(np.asarray(t, dtype=float))
         x = 2.0 * np.clip(ta / self.duration, 0.0, 1.0) - 1.0
-        th, thd, thdd = self._series
+        th, thd, thdd = _legendre_series(self._series, x.ravel()).reshape((3, *x.shape))
         T = self.duration
-        return Swing(th(x), thd(x) / T, thdd(x) / T**2)
+        return Swing(th, thd / T, thdd / T**2)
 
     def acceleration(self, t: ArrayLike) -> FloatArray:
         """TCP acceleration ``s''`` (m/s^2) at times ``t`` (s); zero outside ``[0, T]``."""
         return _sdd(self.pendulum, *self.swing(t))
+
+
+@njit(cache=True)
+def _legendre_series(coef: FloatArray, x: FloatArray) -> FloatArray:
+    """Each row of ``coef`` (S, D) as a Legendre series at the points ``x`` (M,), shape (S, M).
+
+    Clenshaw's recurrence in one pass over the points, operation for operation as numpy's
+    ``Legendre(c)(x)`` (its default domain and window map ``x`` to ``0 + 1 x``), so that the
+    numbers are the same bit for bit, without numpy's temporaries per degree."""
+    ns, nc = coef.shape
+    out = np.empty((ns, x.shape[0]))
+    for r in range(ns):
+        c = coef[r]
+        for i in range(x.shape[0]):
+            xi = 0.0 + 1.0 * x[i]
+            if nc == 1:
+                c0, c1 = c[0], 0.0
+            elif nc == 2:
+                c0, c1 = c[0], c[1]
+            else:
+                nd = nc
+                c0 = c[nc - 2]
+                c1 = c[nc - 1]
+                for j in range(3, nc + 1):
+                    tmp = c0
+                    nd = nd - 1
+                    c0 = c[nc - j] - c1 * ((nd - 1) / nd)
+                    c1 = tmp + c1 * xi * ((2 * nd - 1) / nd)
+            out[r, i] = c0 + c1 * xi
+    return out
 
 
 def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> FloatArray:
