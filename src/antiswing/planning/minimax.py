@@ -445,7 +445,7 @@ def _limit_rows(
     ns = (m - 1) // 2 - 1
     ng = 2 * m + ns + 2
     gval = np.empty(ng)
-    gjac = np.zeros((ng if gradient else 0, nk + 1))
+    gjac = np.empty((ng if gradient else 0, nk + 1))
     w = dtf / 6.0
     for i in range(m):
         gval[i] = (uf[i] - a) / a
@@ -458,6 +458,7 @@ def _limit_rows(
     gval[ng - 1] = ends[1]
     if not gradient:
         return gval, gjac
+    gjac[:, nk] = 0.0
     for i in range(m):
         for k in range(nk):
             v = duf[i, k] / a
