@@ -17,7 +17,9 @@ prints the medians, the ratio plain / ours (the design alone) and the worst resi
 finds.
 
 Run:  PYTHONPATH=src python benchmarks/bench_robust.py [--scenario FILE] [--repeats R]
-      [--skip-plain]
+      [--skip-plain] [--profile]
+
+``--profile`` prints instead where a warm ``plan()`` spends its time (cProfile, R calls).
 
 Timings are wall-clock medians and vary with the machine and its load.
 """
@@ -143,16 +145,36 @@ def median_ms(fn: Callable[[], object], repeats: int) -> float:
 
 def alternate_ms(
     fn: Callable[[], object], ref: Callable[[], object], repeats: int
-) -> tuple[float, float]:
-    """Medians (ms) of ``fn`` and ``ref`` timed in turn, ``repeats`` times each."""
-    ours: list[float] = []
-    theirs: list[float] = []
+) -> tuple[float, float, float, float]:
+    """Medians (ms) of ``fn`` and ``ref`` timed in turn, ``repeats`` times each: wall-clock
+    (``fn``, ``ref``), then CPU time of the process (``fn``, ``ref``; on a shared machine the
+    steadier of the two, as waiting for a core does not count)."""
+    wall: tuple[list[float], list[float]] = ([], [])
+    cpu: tuple[list[float], list[float]] = ([], [])
     for _ in range(repeats):
-        for f, out in ((fn, ours), (ref, theirs)):
-            t0 = time.perf_counter()
+        for i, f in enumerate((fn, ref)):
+            c0, t0 = time.process_time(), time.perf_counter()
             f()
-            out.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(ours), 1e3 * statistics.median(theirs)
+            wall[i].append(time.perf_counter() - t0)
+            cpu[i].append(time.process_time() - c0)
+    med = [1e3 * statistics.median(x) for x in (*wall, *cpu)]
+    return med[0], med[1], med[2], med[3]
+
+
+def profile(sc: Scenario, repeats: int) -> None:
+    """cProfile of ``repeats`` warm ``plan(sc, "robust")`` calls: the 20 functions with the most
+    time of their own."""
+    import cProfile
+    import pstats
+
+    plan(sc, "robust")
+    prof = cProfile.Profile()
+    prof.enable()
+    for _ in range(repeats):
+        plan(sc, "robust")
+    prof.disable()
+    print(f"{sc.name}, robust at {sc.duration:.3f} s: cProfile of {repeats} warm plan() calls")
+    pstats.Stats(prof).sort_stats("tottime").print_stats(20)
 
 
 def main() -> int:
@@ -160,8 +182,14 @@ def main() -> int:
     ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
     ap.add_argument("--repeats", type=int, default=21)
     ap.add_argument("--skip-plain", action="store_true", help="skip the (minutes long) plain run")
+    ap.add_argument(
+        "--profile", action="store_true", help="only profile plan() at the scenario's T_f"
+    )
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
+    if args.profile:
+        profile(sc, args.repeats)
+        return 0
     t_zv = plan_line(sc.line_problem(), "zv").motion_end_s
     t_zvd = plan_line(sc.line_problem(), "zvd").motion_end_s
     ok = True
@@ -177,7 +205,7 @@ def main() -> int:
         def plan_ours(s: Scenario = s) -> object:
             return plan(s, "robust")
 
-        ours, ours_lp = alternate_ms(plan_ours, plan_linprog, args.repeats)
+        ours, ours_lp, ours_cpu, ours_lp_cpu = alternate_ms(plan_ours, plan_linprog, args.repeats)
         line = median_ms(
             lambda s=s: plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz), args.repeats
         )
@@ -197,13 +225,13 @@ def main() -> int:
                 return design()
 
         move_lp = design_linprog()
-        ours_design, linprog_design = alternate_ms(design, design_linprog, args.repeats)
+        ours_design, linprog_design, _, _ = alternate_ms(design, design_linprog, args.repeats)
         fast = ours < GOAL_MS
         ok &= fast
         print(
             f"{sc.name}, robust at {label} {duration:.3f} s (+-{100 * s.robust.tolerance:g} %): "
             f"plan() median {ours:7.2f} ms over {args.repeats} (with linprog {ours_lp:7.2f} ms, "
-            f"alternating) "
+            f"alternating; CPU time {ours_cpu:7.2f} and {ours_lp_cpu:7.2f} ms) "
             f"(goal < {GOAL_MS:g} ms: {'ok' if fast else 'MISSED'}); line plan alone "
             f"{line:7.2f} ms; worst residual (design model) "
             f"{math.degrees(move.worst_residual_swing):.4g} deg, objective: {p.message}"
