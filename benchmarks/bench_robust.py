@@ -53,7 +53,7 @@ def plain_band_end_states(
     u: Arr,
     du: Arr,
     lengths: Arr,
-    zeta: float,
+    zeta: float | Arr,
     g: float,
     phi: float,
     dt: float,
@@ -62,9 +62,10 @@ def plain_band_end_states(
     """``minimax._band_end_states`` with solve_ivp and forward finite differences."""
     t_half = np.arange(u.size) * (dt / 2)
     T = float(t_half[-1])
+    zetas = np.broadcast_to(np.asarray(zeta, dtype=float), lengths.shape)
 
-    def final(acc: Arr, L: float) -> Arr:
-        cw = 2 * zeta * math.sqrt(g / L)
+    def final(acc: Arr, L: float, z: float) -> Arr:
+        cw = 2 * z * math.sqrt(g / L)
 
         def rhs(t: float, x: Arr) -> list[float]:
             a = float(np.interp(t, t_half, acc))
@@ -78,9 +79,9 @@ def plain_band_end_states(
     jac = np.empty((lengths.size, 2, nk))
     h = 1e-6
     for j, L in enumerate(lengths):
-        end[j] = final(u, float(L))
+        end[j] = final(u, float(L), float(zetas[j]))
         for k in range(nk):
-            jac[j, :, k] = (final(u + h * du[k], float(L)) - end[j]) / h
+            jac[j, :, k] = (final(u + h * du[k], float(L), float(zetas[j])) - end[j]) / h
     return end, jac
 
 

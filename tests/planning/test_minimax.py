@@ -51,14 +51,18 @@ SHAPERS = ("zv", "zvd", "ei")
 BAND = np.linspace(0.9, 1.1, 11)
 
 
-def _ivp_final_states(lp: LinePlan, lengths: FloatArray) -> FloatArray:
+def _ivp_final_states(
+    lp: LinePlan, lengths: FloatArray, damping: FloatArray | None = None
+) -> FloatArray:
     """``(s, s', th, th')`` at the end of the plan's motion for pendulums of each of ``lengths``
-    (m) driven open loop by the plan's ``s''`` (a cubic spline through its half-step samples),
-    all in one scipy DOP853 integration; shape (J, 4)."""
+    (m) (and damping ratios ``damping``, default the plan's payload's) driven open loop by the
+    plan's ``s''`` (a cubic spline through its half-step samples), all in one scipy DOP853
+    integration; shape (J, 4)."""
     pend = lp.problem.pendulum
     g, phi = pend.g, pend.elevation
     L = np.asarray(lengths, dtype=float)
-    c = 2 * pend.damping_ratio * np.sqrt(g / L)
+    zeta = pend.damping_ratio if damping is None else np.asarray(damping, dtype=float)
+    c = 2 * zeta * np.sqrt(g / L)
     t_half = np.arange(lp.sdd_half.size) * (lp.dt / 2)
     accel = CubicSpline(t_half, lp.sdd_half)
 
@@ -424,3 +428,68 @@ def test_the_series_kernel_is_numpy_s_legendre_bit_for_bit() -> None:
         got = _legendre_series(coef, x)
         for r in range(3):
             np.testing.assert_array_equal(got[r], Legendre(coef[r])(x))
+
+
+def _worst_over_deg(lp: LinePlan, lengths: FloatArray, damping: FloatArray) -> float:
+    """The independent judge over payloads of ``lengths`` (m) and ``damping`` ratios (pairs):
+    the largest residual swing (deg)."""
+    g = lp.problem.pendulum.g
+    x = _ivp_final_states(lp, lengths, damping)
+    amps = [_amplitude(L, g, xi[2], xi[3]) for L, xi in zip(lengths, x, strict=True)]
+    return math.degrees(max(amps))
+
+
+def test_a_damping_band_is_the_minimax_over_lengths_and_damping_ratios() -> None:
+    """``planner.robust.damping``: the plan is insensitive to the damping ratio over its range
+    as well. Replayed independently on 11 lengths of the +-10 % band times 5 damping ratios of
+    the range, its worst residual is well below the plain robust plan's (designed for the
+    nominal ratio only); at the nominal payload it still meets the objective."""
+    pend = Pendulum(1.0, damping_ratio=0.02)
+    problem = LineProblem(pend, 3.0, 4.0)
+    plain = plan_line(problem, "robust")
+    aware = plan_line(replace(problem, robust=RobustParams(damping=(0.0, 0.1))), "robust")
+    L = np.repeat(BAND, 5) * pend.cable_length
+    Z = np.tile(np.linspace(0.0, 0.1, 5), BAND.size)
+    w_plain, w_aware = _worst_over_deg(plain, L, Z), _worst_over_deg(aware, L, Z)
+    assert w_aware < 0.7 * w_plain, (w_aware, w_plain)
+    one, zeta0 = np.array([pend.cable_length]), np.array([pend.damping_ratio])
+    assert _worst_over_deg(aware, one, zeta0) < 0.01
+    move = solve_minimax_move(pend, 3.0, 4.0, problem.accel_limit, aware.problem.robust)
+    assert move.cable_lengths.size == 9 * 3  # the nominal ratio 0.02 is not one of the range's
+    assert set(np.round(move.damping_ratios, 12)) == {0.0, 0.05, 0.1}
+    on_it = RobustParams(damping=(0.0, 0.04)).members(pend)  # 0, 0.02, 0.04: less (1 m, 0.02)
+    assert on_it[0].size == 9 * 3 - 1
+    assert not np.any((on_it[0] == 1.0) & (np.abs(on_it[1] - 0.02) < 1e-12))
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ("[0.2, 0.1]", "0 <= zeta_min <= zeta_max < 1"),
+        ("[0.0, 1.0]", "0 <= zeta_min <= zeta_max < 1"),
+        ("[0.1]", "planner.robust.damping must be a list of 2"),
+        ("[0.0, 0.1] --tol0", "needs planner.robust.tolerance > 0"),
+    ],
+    ids=["reversed", "one", "short", "tolerance-0"],
+)
+def test_cli_bad_damping_range_one_line_exit_2_nothing_written(
+    value: str, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    extra = ["--set", "planner.robust.tolerance=0"] if value.endswith("--tol0") else []
+    setting = f"planner.robust.damping={value.removesuffix(' --tol0')}"
+    out = tmp_path / "out"
+    argv = ["plan", PAPER, "--method", "robust", "--set", setting, *extra, "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert message in err
+    assert not out.exists()
+
+
+def test_the_damping_range_is_a_scenario_key() -> None:
+    from antiswing.planning.scenario import apply_override, scenario_from_dict
+
+    raw = apply_override({}, "planner.robust.damping=[0.01, 0.08]")
+    sc = scenario_from_dict(raw)
+    assert sc.robust.damping == (0.01, 0.08)
+    assert load_scenario(PAPER).robust.damping is None

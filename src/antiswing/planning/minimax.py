@@ -84,12 +84,21 @@ class RobustParams:
         Number of basis functions ``K`` of the swing, 4..20.
     steps : int
         RK4 steps of the design's model over ``T``, 50..5000.
+    damping : (float, float) or None
+        A range ``[zeta_min, zeta_max]`` of the payload's damping ratio to be insensitive to as
+        well (``planner.robust.damping``): the minimax is then over the band of cable lengths
+        times ``damping_points`` damping ratios evenly over the range (0 <= zeta_min <= zeta_max
+        < 1). None (default): the payload's own damping ratio only. Needs ``tolerance > 0``.
+    damping_points : int
+        Number of damping ratios over ``damping`` (both ends included), 2..11.
     """
 
     tolerance: float = 0.1
     lengths: int = 9
     basis: int = 12
     steps: int = 200
+    damping: tuple[float, float] | None = None
+    damping_points: int = 3
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tolerance) and 0.0 <= self.tolerance <= MAX_TOLERANCE):
@@ -103,10 +112,38 @@ class RobustParams:
             raise ValueError(f"robust basis must be 4..20 functions, got {self.basis}")
         if not 50 <= self.steps <= 5000:
             raise ValueError(f"robust steps must be 50..5000, got {self.steps}")
+        if not 2 <= self.damping_points <= 11:
+            raise ValueError(f"robust damping_points must be 2..11, got {self.damping_points}")
+        if self.damping is not None:
+            lo, hi = self.damping
+            if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo <= hi < 1.0):
+                raise ValueError(
+                    "planner.robust.damping must be a range [zeta_min, zeta_max] of damping "
+                    f"ratios with 0 <= zeta_min <= zeta_max < 1, got [{lo}, {hi}]"
+                )
+            if not self.tolerance > 0:
+                raise ValueError(
+                    "planner.robust.damping needs planner.robust.tolerance > 0 (the minimax "
+                    "design); tolerance 0 is the first-order design, for the nominal payload"
+                )
 
     def band(self, cable_length: float) -> FloatArray:
         """The cable lengths (m) of the band, shape (lengths,)."""
         return cable_length * (1.0 + np.linspace(-self.tolerance, self.tolerance, self.lengths))
+
+    def members(self, pendulum: Pendulum) -> tuple[FloatArray, FloatArray]:
+        """The payloads the design minimises over: cable lengths (m) and damping ratios, shape
+        (J,) each: the band of lengths (times the damping ratios over ``damping``, if given),
+        less the nominal payload (its residual is zero by construction)."""
+        l0, z0 = pendulum.cable_length, pendulum.damping_ratio
+        lengths = self.band(l0)
+        if self.damping is None:
+            keep = np.abs(lengths - l0) > 1e-12 * l0
+            return lengths[keep], np.full(int(keep.sum()), z0)
+        zetas = np.linspace(self.damping[0], self.damping[1], self.damping_points)
+        L, Z = (a.ravel() for a in np.meshgrid(lengths, zetas, indexing="ij"))
+        keep = (np.abs(L - l0) > 1e-12 * l0) | (np.abs(Z - z0) > 1e-12)
+        return L[keep], Z[keep]
 
 
 def _basis(k: int) -> tuple[Legendre, Legendre, Legendre]:
@@ -202,6 +239,9 @@ class MinimaxMove:
         ``c_k``, rad.
     cable_lengths : ndarray, shape (J,)
         The band's lengths the design minimises over, m.
+    damping_ratios : ndarray, shape (J,)
+        The damping ratio of each of those payloads (the nominal one without
+        ``planner.robust.damping``).
     residual_swing : ndarray, shape (J,)
         The design model's residual swing amplitude at each of them, rad.
     residual : float
@@ -217,6 +257,7 @@ class MinimaxMove:
     duration: float
     coefficients: FloatArray
     cable_lengths: FloatArray
+    damping_ratios: FloatArray
     residual_swing: FloatArray
     residual: float
     iterations: int
@@ -336,12 +377,11 @@ def _sdd_kernel(
     return u, du
 
 
-@njit(cache=True)
 def _band_end_states(
     u: FloatArray,
     du: FloatArray,
     lengths: FloatArray,
-    zeta: float,
+    zeta: float | FloatArray,
     g: float,
     phi: float,
     dt: float,
@@ -349,11 +389,28 @@ def _band_end_states(
 ) -> tuple[FloatArray, FloatArray]:
     """RK4 of the pendulum of each length driven by ``u`` (half steps, m/s^2), with sensitivities.
 
-    ``th'' = -2 zeta w th' - (u cos(th - phi) + g sin th) / L``; the variational equation for
-    ``d th / d c_k`` is driven by ``du[k]``. Returns the final ``(th, th')`` per length, shape
-    (J, 2), and their derivatives in ``c``, shape (J, 2, K) (K = 0 without ``gradient``: the
-    states alone, the same numbers).
+    ``th'' = -2 zeta w th' - (u cos(th - phi) + g sin th) / L``, ``w = sqrt(g / L)``, with one
+    damping ratio ``zeta`` for all or one per length (shape (J,)); the variational equation for
+    ``d th / d c_k`` is driven by ``du[k]`` (K, half steps). Returns the final ``(th, th')`` per
+    length, shape (J, 2), and their derivatives in ``c``, shape (J, 2, K) (K = 0 without
+    ``gradient``: the states alone, the same numbers).
     """
+    zetas = np.broadcast_to(np.asarray(zeta, dtype=float), lengths.shape)
+    return _band_kernel(u, du, lengths, np.ascontiguousarray(zetas), g, phi, dt, gradient)
+
+
+@njit(cache=True)
+def _band_kernel(
+    u: FloatArray,
+    du: FloatArray,
+    lengths: FloatArray,
+    zetas: FloatArray,
+    g: float,
+    phi: float,
+    dt: float,
+    gradient: bool,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`_band_end_states`'s RK4 (numba), one damping ratio per length."""
     n = (u.shape[0] - 1) // 2
     nk = du.shape[0] if gradient else 0
     nl = lengths.shape[0]
@@ -374,7 +431,7 @@ def _band_end_states(
     kt = np.empty((4, 2))
     for j in range(nl):
         L = lengths[j]
-        cw = 2.0 * zeta * math.sqrt(g / L)
+        cw = 2.0 * zetas[j] * math.sqrt(g / L)
         th = 0.0
         thd = 0.0
         e[:] = 0.0
@@ -782,8 +839,7 @@ class _Design:
         wq = 0.5 * T * _GL_W
         self.terminal_w = np.stack([wq, wq * (T - tq)])  # rows: s'(T), s(T)
         l0 = pendulum.cable_length
-        lengths = prm.band(l0)
-        self.lengths = lengths[np.abs(lengths - l0) > 1e-12 * l0]  # nominal: zero anyway
+        self.lengths, self.zetas = prm.members(pendulum)  # the nominal payload: zero anyway
         self.omegas = np.sqrt(pendulum.g / self.lengths)
         self.amax = float(max_accel) * (1.0 - ACCEL_MARGIN)
         self.vscale = p / T
@@ -837,8 +893,8 @@ class _Design:
         pend = self.pendulum
         uf, duf = _sdd_by_point(pend, c, self.fine, gradient)
         u, du = uf[::_LIMIT_REFINE], duf[::_LIMIT_REFINE].T
-        z, g, phi = pend.damping_ratio, pend.g, pend.elevation
-        end, jac = _band_end_states(u, du, self.lengths, z, g, phi, self.dt, gradient)
+        g, phi = pend.g, pend.elevation
+        end, jac = _band_end_states(u, du, self.lengths, self.zetas, g, phi, self.dt, gradient)
         om = self.omegas
         e0 = (np.outer(end[:, 0], _COS) + np.outer(end[:, 1] / om, _SIN)).ravel()
         ends = self.end_rows @ c + self.end_margin
@@ -1087,6 +1143,7 @@ def solve_minimax_move(
         duration=T,
         coefficients=c,
         cable_lengths=d.lengths,
+        damping_ratios=d.zetas,
         residual_swing=d.amplitudes(lin.end),
         residual=resid,
         iterations=iterations,

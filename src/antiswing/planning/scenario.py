@@ -71,7 +71,7 @@ DEFAULTS: dict[str, Any] = {
         "profile": "quintic",
         "antiswing": {"alpha": 20.0, "beta": 20.0, "gamma": 0.3},
         "learning": {"eta": 3.5, "iterations": 11},
-        "robust": {"tolerance": 0.1},
+        "robust": {"tolerance": 0.1, "damping": None},
         "ei": {"v": EI_DEFAULT_V},
     },
     "limits": {"max_accel": None, "deck_height": None},
@@ -610,6 +610,12 @@ def scenario_from_dict(
     rate = _need(d, "output.rate_hz", lo=0.0, hi=MAX_RATE_HZ, unit="Hz")
     vessel = vessel_from(d, _need, _vec, base_dir)
     tol = _need(d, "planner.robust.tolerance", lo=0.0, lo_open=False, hi=MAX_TOLERANCE)
+    zr = d["planner"]["robust"]["damping"]  # [zeta_min, zeta_max] to be insensitive to, or none
+    try:
+        zv = None if zr is None else _vec(zr, "planner.robust.damping", 2)
+        robust = RobustParams(tol, damping=None if zv is None else (float(zv[0]), float(zv[1])))
+    except ValueError as e:  # the range's rule, in one line
+        raise ScenarioError(str(e)) from None
     ei_v = _need(d, "planner.ei.v", lo=0.0, hi=0.5)
     sc = Scenario(
         name=nm,
@@ -633,7 +639,7 @@ def scenario_from_dict(
         vessel=vessel,
         control=control_from(d, _need, vessel, duration),
         move=spec,
-        robust=RobustParams(tolerance=tol),
+        robust=robust,
         ei_v=ei_v,
     )
     _check_physics(sc)
