@@ -801,6 +801,7 @@ class _Linearised(NamedTuple):
     gjac: FloatArray  # (G, K + 1): the last column (the LP's bound r) is zero
     F: FloatArray  # (2,) terminal conditions, scaled
     A: FloatArray  # (2, K)
+    over: float  # the limits' violation beyond their tolerance (see _Design.violation)
 
     @property
     def worst(self) -> float:
@@ -878,7 +879,8 @@ class _Design:
         """``c`` moved (minimum-norm Newton steps) onto the terminal conditions."""
         for _ in range(8):
             F, A = self.terminal(c)
-            if not np.all(np.isfinite(F)) or np.abs(F).max() <= 1e-14:
+            f = F.tolist()  # two numbers: tested in Python, not by numpy calls
+            if not all(map(math.isfinite, f)) or max(map(abs, f)) <= 1e-14:
                 break
             c = c + np.linalg.lstsq(A, -F, rcond=None)[0]
         return c
@@ -901,15 +903,16 @@ class _Design:
         dtf = self.dt / _LIMIT_REFINE
         gval, gjac = _limit_rows(uf, duf, self.amax, dtf, self.vscale, self.speed_floor, ends,
                                  self.end_rows)  # fmt: skip
+        over = max(0.0, float((gval - self.tolerance).max()))  # see violation()
         if not gradient:
             none = np.empty((0, self.K))
-            return _Linearised(c, end, e0, none, gval, gjac, np.empty(0), none)
+            return _Linearised(c, end, e0, none, gval, gjac, np.empty(0), none, over)
         j0 = (
             jac[:, 0, None, :] * _COS[None, :, None]
             + (jac[:, 1, :] / om[:, None])[:, None, :] * _SIN[None, :, None]
         ).reshape(-1, self.K)
         F, A = self.terminal(c)
-        return _Linearised(c, end, e0, j0, gval, gjac, F, A)
+        return _Linearised(c, end, e0, j0, gval, gjac, F, A, over)
 
     def amplitudes(self, end: FloatArray) -> FloatArray:
         """Residual amplitudes ``sqrt(th^2 + (th' / w)^2)`` (rad) of final states (J, 2)."""
@@ -920,8 +923,7 @@ class _Design:
 
         The tolerance is half the margins: ``ACCEL_MARGIN / 2`` of the acceleration limit, half
         the speed floor."""
-        over = lin.gval - self.tolerance
-        return max(0.0, float(over.max()))
+        return lin.over
 
     def merit(self, lin: _Linearised) -> float:
         """The refinement's merit: the polygon's worst residual (rad) plus the penalised
