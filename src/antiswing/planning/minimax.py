@@ -206,24 +206,28 @@ def _by_point(samples: FloatArray) -> FloatArray:
     return np.ascontiguousarray(samples.transpose(2, 1, 0))
 
 
-def _sample_uniform_gl(n: int, T: float) -> FloatArray:
-    """:func:`_sample` at the Gauss-Legendre nodes mapped to ``[0, T]``, point by point
-    (shape (96, 3, n); cached in ``tau``)."""
+def _gl_grid(n: int) -> FloatArray:
+    """:func:`_sample` in ``tau`` at the Gauss-Legendre nodes mapped to ``[0, 1]``, point by
+    point (shape (96, 3, n); cached per ``n``). Times :func:`_time_scale`: in ``t``."""
     if n not in _GL_GRIDS:
         _GL_GRIDS[n] = _by_point(_sample(n, 1.0, 0.5 * (_GL_X + 1.0)))
-    scale = np.array([1.0, 1.0 / T, 1.0 / T**2])[None, :, None]
-    return np.asarray(_GL_GRIDS[n] * scale)
+    return _GL_GRIDS[n]
 
 
-def _sample_uniform(n: int, T: float, points: int) -> FloatArray:
-    """:func:`_sample` on ``points`` uniform points of ``[0, 1]``, point by point (shape
-    (points, 3, n)); the ``tau`` samples are computed once per ``(n, points)`` and scaled by
-    ``T``."""
+def _uniform_grid(n: int, points: int) -> FloatArray:
+    """:func:`_sample` in ``tau`` on ``points`` uniform points of ``[0, 1]``, point by point
+    (shape (points, 3, n); cached per ``(n, points)``). Times :func:`_time_scale`: in ``t``."""
     key = (n, points)
     if key not in _GRIDS:
         _GRIDS[key] = _by_point(_sample(n, 1.0, np.linspace(0.0, 1.0, points)))
-    scale = np.array([1.0, 1.0 / T, 1.0 / T**2])[None, :, None]
-    return np.asarray(_GRIDS[key] * scale)
+    return _GRIDS[key]
+
+
+def _time_scale(T: float) -> FloatArray:
+    """The factors ``(1, 1 / T, 1 / T^2)`` from the basis and its derivatives in ``tau`` to
+    those in ``t`` (s), shape (3,); the kernels apply them sample by sample (the cached grids
+    are shared by every duration)."""
+    return np.array([1.0, 1.0 / T, 1.0 / T**2])
 
 
 @dataclass(frozen=True, eq=False)
@@ -330,35 +334,46 @@ def _sdd_and_gradient(
     p: Pendulum, c: FloatArray, basis: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """``s''`` (M,) and ``d s'' / d c`` (K, M) on the sample points of ``basis`` (K, 3, M)."""
-    u, du = _sdd_by_point(p, c, _by_point(basis))
+    u, du = _sdd_by_point(p, c, _by_point(basis), np.ones(3))
     return u, du.T
 
 
 def _sdd_by_point(
-    p: Pendulum, c: FloatArray, basis: FloatArray, gradient: bool = True
+    p: Pendulum, c: FloatArray, basis: FloatArray, scale: FloatArray, gradient: bool = True
 ) -> tuple[FloatArray, FloatArray]:
     """``s''`` (M,) and ``d s'' / d c`` (M, K) at the points of ``basis`` (M, 3, K), the basis
-    point by point; without ``gradient`` the gradient has no columns (shape (M, 0))."""
+    and its two derivatives point by point, each derivative ``j`` times ``scale[j]``; without
+    ``gradient`` the gradient has no columns (shape (M, 0))."""
     cd = 2 * p.damping_ratio * p.omega0 * p.cable_length
-    return _sdd_kernel(c, basis, p.cable_length, cd, p.g, p.elevation, gradient)
+    return _sdd_kernel(c, basis, scale, p.cable_length, cd, p.g, p.elevation, gradient)
 
 
 @njit(cache=True)
 def _sdd_kernel(
-    c: FloatArray, basis: FloatArray, l: float, cd: float, g: float, phi: float, gradient: bool
+    c: FloatArray,
+    basis: FloatArray,
+    scale: FloatArray,
+    l: float,
+    cd: float,
+    g: float,
+    phi: float,
+    gradient: bool,
 ) -> tuple[FloatArray, FloatArray]:
     """:func:`_sdd_by_point`'s loop (numba: one pass over the points, no temporaries)."""
     m, _, nk = basis.shape
     u = np.empty(m)
     du = np.empty((m, nk if gradient else 0))
+    b = np.empty((3, nk))  # the point's basis values, scaled
     for i in range(m):
         th = 0.0
         thd = 0.0
         thdd = 0.0
         for k in range(nk):
-            th += c[k] * basis[i, 0, k]
-            thd += c[k] * basis[i, 1, k]
-            thdd += c[k] * basis[i, 2, k]
+            for j in range(3):
+                b[j, k] = basis[i, j, k] * scale[j]
+            th += c[k] * b[0, k]
+            thd += c[k] * b[1, k]
+            thdd += c[k] * b[2, k]
         st = math.sin(th)
         cth = math.cos(th)
         if phi == 0.0:  # th - 0 is th: one sine and cosine, not two
@@ -371,8 +386,8 @@ def _sdd_kernel(
         if not gradient:
             continue
         for k in range(nk):
-            dnum = l * basis[i, 2, k] + cd * basis[i, 1, k] + ct * basis[i, 0, k]
-            dden = -sd * basis[i, 0, k]
+            dnum = l * b[2, k] + cd * b[1, k] + ct * b[0, k]
+            dden = -sd * b[0, k]
             du[i, k] = -(dnum * den - num * dden) / (den * den)
     return u, du
 
@@ -834,9 +849,10 @@ class _Design:
         self.dt = T / n
         # the limits on a grid _LIMIT_REFINE times finer than the model's (a sharp minimum of s'
         # can dip between the model's points); the model takes every _LIMIT_REFINE-th point
-        self.fine = _sample_uniform(K, T, 2 * _LIMIT_REFINE * n + 1)
+        self.fine = _uniform_grid(K, 2 * _LIMIT_REFINE * n + 1)
+        self.scale = _time_scale(T)
         tq = 0.5 * T * (_GL_X + 1.0)
-        self.quad = _sample_uniform_gl(K, T)
+        self.quad = _gl_grid(K)
         wq = 0.5 * T * _GL_W
         self.terminal_w = np.stack([wq, wq * (T - tq)])  # rows: s'(T), s(T)
         l0 = pendulum.cable_length
@@ -870,7 +886,7 @@ class _Design:
 
     def terminal(self, c: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(s'(T), s(T) - p)`` scaled by ``(p / T, p)``, shape (2,), and its Jacobian (2, K)."""
-        uq, duq = _sdd_by_point(self.pendulum, c, self.quad)
+        uq, duq = _sdd_by_point(self.pendulum, c, self.quad, self.scale)
         F = (self.terminal_w @ uq - self.target) / self.eq_scale
         duq = np.ascontiguousarray(duq.T)  # (K, 96): the layout BLAS saw, the same sums
         return F, (self.terminal_w @ duq.T) / self.eq_scale[:, None]
@@ -893,7 +909,7 @@ class _Design:
         conditions are empty. A trial step is judged so, and linearised only if it is kept.
         """
         pend = self.pendulum
-        uf, duf = _sdd_by_point(pend, c, self.fine, gradient)
+        uf, duf = _sdd_by_point(pend, c, self.fine, self.scale, gradient)
         u, du = uf[::_LIMIT_REFINE], duf[::_LIMIT_REFINE].T
         g, phi = pend.g, pend.elevation
         end, jac = _band_end_states(u, du, self.lengths, self.zetas, g, phi, self.dt, gradient)
