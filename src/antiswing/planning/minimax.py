@@ -779,7 +779,12 @@ class _LinearProgram:
         return list(b.col_status), list(b.row_status)
 
     def warm_start(self, cols: list[Any], rows: list[Any]) -> None:
-        """Start the next solve from these statuses (an 'alien' basis: HiGHS repairs it)."""
+        """Start the next solve from these statuses.
+
+        They must be a consistent basis (as many basic variables as rows, as the previous LP's
+        statuses with each new row basic are), passed as such: not 'alien', which HiGHS would
+        first factor and repair (the same basis, one factorisation more per LP). HiGHS refuses
+        an inconsistent one, and the solve then starts from the slack basis."""
         import highspy
 
         b = highspy.HighsBasis()
