@@ -3,6 +3,8 @@
 An open-loop plan never knows the cable length exactly. Given a relative band
 ``L in [l (1 - tol), l (1 + tol)]``, this design finds, at the move's duration ``T``, the
 rest-to-rest move whose largest residual swing over the band is least, in the nonlinear model.
+With a range of damping ratios (``RobustParams.damping``) the band is the lengths times
+ratios over that range.
 
 Basis. As in :mod:`antiswing.planning.flatness`, the swing for the *nominal* cable is designed
 first and the TCP acceleration derived from the nonlinear model::
