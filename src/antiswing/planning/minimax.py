@@ -412,8 +412,10 @@ def _band_end_states(
     length, shape (J, 2), and their derivatives in ``c``, shape (J, 2, K) (K = 0 without
     ``gradient``: the states alone, the same numbers).
     """
-    zetas = np.broadcast_to(np.asarray(zeta, dtype=float), lengths.shape)
-    return _band_kernel(u, du, lengths, np.ascontiguousarray(zetas), g, phi, dt, gradient)
+    zetas = np.asarray(zeta, dtype=float)
+    if zetas.shape != lengths.shape:
+        zetas = np.full(lengths.shape, float(zeta))  # one ratio for all
+    return _band_kernel(u, du, lengths, zetas, g, phi, dt, gradient)
 
 
 @njit(cache=True)
