@@ -17,7 +17,9 @@ prints the medians, the ratio plain / ours (the design alone) and the worst resi
 finds.
 
 Run:  PYTHONPATH=src python benchmarks/bench_robust.py [--scenario FILE] [--repeats R]
-      [--skip-plain]
+      [--skip-plain] [--profile]
+
+``--profile`` prints instead where a warm ``plan()`` spends its time (cProfile, R calls).
 
 Timings are wall-clock medians and vary with the machine and its load.
 """
@@ -31,6 +33,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 from unittest import mock
 
 import numpy as np
@@ -47,14 +50,22 @@ DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "paper.tom
 
 
 def plain_band_end_states(
-    u: Arr, du: Arr, lengths: Arr, zeta: float, g: float, phi: float, dt: float
+    u: Arr,
+    du: Arr,
+    lengths: Arr,
+    zeta: float | Arr,
+    g: float,
+    phi: float,
+    dt: float,
+    gradient: bool = True,
 ) -> tuple[Arr, Arr]:
     """``minimax._band_end_states`` with solve_ivp and forward finite differences."""
     t_half = np.arange(u.size) * (dt / 2)
     T = float(t_half[-1])
+    zetas = np.broadcast_to(np.asarray(zeta, dtype=float), lengths.shape)
 
-    def final(acc: Arr, L: float) -> Arr:
-        cw = 2 * zeta * math.sqrt(g / L)
+    def final(acc: Arr, L: float, z: float) -> Arr:
+        cw = 2 * z * math.sqrt(g / L)
 
         def rhs(t: float, x: Arr) -> list[float]:
             a = float(np.interp(t, t_half, acc))
@@ -64,12 +75,13 @@ def plain_band_end_states(
         return np.asarray(sol.y[:, -1])
 
     end = np.empty((lengths.size, 2))
-    jac = np.empty((lengths.size, 2, du.shape[0]))
+    nk = du.shape[0] if gradient else 0
+    jac = np.empty((lengths.size, 2, nk))
     h = 1e-6
     for j, L in enumerate(lengths):
-        end[j] = final(u, float(L))
-        for k in range(du.shape[0]):
-            jac[j, :, k] = (final(u + h * du[k], float(L)) - end[j]) / h
+        end[j] = final(u, float(L), float(zetas[j]))
+        for k in range(nk):
+            jac[j, :, k] = (final(u + h * du[k], float(L), float(zetas[j])) - end[j]) / h
     return end, jac
 
 
@@ -115,6 +127,10 @@ class LinprogLP:
         rows = self.b_eq.size + self.b_ub.size
         return [None] * self.cost.size, [None] * rows
 
+    def snapshot(self) -> SimpleNamespace:
+        cols, rows = self.basis()
+        return SimpleNamespace(col_status=cols, row_status=rows)
+
     def warm_start(self, cols: list[object], rows: list[object]) -> None:
         pass
 
@@ -130,16 +146,36 @@ def median_ms(fn: Callable[[], object], repeats: int) -> float:
 
 def alternate_ms(
     fn: Callable[[], object], ref: Callable[[], object], repeats: int
-) -> tuple[float, float]:
-    """Medians (ms) of ``fn`` and ``ref`` timed in turn, ``repeats`` times each."""
-    ours: list[float] = []
-    theirs: list[float] = []
+) -> tuple[float, float, float, float]:
+    """Medians (ms) of ``fn`` and ``ref`` timed in turn, ``repeats`` times each: wall-clock
+    (``fn``, ``ref``), then CPU time of the process (``fn``, ``ref``; on a shared machine the
+    steadier of the two, as waiting for a core does not count)."""
+    wall: tuple[list[float], list[float]] = ([], [])
+    cpu: tuple[list[float], list[float]] = ([], [])
     for _ in range(repeats):
-        for f, out in ((fn, ours), (ref, theirs)):
-            t0 = time.perf_counter()
+        for i, f in enumerate((fn, ref)):
+            c0, t0 = time.process_time(), time.perf_counter()
             f()
-            out.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(ours), 1e3 * statistics.median(theirs)
+            wall[i].append(time.perf_counter() - t0)
+            cpu[i].append(time.process_time() - c0)
+    med = [1e3 * statistics.median(x) for x in (*wall, *cpu)]
+    return med[0], med[1], med[2], med[3]
+
+
+def profile(sc: Scenario, repeats: int) -> None:
+    """cProfile of ``repeats`` warm ``plan(sc, "robust")`` calls: the 20 functions with the most
+    time of their own."""
+    import cProfile
+    import pstats
+
+    plan(sc, "robust")
+    prof = cProfile.Profile()
+    prof.enable()
+    for _ in range(repeats):
+        plan(sc, "robust")
+    prof.disable()
+    print(f"{sc.name}, robust at {sc.duration:.3f} s: cProfile of {repeats} warm plan() calls")
+    pstats.Stats(prof).sort_stats("tottime").print_stats(20)
 
 
 def main() -> int:
@@ -147,8 +183,14 @@ def main() -> int:
     ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
     ap.add_argument("--repeats", type=int, default=21)
     ap.add_argument("--skip-plain", action="store_true", help="skip the (minutes long) plain run")
+    ap.add_argument(
+        "--profile", action="store_true", help="only profile plan() at the scenario's T_f"
+    )
     args = ap.parse_args()
     sc = load_scenario(args.scenario)
+    if args.profile:
+        profile(sc, args.repeats)
+        return 0
     t_zv = plan_line(sc.line_problem(), "zv").motion_end_s
     t_zvd = plan_line(sc.line_problem(), "zvd").motion_end_s
     ok = True
@@ -164,7 +206,7 @@ def main() -> int:
         def plan_ours(s: Scenario = s) -> object:
             return plan(s, "robust")
 
-        ours, ours_lp = alternate_ms(plan_ours, plan_linprog, args.repeats)
+        ours, ours_lp, ours_cpu, ours_lp_cpu = alternate_ms(plan_ours, plan_linprog, args.repeats)
         line = median_ms(
             lambda s=s: plan_line(s.line_problem(), "robust", rate_hz=s.rate_hz), args.repeats
         )
@@ -184,13 +226,13 @@ def main() -> int:
                 return design()
 
         move_lp = design_linprog()
-        ours_design, linprog_design = alternate_ms(design, design_linprog, args.repeats)
+        ours_design, linprog_design, _, _ = alternate_ms(design, design_linprog, args.repeats)
         fast = ours < GOAL_MS
         ok &= fast
         print(
             f"{sc.name}, robust at {label} {duration:.3f} s (+-{100 * s.robust.tolerance:g} %): "
             f"plan() median {ours:7.2f} ms over {args.repeats} (with linprog {ours_lp:7.2f} ms, "
-            f"alternating) "
+            f"alternating; CPU time {ours_cpu:7.2f} and {ours_lp_cpu:7.2f} ms) "
             f"(goal < {GOAL_MS:g} ms: {'ok' if fast else 'MISSED'}); line plan alone "
             f"{line:7.2f} ms; worst residual (design model) "
             f"{math.degrees(move.worst_residual_swing):.4g} deg, objective: {p.message}"

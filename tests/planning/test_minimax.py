@@ -30,7 +30,11 @@ from antiswing.planning.flatness import solve_flat_move
 from antiswing.planning.minimax import (
     RobustParams,
     _band_end_states,
+    _cuts,
+    _Design,
+    _legendre_series,
     _LinearProgram,
+    _predict,
     _sample,
     _sdd_and_gradient,
     solve_minimax_move,
@@ -47,14 +51,18 @@ SHAPERS = ("zv", "zvd", "ei")
 BAND = np.linspace(0.9, 1.1, 11)
 
 
-def _ivp_final_states(lp: LinePlan, lengths: FloatArray) -> FloatArray:
+def _ivp_final_states(
+    lp: LinePlan, lengths: FloatArray, damping: FloatArray | None = None
+) -> FloatArray:
     """``(s, s', th, th')`` at the end of the plan's motion for pendulums of each of ``lengths``
-    (m) driven open loop by the plan's ``s''`` (a cubic spline through its half-step samples),
-    all in one scipy DOP853 integration; shape (J, 4)."""
+    (m) (and damping ratios ``damping``, default the plan's payload's) driven open loop by the
+    plan's ``s''`` (a cubic spline through its half-step samples), all in one scipy DOP853
+    integration; shape (J, 4)."""
     pend = lp.problem.pendulum
     g, phi = pend.g, pend.elevation
     L = np.asarray(lengths, dtype=float)
-    c = 2 * pend.damping_ratio * np.sqrt(g / L)
+    zeta = pend.damping_ratio if damping is None else np.asarray(damping, dtype=float)
+    c = 2 * zeta * np.sqrt(g / L)
     t_half = np.arange(lp.sdd_half.size) * (lp.dt / 2)
     accel = CubicSpline(t_half, lp.sdd_half)
 
@@ -342,3 +350,146 @@ def test_the_summed_series_is_the_sum_of_the_basis() -> None:
     ref = np.tensordot(move.coefficients, _sample(move.coefficients.size, move.duration, tau), 1)
     got = np.array(move.swing(t))
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * float(np.abs(ref).max()))
+
+
+def _cuts_reference(pred: FloatArray, tol: FloatArray, rows: NDArray[np.bool_]) -> FloatArray:
+    """The cutting plane's row choice as numpy expressions: the broken rows outside the LP at a
+    local peak of ``pred`` (both ends count), and the largest ``pred`` outside the LP."""
+    bad = (pred > tol) & ~rows
+    if not bad.any():
+        return np.empty(0, dtype=np.int64)
+    peak = np.zeros(pred.size, dtype=bool)
+    peak[1:-1] = (pred[1:-1] >= pred[:-2]) & (pred[1:-1] >= pred[2:])
+    peak[[0, -1]] = True
+    new = bad & peak
+    new[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
+    return np.flatnonzero(new)
+
+
+def test_the_cuts_and_predicted_rows_are_the_numpy_expressions() -> None:
+    """``_predict`` is ``g + G[:, :K] s`` (to rounding) and ``_cuts`` picks the rows the numpy
+    expressions pick, on random rows with plateaus (ties), runs of broken rows at both ends,
+    and rows already in the LP."""
+    rng = np.random.default_rng(7)
+    for trial in range(40):
+        m, ns, K = 37 + trial, 11 + trial % 5, 1 + trial % 12
+        n = 2 * m + ns + 2
+        G = rng.normal(size=(n, K + 1))
+        G[m : 2 * m] = -G[:m]  # the lower acceleration rows: the upper rows negated
+        G[:, K] = 0.0
+        g, s = rng.normal(size=n), rng.normal(size=K)
+        pred = _predict(g, G, s, m)
+        np.testing.assert_allclose(pred, g + G[:, :K] @ s, rtol=0, atol=1e-13)
+        pred = np.round(pred, 1)  # plateaus: equal neighbours
+        tol = np.full(n, 0.3 * (trial % 4))
+        rows = rng.random(n) < 0.3 * (trial % 3)
+        if trial % 7 == 0:
+            rows[:] = True  # nothing outside the LP: nothing to add
+        got = _cuts(pred, tol, rows)
+        np.testing.assert_array_equal(got, _cuts_reference(pred, tol, rows))
+
+
+@pytest.mark.parametrize("elevation_deg", [0.0, -15.0])
+def test_values_alone_are_the_linearisation_s_values_and_its_gradients_differentiate_them(
+    elevation_deg: float,
+) -> None:
+    """A trial step is judged by ``_Design.linearise(c, gradient=False)``: its final states,
+    polygon rows and limit rows are the full linearisation's bit for bit. And the full one's
+    limit-row gradients are central differences of the limit rows."""
+    pend = Pendulum(1.3, damping_ratio=0.05, elevation=math.radians(elevation_deg))
+    prm = RobustParams(steps=60)
+    d = _Design(pend, 2.0, 4.0, 3.0, prm)
+    c = 0.05 * np.random.default_rng(2).standard_normal(prm.basis)
+    full, values = d.linearise(c), d.linearise(c, gradient=False)
+    assert full.gradient
+    assert not values.gradient
+    for name in ("end", "e0", "gval"):
+        np.testing.assert_array_equal(getattr(values, name), getattr(full, name))
+    assert full.gjac.shape == (full.gval.size, prm.basis + 1)
+    np.testing.assert_array_equal(full.gjac[:, -1], 0.0)
+    h = 1e-6
+    for k in range(prm.basis):
+        e = np.zeros(prm.basis)
+        e[k] = h
+        fd = (d.linearise(c + e, False).gval - d.linearise(c - e, False).gval) / (2 * h)
+        np.testing.assert_allclose(full.gjac[:, k], fd, rtol=1e-5, atol=1e-6)
+
+
+def test_the_series_kernel_is_numpy_s_legendre_bit_for_bit() -> None:
+    """``_legendre_series`` (the design's swing sampled in one pass) gives numpy's
+    ``Legendre(c)(x)`` exactly, for every length of series and at the ends and zeros of x."""
+    from numpy.polynomial import Legendre
+
+    rng = np.random.default_rng(5)
+    x = np.concatenate([[-1.0, -0.0, 0.0, 1.0], rng.uniform(-1.0, 1.0, 500)])
+    for nc in (1, 2, 3, 9, 21):
+        coef = rng.normal(size=(3, nc))
+        coef[1, -2:] = 0.0  # zero-padded, as the derivatives' series are
+        got = _legendre_series(coef, x)
+        for r in range(3):
+            np.testing.assert_array_equal(got[r], Legendre(coef[r])(x))
+
+
+def _worst_over_deg(lp: LinePlan, lengths: FloatArray, damping: FloatArray) -> float:
+    """The independent judge over payloads of ``lengths`` (m) and ``damping`` ratios (pairs):
+    the largest residual swing (deg)."""
+    g = lp.problem.pendulum.g
+    x = _ivp_final_states(lp, lengths, damping)
+    amps = [_amplitude(L, g, xi[2], xi[3]) for L, xi in zip(lengths, x, strict=True)]
+    return math.degrees(max(amps))
+
+
+def test_a_damping_band_is_the_minimax_over_lengths_and_damping_ratios() -> None:
+    """``planner.robust.damping``: the plan is insensitive to the damping ratio over its range
+    as well. Replayed independently on 11 lengths of the +-10 % band times 5 damping ratios of
+    the range, its worst residual is well below the plain robust plan's (designed for the
+    nominal ratio only); at the nominal payload it still meets the objective."""
+    pend = Pendulum(1.0, damping_ratio=0.02)
+    problem = LineProblem(pend, 3.0, 4.0)
+    plain = plan_line(problem, "robust")
+    aware = plan_line(replace(problem, robust=RobustParams(damping=(0.0, 0.1))), "robust")
+    L = np.repeat(BAND, 5) * pend.cable_length
+    Z = np.tile(np.linspace(0.0, 0.1, 5), BAND.size)
+    w_plain, w_aware = _worst_over_deg(plain, L, Z), _worst_over_deg(aware, L, Z)
+    assert w_aware < 0.7 * w_plain, (w_aware, w_plain)
+    one, zeta0 = np.array([pend.cable_length]), np.array([pend.damping_ratio])
+    assert _worst_over_deg(aware, one, zeta0) < 0.01
+    move = solve_minimax_move(pend, 3.0, 4.0, problem.accel_limit, aware.problem.robust)
+    assert move.cable_lengths.size == 9 * 3  # the nominal ratio 0.02 is not one of the range's
+    assert set(np.round(move.damping_ratios, 12)) == {0.0, 0.05, 0.1}
+    on_it = RobustParams(damping=(0.0, 0.04)).members(pend)  # 0, 0.02, 0.04: less (1 m, 0.02)
+    assert on_it[0].size == 9 * 3 - 1
+    assert not np.any((on_it[0] == 1.0) & (np.abs(on_it[1] - 0.02) < 1e-12))
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ("[0.2, 0.1]", "0 <= zeta_min <= zeta_max < 1"),
+        ("[0.0, 1.0]", "0 <= zeta_min <= zeta_max < 1"),
+        ("[0.1]", "planner.robust.damping must be a list of 2"),
+        ("[0.0, 0.1] --tol0", "needs planner.robust.tolerance > 0"),
+    ],
+    ids=["reversed", "one", "short", "tolerance-0"],
+)
+def test_cli_bad_damping_range_one_line_exit_2_nothing_written(
+    value: str, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    extra = ["--set", "planner.robust.tolerance=0"] if value.endswith("--tol0") else []
+    setting = f"planner.robust.damping={value.removesuffix(' --tol0')}"
+    out = tmp_path / "out"
+    argv = ["plan", PAPER, "--method", "robust", "--set", setting, *extra, "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert message in err
+    assert not out.exists()
+
+
+def test_the_damping_range_is_a_scenario_key() -> None:
+    from antiswing.planning.scenario import apply_override, scenario_from_dict
+
+    raw = apply_override({}, "planner.robust.damping=[0.01, 0.08]")
+    sc = scenario_from_dict(raw)
+    assert sc.robust.damping == (0.01, 0.08)
+    assert load_scenario(PAPER).robust.damping is None

@@ -3,6 +3,8 @@
 An open-loop plan never knows the cable length exactly. Given a relative band
 ``L in [l (1 - tol), l (1 + tol)]``, this design finds, at the move's duration ``T``, the
 rest-to-rest move whose largest residual swing over the band is least, in the nonlinear model.
+With a range of damping ratios (``RobustParams.damping``) the band is the lengths times
+ratios over that range.
 
 Basis. As in :mod:`antiswing.planning.flatness`, the swing for the *nominal* cable is designed
 first and the TCP acceleration derived from the nonlinear model::
@@ -84,12 +86,21 @@ class RobustParams:
         Number of basis functions ``K`` of the swing, 4..20.
     steps : int
         RK4 steps of the design's model over ``T``, 50..5000.
+    damping : (float, float) or None
+        A range ``[zeta_min, zeta_max]`` of the payload's damping ratio to be insensitive to as
+        well (``planner.robust.damping``): the minimax is then over the band of cable lengths
+        times ``damping_points`` damping ratios evenly over the range (0 <= zeta_min <= zeta_max
+        < 1). None (default): the payload's own damping ratio only. Needs ``tolerance > 0``.
+    damping_points : int
+        Number of damping ratios over ``damping`` (both ends included), 2..11.
     """
 
     tolerance: float = 0.1
     lengths: int = 9
     basis: int = 12
     steps: int = 200
+    damping: tuple[float, float] | None = None
+    damping_points: int = 3
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tolerance) and 0.0 <= self.tolerance <= MAX_TOLERANCE):
@@ -103,10 +114,38 @@ class RobustParams:
             raise ValueError(f"robust basis must be 4..20 functions, got {self.basis}")
         if not 50 <= self.steps <= 5000:
             raise ValueError(f"robust steps must be 50..5000, got {self.steps}")
+        if not 2 <= self.damping_points <= 11:
+            raise ValueError(f"robust damping_points must be 2..11, got {self.damping_points}")
+        if self.damping is not None:
+            lo, hi = self.damping
+            if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo <= hi < 1.0):
+                raise ValueError(
+                    "planner.robust.damping must be a range [zeta_min, zeta_max] of damping "
+                    f"ratios with 0 <= zeta_min <= zeta_max < 1, got [{lo}, {hi}]"
+                )
+            if not self.tolerance > 0:
+                raise ValueError(
+                    "planner.robust.damping needs planner.robust.tolerance > 0 (the minimax "
+                    "design); tolerance 0 is the first-order design, for the nominal payload"
+                )
 
     def band(self, cable_length: float) -> FloatArray:
         """The cable lengths (m) of the band, shape (lengths,)."""
         return cable_length * (1.0 + np.linspace(-self.tolerance, self.tolerance, self.lengths))
+
+    def members(self, pendulum: Pendulum) -> tuple[FloatArray, FloatArray]:
+        """The payloads the design minimises over: cable lengths (m) and damping ratios, shape
+        (J,) each: the band of lengths (times the damping ratios over ``damping``, if given),
+        less the nominal payload (its residual is zero by construction)."""
+        l0, z0 = pendulum.cable_length, pendulum.damping_ratio
+        lengths = self.band(l0)
+        if self.damping is None:
+            keep = np.abs(lengths - l0) > 1e-12 * l0
+            return lengths[keep], np.full(int(keep.sum()), z0)
+        zetas = np.linspace(self.damping[0], self.damping[1], self.damping_points)
+        L, Z = (a.ravel() for a in np.meshgrid(lengths, zetas, indexing="ij"))
+        keep = (np.abs(L - l0) > 1e-12 * l0) | (np.abs(Z - z0) > 1e-12)
+        return L[keep], Z[keep]
 
 
 def _basis(k: int) -> tuple[Legendre, Legendre, Legendre]:
@@ -164,22 +203,33 @@ _GRIDS: dict[tuple[int, int], FloatArray] = {}
 _GL_GRIDS: dict[int, FloatArray] = {}
 
 
-def _sample_uniform_gl(n: int, T: float) -> FloatArray:
-    """:func:`_sample` at the Gauss-Legendre nodes mapped to ``[0, T]`` (cached in ``tau``)."""
+def _by_point(samples: FloatArray) -> FloatArray:
+    """:func:`_sample`'s (n, 3, M) point by point: (M, 3, n), contiguous."""
+    return np.ascontiguousarray(samples.transpose(2, 1, 0))
+
+
+def _gl_grid(n: int) -> FloatArray:
+    """:func:`_sample` in ``tau`` at the Gauss-Legendre nodes mapped to ``[0, 1]``, point by
+    point (shape (96, 3, n); cached per ``n``). Times :func:`_time_scale`: in ``t``."""
     if n not in _GL_GRIDS:
-        _GL_GRIDS[n] = _sample(n, 1.0, 0.5 * (_GL_X + 1.0))
-    scale = np.array([1.0, 1.0 / T, 1.0 / T**2])[None, :, None]
-    return np.asarray(_GL_GRIDS[n] * scale)
+        _GL_GRIDS[n] = _by_point(_sample(n, 1.0, 0.5 * (_GL_X + 1.0)))
+    return _GL_GRIDS[n]
 
 
-def _sample_uniform(n: int, T: float, points: int) -> FloatArray:
-    """:func:`_sample` on ``points`` uniform points of ``[0, 1]``; the ``tau`` samples are
-    computed once per ``(n, points)`` and scaled by ``T``."""
+def _uniform_grid(n: int, points: int) -> FloatArray:
+    """:func:`_sample` in ``tau`` on ``points`` uniform points of ``[0, 1]``, point by point
+    (shape (points, 3, n); cached per ``(n, points)``). Times :func:`_time_scale`: in ``t``."""
     key = (n, points)
     if key not in _GRIDS:
-        _GRIDS[key] = _sample(n, 1.0, np.linspace(0.0, 1.0, points))
-    scale = np.array([1.0, 1.0 / T, 1.0 / T**2])[None, :, None]
-    return np.asarray(_GRIDS[key] * scale)
+        _GRIDS[key] = _by_point(_sample(n, 1.0, np.linspace(0.0, 1.0, points)))
+    return _GRIDS[key]
+
+
+def _time_scale(T: float) -> FloatArray:
+    """The factors ``(1, 1 / T, 1 / T^2)`` from the basis and its derivatives in ``tau`` to
+    those in ``t`` (s), shape (3,); the kernels apply them sample by sample (the cached grids
+    are shared by every duration)."""
+    return np.array([1.0, 1.0 / T, 1.0 / T**2])
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,6 +245,9 @@ class MinimaxMove:
         ``c_k``, rad.
     cable_lengths : ndarray, shape (J,)
         The band's lengths the design minimises over, m.
+    damping_ratios : ndarray, shape (J,)
+        The damping ratio of each of those payloads (the nominal one without
+        ``planner.robust.damping``).
     residual_swing : ndarray, shape (J,)
         The design model's residual swing amplitude at each of them, rad.
     residual : float
@@ -210,6 +263,7 @@ class MinimaxMove:
     duration: float
     coefficients: FloatArray
     cable_lengths: FloatArray
+    damping_ratios: FloatArray
     residual_swing: FloatArray
     residual: float
     iterations: int
@@ -222,24 +276,54 @@ class MinimaxMove:
         return float(self.residual_swing.max())
 
     @cached_property
-    def _series(self) -> tuple[Legendre, Legendre, Legendre]:
-        """``th`` and its two derivatives in ``tau`` as single Legendre series in ``2 tau - 1``
-        (the basis summed once, so that sampling costs three series, not ``3 K``)."""
+    def _series(self) -> FloatArray:
+        """The Legendre coefficients of ``th`` and its two derivatives in ``tau``, as single
+        series in ``2 tau - 1``, shape (3, degree + 1) (the basis summed once, so that sampling
+        costs three series, not ``3 K``)."""
         coef = _basis_coefficients(self.coefficients.size)
-        th, thd, thdd = (Legendre(self.coefficients @ coef[j]) for j in range(3))
-        return th, thd, thdd
+        return np.stack([self.coefficients @ coef[j] for j in range(3)])
 
     def swing(self, t: ArrayLike) -> Swing:
         """Designed ``th, th', th''`` (rad, rad/s, rad/s^2) at times ``t`` (s); zero outside."""
         ta = np.atleast_1d(np.asarray(t, dtype=float))
         x = 2.0 * np.clip(ta / self.duration, 0.0, 1.0) - 1.0
-        th, thd, thdd = self._series
+        th, thd, thdd = _legendre_series(self._series, x.ravel()).reshape((3, *x.shape))
         T = self.duration
-        return Swing(th(x), thd(x) / T, thdd(x) / T**2)
+        return Swing(th, thd / T, thdd / T**2)
 
     def acceleration(self, t: ArrayLike) -> FloatArray:
         """TCP acceleration ``s''`` (m/s^2) at times ``t`` (s); zero outside ``[0, T]``."""
         return _sdd(self.pendulum, *self.swing(t))
+
+
+@njit(cache=True)
+def _legendre_series(coef: FloatArray, x: FloatArray) -> FloatArray:
+    """Each row of ``coef`` (S, D) as a Legendre series at the points ``x`` (M,), shape (S, M).
+
+    Clenshaw's recurrence in one pass over the points, operation for operation as numpy's
+    ``Legendre(c)(x)`` (its default domain and window map ``x`` to ``0 + 1 x``), so that the
+    numbers are the same bit for bit, without numpy's temporaries per degree."""
+    ns, nc = coef.shape
+    out = np.empty((ns, x.shape[0]))
+    for r in range(ns):
+        c = coef[r]
+        for i in range(x.shape[0]):
+            xi = 0.0 + 1.0 * x[i]
+            if nc == 1:
+                c0, c1 = c[0], 0.0
+            elif nc == 2:
+                c0, c1 = c[0], c[1]
+            else:
+                nd = nc
+                c0 = c[nc - 2]
+                c1 = c[nc - 1]
+                for j in range(3, nc + 1):
+                    tmp = c0
+                    nd = nd - 1
+                    c0 = c[nc - j] - c1 * ((nd - 1) / nd)
+                    c1 = tmp + c1 * xi * ((2 * nd - 1) / nd)
+            out[r, i] = c0 + c1 * xi
+    return out
 
 
 def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> FloatArray:
@@ -252,122 +336,302 @@ def _sdd_and_gradient(
     p: Pendulum, c: FloatArray, basis: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """``s''`` (M,) and ``d s'' / d c`` (K, M) on the sample points of ``basis`` (K, 3, M)."""
+    u, du = _sdd_by_point(p, c, _by_point(basis), np.ones(3))
+    return u, du.T
+
+
+def _sdd_by_point(
+    p: Pendulum, c: FloatArray, basis: FloatArray, scale: FloatArray, gradient: bool = True
+) -> tuple[FloatArray, FloatArray]:
+    """``s''`` (M,) and ``d s'' / d c`` (M, K) at the points of ``basis`` (M, 3, K), the basis
+    and its two derivatives point by point, each derivative ``j`` times ``scale[j]``; without
+    ``gradient`` the gradient has no columns (shape (M, 0))."""
     cd = 2 * p.damping_ratio * p.omega0 * p.cable_length
-    return _sdd_kernel(c, basis, p.cable_length, cd, p.g, p.elevation)
+    return _sdd_kernel(c, basis, scale, p.cable_length, cd, p.g, p.elevation, gradient)
 
 
 @njit(cache=True)
 def _sdd_kernel(
-    c: FloatArray, basis: FloatArray, l: float, cd: float, g: float, phi: float
+    c: FloatArray,
+    basis: FloatArray,
+    scale: FloatArray,
+    l: float,
+    cd: float,
+    g: float,
+    phi: float,
+    gradient: bool,
 ) -> tuple[FloatArray, FloatArray]:
-    """:func:`_sdd_and_gradient`'s loop (numba: one pass over the points, no temporaries)."""
-    nk, _, m = basis.shape
+    """:func:`_sdd_by_point`'s loop (numba: one pass over the points, no temporaries)."""
+    m, _, nk = basis.shape
     u = np.empty(m)
-    du = np.empty((nk, m))
+    du = np.empty((m, nk if gradient else 0))
+    b = np.empty((3, nk))  # the point's basis values, scaled
     for i in range(m):
         th = 0.0
         thd = 0.0
         thdd = 0.0
         for k in range(nk):
-            th += c[k] * basis[k, 0, i]
-            thd += c[k] * basis[k, 1, i]
-            thdd += c[k] * basis[k, 2, i]
-        num = l * thdd + cd * thd + g * math.sin(th)
-        den = math.cos(th - phi)
-        sd = math.sin(th - phi)
-        ct = g * math.cos(th)
+            for j in range(3):
+                b[j, k] = basis[i, j, k] * scale[j]
+            th += c[k] * b[0, k]
+            thd += c[k] * b[1, k]
+            thdd += c[k] * b[2, k]
+        st = math.sin(th)
+        cth = math.cos(th)
+        if phi == 0.0:  # th - 0 is th: one sine and cosine, not two
+            den, sd = cth, st
+        else:
+            den, sd = math.cos(th - phi), math.sin(th - phi)
+        num = l * thdd + cd * thd + g * st
+        ct = g * cth
         u[i] = -num / den
+        if not gradient:
+            continue
         for k in range(nk):
-            dnum = l * basis[k, 2, i] + cd * basis[k, 1, i] + ct * basis[k, 0, i]
-            dden = -sd * basis[k, 0, i]
-            du[k, i] = -(dnum * den - num * dden) / (den * den)
+            dnum = l * b[2, k] + cd * b[1, k] + ct * b[0, k]
+            dden = -sd * b[0, k]
+            du[i, k] = -(dnum * den - num * dden) / (den * den)
     return u, du
 
 
-@njit(cache=True)
 def _band_end_states(
     u: FloatArray,
     du: FloatArray,
     lengths: FloatArray,
-    zeta: float,
+    zeta: float | FloatArray,
     g: float,
     phi: float,
     dt: float,
+    gradient: bool = True,
 ) -> tuple[FloatArray, FloatArray]:
     """RK4 of the pendulum of each length driven by ``u`` (half steps, m/s^2), with sensitivities.
 
-    ``th'' = -2 zeta w th' - (u cos(th - phi) + g sin th) / L``; the variational equation for
-    ``d th / d c_k`` is driven by ``du[k]``. Returns the final ``(th, th')`` per length, shape
-    (J, 2), and their derivatives in ``c``, shape (J, 2, K).
+    ``th'' = -2 zeta w th' - (u cos(th - phi) + g sin th) / L``, ``w = sqrt(g / L)``, with one
+    damping ratio ``zeta`` for all or one per length (shape (J,)); the variational equation for
+    ``d th / d c_k`` is driven by ``du[k]`` (K, half steps). Returns the final ``(th, th')`` per
+    length, shape (J, 2), and their derivatives in ``c``, shape (J, 2, K) (K = 0 without
+    ``gradient``: the states alone, the same numbers).
     """
+    zetas = np.asarray(zeta, dtype=float)
+    if zetas.shape != lengths.shape:
+        zetas = np.full(lengths.shape, float(zeta))  # one ratio for all
+    return _band_kernel(u, du, lengths, zetas, g, phi, dt, gradient)
+
+
+@njit(cache=True)
+def _band_kernel(
+    u: FloatArray,
+    du: FloatArray,
+    lengths: FloatArray,
+    zetas: FloatArray,
+    g: float,
+    phi: float,
+    dt: float,
+    gradient: bool,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`_band_end_states`'s RK4 (numba), one damping ratio per length."""
     n = (u.shape[0] - 1) // 2
-    nk = du.shape[0]
+    nk = du.shape[0] if gradient else 0
     nl = lengths.shape[0]
     end = np.empty((nl, 2))
     jac = np.empty((nl, 2, nk))
+    duT = np.empty((u.shape[0], nk))  # contiguous in k at each half step
+    for k in range(nk):
+        for i in range(u.shape[0]):
+            duT[i, k] = du[k, i]
     h2 = 0.5 * dt
+    w6 = dt / 6.0
     cphi = math.cos(phi)
     sphi = math.sin(phi)
-    x = np.empty(2 + 2 * nk)
-    k1 = np.empty_like(x)
-    k2 = np.empty_like(x)
-    k3 = np.empty_like(x)
-    k4 = np.empty_like(x)
-    xs = np.empty_like(x)
+    # the sensitivities (rows d th / d c_k, d th' / d c_k) and their RK4 stages' derivatives
+    e = np.empty((2, nk))
+    es = np.empty((2, nk))
+    kk = np.empty((4, 2, nk))
+    kt = np.empty((4, 2))
     for j in range(nl):
         L = lengths[j]
-        cw = 2.0 * zeta * math.sqrt(g / L)
-        x[:] = 0.0
+        cw = 2.0 * zetas[j] * math.sqrt(g / L)
+        th = 0.0
+        thd = 0.0
+        e[:] = 0.0
         for i in range(n):
             for stage in range(4):
                 if stage == 0:
-                    xs[:] = x
+                    ths = th
+                    thds = thd
+                    for k in range(nk):
+                        es[0, k] = e[0, k]
+                        es[1, k] = e[1, k]
                     idx = 2 * i
-                    out = k1
-                elif stage == 1:
-                    for m in range(x.shape[0]):
-                        xs[m] = x[m] + h2 * k1[m]
-                    idx = 2 * i + 1
-                    out = k2
-                elif stage == 2:
-                    for m in range(x.shape[0]):
-                        xs[m] = x[m] + h2 * k2[m]
-                    idx = 2 * i + 1
-                    out = k3
                 else:
-                    for m in range(x.shape[0]):
-                        xs[m] = x[m] + dt * k3[m]
-                    idx = 2 * i + 2
-                    out = k4
-                th = xs[0]
+                    hh = h2 if stage < 3 else dt
+                    ths = th + hh * kt[stage - 1, 0]
+                    thds = thd + hh * kt[stage - 1, 1]
+                    for k in range(nk):
+                        es[0, k] = e[0, k] + hh * kk[stage - 1, 0, k]
+                        es[1, k] = e[1, k] + hh * kk[stage - 1, 1, k]
+                    idx = 2 * i + 1 if stage < 3 else 2 * i + 2
                 a = u[idx]
-                ct = math.cos(th)
-                st = math.sin(th)
+                ct = math.cos(ths)
+                st = math.sin(ths)
                 cdel = ct * cphi + st * sphi  # cos(th - phi)
                 sdel = st * cphi - ct * sphi  # sin(th - phi)
-                out[0] = xs[1]
-                out[1] = -cw * xs[1] - (a * cdel + g * st) / L
+                kt[stage, 0] = thds
+                kt[stage, 1] = -cw * thds - (a * cdel + g * st) / L
                 stiff = (g * ct - a * sdel) / L
                 for k in range(nk):
-                    e = xs[2 + 2 * k]
-                    ed = xs[3 + 2 * k]
-                    out[2 + 2 * k] = ed
-                    out[3 + 2 * k] = -cw * ed - stiff * e - du[k, idx] * cdel / L
-            for m in range(x.shape[0]):
-                x[m] += dt / 6.0 * (k1[m] + 2.0 * k2[m] + 2.0 * k3[m] + k4[m])
-        end[j, 0] = x[0]
-        end[j, 1] = x[1]
+                    kk[stage, 0, k] = es[1, k]
+                    kk[stage, 1, k] = -cw * es[1, k] - stiff * es[0, k] - duT[idx, k] * cdel / L
+            th += w6 * (kt[0, 0] + 2.0 * kt[1, 0] + 2.0 * kt[2, 0] + kt[3, 0])
+            thd += w6 * (kt[0, 1] + 2.0 * kt[1, 1] + 2.0 * kt[2, 1] + kt[3, 1])
+            for k in range(nk):
+                e[0, k] += w6 * (kk[0, 0, k] + 2.0 * kk[1, 0, k] + 2.0 * kk[2, 0, k] + kk[3, 0, k])
+                e[1, k] += w6 * (kk[0, 1, k] + 2.0 * kk[1, 1, k] + 2.0 * kk[2, 1, k] + kk[3, 1, k])
+        end[j, 0] = th
+        end[j, 1] = thd
         for k in range(nk):
-            jac[j, 0, k] = x[2 + 2 * k]
-            jac[j, 1, k] = x[3 + 2 * k]
+            jac[j, 0, k] = e[0, k]
+            jac[j, 1, k] = e[1, k]
     return end, jac
 
 
-def _speed(u: FloatArray, dt: float) -> FloatArray:
-    """``s'`` at the inner integer steps from ``s''`` at the half steps (last axis), by Simpson's
-    rule step by step; shape (..., n - 1)."""
-    inc = dt / 6.0 * (u[..., 0:-2:2] + 4.0 * u[..., 1:-1:2] + u[..., 2::2])
-    return np.asarray(np.cumsum(inc, axis=-1)[..., :-1])
+@njit(cache=True)
+def _limit_rows(
+    uf: FloatArray,
+    duf: FloatArray,
+    a: float,
+    dtf: float,
+    vscale: float,
+    floor: FloatArray,
+    ends: FloatArray,
+    end_rows: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """The limit rows ``g <= 0`` and their gradients in one pass (numba, no temporaries).
+
+    Rows, in order: ``(s'' - a) / a`` and ``(-s'' - a) / a`` at the ``M`` fine points (``uf``,
+    m/s^2, gradient ``duf`` (M, K), point by point), ``floor - s' / vscale`` at the
+    ``(M - 1) / 2 - 1`` inner integer points (``s'`` from ``s''`` at the half steps by Simpson's
+    rule step by step, steps ``dtf``), then the two end rows (values ``ends``, gradients
+    ``end_rows`` (2, K)). Returns ``g`` (G,) and its gradient (G, K + 1) with a zero last column
+    (the LP's bound ``r``); if ``duf`` has no columns (no gradient), the gradient has no rows.
+    """
+    m = uf.shape[0]
+    nk = end_rows.shape[1]
+    gradient = duf.shape[1] > 0
+    ns = (m - 1) // 2 - 1
+    ng = 2 * m + ns + 2
+    gval = np.empty(ng)
+    gjac = np.empty((ng if gradient else 0, nk + 1))
+    w = dtf / 6.0
+    for i in range(m):
+        gval[i] = (uf[i] - a) / a
+        gval[m + i] = (-uf[i] - a) / a
+    acc = 0.0
+    for j in range(ns):
+        acc += w * (uf[2 * j] + 4.0 * uf[2 * j + 1] + uf[2 * j + 2])
+        gval[2 * m + j] = floor[j] - acc / vscale
+    gval[ng - 2] = ends[0]
+    gval[ng - 1] = ends[1]
+    if not gradient:
+        return gval, gjac
+    gjac[:, nk] = 0.0
+    for i in range(m):
+        for k in range(nk):
+            v = duf[i, k] / a
+            gjac[i, k] = v
+            gjac[m + i, k] = -v
+    sums = np.zeros(nk)  # s' of each gradient column, step by step
+    for j in range(ns):
+        for k in range(nk):
+            sums[k] += w * (duf[2 * j, k] + 4.0 * duf[2 * j + 1, k] + duf[2 * j + 2, k])
+            gjac[2 * m + j, k] = sums[k] / -vscale
+    for r in range(2):
+        for k in range(nk):
+            gjac[ng - 2 + r, k] = end_rows[r, k]
+    return gval, gjac
+
+
+@njit(cache=True)
+def _dots(G: FloatArray, s: FloatArray, lo: int, hi: int, out: FloatArray) -> None:
+    """``out[i - lo] = G[i, :K] s`` for the rows ``lo <= i < hi``, four rows at a time
+    (independent sums, so that the products' latency overlaps)."""
+    nk = s.shape[0]
+    i = lo
+    while i + 4 <= hi:
+        v0 = v1 = v2 = v3 = 0.0
+        for k in range(nk):
+            sk = s[k]
+            v0 += G[i, k] * sk
+            v1 += G[i + 1, k] * sk
+            v2 += G[i + 2, k] * sk
+            v3 += G[i + 3, k] * sk
+        out[i - lo] = v0
+        out[i - lo + 1] = v1
+        out[i - lo + 2] = v2
+        out[i - lo + 3] = v3
+        i += 4
+    while i < hi:
+        acc = 0.0
+        for k in range(nk):
+            acc += G[i, k] * s[k]
+        out[i - lo] = acc
+        i += 1
+
+
+@njit(cache=True)
+def _predict(g: FloatArray, G: FloatArray, s: FloatArray, m: int) -> FloatArray:
+    """The limit rows after the step ``s`` (K,) in the linearised model, ``g + G[:, :K] s``.
+
+    The first ``m`` rows (``s'' <= a``) and the next ``m`` (``-s'' <= a``) have opposite
+    gradients: one product serves both. No BLAS call (its threads only compete for the cores
+    at this size)."""
+    n = g.shape[0]
+    pred = np.empty(n)
+    dot = np.empty(max(m, n - 2 * m))
+    _dots(G, s, 0, m, dot)
+    for j in range(m):
+        pred[j] = g[j] + dot[j]
+        pred[m + j] = g[m + j] - dot[j]
+    _dots(G, s, 2 * m, n, dot)
+    for j in range(n - 2 * m):
+        pred[2 * m + j] = g[2 * m + j] + dot[j]
+    return pred
+
+
+@njit(cache=True)
+def _cuts(pred: FloatArray, tol: FloatArray, rows: NDArray[np.bool_]) -> NDArray[np.int64]:
+    """The limit rows to add to the step's LP (the cutting plane of :meth:`_Design.step`).
+
+    ``pred`` (G,) are the linearised limit rows after the LP's step. If a row not in the LP
+    (``rows`` false) is broken, ``pred > tol``, the cuts are the broken rows at a local peak of
+    ``pred`` (the worst of each run of broken rows; both ends count as peaks) and the largest
+    ``pred`` among the rows not in the LP; none otherwise. Returns their indices, ascending
+    (empty: the step stands).
+    """
+    n = pred.shape[0]
+    broken = False
+    for i in range(n):
+        if pred[i] > tol[i] and not rows[i]:
+            broken = True
+            break
+    if not broken:
+        return np.empty(0, dtype=np.int64)
+    new = np.zeros(n, dtype=np.bool_)
+    worst = -np.inf
+    at = 0
+    for i in range(n):
+        if not rows[i] and pred[i] > tol[i]:
+            inner = 0 < i < n - 1
+            new[i] = not inner or (pred[i] >= pred[i - 1] and pred[i] >= pred[i + 1])
+        if not rows[i]:
+            v = pred[i]
+            if v != v:  # NaN counts as the largest (as np.argmax)
+                if worst == worst:
+                    worst, at = v, i
+            elif v > worst:
+                worst, at = v, i
+    new[at] = True
+    return np.flatnonzero(new)
 
 
 #: Directions of the polygon that bounds the 2-norm of each residual state in the LP: the LP's
@@ -421,6 +685,18 @@ def _highs() -> Any:
     return _SOLVER[0]
 
 
+_INDEX: dict[int, NDArray[np.int32]] = {}
+
+
+def _dense_index(n: int, m: int) -> NDArray[np.int32]:
+    """The column indices of ``m`` dense rows of ``n`` entries, row by row (HiGHS's sparse
+    format), ``(0 .. n - 1)`` repeated ``m`` times; one array per ``n``, grown as needed."""
+    have = _INDEX.get(n)
+    if have is None or have.size < n * m:
+        have = _INDEX[n] = np.tile(np.arange(n, dtype=np.int32), max(m, 1024))
+    return have[: n * m]
+
+
 #: How many LPs the solver was given (a :class:`_LinearProgram` knows whether it is the last).
 _MODELS = [0]
 
@@ -446,17 +722,26 @@ class _LinearProgram:
         import highspy
 
         self.h = h = _highs()
-        lp = highspy.HighsLp()
-        n = cost.size
-        lp.num_col_, lp.num_row_ = n, M.shape[0]
-        lp.col_cost_, lp.col_lower_, lp.col_upper_ = cost, lo, hi
-        lp.row_lower_, lp.row_upper_ = row_lo, row_hi
-        lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
-        lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = n, M.shape[0]
-        lp.a_matrix_.start_ = np.arange(0, M.size + 1, n)
-        lp.a_matrix_.index_ = np.tile(np.arange(n), M.shape[0])
-        lp.a_matrix_.value_ = M.ravel()
-        h.passModel(lp)
+        n, m = cost.size, M.shape[0]
+        # the arrays' overload: numpy arrays reach HiGHS as buffers (a HighsLp's fields would
+        # be converted element by element)
+        h.passModel(
+            n,
+            m,
+            M.size,
+            int(highspy.MatrixFormat.kRowwise),
+            int(highspy.ObjSense.kMinimize),
+            0.0,
+            cost,
+            lo,
+            hi,
+            row_lo,
+            row_hi,
+            np.arange(0, M.size + 1, n, dtype=np.int32),
+            _dense_index(n, m),
+            np.ascontiguousarray(M, dtype=float).ravel(),
+            np.zeros(n, dtype=np.int32),  # all continuous (HiGHS reads n entries even if empty)
+        )
         self.n = n
         _MODELS[0] += 1
         self.model = _MODELS[0]
@@ -475,7 +760,7 @@ class _LinearProgram:
         if m == 0:
             return
         starts = np.arange(0, M.size, self.n)
-        index = np.tile(np.arange(self.n), m)
+        index = _dense_index(self.n, m)
         self.h.addRows(m, np.full(m, -np.inf), row_hi, M.size, starts, index, M.ravel())
 
     def solve(self) -> FloatArray | None:
@@ -487,18 +772,28 @@ class _LinearProgram:
             return None
         return np.asarray(self.h.getSolution().col_value, dtype=float)
 
+    def snapshot(self) -> Any:
+        """The optimal basis as HiGHS holds it (a ``HighsBasis``, a copy: its ``col_status``
+        and ``row_status`` become Python lists only when read)."""
+        return self.h.getBasis()
+
     def basis(self) -> tuple[list[Any], list[Any]]:
         """The optimal basis: column and row statuses."""
-        b = self.h.getBasis()
+        b = self.snapshot()
         return list(b.col_status), list(b.row_status)
 
     def warm_start(self, cols: list[Any], rows: list[Any]) -> None:
-        """Start the next solve from these statuses (an 'alien' basis: HiGHS repairs it)."""
+        """Start the next solve from these statuses.
+
+        They must be a consistent basis (as many basic variables as rows, as the previous LP's
+        statuses with each new row basic are), passed as such: not 'alien', which HiGHS would
+        first factor and repair (the same basis, one factorisation more per LP). HiGHS refuses
+        an inconsistent one, and the solve then starts from the slack basis."""
         import highspy
 
         b = highspy.HighsBasis()
         b.col_status, b.row_status = cols, rows
-        b.alien = True
+        b.alien = False
         b.valid = True
         self.h.setBasis(b)
 
@@ -525,16 +820,22 @@ class _Linearised(NamedTuple):
     c: FloatArray
     end: FloatArray  # (J, 2) final th, th' per cable length
     e0: FloatArray  # (J D,) the polygon rows' values, rad
-    j0: FloatArray  # (J D, K) their gradients
+    j0: FloatArray  # (J D, K) their gradients (these and the rest empty without gradients)
     gval: FloatArray  # (G,) limit rows, <= 0 when met
     gjac: FloatArray  # (G, K + 1): the last column (the LP's bound r) is zero
     F: FloatArray  # (2,) terminal conditions, scaled
     A: FloatArray  # (2, K)
+    over: float  # the limits' violation beyond their tolerance (see _Design.violation)
 
     @property
     def worst(self) -> float:
         """The polygon's bound on the largest residual amplitude, rad."""
         return float(self.e0.max())
+
+    @property
+    def gradient(self) -> bool:
+        """Whether the gradients are there (see :meth:`_Design.linearise`)."""
+        return bool(self.gjac.shape[0] > 0)
 
 
 class _Design:
@@ -557,14 +858,14 @@ class _Design:
         self.dt = T / n
         # the limits on a grid _LIMIT_REFINE times finer than the model's (a sharp minimum of s'
         # can dip between the model's points); the model takes every _LIMIT_REFINE-th point
-        self.fine = _sample_uniform(K, T, 2 * _LIMIT_REFINE * n + 1)
+        self.fine = _uniform_grid(K, 2 * _LIMIT_REFINE * n + 1)
+        self.scale = _time_scale(T)
         tq = 0.5 * T * (_GL_X + 1.0)
-        self.quad = _sample_uniform_gl(K, T)
+        self.quad = _gl_grid(K)
         wq = 0.5 * T * _GL_W
         self.terminal_w = np.stack([wq, wq * (T - tq)])  # rows: s'(T), s(T)
         l0 = pendulum.cable_length
-        lengths = prm.band(l0)
-        self.lengths = lengths[np.abs(lengths - l0) > 1e-12 * l0]  # nominal: zero anyway
+        self.lengths, self.zetas = prm.members(pendulum)  # the nominal payload: zero anyway
         self.omegas = np.sqrt(pendulum.g / self.lengths)
         self.amax = float(max_accel) * (1.0 - ACCEL_MARGIN)
         self.vscale = p / T
@@ -582,56 +883,61 @@ class _Design:
         # floor's 64 SPEED_MARGIN (p / T) tau^3, in the rows' units
         cphi = math.cos(pendulum.elevation)
         self.rows: NDArray[np.bool_] | None = None
-        self.basis: tuple[list[Any], list[Any], dict[int, Any]] | None = None
+        # the last step's optimal basis (HiGHS's), its limit rows and how many rows precede them
+        self.basis: tuple[Any, NDArray[np.intp], int] | None = None
         self.last: _LastLP | None = None
         self.end_margin = 2 * 64 * SPEED_MARGIN * self.vscale * 6 * T * cphi / (l0 * 6144.0)
         half_margin = np.full(2 * nf + 1, 0.5 * ACCEL_MARGIN)
         self.tolerance = np.concatenate(
             [half_margin, half_margin, 0.5 * self.speed_floor, np.full(2, 0.5 * self.end_margin)]
         )
+        self.half_tolerance = 0.5 * self.tolerance  # a row the step breaks by more is a cut
 
     def terminal(self, c: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(s'(T), s(T) - p)`` scaled by ``(p / T, p)``, shape (2,), and its Jacobian (2, K)."""
-        uq, duq = _sdd_and_gradient(self.pendulum, c, self.quad)
+        uq, duq = _sdd_by_point(self.pendulum, c, self.quad, self.scale)
         F = (self.terminal_w @ uq - self.target) / self.eq_scale
+        duq = np.ascontiguousarray(duq.T)  # (K, 96): the layout BLAS saw, the same sums
         return F, (self.terminal_w @ duq.T) / self.eq_scale[:, None]
 
     def project(self, c: FloatArray) -> FloatArray:
         """``c`` moved (minimum-norm Newton steps) onto the terminal conditions."""
         for _ in range(8):
             F, A = self.terminal(c)
-            if not np.all(np.isfinite(F)) or np.abs(F).max() <= 1e-14:
+            f = F.tolist()  # two numbers: tested in Python, not by numpy calls
+            if not all(map(math.isfinite, f)) or max(map(abs, f)) <= 1e-14:
                 break
             c = c + np.linalg.lstsq(A, -F, rcond=None)[0]
         return c
 
-    def linearise(self, c: FloatArray, linear_model: bool = False) -> _Linearised:
-        """The model and its gradient at ``c``; with ``linear_model`` the small-swing model."""
+    def linearise(self, c: FloatArray, gradient: bool = True) -> _Linearised:
+        """The model and its gradient at ``c``.
+
+        Without ``gradient``: the values alone (the final states, the polygon and limit rows,
+        the same numbers bit for bit), enough for :meth:`merit`; the gradients and terminal
+        conditions are empty. A trial step is judged so, and linearised only if it is kept.
+        """
         pend = self.pendulum
-        uf, duf = _sdd_and_gradient(pend, c, self.fine)
-        u, du = uf[::_LIMIT_REFINE], duf[:, ::_LIMIT_REFINE]
-        z, g, phi = pend.damping_ratio, pend.g, pend.elevation
-        end, jac = _band_end_states(u, du, self.lengths, z, g, phi, self.dt)
+        uf, duf = _sdd_by_point(pend, c, self.fine, self.scale, gradient)
+        u, du = uf[::_LIMIT_REFINE], duf[::_LIMIT_REFINE].T
+        g, phi = pend.g, pend.elevation
+        end, jac = _band_end_states(u, du, self.lengths, self.zetas, g, phi, self.dt, gradient)
         om = self.omegas
         e0 = (np.outer(end[:, 0], _COS) + np.outer(end[:, 1] / om, _SIN)).ravel()
+        ends = self.end_rows @ c + self.end_margin
+        dtf = self.dt / _LIMIT_REFINE
+        gval, gjac = _limit_rows(uf, duf, self.amax, dtf, self.vscale, self.speed_floor, ends,
+                                 self.end_rows)  # fmt: skip
+        over = max(0.0, float((gval - self.tolerance).max()))  # see violation()
+        if not gradient:
+            none = np.empty((0, self.K))
+            return _Linearised(c, end, e0, none, gval, gjac, np.empty(0), none, over)
         j0 = (
             jac[:, 0, None, :] * _COS[None, :, None]
             + (jac[:, 1, :] / om[:, None])[:, None, :] * _SIN[None, :, None]
         ).reshape(-1, self.K)
-        a = self.amax
-        dtf = self.dt / _LIMIT_REFINE
-        sd = _speed(uf, dtf) / self.vscale
-        ends = self.end_rows @ c + self.end_margin
-        gval = np.concatenate([(uf - a) / a, (-uf - a) / a, self.speed_floor - sd, ends])
-        m = uf.size
-        gjac = np.zeros((gval.size, self.K + 1))  # filled in place: no stacked temporaries
-        np.divide(duf.T, a, out=gjac[:m, : self.K])
-        np.negative(gjac[:m, : self.K], out=gjac[m : 2 * m, : self.K])
-        gjac[2 * m : -2, : self.K] = _speed(duf, dtf).T
-        gjac[2 * m : -2, : self.K] /= -self.vscale
-        gjac[-2:, : self.K] = self.end_rows
         F, A = self.terminal(c)
-        return _Linearised(c, end, e0, j0, gval, gjac, F, A)
+        return _Linearised(c, end, e0, j0, gval, gjac, F, A, over)
 
     def amplitudes(self, end: FloatArray) -> FloatArray:
         """Residual amplitudes ``sqrt(th^2 + (th' / w)^2)`` (rad) of final states (J, 2)."""
@@ -642,8 +948,7 @@ class _Design:
 
         The tolerance is half the margins: ``ACCEL_MARGIN / 2`` of the acceleration limit, half
         the speed floor."""
-        over = lin.gval - self.tolerance
-        return max(0.0, float(over.max()))
+        return lin.over
 
     def merit(self, lin: _Linearised) -> float:
         """The refinement's merit: the polygon's worst residual (rad) plus the penalised
@@ -683,24 +988,14 @@ class _Design:
             if x is None:
                 return None
             s = x[:K]
-            pred = g + G[:, :K] @ s
-            bad = (pred > 0.5 * self.tolerance) & ~rows
-            if not bad.any():
+            add = _cuts(_predict(g, G, s, self.fine.shape[0]), self.half_tolerance, rows)
+            if add.size == 0:
                 self.rows = rows  # the rows that mattered, kept for the next step
-                cols, row_status = lp.basis()
-                limit = dict(zip(idx.tolist(), row_status[nr + 2 :], strict=True))
-                self.basis = (cols, row_status[: nr + 2], limit)
+                self.basis = (lp.snapshot(), idx, nr + 2)
                 self.last = _LastLP(lin, lp, rows, idx)
                 return s
-            # add the worst predicted violation of each run of broken rows
-            peak = np.zeros(g.size, dtype=bool)
-            peak[1:-1] = (pred[1:-1] >= pred[:-2]) & (pred[1:-1] >= pred[2:])
-            peak[[0, -1]] = True
-            new = bad & peak
-            new[int(np.argmax(np.where(rows, -np.inf, pred)))] = True
-            add = np.flatnonzero(new)
             lp.add_rows(G[add], -g[add])
-            rows |= new
+            rows[add] = True
             idx = np.concatenate([idx, add])
         return None
 
@@ -719,19 +1014,23 @@ class _Design:
         cost = np.zeros(K + 1)
         cost[K] = 1.0
         nr = lin.e0.size
-        head = np.zeros((nr + 2, K + 1))  # the polygon rows, then the terminal conditions
-        head[:nr, :K] = lin.j0
-        head[:nr, K] = -1.0
-        head[nr:, :K] = lin.A
-        head_hi = np.concatenate([-lin.e0, -lin.F])
-        head_lo = np.concatenate([np.full(nr, -np.inf), -lin.F])
         idx = np.flatnonzero(rows)
-        lp = _LinearProgram(cost, lo, hi, head, head_lo, head_hi)
-        lp.add_rows(G[idx], -g[idx])
-        if self.basis is not None:  # the previous step's basis, row by row
-            cols, head_rows, limit_rows = self.basis
-            basic = _basic_status()
-            lp.warm_start(cols, head_rows + [limit_rows.get(i, basic) for i in idx.tolist()])
+        # the polygon rows, the terminal conditions, then the limit rows
+        M = np.zeros((nr + 2 + idx.size, K + 1))
+        M[:nr, :K] = lin.j0
+        M[:nr, K] = -1.0
+        M[nr : nr + 2, :K] = lin.A
+        np.take(G, idx, axis=0, out=M[nr + 2 :])
+        row_hi = np.concatenate([-lin.e0, -lin.F, -g[idx]])
+        row_lo = np.full(row_hi.size, -np.inf)
+        row_lo[nr : nr + 2] = row_hi[nr : nr + 2]
+        lp = _LinearProgram(cost, lo, hi, M, row_lo, row_hi)
+        if self.basis is not None:  # the previous step's basis, row by row; new rows basic
+            snap, last_idx, nh = self.basis
+            status = snap.row_status
+            by_row = np.full(g.size, _basic_status(), dtype=object)
+            by_row[last_idx] = status[nh:]
+            lp.warm_start(snap.col_status, status[:nh] + by_row[idx].tolist())
         return lp, rows, idx
 
 
@@ -769,17 +1068,19 @@ def _refine(d: _Design, lin: _Linearised) -> tuple[_Linearised, int]:
     iterations = 0
     while iterations < MAX_REFINEMENTS:
         iterations += 1
+        if not lin.gradient:
+            lin = d.linearise(lin.c)
         s = d.step(lin, radius)
         if s is None:
             radius *= 0.5
             continue
         if float(np.abs(s).max()) < 1e-10:
             break
-        trial = d.linearise(d.project(lin.c + s))
+        trial = d.linearise(d.project(lin.c + s), gradient=False)  # judged by its values
         predicted = d.merit(lin) - d.predicted_worst(lin, s)
         actual = d.merit(lin) - d.merit(trial)
         if np.isfinite(actual) and actual > 0.1 * predicted and actual > 0:
-            lin = trial
+            lin = trial  # linearised (with its gradients, the same values) if a step follows
             if d.violation(lin) == 0.0 and (best is None or lin.worst < best.worst):
                 best = lin
             if actual < REFINE_RTOL * lin.worst and d.violation(lin) == 0.0:
@@ -869,6 +1170,7 @@ def solve_minimax_move(
         duration=T,
         coefficients=c,
         cable_lengths=d.lengths,
+        damping_ratios=d.zetas,
         residual_swing=d.amplitudes(lin.end),
         residual=resid,
         iterations=iterations,
