@@ -105,3 +105,24 @@ def test_cli_bad_tolerance_exit_2_nothing_written(
     assert len(err.strip().splitlines()) == 1
     assert "--tolerance must be in [0, 0.5]" in err
     assert not out.exists()
+
+
+def test_the_robust_family_keeps_the_scenarios_damping_range(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """pareto sets the band's tolerance and keeps the rest of ``planner.robust`` (the damping
+    range of the design): it rebuilt the parameters from the tolerance alone."""
+    import antiswing.checks.pareto as mod
+
+    seen = []
+
+    def spy(problem, method, **kw):  # type: ignore[no-untyped-def]
+        seen.append((method, problem.robust))
+        return plan_line(problem, method, **kw)
+
+    monkeypatch.setattr(mod, "plan_line", spy)
+    sc = load_scenario(PAPER, ["planner.robust.damping=[0.0, 0.05]", "move.duration=4.0"])
+    pareto(sc, tolerance=0.05, methods=["zv"], family_points=2)
+    robust = [p for m, p in seen if m == "robust"]
+    assert robust
+    assert all(p.tolerance == 0.05 and p.damping == (0.0, 0.05) for p in robust)

@@ -26,7 +26,7 @@ import numpy as np
 
 from antiswing.checks.robustness import replay_residual_swing
 from antiswing.errors import AntiswingError
-from antiswing.planning.minimax import MAX_TOLERANCE, RobustParams
+from antiswing.planning.minimax import MAX_TOLERANCE
 from antiswing.planning.planner import (
     LinePlan,
     Method,
@@ -217,7 +217,7 @@ def pareto(
         )
     if family_points < 2:
         raise AntiswingError(f"family_points must be >= 2, got {family_points}")
-    sc = replace(scenario, robust=RobustParams(tolerance=tolerance))
+    sc = replace(scenario, robust=replace(scenario.robust, tolerance=tolerance))
     problem = sc.line_problem()
     l0 = sc.cable_length
     lengths = l0 * (1.0 + np.linspace(-tolerance, tolerance, BAND_POINTS))
