@@ -33,9 +33,11 @@ from typing import Any
 
 import numpy as np
 
-from antiswing.models.kinematics import Crane
-from antiswing.planning.planner import plan
+from antiswing.planning.paths import PathGeometry
+from antiswing.planning.payload_path import payload_path_of
+from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import Scenario, load_scenario, scenario_from_dict
+from antiswing.planning.timing import casadi_path, casadi_tcp
 
 GOAL_MS = 5.0
 GOAL_RATIO = 1.10
@@ -53,26 +55,12 @@ def median_ms(f: Any, repeats: int) -> float:
     return 1e3 * statistics.median(ts)
 
 
-def casadi_tcp(crane: Crane, q: Any) -> Any:
-    """TCP position by the product of exponentials (Eq. 3), CasADi symbols."""
-    import casadi as ca
-
-    T = ca.SX.eye(4)
-    for i in range(crane.n_joints):
-        w, v = crane.Slist[:3, i], crane.Slist[3:, i]
-        W = ca.SX(np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]))
-        s, c = ca.sin(q[i]), ca.cos(q[i])
-        R = ca.SX.eye(3) + s * W + (1 - c) * (W @ W)
-        G = q[i] * ca.SX.eye(3) + (1 - c) * W + (q[i] - s) * (W @ W)
-        E = ca.SX.eye(4)
-        E[:3, :3] = R
-        E[:3, 3] = G @ ca.SX(v)
-        T = T @ E
-    return (T @ ca.SX(crane.M))[:3, 3]
-
-
 def minimum_time(
-    sc: Scenario, target: np.ndarray, hoist: float, guess_s: float, n: int
+    sc: Scenario,
+    target: np.ndarray,
+    hoist: float,
+    guess_s: float,
+    n: int,
 ) -> tuple[float, str]:
     """The minimum duration (s) of a swing-free rest-to-rest move of the payload to ``target``
     under the scenario's limits, by direct multiple shooting; and IPOPT's status."""
@@ -169,7 +157,7 @@ def main() -> None:
     print(f"  exact, the paper's 3 m line (reference): {ms_exact:8.2f} ms")
     print(f"  ratio payload / exact: {ms_payload / ms_exact:.2f}")
     print()
-    print(f"time-optimal bound (CasADi + IPOPT, {args.intervals} intervals), same limits")
+    print(f"time-optimal bounds (CasADi + IPOPT, {args.intervals} intervals), same limits")
     cases = [
         ("paper line 3 m, 1 m cable", load_scenario(PAPER, ["planner.method='payload'",
                                                            "move.duration='shortest'"]), True),
@@ -180,19 +168,27 @@ def main() -> None:
         assert p.trajectory.payload is not None
         target = p.trajectory.payload[-1]
         t_pay = p.metrics.duration_s
-        t_ocp, status = minimum_time(sc, target, sc.move.hoist, t_pay, args.intervals)
-        print(f"  {name}: optimal {t_ocp:.3f} s ({status})")
-        print(f"    payload shortest {t_pay:.3f} s, ratio {t_pay / t_ocp:.3f} "
-              f"(goal <= {GOAL_RATIO:.2f}), bound by {p.metrics.binding_limit}")  # fmt: skip
-        pc = plan(replace(sc, move=replace(sc.move, timing="cruise")))
-        t_cr = pc.metrics.duration_s
-        print(f"    payload, planner.timing = 'cruise': {t_cr:.3f} s, ratio {t_cr / t_ocp:.3f}, "
-              f"bound by {pc.metrics.binding_limit}")  # fmt: skip
+        rows = [("payload (smooth) shortest", p)]
+        for timing in ("cruise", "optimal"):
+            rows.append((f"payload, timing '{timing}'", plan(replace(sc, move=replace(sc.move,
+                                                                 timing=timing)))))  # fmt: skip
+        p_opt = rows[-1][1]
+        t_free, st_free = minimum_time(sc, target, sc.move.hoist, t_pay, args.intervals)
+        t_path, st_path = minimum_time(
+            sc, target, sc.move.hoist, p_opt.metrics.duration_s, args.intervals,
+            payload_path_of(sc), p_opt,
+        )  # fmt: skip
+        print(f"  {name}:")
+        print(f"    free-path bound {t_free:.3f} s ({st_free}), "
+              f"path bound {t_path:.3f} s ({st_path})")  # fmt: skip
         if with_exact:
-            pe = plan(load_scenario(PAPER, ["planner.method='exact'", "move.duration='shortest'"]))
-            t_ex = pe.metrics.duration_s
-            print(f"    exact shortest {t_ex:.3f} s, ratio {t_ex / t_ocp:.3f}, "
-                  f"bound by {pe.metrics.binding_limit}")  # fmt: skip
+            rows.append(("exact shortest", plan(load_scenario(
+                PAPER, ["planner.method='exact'", "move.duration='shortest'"]))))  # fmt: skip
+        for label, pr in rows:
+            t = pr.metrics.duration_s
+            goal = f"  (goal <= {GOAL_RATIO:.2f})" if "optimal" in label else ""
+            print(f"    {label}: {t:.3f} s, / free {t / t_free:.3f}, / path {t / t_path:.3f}"
+                  f"{goal}, bound by {pr.metrics.binding_limit}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ __all__ = ["MOVE_DEFAULTS", "MoveSpec", "PathKind", "ResolvedMove", "resolve_mov
 
 FloatArray = NDArray[np.float64]
 PathKind = Literal["line", "arc", "waypoints"]
-TimingKind = Literal["smooth", "cruise"]
+TimingKind = Literal["smooth", "cruise", "optimal"]
 
 #: The defaults of these keys, merged into :data:`antiswing.planning.scenario.DEFAULTS`.
 MOVE_DEFAULTS: dict[str, dict[str, Any]] = {
@@ -63,7 +63,7 @@ class MoveSpec:
         ``move.duration = "shortest"``.
     start_branch : str or None
         The IK branch picked for ``start.r``.
-    timing : {"smooth", "cruise"}
+    timing : {"smooth", "cruise", "optimal"}
         ``payload``'s timing law along the path (``docs/methods.md``).
     """
 
@@ -240,7 +240,9 @@ def resolve_move_keys(
     shortest = mv["duration"] == "shortest"
     timing = d["planner"]["timing"]
     if timing not in get_args(TimingKind):
-        raise ScenarioError(f"planner.timing must be 'smooth' or 'cruise', got {timing!r}")
+        raise ScenarioError(
+            f"planner.timing must be 'smooth', 'cruise' or 'optimal', got {timing!r}"
+        )
     q_start = np.radians(np.asarray(st["q_deg"], dtype=float)) if _ok_q(st["q_deg"]) else None
     if q_start is not None:
         r_tcp = np.asarray(tcp_position(crane, q_start), dtype=float)

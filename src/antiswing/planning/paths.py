@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,10 +23,12 @@ __all__ = [
     "LinePath",
     "PathDerivatives",
     "PathGeometry",
+    "PiecewiseTiming",
     "Timing",
     "TimingLaw",
     "WaypointPath",
     "compose",
+    "faa_di_bruno",
     "phi_peak",
 ]
 
@@ -308,12 +310,75 @@ def phi_peak(order: int) -> float:
     return float(np.abs(np.polynomial.polynomial.polyval(tau, c)).max())
 
 
-def compose(path: PathGeometry, timing: Timing) -> PathDerivatives:
-    """``y(t) = P(u(t))`` and its first four time derivatives (Faa di Bruno), shape (N, 3)."""
-    P = path.evaluate(timing.u)
-    u1, u2, u3, u4 = (x[:, None] for x in timing[1:])
+@dataclass(frozen=True, eq=False)
+class PiecewiseTiming:
+    """A chain of integrators: ``u`` with its derivative of order ``n`` constant on each of
+    ``N`` intervals, so ``u`` is a piecewise polynomial of degree ``n`` with ``n - 1``
+    continuous derivatives (the ``optimal`` timing, :mod:`antiswing.planning.timing`).
+
+    Parameters
+    ----------
+    times : array_like, shape (N + 1,)
+        Node times, s, increasing from 0.
+    nodes : array_like, shape (N + 1, n)
+        ``u, u', ..., u^(n-1)`` at the nodes (m, m/s^k), consistent with ``top``.
+    top : array_like, shape (N,)
+        ``u^(n)`` on each interval, m/s^n.
+    """
+
+    times: FloatArray
+    nodes: FloatArray
+    top: FloatArray
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.times, dtype=float).reshape(-1)
+        x = np.asarray(self.nodes, dtype=float)
+        c = np.asarray(self.top, dtype=float).reshape(-1)
+        if x.ndim != 2 or x.shape[0] != t.size or c.size != t.size - 1 or t.size < 2:
+            raise ValueError("times (N + 1), nodes (N + 1, n) and top (N) do not match")
+        if t[0] != 0.0 or not np.all(np.diff(t) > 0) or not np.all(np.isfinite(x)):
+            raise ValueError("times must increase from 0 and the nodes be finite")
+        for k, v in (("times", t), ("nodes", x), ("top", c)):
+            object.__setattr__(self, k, v)
+
+    @property
+    def duration(self) -> float:
+        """s."""
+        return float(self.times[-1])
+
+    @property
+    def order(self) -> int:
+        """``n``, the order of the piecewise-constant derivative."""
+        return int(self.nodes.shape[1])
+
+    def evaluate(self, t: ArrayLike) -> Timing:
+        """``u`` and its first four derivatives at times ``t`` (s), clipped to ``[0, T]``
+        (the derivatives above ``n`` are zero)."""
+        ta = np.clip(np.asarray(t, dtype=float).reshape(-1), 0.0, self.duration)
+        i = np.clip(np.searchsorted(self.times, ta, side="right") - 1, 0, self.top.size - 1)
+        dt = ta - self.times[i]
+        coef = np.column_stack([self.nodes[i], self.top[i]])  # u^(0..n) at the interval start
+        n = self.order
+        out = []
+        for k in range(5):
+            acc = np.zeros_like(ta)
+            for j in range(n, k - 1, -1):  # Horner: sum_j coef_j dt^(j - k) / (j - k)!
+                acc = acc * dt / (j - k + 1) + coef[:, j]
+            out.append(acc)
+        return Timing(*out)
+
+
+def faa_di_bruno(P: PathDerivatives, u1: Any, u2: Any, u3: Any, u4: Any) -> PathDerivatives:
+    """``y = P(u(t))`` and its first four time derivatives from ``P`` and its derivatives in
+    ``u`` and the timing's ``u'``..``u''''`` (arithmetic only: numpy arrays, the timing's
+    as shape (N, 1), or CasADi symbols)."""
     y1 = P.d1 * u1
     y2 = P.d2 * u1**2 + P.d1 * u2
     y3 = P.d3 * u1**3 + 3 * P.d2 * u1 * u2 + P.d1 * u3
     y4 = P.d4 * u1**4 + 6 * P.d3 * u1**2 * u2 + P.d2 * (3 * u2**2 + 4 * u1 * u3) + P.d1 * u4
     return PathDerivatives(P.p, y1, y2, y3, y4)
+
+
+def compose(path: PathGeometry, timing: Timing) -> PathDerivatives:
+    """``y(t) = P(u(t))`` and its first four time derivatives (Faa di Bruno), shape (N, 3)."""
+    return faa_di_bruno(path.evaluate(timing.u), *(x[:, None] for x in timing[1:]))

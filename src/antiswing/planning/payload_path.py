@@ -46,7 +46,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -55,7 +55,13 @@ from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.models.kinematics import Crane, JointTrajectory, tcp_motion
 from antiswing.models.spherical import simulate_spherical, swing_angles
 from antiswing.models.vessel import Vessel
-from antiswing.planning.paths import PathDerivatives, PathGeometry, TimingLaw, compose
+from antiswing.planning.paths import (
+    PathDerivatives,
+    PathGeometry,
+    PiecewiseTiming,
+    TimingLaw,
+    compose,
+)
 from antiswing.planning.scenario import Scenario
 from antiswing.planning.trajectory import (
     BaseFramePath,
@@ -86,6 +92,7 @@ __all__ = [
     "replay_payload",
     "shortest_payload_duration",
     "tcp_from_payload",
+    "tcp_terms",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -136,20 +143,32 @@ def tcp_from_payload(
         m/s^2.
     """
     la, lda, ldda = (np.asarray(x, dtype=float).reshape(-1, 1) for x in (l, ld, ldd))
-    w = y.d2.copy()
-    w[:, 2] += gravity
-    n = np.linalg.norm(w, axis=1, keepdims=True)
-    if np.any(n < 1e-9 * gravity) or np.any(w[:, 2] <= 0):
+    w = y.d2 + np.array([0.0, 0.0, gravity])
+    if np.any(np.linalg.norm(w, axis=1) < 1e-9 * gravity) or np.any(w[:, 2] <= 0):
         raise AntiswingError("the payload path asks for a downward acceleration of g or more")
+
+    def dot(a: FloatArray, b: FloatArray) -> FloatArray:
+        return np.asarray(np.sum(a * b, axis=1, keepdims=True))
+
+    return TcpMotion(*tcp_terms(y, la, lda, ldda, w, dot, lambda a: np.sqrt(dot(a, a))))
+
+
+def tcp_terms(
+    y: PathDerivatives, l: Any, ld: Any, ldd: Any, w: Any, dot: Any, norm: Any
+) -> tuple[Any, Any, Any, Any, Any]:
+    """``r, r', r'', e, e'`` of :func:`tcp_from_payload` by arithmetic alone, with ``w = y'' +
+    g e_z`` and the row-wise ``dot`` and ``norm`` given (numpy arrays of shape (N, 3) and
+    (N, 1), or CasADi column vectors: :mod:`antiswing.planning.timing` uses it symbolically)."""
+    n = norm(w)
     e = w / n
-    ew3 = np.sum(e * y.d3, axis=1, keepdims=True)
+    ew3 = dot(e, y.d3)
     ed = (y.d3 - e * ew3) / n
-    ew4 = np.sum(e * y.d4, axis=1, keepdims=True)
-    edd = (y.d4 - e * ew4 - 2 * ed * ew3 - e * np.sum(ed * y.d3, axis=1, keepdims=True)) / n
-    r = y.p + la * e
-    v = y.d1 + lda * e + la * ed
-    a = y.d2 + ldda * e + 2 * lda * ed + la * edd
-    return TcpMotion(r, v, a, e, ed)
+    ew4 = dot(e, y.d4)
+    edd = (y.d4 - e * ew4 - 2 * ed * ew3 - e * dot(ed, y.d3)) / n
+    r = y.p + l * e
+    v = y.d1 + ld * e + l * ed
+    a = y.d2 + ldd * e + 2 * ld * ed + l * edd
+    return r, v, a, e, ed
 
 
 @dataclass(frozen=True, eq=False)
@@ -171,6 +190,10 @@ class PayloadMove:
     blend : float
         Timing blend in (0, 1]: 1 the degree-9 polynomial, less a cruise at constant speed
         between C^4 ramps (:class:`~antiswing.planning.paths.TimingLaw`).
+    path_timing, cable_timing : PiecewiseTiming, optional
+        The ``optimal`` timing (:mod:`antiswing.planning.timing`): ``u(t)`` along the path
+        (m) and the cable's change ``l(t) - cable_start`` (m), over ``duration``, instead of
+        the timing law (``blend`` is then unused). ``cable_timing`` is None without a hoist.
     """
 
     path: PathGeometry
@@ -179,6 +202,8 @@ class PayloadMove:
     hoist: float = 0.0
     gravity: float = 9.81
     blend: float = 1.0
+    path_timing: PiecewiseTiming | None = None
+    cable_timing: PiecewiseTiming | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration) and self.duration > 0):
@@ -192,20 +217,49 @@ class PayloadMove:
                 f"move.hoist_m = {self.hoist:g} m makes the cable "
                 f"{self.cable_start + self.hoist:.3g} m long, shorter than {MIN_CABLE_M:g} m"
             )
+        pt, ct = self.path_timing, self.cable_timing
+        if ct is not None and pt is None:
+            raise ValueError("a cable_timing needs a path_timing")
+        if pt is not None and (
+            abs(pt.duration - self.duration) > 1e-12 * self.duration
+            or (ct is None) != (self.hoist == 0.0)
+            or (ct is not None and abs(ct.duration - self.duration) > 1e-12 * self.duration)
+        ):
+            raise ValueError(
+                "path_timing (and cable_timing, with a hoist only) must span the duration"
+            )
 
     @property
-    def timing(self) -> TimingLaw:
-        """The path's timing law over ``duration``."""
+    def timing(self) -> TimingLaw | PiecewiseTiming:
+        """The path's timing over ``duration``: the timing law, or ``path_timing``."""
+        if self.path_timing is not None:
+            return self.path_timing
         return TimingLaw(self.path.length, self.duration, self.blend)
 
+    def cable(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Cable length (m), rate (m/s), acceleration (m/s^2) at times ``t`` (s), shape (N,)."""
+        ta = np.asarray(t, dtype=float).reshape(-1)
+        if self.cable_timing is not None:
+            c = self.cable_timing.evaluate(ta)
+            return self.cable_start + c.u, c.u1, c.u2
+        if self.path_timing is not None:  # no hoist
+            return np.full_like(ta, self.cable_start), np.zeros_like(ta), np.zeros_like(ta)
+        unit = TimingLaw(1.0, self.duration, self.blend).evaluate(ta)
+        h = self.hoist
+        return self.cable_start + h * unit.u, h * unit.u1, h * unit.u2
+
     def with_duration(self, duration: float) -> PayloadMove:
-        """A copy with another duration."""
+        """A copy with another duration (of the timing law; not of an ``optimal`` timing)."""
+        if self.path_timing is not None:
+            raise ValueError("an optimal timing has its own duration")
         return PayloadMove(
             self.path, duration, self.cable_start, self.hoist, self.gravity, self.blend
         )
 
     def with_blend(self, blend: float) -> PayloadMove:
         """A copy with another timing blend (:class:`~antiswing.planning.paths.TimingLaw`)."""
+        if self.path_timing is not None:
+            raise ValueError("an optimal timing has no blend")
         return PayloadMove(
             self.path, self.duration, self.cable_start, self.hoist, self.gravity, blend
         )
@@ -263,9 +317,7 @@ def design_payload_move(move: PayloadMove, t: ArrayLike) -> PayloadDesign:
     ta = np.asarray(t, dtype=float).reshape(-1)
     tm = move.timing.evaluate(ta)
     y = compose(move.path, tm)
-    unit = TimingLaw(1.0, move.duration, move.blend).evaluate(ta)
-    h = move.hoist
-    l, ld, ldd = move.cable_start + h * unit.u, h * unit.u1, h * unit.u2
+    l, ld, ldd = move.cable(ta)
     tcp = tcp_from_payload(y, l, ld, ldd, move.gravity)
     return PayloadDesign(ta, tm.u, tm.u1, tm.u2, y, l, ld, ldd, tcp)
 
@@ -691,27 +743,12 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
             )
     refs = references_of(sc)
     move = PayloadMove(path, sc.duration, sc.cable_length, sc.move.hoist, sc.gravity)
+    if sc.move.timing == "optimal":
+        return _plan_optimal(sc, move, lim, refs)
     blends = CRUISE_BLENDS if sc.move.timing == "cruise" else (1.0,)
 
     def shortest_of(mv: PayloadMove) -> tuple[float, str, PayloadMove]:
-        """The shortest duration over the blends (ties: the smoothest), its limit, its move."""
-        best: tuple[float, str, PayloadMove] | None = None
-        last: InfeasibleDurationError | None = None
-        for b in blends:
-            m = mv.with_blend(b)
-            try:
-                t_b, lim_b = shortest_payload_duration(
-                    sc.crane, m, sc.q_start, lim, sc.rate_hz, joints=refs
-                )
-            except InfeasibleDurationError as e:
-                last = e
-                continue
-            if best is None or t_b < best[0] - 1e-9:
-                best = (t_b, lim_b, m.with_duration(t_b))
-        if best is None:
-            assert last is not None
-            raise last
-        return best
+        return _shortest_over_blends(sc, mv, lim, refs, blends)
 
     binding = None
     if sc.move.shortest:
@@ -749,6 +786,57 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
         compensation=sc.control.compensation,
     )  # fmt: skip
     return PayloadPlanned(move, d, jt, rp, binding)
+
+
+def _shortest_over_blends(
+    sc: Scenario, mv: PayloadMove, lim: PayloadLimits, refs: References, blends: tuple[float, ...]
+) -> tuple[float, str, PayloadMove]:
+    """The shortest duration over the timing blends (ties: the smoothest), its binding limit
+    and its move."""
+    best: tuple[float, str, PayloadMove] | None = None
+    last: InfeasibleDurationError | None = None
+    for b in blends:
+        m = mv.with_blend(b)
+        try:
+            t_b, lim_b = shortest_payload_duration(
+                sc.crane, m, sc.q_start, lim, sc.rate_hz, joints=refs
+            )
+        except InfeasibleDurationError as e:
+            last = e
+            continue
+        if best is None or t_b < best[0] - 1e-9:
+            best = (t_b, lim_b, m.with_duration(t_b))
+    if best is None:
+        assert last is not None
+        raise last
+    return best
+
+
+def _plan_optimal(
+    sc: Scenario, move: PayloadMove, lim: PayloadLimits, refs: References
+) -> PayloadPlanned:
+    """``planner.timing = "optimal"``: the ``cruise`` timing's shortest move (over its blends,
+    the smooth law among them), then the minimum-time timing along the same path from there
+    (:mod:`antiswing.planning.timing`)."""
+    from antiswing.planning.timing import optimal_timing
+
+    if not sc.move.shortest:
+        raise AntiswingError(
+            f"planner.timing = 'optimal' finds the duration itself: set move.duration = "
+            f"'shortest' (got {sc.duration:g} s; or use planner.timing = 'smooth' or 'cruise')"
+        )
+    if _feedforward(sc):
+        raise AntiswingError(
+            "planner.timing = 'optimal' plans on a still base; on a moving vessel with "
+            "control.compensation = 'feedforward' use planner.timing = 'smooth' or 'cruise'"
+        )
+    _, _, guess = _shortest_over_blends(sc, move, lim, refs, CRUISE_BLENDS)
+    opt = optimal_timing(sc.crane, guess, sc.q_start, lim, sc.rate_hz, joints=refs)
+    rp = replay_payload(
+        sc.crane, opt.move, sc.q_start, joints=refs, vessel=sc.vessel,
+        compensation=sc.control.compensation,
+    )  # fmt: skip
+    return PayloadPlanned(opt.move, opt.design, opt.joints, rp, opt.binding_limit)
 
 
 #: The control objective of a payload move (as the line methods' in the planner).
