@@ -1,24 +1,39 @@
-"""Benchmark: the ``payload`` method's planning time, and its shortest move against the
-minimum-time swing-free move found by direct optimal control.
+"""Benchmark: the ``payload`` method's planning time, and its shortest moves against the
+minimum-time swing-free moves found by direct optimal control.
 
 1. Planning time: ``plan()`` of a 100 Hz ``payload`` move on the paper's crane, a 90 deg slewing
    arc while paying out 0.3 m of cable in 5 s (the independent replay, which gives
    ``payload_path_max_error_m``, inside the timed region), median over R warm repeats; beside
    it, in the same process, the plain reference: ``exact`` on the paper's line (paper.toml).
    Goal: under 5 ms.
-2. Time-optimal bound: for the same move and the same limits (joint ranges, speeds and
-   accelerations; winch speed and acceleration; ``|a_TCP| <= limits.max_accel``; cable within
-   60 deg of the vertical), the minimum-time move that ends with the payload at the target, at
-   rest, hanging still, by direct multiple shooting (CasADi, IPOPT; RK4 on N intervals,
-   piecewise-constant joint and winch accelerations; the TCP's acceleration ``J q'' + J' q'``
-   from CasADi's derivatives of the product-of-exponentials FK; the payload the 3-D
-   variable-length pendulum of ``antiswing.models.spherical``). The path is free in the optimal
-   control problem, so its time is a lower bound for any move along the designed path. The
-   script prints the ratio of the shortest ``payload`` and ``exact`` durations to it.
-   Goal: within 10 %.
+2. Time-optimal bounds, for the same move and the same limits (joint ranges, speeds and
+   accelerations; winch speed and acceleration; ``|a_TCP| <= limits.max_accel``; the cable
+   within ``limits.max_swing_deg`` (default 60 deg) of the vertical), two of them:
+
+   * the free-path bound (as before): the minimum-time move that ends with the payload at the
+     target, at rest, hanging still, by direct multiple shooting (CasADi, IPOPT; RK4 on N
+     intervals, piecewise-constant joint and winch accelerations; the TCP's acceleration
+     ``J q'' + J' q'`` from CasADi's derivatives of the product-of-exponentials FK; the payload
+     the 3-D variable-length pendulum of ``antiswing.models.spherical``). The payload's path
+     is free.
+   * the path bound: the minimum time with the payload on the move's designed path (the
+     paper's straight line; the arc at constant radius about the slew axis, its height in
+     proportion to the angle), by :func:`path_bound`: ``planner.timing = "optimal"``'s problem
+     relaxed to ``u''''`` and ``l''`` piecewise constant (the joint and winch accelerations
+     may jump, as the free-path bound's do), on ``--path-intervals`` intervals, no margin.
+
+   The goal (``optimal`` within 10 %) is judged against the path bound: the path is a
+   requirement of the move (``move.path``: the payload on the line, the arc at constant radius,
+   through the waypoints), and a move that leaves it (which the free-path bound may) does not
+   do what was asked. The free-path bound shows what the path itself costs. Both are local
+   optima of non-convex problems, so "bound" means the best found, not a proof. The script
+   prints, for each case, both bounds and the ratios to each of the shortest ``payload``
+   durations with the smooth timing law, with ``planner.timing = "cruise"`` and ``"optimal"``,
+   and (on the line) of ``exact``.
 
 Run:  PYTHONPATH=src python benchmarks/bench_payload.py [--repeats R] [--intervals N]
-(needs ``pip install casadi``, the ``bench`` extra). Timings vary with the machine and its load.
+      [--path-intervals N]
+(needs CasADi: ``pip install antiswing[optimal]``). Timings vary with the machine and its load.
 """
 
 from __future__ import annotations
@@ -33,11 +48,10 @@ from typing import Any
 
 import numpy as np
 
-from antiswing.planning.paths import PathGeometry
-from antiswing.planning.payload_path import payload_path_of
+from antiswing.planning.payload_path import payload_limits_of, references_of
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import Scenario, load_scenario, scenario_from_dict
-from antiswing.planning.timing import casadi_path, casadi_tcp
+from antiswing.planning.timing import casadi_tcp, solve_minimum_time
 
 GOAL_MS = 5.0
 GOAL_RATIO = 1.10
@@ -56,11 +70,7 @@ def median_ms(f: Any, repeats: int) -> float:
 
 
 def minimum_time(
-    sc: Scenario,
-    target: np.ndarray,
-    hoist: float,
-    guess_s: float,
-    n: int,
+    sc: Scenario, target: np.ndarray, hoist: float, guess_s: float, n: int
 ) -> tuple[float, str]:
     """The minimum duration (s) of a swing-free rest-to-rest move of the payload to ``target``
     under the scenario's limits, by direct multiple shooting; and IPOPT's status."""
@@ -137,10 +147,31 @@ def minimum_time(
         return float(opti.debug.value(T)), str(opti.stats()["return_status"])
 
 
+def path_bound(sc: Scenario, guesses: list[Plan], n: int) -> tuple[float, str]:
+    """The minimum duration (s) along the scenario's payload path, and IPOPT's status there:
+    the relaxation of ``planner.timing = "optimal"``
+    (:func:`antiswing.planning.timing.solve_minimum_time`, ``path_order = 4``,
+    ``cable_order = 2``: ``u''''`` and ``l''`` piecewise constant on ``n`` intervals, so the
+    joint and winch accelerations may jump, as the free-path bound's do; every limit at 2
+    points per interval, no margin), the least over the guesses' moves as starting points (the
+    problem is not convex)."""
+    best = (math.inf, "no solve converged")
+    for p in guesses:
+        assert p.payload_move is not None
+        r = solve_minimum_time(
+            sc.crane, p.payload_move, sc.q_start, payload_limits_of(sc),
+            joints=references_of(sc), intervals=n, points=2, path_order=4, cable_order=2,
+        )  # fmt: skip
+        if r.success and r.duration < best[0]:
+            best = (r.duration, r.status)
+    return best
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=30)
     ap.add_argument("--intervals", type=int, default=25)
+    ap.add_argument("--path-intervals", type=int, default=80)
     args = ap.parse_args()
 
     arc = scenario_from_dict(
@@ -172,15 +203,11 @@ def main() -> None:
         for timing in ("cruise", "optimal"):
             rows.append((f"payload, timing '{timing}'", plan(replace(sc, move=replace(sc.move,
                                                                  timing=timing)))))  # fmt: skip
-        p_opt = rows[-1][1]
         t_free, st_free = minimum_time(sc, target, sc.move.hoist, t_pay, args.intervals)
-        t_path, st_path = minimum_time(
-            sc, target, sc.move.hoist, p_opt.metrics.duration_s, args.intervals,
-            payload_path_of(sc), p_opt,
-        )  # fmt: skip
+        t_path, st_path = path_bound(sc, [pr for _, pr in rows], args.path_intervals)
         print(f"  {name}:")
-        print(f"    free-path bound {t_free:.3f} s ({st_free}), "
-              f"path bound {t_path:.3f} s ({st_path})")  # fmt: skip
+        print(f"    free-path bound {t_free:.3f} s ({st_free}, {args.intervals} intervals)")
+        print(f"    path bound {t_path:.3f} s ({st_path}, {args.path_intervals} intervals)")
         if with_exact:
             rows.append(("exact shortest", plan(load_scenario(
                 PAPER, ["planner.method='exact'", "move.duration='shortest'"]))))  # fmt: skip
