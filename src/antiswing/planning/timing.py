@@ -103,8 +103,8 @@ def casadi_tcp(crane: Crane, q: Any) -> Any:
 
 def casadi_path(path: PathGeometry, u: Any) -> PathDerivatives:
     """``P(u)`` and its first four derivatives in ``u`` as CasADi column vectors (3, 1): the
-    same curves as the paths' ``evaluate`` (a waypoint path's B-splines as ``casadi.bspline``,
-    which needs ``u`` an ``MX`` symbol)."""
+    same curves as the paths' ``evaluate`` (a waypoint path's B-spline as its piecewise
+    polynomials, ``scipy.interpolate.PPoly.from_spline``, the span picked by ``if_else``)."""
     ca = _casadi()
     if isinstance(path, LinePath):
         d = ca.DM((path.end - path.start) / path.length)
@@ -124,11 +124,20 @@ def casadi_path(path: PathGeometry, u: Any) -> PathDerivatives:
         return PathDerivatives(*out)
     if isinstance(path, WaypointPath):
         spl = path._spline  # type: ignore[attr-defined]
-        parts = []
+        deg = int(spl.k)
+        x = np.unique(np.asarray(spl.t[deg : len(spl.t) - deg], dtype=float))  # the spans
+        # Taylor coefficients on each span from its left end: D^j P(x_i), j = 0..deg
+        taylor = np.stack([np.asarray(spl(x[:-1], nu=j)) for j in range(deg + 1)])
+        parts: list[Any] = []
         for k in range(5):
-            b = spl.derivative(k) if k else spl
-            coef = np.asarray(b.c[: len(b.t) - b.k - 1], dtype=float).reshape(-1)
-            parts.append(ca.bspline(u, ca.DM(coef.tolist()), [b.t.tolist()], [int(b.k)], 3, {}))
+            span: Any = None
+            for i in range(x.size - 2, -1, -1):  # the span of u, by nested if_else
+                du = u - x[i]
+                val: Any = 0
+                for j in range(deg, k - 1, -1):  # Horner: sum_j D^j P du^(j - k) / (j - k)!
+                    val = val * du / (j - k + 1) + ca.DM(taylor[j, i])
+                span = val if span is None else ca.if_else(u < x[i + 1], val, span)
+            parts.append(span)
         return PathDerivatives(*parts)
     raise AntiswingError(f"planner.timing = 'optimal' has no path of type {type(path).__name__}")
 
@@ -285,7 +294,7 @@ def solve_minimum_time(
 
     # The symbolic model of one check point: scaled path state z, its top derivative, cable
     # state lz and its top derivative, the time since the node (in units of T0), q (3).
-    Sym = ca.MX if isinstance(path, WaypointPath) else ca.SX
+    Sym = ca.SX
     z, cz = Sym.sym("z", po), Sym.sym("cz")
     lz, cl = Sym.sym("lz", co), Sym.sym("cl")
     dt, q = Sym.sym("dt"), Sym.sym("q", 3)
