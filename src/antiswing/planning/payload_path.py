@@ -20,7 +20,10 @@ must have four continuous time derivatives, and ``y'..y''''`` must vanish at bot
 joints to start and stop with zero speed and acceleration and the payload to hang still below
 the TCP (zero residual swing by construction). :class:`~antiswing.planning.paths.TimingLaw`
 provides exactly that; the paths (:mod:`antiswing.planning.paths`) are ``C^4`` in their arc
-length. The cable follows the same timing law, ``l = l0 + h phi(t / T)``.
+length. The cable follows the same timing law, ``l = l0 + h phi(t / T)``. With
+``planner.timing = "optimal"`` the timing (``u(t)`` and ``l(t)``, each a chain of integrators
+with the same end conditions) is instead the minimum-time one along the same path
+(:mod:`antiswing.planning.timing`), and goes through the same design, check and replay.
 
 The design is checked by an independent replay (:func:`replay_payload`): the joint references
 (IK and Eqs. 26-27) on a fine grid, their TCP recomputed by forward kinematics with its
