@@ -1,24 +1,39 @@
-"""Benchmark: the ``payload`` method's planning time, and its shortest move against the
-minimum-time swing-free move found by direct optimal control.
+"""Benchmark: the ``payload`` method's planning time, and its shortest moves against the
+minimum-time swing-free moves found by direct optimal control.
 
 1. Planning time: ``plan()`` of a 100 Hz ``payload`` move on the paper's crane, a 90 deg slewing
    arc while paying out 0.3 m of cable in 5 s (the independent replay, which gives
    ``payload_path_max_error_m``, inside the timed region), median over R warm repeats; beside
    it, in the same process, the plain reference: ``exact`` on the paper's line (paper.toml).
    Goal: under 5 ms.
-2. Time-optimal bound: for the same move and the same limits (joint ranges, speeds and
-   accelerations; winch speed and acceleration; ``|a_TCP| <= limits.max_accel``; cable within
-   60 deg of the vertical), the minimum-time move that ends with the payload at the target, at
-   rest, hanging still, by direct multiple shooting (CasADi, IPOPT; RK4 on N intervals,
-   piecewise-constant joint and winch accelerations; the TCP's acceleration ``J q'' + J' q'``
-   from CasADi's derivatives of the product-of-exponentials FK; the payload the 3-D
-   variable-length pendulum of ``antiswing.models.spherical``). The path is free in the optimal
-   control problem, so its time is a lower bound for any move along the designed path. The
-   script prints the ratio of the shortest ``payload`` and ``exact`` durations to it.
-   Goal: within 10 %.
+2. Time-optimal bounds, for the same move and the same limits (joint ranges, speeds and
+   accelerations; winch speed and acceleration; ``|a_TCP| <= limits.max_accel``; the cable
+   within ``limits.max_swing_deg`` (default 60 deg) of the vertical), two of them:
+
+   * the free-path bound (as before): the minimum-time move that ends with the payload at the
+     target, at rest, hanging still, by direct multiple shooting (CasADi, IPOPT; RK4 on N
+     intervals, piecewise-constant joint and winch accelerations; the TCP's acceleration
+     ``J q'' + J' q'`` from CasADi's derivatives of the product-of-exponentials FK; the payload
+     the 3-D variable-length pendulum of ``antiswing.models.spherical``). The payload's path
+     is free.
+   * the path bound: the minimum time with the payload on the move's designed path (the
+     paper's straight line; the arc at constant radius about the slew axis, its height in
+     proportion to the angle), by :func:`path_bound`: ``planner.timing = "optimal"``'s problem
+     relaxed to ``u''''`` and ``l''`` piecewise constant (the joint and winch accelerations
+     may jump, as the free-path bound's do), on ``--path-intervals`` intervals, no margin.
+
+   The goal (``optimal`` within 10 %) is judged against the path bound: the path is a
+   requirement of the move (``move.path``: the payload on the line, the arc at constant radius,
+   through the waypoints), and a move that leaves it (which the free-path bound may) does not
+   do what was asked. The free-path bound shows what the path itself costs. Both are local
+   optima of non-convex problems, so "bound" means the best found, not a proof. The script
+   prints, for each case, both bounds and the ratios to each of the shortest ``payload``
+   durations with the smooth timing law, with ``planner.timing = "cruise"`` and ``"optimal"``,
+   and (on the line) of ``exact``.
 
 Run:  PYTHONPATH=src python benchmarks/bench_payload.py [--repeats R] [--intervals N]
-(needs ``pip install casadi``, the ``bench`` extra). Timings vary with the machine and its load.
+      [--path-intervals N]
+(needs CasADi: ``pip install antiswing[optimal]``). Timings vary with the machine and its load.
 """
 
 from __future__ import annotations
@@ -33,9 +48,10 @@ from typing import Any
 
 import numpy as np
 
-from antiswing.models.kinematics import Crane
-from antiswing.planning.planner import plan
+from antiswing.planning.payload_path import payload_limits_of, references_of
+from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import Scenario, load_scenario, scenario_from_dict
+from antiswing.planning.timing import casadi_tcp, solve_minimum_time
 
 GOAL_MS = 5.0
 GOAL_RATIO = 1.10
@@ -51,24 +67,6 @@ def median_ms(f: Any, repeats: int) -> float:
         f()
         ts.append(time.perf_counter() - t)
     return 1e3 * statistics.median(ts)
-
-
-def casadi_tcp(crane: Crane, q: Any) -> Any:
-    """TCP position by the product of exponentials (Eq. 3), CasADi symbols."""
-    import casadi as ca
-
-    T = ca.SX.eye(4)
-    for i in range(crane.n_joints):
-        w, v = crane.Slist[:3, i], crane.Slist[3:, i]
-        W = ca.SX(np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]))
-        s, c = ca.sin(q[i]), ca.cos(q[i])
-        R = ca.SX.eye(3) + s * W + (1 - c) * (W @ W)
-        G = q[i] * ca.SX.eye(3) + (1 - c) * W + (q[i] - s) * (W @ W)
-        E = ca.SX.eye(4)
-        E[:3, :3] = R
-        E[:3, 3] = G @ ca.SX(v)
-        T = T @ E
-    return (T @ ca.SX(crane.M))[:3, 3]
 
 
 def minimum_time(
@@ -149,10 +147,31 @@ def minimum_time(
         return float(opti.debug.value(T)), str(opti.stats()["return_status"])
 
 
+def path_bound(sc: Scenario, guesses: list[Plan], n: int) -> tuple[float, str]:
+    """The minimum duration (s) along the scenario's payload path, and IPOPT's status there:
+    the relaxation of ``planner.timing = "optimal"``
+    (:func:`antiswing.planning.timing.solve_minimum_time`, ``path_order = 4``,
+    ``cable_order = 2``: ``u''''`` and ``l''`` piecewise constant on ``n`` intervals, so the
+    joint and winch accelerations may jump, as the free-path bound's do; every limit at 2
+    points per interval, no margin), the least over the guesses' moves as starting points (the
+    problem is not convex)."""
+    best = (math.inf, "no solve converged")
+    for p in guesses:
+        assert p.payload_move is not None
+        r = solve_minimum_time(
+            sc.crane, p.payload_move, sc.q_start, payload_limits_of(sc),
+            joints=references_of(sc), intervals=n, points=2, path_order=4, cable_order=2,
+        )  # fmt: skip
+        if r.success and r.duration < best[0]:
+            best = (r.duration, r.status)
+    return best
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=30)
     ap.add_argument("--intervals", type=int, default=25)
+    ap.add_argument("--path-intervals", type=int, default=80)
     args = ap.parse_args()
 
     arc = scenario_from_dict(
@@ -169,7 +188,7 @@ def main() -> None:
     print(f"  exact, the paper's 3 m line (reference): {ms_exact:8.2f} ms")
     print(f"  ratio payload / exact: {ms_payload / ms_exact:.2f}")
     print()
-    print(f"time-optimal bound (CasADi + IPOPT, {args.intervals} intervals), same limits")
+    print(f"time-optimal bounds (CasADi + IPOPT, {args.intervals} intervals), same limits")
     cases = [
         ("paper line 3 m, 1 m cable", load_scenario(PAPER, ["planner.method='payload'",
                                                            "move.duration='shortest'"]), True),
@@ -180,19 +199,23 @@ def main() -> None:
         assert p.trajectory.payload is not None
         target = p.trajectory.payload[-1]
         t_pay = p.metrics.duration_s
-        t_ocp, status = minimum_time(sc, target, sc.move.hoist, t_pay, args.intervals)
-        print(f"  {name}: optimal {t_ocp:.3f} s ({status})")
-        print(f"    payload shortest {t_pay:.3f} s, ratio {t_pay / t_ocp:.3f} "
-              f"(goal <= {GOAL_RATIO:.2f}), bound by {p.metrics.binding_limit}")  # fmt: skip
-        pc = plan(replace(sc, move=replace(sc.move, timing="cruise")))
-        t_cr = pc.metrics.duration_s
-        print(f"    payload, planner.timing = 'cruise': {t_cr:.3f} s, ratio {t_cr / t_ocp:.3f}, "
-              f"bound by {pc.metrics.binding_limit}")  # fmt: skip
+        rows = [("payload (smooth) shortest", p)]
+        for timing in ("cruise", "optimal"):
+            rows.append((f"payload, timing '{timing}'", plan(replace(sc, move=replace(sc.move,
+                                                                 timing=timing)))))  # fmt: skip
+        t_free, st_free = minimum_time(sc, target, sc.move.hoist, t_pay, args.intervals)
+        t_path, st_path = path_bound(sc, [pr for _, pr in rows], args.path_intervals)
+        print(f"  {name}:")
+        print(f"    free-path bound {t_free:.3f} s ({st_free}, {args.intervals} intervals)")
+        print(f"    path bound {t_path:.3f} s ({st_path}, {args.path_intervals} intervals)")
         if with_exact:
-            pe = plan(load_scenario(PAPER, ["planner.method='exact'", "move.duration='shortest'"]))
-            t_ex = pe.metrics.duration_s
-            print(f"    exact shortest {t_ex:.3f} s, ratio {t_ex / t_ocp:.3f}, "
-                  f"bound by {pe.metrics.binding_limit}")  # fmt: skip
+            rows.append(("exact shortest", plan(load_scenario(
+                PAPER, ["planner.method='exact'", "move.duration='shortest'"]))))  # fmt: skip
+        for label, pr in rows:
+            t = pr.metrics.duration_s
+            goal = f"  (goal <= {GOAL_RATIO:.2f})" if "optimal" in label else ""
+            print(f"    {label}: {t:.3f} s, / free {t / t_free:.3f}, / path {t / t_path:.3f}"
+                  f"{goal}, bound by {pr.metrics.binding_limit}")  # fmt: skip
 
 
 if __name__ == "__main__":
