@@ -26,7 +26,6 @@ import csv
 import functools
 import hashlib
 import importlib
-import inspect
 import io
 import itertools
 import json
@@ -318,18 +317,23 @@ class ScenarioSource:
 
     @functools.cached_property
     def _base(self) -> dict[str, Any]:
-        """The file parsed and ``--set`` applied, once per process (each case copies it)."""
+        """The file parsed and ``--set`` applied, once per process (never modified: each case
+        lays its overrides on it copy-on-write)."""
         data = tomllib.loads(self.text)
         for a in self.overrides:
             data = apply_override(data, a)
         return data
 
-    def raw(self, assignments: Sequence[str] = ()) -> dict[str, Any]:
-        """The raw scenario dict with ``--set`` and ``assignments`` applied."""
-        data = copy.deepcopy(self._base)
+    def _raw_shared(self, assignments: Sequence[str]) -> dict[str, Any]:
+        """:meth:`raw`, sharing the tables the assignments do not touch with ``_base``."""
+        data = self._base
         for a in assignments:
             data = apply_override(data, a)
         return data
+
+    def raw(self, assignments: Sequence[str] = ()) -> dict[str, Any]:
+        """The raw scenario dict with ``--set`` and ``assignments`` applied (a copy of its own)."""
+        return copy.deepcopy(self._raw_shared(assignments))
 
     def load(self, assignments: Sequence[str] = ()) -> Scenario:
         """The case's scenario, exactly as ``load_scenario(path, [*set, *assignments])``.
@@ -338,10 +342,8 @@ class ScenarioSource:
         at the scenario file's folder, as ``load_scenario`` has them: on a remote worker that
         folder must exist at the same path (a shared file system).
         """
-        kw: dict[str, Any] = {}
-        if "base_dir" in inspect.signature(scenario_from_dict).parameters:  # since issue 9
-            kw["base_dir"] = Path(self.path).parent
-        return scenario_from_dict(self.raw(assignments), name=Path(self.path).stem, **kw)
+        p = Path(self.path)  # (scenario_from_dict reads its input and copies what it keeps)
+        return scenario_from_dict(self._raw_shared(assignments), name=p.stem, base_dir=p.parent)
 
     @property
     def sha256(self) -> str:
@@ -450,8 +452,16 @@ def run_batch(
     run: SweepRun = "plan",
     simulate: SimulateFn | None = None,
 ) -> list[CaseResult]:
-    """:func:`run_case` over a batch (the unit of work sent to a Dask worker)."""
-    return [run_case(source, c, run, simulate) for c in cases]
+    """:func:`run_case` over a batch (the unit of work sent to a Dask worker).
+
+    The batch's cases share their shortest-duration searches
+    (:func:`antiswing.planning.shortest.remembered_searches`): the cases that differ only in
+    ``move.duration`` and are too short for it search once, with the same result.
+    """
+    from antiswing.planning.shortest import remembered_searches
+
+    with remembered_searches():
+        return [run_case(source, c, run, simulate) for c in cases]
 
 
 def _warm() -> float:

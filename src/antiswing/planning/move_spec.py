@@ -10,7 +10,6 @@ the result as ``Scenario.move``. Units: SI, angles in rad (``*_deg`` in the file
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
@@ -165,7 +164,7 @@ def resolve_move_keys(
         before it (or the first equal to the start); a winch limit <= 0; a hoist leaving less
         than 0.1 m of cable; a bad value of any of the keys.
     """
-    d = copy.deepcopy(d)
+    d = {**d, "move": dict(d["move"]), "start": dict(d["start"])}  # the two tables written to
     mv, st, lim = d["move"], d["start"], d["limits"]
     branch = None
     if st["r"] is not None:
@@ -242,7 +241,7 @@ def resolve_move_keys(
     if timing not in get_args(TimingKind):
         raise ScenarioError(f"planner.timing must be 'smooth' or 'cruise', got {timing!r}")
     q_start = np.radians(np.asarray(st["q_deg"], dtype=float)) if _ok_q(st["q_deg"]) else None
-    if q_start is not None:
+    if q_start is not None and (to is not None or wps is not None):
         r_tcp = np.asarray(tcp_position(crane, q_start), dtype=float)
         cable_f = float(cable) if isinstance(cable, int | float) else 0.0
         start_pt = r_tcp - np.array([0.0, 0.0, cable_f])  # the payload's start

@@ -9,11 +9,14 @@ converted to radians here, at the edge. Overrides use dotted keys with TOML valu
 from __future__ import annotations
 
 import copy
+import datetime
 import difflib
 import math
 import re
 import reprlib
+import threading
 import tomllib
+from collections.abc import Hashable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, get_args
@@ -133,6 +136,51 @@ def _show(v: Any) -> str:
     return text if len(text) <= MAX_SHOWN else text[: MAX_SHOWN - 3] + "..."
 
 
+class _Memo:
+    """A small cache of pure functions' results, the oldest entry dropped first when full
+    (thread-safe). The scenario's expensive parts that do not change between the cases of a
+    sweep (the crane, point A, the workspace check) are kept here."""
+
+    def __init__(self, size: int) -> None:
+        self._size = size
+        self._data: dict[Hashable, Any] = {}
+        self._lock = threading.Lock()
+
+    def get(self, key: Hashable) -> Any:
+        with self._lock:
+            return self._data.get(key)
+
+    def put(self, key: Hashable, value: Any) -> None:
+        with self._lock:
+            if key not in self._data and len(self._data) >= self._size:
+                del self._data[next(iter(self._data))]
+            self._data[key] = value
+
+
+#: Cranes by their ``crane`` value; point A and a passed workspace check by crane and start.
+_CRANES = _Memo(64)
+_R_START = _Memo(256)
+_WORKSPACE_OK = _Memo(256)
+
+
+def _frozen(v: Any) -> Hashable | None:
+    """A hashable key that tells TOML values apart (type and exact value), or None for a value
+    of another kind (then nothing is cached)."""
+    if isinstance(v, dict):
+        items = tuple((k, _frozen(x)) for k, x in v.items())
+        return None if any(x is None for _, x in items) else ("table", items)
+    if isinstance(v, list):
+        xs = tuple(_frozen(x) for x in v)
+        return None if any(x is None for x in xs) else ("array", xs)
+    if isinstance(v, bool | int | float | str):
+        return (type(v).__name__, repr(v))
+    return None
+
+
+def _array_key(a: FloatArray) -> Hashable:
+    return (a.dtype.str, a.shape, a.tobytes())
+
+
 def _unknown(key: str, known: list[str]) -> ScenarioError:
     """An unknown-key error with a "did you mean" suggestion (difflib) or the known keys."""
     close = difflib.get_close_matches(key, known, n=3, cutoff=0.8)
@@ -163,8 +211,26 @@ def _check_nesting(data: Any, what: str) -> None:
             stack.extend((c, depth + 1) for c in children)
 
 
+#: Leaves of a TOML tree that need no copy (immutable).
+_IMMUTABLE = (str, int, float, type(None), datetime.date, datetime.time)
+
+
+def _copy_tree(v: Any) -> Any:
+    """A copy of a TOML-like tree: new tables and arrays, the same immutable leaves (anything
+    else deep-copied). What ``copy.deepcopy`` gives for TOML values, at a tenth of its cost."""
+    if isinstance(v, dict):
+        return {k: _copy_tree(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_copy_tree(x) for x in v]
+    if isinstance(v, _IMMUTABLE):
+        return v
+    return copy.deepcopy(v)
+
+
 def _merge(base: dict[str, Any], over: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    out = copy.deepcopy(base)
+    """``over`` laid on ``base``, in a new tree (the keys in ``base``'s order) that shares no
+    table or array with either."""
+    merged: dict[str, Any] = {}
     for k, v in over.items():
         key = f"{prefix}{k}"
         if k not in base:
@@ -172,14 +238,14 @@ def _merge(base: dict[str, Any], over: dict[str, Any], prefix: str = "") -> dict
         if isinstance(base[k], dict):
             if not isinstance(v, dict):
                 raise ScenarioError(f"{key!r} must be a table, got {type(v).__name__}")
-            out[k] = _merge(base[k], v, key + ".")
+            merged[k] = _merge(base[k], v, key + ".")
         elif k == "crane" and not prefix:
-            out[k] = v
+            merged[k] = _copy_tree(v)
         elif isinstance(v, dict):
             raise ScenarioError(f"{key!r} must be a value, not a table")
         else:
-            out[k] = v
-    return out
+            merged[k] = _copy_tree(v)
+    return {k: merged[k] if k in merged else _copy_tree(b) for k, b in base.items()}
 
 
 def _parse_value(text: str) -> Any:
@@ -200,6 +266,9 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
     (:func:`antiswing.models.cranes.preset_table`), so ``--set crane.qd_max_deg_s=[5,5,5]``
     changes one limit of ``paper`` and keeps the rest.
 
+    ``raw`` is left as it is; the result is a new dict that shares with ``raw`` the tables and
+    values the override does not touch (copy-on-write: a new table along the key's path only).
+
     Raises
     ------
     ScenarioError
@@ -214,7 +283,7 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
     if key not in _SETTABLE:
         raise _unknown(key, _SETTABLE)
     _check_nesting(raw, "the scenario")
-    out = copy.deepcopy(raw)
+    out = dict(raw)
     if key.startswith("crane."):
         crane = out.get("crane", DEFAULTS["crane"])
         out["crane"] = preset_table(crane) if isinstance(crane, str) else crane
@@ -222,9 +291,8 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
     parts = key.split(".")
     for p in parts[:-1]:
         nxt = node.get(p)
-        if not isinstance(nxt, dict):
-            nxt = {}
-            node[p] = nxt
+        nxt = dict(nxt) if isinstance(nxt, dict) else {}  # copied: raw's own table stays as is
+        node[p] = nxt
         node = nxt
     node[parts[-1]] = _parse_value(value.strip())
     return out
@@ -301,6 +369,18 @@ def crane_from_value(v: Any) -> Crane:
     ScenarioError
         One line naming the key at fault.
     """
+    if isinstance(v, dict):
+        _check_nesting(v, "crane")  # before the key, which recurses
+    key = ("preset", v, PRESETS.get(v)) if isinstance(v, str) else _frozen(v)
+    crane = None if key is None else _CRANES.get(key)
+    if crane is None:
+        crane = _crane_from_value(v)  # a Crane is immutable (read-only arrays): shared
+        if key is not None:
+            _CRANES.put(key, crane)
+    return crane
+
+
+def _crane_from_value(v: Any) -> Crane:
     if isinstance(v, str):
         if v not in PRESETS:
             raise ScenarioError(
@@ -489,8 +569,13 @@ class Scenario:
 
     @property
     def r_start(self) -> FloatArray:
-        """TCP at the start (point A), m, shape (3,)."""
-        return np.asarray(tcp_position(self.crane, self.q_start))
+        """TCP at the start (point A), m, shape (3,) (a fresh copy each time)."""
+        key = (id(self.crane), _array_key(self.q_start))
+        hit = _R_START.get(key)
+        if hit is None or hit[0] is not self.crane:  # (the crane kept alive: its id is its own)
+            hit = (self.crane, np.array(tcp_position(self.crane, self.q_start), dtype=float))
+            _R_START.put(key, hit)
+        return np.array(hit[1])
 
     @property
     def r_start_world(self) -> FloatArray:
@@ -670,8 +755,12 @@ def _check_workspace(sc: Scenario) -> None:
     """Refuse a move whose end B, or a point of the straight line A-B, the crane cannot reach.
 
     Checked here, before planning, so that an unreachable target is reported as such and not as
-    the acceleration or swing that planning a long move would need first.
+    the acceleration or swing that planning a long move would need first. A line that passed
+    is remembered (by crane, start, direction and distance): a sweep checks it once.
     """
+    key = (id(sc.crane), _array_key(sc.q_start), _array_key(sc.direction), repr(sc.distance))
+    if _WORKSPACE_OK.get(key) is sc.crane:
+        return
     s = np.linspace(0.0, sc.distance, _WORKSPACE_SAMPLES)
     r = sc.r_start + s[:, None] * sc.direction
     try:
@@ -694,6 +783,7 @@ def _check_workspace(sc: Scenario) -> None:
         raise
     except ValueError as e:  # not the knuckle-boom layout that planning needs
         raise ScenarioError(f"crane: {e}") from None
+    _WORKSPACE_OK.put(key, sc.crane)
 
 
 def _read_toml(p: Path, what: str) -> dict[str, Any]:

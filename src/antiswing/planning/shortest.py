@@ -7,12 +7,20 @@ closed loop decide its motion, so it has no such duration; ``payload`` has its o
 crane's joint ranges, speeds and accelerations, the workspace, and ``limits.max_swing_deg`` on the
 planned swing. All are checked at every duration the bisection tries, so the duration found
 meets all of them at once (not one limit at a time).
+
+Inside :func:`remembered_searches` (a sweep's batch) a search is done once per method,
+resolution and everything of the scenario but its duration: the cases of a sweep over
+``move.duration`` that are too short share one search, with the same result.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
-from dataclasses import replace
+from collections.abc import Callable, Hashable, Iterator
+from dataclasses import fields, is_dataclass, replace
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -30,12 +38,79 @@ from antiswing.planning.planner import (
 from antiswing.planning.problem import FLAT_METHODS, Method
 from antiswing.planning.scenario import Scenario
 
-__all__ = ["SHORTEST_METHODS", "line_violations", "shortest_line_duration"]
+__all__ = [
+    "SHORTEST_METHODS",
+    "line_violations",
+    "remembered",
+    "remembered_searches",
+    "shortest_line_duration",
+]
 
 #: The line methods for which ``move.duration = "shortest"`` is defined.
 SHORTEST_METHODS: tuple[Method, ...] = ("quintic", "zv", "zvd", "exact", "robust")
 #: Longest duration tried, s.
 MAX_SEARCH_S = 600.0
+
+
+_T = TypeVar("_T")
+_MEMO: contextvars.ContextVar[dict[Hashable, Any] | None] = contextvars.ContextVar(
+    "antiswing_search_memo", default=None
+)
+
+
+class _NoKey(Exception):
+    """A value :func:`_value_key` cannot tell apart from others by value."""
+
+
+def _value_key(v: Any, exclude: tuple[str, ...] = ()) -> Hashable:
+    """A hashable key equal for equal values (dataclasses field by field but ``exclude``,
+    arrays by dtype, shape and bytes, numbers by type and exact value)."""
+    if is_dataclass(v) and not isinstance(v, type):
+        return (
+            type(v),
+            tuple(
+                (f.name, _value_key(getattr(v, f.name))) for f in fields(v) if f.name not in exclude
+            ),
+        )
+    if isinstance(v, np.ndarray):
+        if v.dtype.hasobject:
+            raise _NoKey
+        return ("ndarray", v.dtype.str, v.shape, v.tobytes())
+    if v is None or isinstance(v, bool | int | float | str | np.generic):
+        return (type(v), repr(v))
+    if isinstance(v, tuple | list):
+        return (type(v), tuple(_value_key(x) for x in v))
+    if isinstance(v, dict):
+        return (type(v), tuple((k, _value_key(x)) for k, x in v.items()))
+    raise _NoKey
+
+
+@contextlib.contextmanager
+def remembered_searches() -> Iterator[None]:
+    """Within the block, :func:`remembered` computes each search once (this thread or task)."""
+    token = _MEMO.set({})
+    try:
+        yield
+    finally:
+        _MEMO.reset(token)
+
+
+def remembered(
+    kind: str, of: Any, args: Hashable, compute: Callable[[], _T], exclude: tuple[str, ...]
+) -> _T:
+    """``compute()``, or inside :func:`remembered_searches` its result for an equal ``of`` (a
+    dataclass compared field by field but ``exclude``) and ``args`` found before. Not
+    remembered: errors, and values that cannot be compared by value."""
+    memo = _MEMO.get()
+    if memo is None:
+        return compute()
+    try:
+        key = (kind, _value_key(of, exclude), args)
+    except _NoKey:
+        return compute()
+    if key not in memo:
+        memo[key] = compute()
+    return memo[key]  # type: ignore[no-any-return]
 
 
 def _line_limit(msg: str) -> str:
@@ -99,7 +174,17 @@ def shortest_line_duration(
             f"move.duration = 'shortest' is not defined for the {method} method (its learning "
             "and closed loop decide the motion); give a duration"
         )
+    # ``raw`` (the file as read) plays no part in planning; ``duration`` is what is searched
+    return remembered(
+        "shortest_line_duration",
+        scenario,
+        (method, resolution),
+        lambda: _search(scenario, method, resolution),
+        exclude=("duration", "raw"),
+    )
 
+
+def _search(scenario: Scenario, method: Method, resolution: float) -> tuple[float, str]:
     def bad(T: float) -> list[Violation]:
         return line_violations(replace(scenario, duration=T), method)
 
