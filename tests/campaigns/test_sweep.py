@@ -254,6 +254,46 @@ def test_cases_are_the_cartesian_product() -> None:
         make_cases([a, a])
 
 
+def test_batches_keep_the_cases_that_differ_only_in_duration_together() -> None:
+    from antiswing.campaigns.sweep import _batches
+
+    cases = make_cases(
+        [parse_vary("move.duration=2:3:5"), parse_vary("payload.cable_length=0.5,1,2")]
+    )
+    batches = _batches(cases, 7)  # groups of 5 (one cable length each): one group per batch
+    assert [len(b) for b in batches] == [5, 5, 5]
+    for b in batches:
+        assert len({c.assignments[1] for c in b}) == 1
+    assert sorted(c.case_id for b in batches for c in b) == list(range(15))
+    assert [len(b) for b in _batches(cases, 10)] == [10, 5]
+    assert [len(b) for b in _batches(cases, 3)] == [3, 2] * 3  # a group split where too big
+    alone = make_cases([parse_vary("payload.cable_length=1:2:5")])  # no duration: in order
+    assert [[c.case_id for c in b] for b in _batches(alone, 2)] == [[0, 1], [2, 3], [4]]
+
+
+def test_a_batch_searches_once_per_group_with_the_rows_of_single_cases(monkeypatch: Any) -> None:
+    import antiswing.planning.shortest as shortest_mod
+    from antiswing.campaigns.sweep import run_batch
+
+    src = ScenarioSource.read(PAPER, ["planner.method=exact"])
+    cases = make_cases(
+        [parse_vary("payload.cable_length=1.8,2.0"), parse_vary("move.duration=2.4:2.7:3")]
+    )
+    alone = [run_case(src, c) for c in cases]  # no memory between them
+    assert [r.status for r in alone] == ["refused"] * 6
+    assert len({r.message for r in alone}) == 6  # each names its own duration and violation
+    calls: list[float] = []
+    search = shortest_mod._search
+
+    def counted(sc: Any, method: Any, resolution: float) -> tuple[float, str]:
+        calls.append(sc.cable_length)
+        return search(sc, method, resolution)
+
+    monkeypatch.setattr(shortest_mod, "_search", counted)
+    assert run_batch(src, cases) == alone
+    assert calls == [1.8, 2.0]
+
+
 def test_a_bad_value_is_a_refused_row_not_a_crash() -> None:
     src = ScenarioSource.read(PAPER)
     r = run_case(src, Case(0, ("payload.cable_length=-1",)))

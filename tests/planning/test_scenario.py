@@ -226,3 +226,59 @@ def test_the_workspace_is_checked_before_planning() -> None:
     # the end reachable, the line not: it passes the slew axis, inside the inner radius
     with pytest.raises(UnreachableError, match="line from A to B leaves the workspace"):
         load_scenario(PAPER, ["move.direction=[1,1,0]"])
+
+
+# ----------------------------------------------------------------------------------------------
+# Loading fast without sharing state (a sweep loads thousands of cases)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_apply_override_copies_only_the_touched_tables_and_leaves_its_input() -> None:
+    raw = {"payload": {"cable_length": 1.0}, "start": {"q_deg": [-50.0, 60.0, -60.0]}}
+    out = apply_override(raw, "payload.cable_length=2.5")
+    assert raw == {"payload": {"cable_length": 1.0}, "start": {"q_deg": [-50.0, 60.0, -60.0]}}
+    assert out["payload"] == {"cable_length": 2.5}
+    assert out["payload"] is not raw["payload"]
+    assert out["start"] is raw["start"]  # untouched: shared, not copied
+    out2 = apply_override(out, "crane.qd_max_deg_s=[5, 5, 5]")  # from the preset's table
+    assert out2["crane"]["qd_max_deg_s"] == [5, 5, 5]
+    assert "crane" not in out
+
+
+def test_a_loaded_scenario_shares_no_table_with_its_input_or_the_defaults() -> None:
+    from antiswing.planning.scenario import DEFAULTS
+
+    data = {"start": {"q_deg": [-50.0, 60.0, -60.0]}, "crane": {"name": "x", **PAPER_CRANE_TABLE}}
+    before = repr(DEFAULTS)
+    sc = scenario_from_dict(data)
+    sc.raw["start"]["q_deg"][0] = 99.0
+    sc.raw["move"]["direction"][0] = 99.0
+    sc.raw["crane"]["q_min_deg"][0] = 99.0
+    assert data["start"]["q_deg"][0] == -50.0
+    assert data["crane"]["q_min_deg"][0] == -180.0
+    assert repr(DEFAULTS) == before
+    assert scenario_from_dict({}).raw["move"]["direction"] == [-1.0, 2.0, 0.0]
+
+
+def test_remembered_crane_point_a_and_workspace_give_what_a_fresh_build_gives() -> None:
+    from antiswing.planning.scenario import crane_from_value
+
+    a, b = load_scenario(PAPER), load_scenario(PAPER, ["payload.cable_length=2.0"])
+    assert a.crane is b.crane  # the preset built once (a Crane's arrays are read-only)
+    fresh = paper_crane()
+    for name in ("Slist", "M", "q_min", "q_max", "qd_max", "qdd_max", "link_points"):
+        np.testing.assert_array_equal(getattr(a.crane, name), getattr(fresh, name))
+    assert crane_from_value(dict(PAPER_CRANE_TABLE)) is crane_from_value(dict(PAPER_CRANE_TABLE))
+    other = {**PAPER_CRANE_TABLE, "qd_max_deg_s": [60.0, 120.0, 120.0]}
+    assert crane_from_value(other).qd_max[0] == pytest.approx(math.radians(60.0))
+    # point A: the same value as a fresh forward kinematics, and a copy a caller may change
+    r = a.r_start
+    np.testing.assert_array_equal(r, tcp_position(fresh, a.q_start))
+    r[0] = 99.0
+    np.testing.assert_array_equal(a.r_start, tcp_position(fresh, a.q_start))
+    # a line that passed the workspace check does not let a longer one through
+    with pytest.raises(UnreachableError, match="outside the workspace"):
+        load_scenario(PAPER, ["move.distance=30"])
+    with pytest.raises(UnreachableError, match="outside the workspace"):
+        load_scenario(PAPER, ["move.distance=30"])  # refused again, not remembered as passed
+    assert load_scenario(PAPER).distance == 3.0

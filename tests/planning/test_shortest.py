@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError
@@ -55,3 +57,53 @@ def test_paper_has_no_shortest_duration() -> None:
     sc = load_scenario(PAPER, ["move.duration='shortest'"])
     with pytest.raises(AntiswingError, match="not defined for the paper method"):
         plan(sc)
+
+
+def test_remembered_searches_once_per_scenario_but_its_duration(monkeypatch: Any) -> None:
+    import antiswing.planning.shortest as shortest_mod
+    from antiswing.planning.shortest import remembered_searches, shortest_line_duration
+
+    calls: list[float] = []
+    search = shortest_mod._search
+
+    def counted(sc: Any, method: Any, resolution: float) -> tuple[float, str]:
+        calls.append(sc.duration)
+        return search(sc, method, resolution)
+
+    monkeypatch.setattr(shortest_mod, "_search", counted)
+    sc = load_scenario(PAPER, ["planner.method='exact'", "payload.cable_length=2.0"])
+    alone = [shortest_line_duration(replace(sc, duration=T), "exact") for T in (2.5, 2.6)]
+    assert len(calls) == 2  # outside the block: nothing remembered
+    calls.clear()
+    with remembered_searches():
+        inside = [shortest_line_duration(replace(sc, duration=T), "exact") for T in (2.5, 2.6)]
+        other = shortest_line_duration(replace(sc, cable_length=1.5), "exact")
+        finer = shortest_line_duration(sc, "exact", resolution=1e-2)
+    assert inside == alone  # the same result, searched once
+    assert calls == [2.5, 3.0, 3.0]  # the other cable and resolution searched for themselves
+    assert other[0] < alone[0][0]  # a shorter cable swings faster: a shorter move
+    assert finer[0] == pytest.approx(round(finer[0], 2), abs=1e-12)  # its own resolution
+    calls.clear()
+    shortest_line_duration(sc, "exact")
+    assert calls == [3.0]  # the block's memory is gone with it
+
+
+def test_value_key_tells_apart_what_plans_differently() -> None:
+    from antiswing.planning.shortest import _NoKey, _value_key
+
+    keys = [_value_key(v) for v in (1, 1.0, True, 0.0, -0.0, "1", None, np.float64(1.0))]
+    assert len(set(keys)) == len(keys)
+    a = np.array([1.0, 2.0])
+    assert _value_key(a) == _value_key(a.copy()) != _value_key(np.array([1.0, 2.0 + 1e-16 * 4]))
+    assert _value_key(a) != _value_key(a.astype(np.float32))
+    sc = load_scenario(PAPER)
+    assert _value_key(sc, ("duration", "raw")) == _value_key(
+        replace(sc, duration=9.0), ("duration", "raw")
+    )
+    assert _value_key(sc, ("duration", "raw")) != _value_key(
+        replace(sc, damping=1e-12), ("duration", "raw")
+    )
+    with pytest.raises(_NoKey):
+        _value_key(object())
+    with pytest.raises(_NoKey):
+        _value_key(np.array([object()]))
