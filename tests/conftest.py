@@ -10,9 +10,27 @@ finds as an explicit example or a case of a parametrized test.
 from __future__ import annotations
 
 import os
+from typing import Any
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("ci", derandomize=True, database=None)
 settings.register_profile("explore", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+@pytest.fixture
+def searches(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
+    """The scenarios whose shortest-duration search really ran (not taken from memory)."""
+    import antiswing.planning.shortest as shortest_mod
+
+    ran: list[Any] = []
+    search = shortest_mod._search
+
+    def counted(sc: Any, method: Any, resolution: float) -> tuple[float, str]:
+        ran.append(sc)
+        return search(sc, method, resolution)
+
+    monkeypatch.setattr(shortest_mod, "_search", counted)
+    return ran

@@ -271,8 +271,9 @@ def test_batches_keep_the_cases_that_differ_only_in_duration_together() -> None:
     assert [[c.case_id for c in b] for b in _batches(alone, 2)] == [[0, 1], [2, 3], [4]]
 
 
-def test_a_batch_searches_once_per_group_with_the_rows_of_single_cases(monkeypatch: Any) -> None:
-    import antiswing.planning.shortest as shortest_mod
+def test_a_batch_searches_once_per_group_with_the_rows_of_single_cases(
+    searches: list[Any],
+) -> None:
     from antiswing.campaigns.sweep import run_batch
 
     src = ScenarioSource.read(PAPER, ["planner.method=exact"])
@@ -282,16 +283,9 @@ def test_a_batch_searches_once_per_group_with_the_rows_of_single_cases(monkeypat
     alone = [run_case(src, c) for c in cases]  # no memory between them
     assert [r.status for r in alone] == ["refused"] * 6
     assert len({r.message for r in alone}) == 6  # each names its own duration and violation
-    calls: list[float] = []
-    search = shortest_mod._search
-
-    def counted(sc: Any, method: Any, resolution: float) -> tuple[float, str]:
-        calls.append(sc.cable_length)
-        return search(sc, method, resolution)
-
-    monkeypatch.setattr(shortest_mod, "_search", counted)
+    searches.clear()
     assert run_batch(src, cases) == alone
-    assert calls == [1.8, 2.0]
+    assert [sc.cable_length for sc in searches] == [1.8, 2.0]
 
 
 def test_a_bad_value_is_a_refused_row_not_a_crash() -> None:

@@ -59,18 +59,10 @@ def test_paper_has_no_shortest_duration() -> None:
         plan(sc)
 
 
-def test_remembered_searches_once_per_scenario_but_its_duration(monkeypatch: Any) -> None:
-    import antiswing.planning.shortest as shortest_mod
+def test_remembered_searches_once_per_scenario_but_its_duration(searches: list[Any]) -> None:
     from antiswing.planning.shortest import remembered_searches, shortest_line_duration
 
-    calls: list[float] = []
-    search = shortest_mod._search
-
-    def counted(sc: Any, method: Any, resolution: float) -> tuple[float, str]:
-        calls.append(sc.duration)
-        return search(sc, method, resolution)
-
-    monkeypatch.setattr(shortest_mod, "_search", counted)
+    calls = searches
     sc = load_scenario(PAPER, ["planner.method='exact'", "payload.cable_length=2.0"])
     alone = [shortest_line_duration(replace(sc, duration=T), "exact") for T in (2.5, 2.6)]
     assert len(calls) == 2  # outside the block: nothing remembered
@@ -80,12 +72,12 @@ def test_remembered_searches_once_per_scenario_but_its_duration(monkeypatch: Any
         other = shortest_line_duration(replace(sc, cable_length=1.5), "exact")
         finer = shortest_line_duration(sc, "exact", resolution=1e-2)
     assert inside == alone  # the same result, searched once
-    assert calls == [2.5, 3.0, 3.0]  # the other cable and resolution searched for themselves
+    assert [sc.duration for sc in calls] == [2.5, 3.0, 3.0]  # other cable, resolution: own
     assert other[0] < alone[0][0]  # a shorter cable swings faster: a shorter move
     assert finer[0] == pytest.approx(round(finer[0], 2), abs=1e-12)  # its own resolution
     calls.clear()
     shortest_line_duration(sc, "exact")
-    assert calls == [3.0]  # the block's memory is gone with it
+    assert [sc.duration for sc in calls] == [3.0]  # the block's memory is gone with it
 
 
 def test_value_key_tells_apart_what_plans_differently() -> None:
