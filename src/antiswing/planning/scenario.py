@@ -198,17 +198,17 @@ def _unknown(key: str, known: list[str]) -> ScenarioError:
 def _check_nesting(data: Any, what: str) -> None:
     """Refuse tables or arrays nested deeper than :data:`MAX_NESTING` (iteratively: no
     recursion limit to hit)."""
-    stack: list[tuple[Any, int]] = [(data, 0)]
-    while stack:
+    stack: list[tuple[Any, int]] = [(data, 0)] if isinstance(data, dict | list) else []
+    while stack:  # tables and arrays only (the leaves need no visit)
         v, depth = stack.pop()
-        if isinstance(v, dict | list):
-            if depth >= MAX_NESTING:
-                raise ScenarioError(
-                    f"{what} nests tables or arrays more than {MAX_NESTING} levels deep; "
-                    "a scenario needs at most 3"
-                )
-            children = v.values() if isinstance(v, dict) else v
-            stack.extend((c, depth + 1) for c in children)
+        if depth >= MAX_NESTING:
+            raise ScenarioError(
+                f"{what} nests tables or arrays more than {MAX_NESTING} levels deep; "
+                "a scenario needs at most 3"
+            )
+        for c in v.values() if isinstance(v, dict) else v:
+            if isinstance(c, dict | list):
+                stack.append((c, depth + 1))
 
 
 #: Leaves of a TOML tree that need no copy (immutable).
