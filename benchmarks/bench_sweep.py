@@ -107,6 +107,10 @@ def main() -> None:
     # a bound: 2 free cores running nothing but the workers (their CPU time, start-up included,
     # shared by 2), the client and scheduler for free
     projected = statistics.median(cpu_serial) / (statistics.median(cpu_workers) / WORKERS)
+    # and with the client and scheduler process's CPU time on the same 2 cores
+    everything = statistics.median(cpu_workers) + statistics.median(cpu_parent)
+    projected_all = statistics.median(cpu_serial) / (everything / WORKERS)
+    cpu_rate = n / statistics.median(cpu_serial)
     print(f"statuses: {statuses}")
     print(
         f"serial in-process loop: median {t_serial:.2f} s, {rate:.0f} plans/s "
@@ -123,18 +127,21 @@ def main() -> None:
     )
     print(
         f"bound on the speedup with {WORKERS} free cores (serial CPU / workers' CPU per core): "
-        f"{projected:.2f}x (a projection from CPU times, not a measurement)"
+        f"{projected:.2f}x; with the client and scheduler's CPU too: {projected_all:.2f}x "
+        "(projections from CPU times, not measurements)"
     )
     print(f"load average after: {os.getloadavg()[0]:.1f}")
     ok_rate = rate >= GOAL_RATE
     ok_speed = speedup >= GOAL_SPEEDUP
     print(
         f"goal in-process rate >= {GOAL_RATE:.0f} plans/s: {'MET' if ok_rate else 'NOT MET'} "
-        f"({rate:.0f})"
+        f"({rate:.0f}; on a free core, by CPU time: {cpu_rate:.0f}, "
+        f"{'MET' if cpu_rate >= GOAL_RATE else 'NOT MET'})"
     )
     print(
         f"goal speedup >= {GOAL_SPEEDUP}x on {WORKERS} cores: {'MET' if ok_speed else 'NOT MET'} "
-        f"(measured {speedup:.2f}x)"
+        f"(measured {speedup:.2f}x; the CPU-time bound {projected_all:.2f}x leaves out start-up "
+        "and the last batch's wait)"
     )
 
 

@@ -81,7 +81,7 @@ MAX_VALUES = 100_000
 MAX_CASES = 1_000_000
 #: Tasks per worker a sweep is cut into by default (the last ones balance the load), and the
 #: most cases of one task.
-TASKS_PER_WORKER = 8
+TASKS_PER_WORKER = 16
 MAX_BATCH = 200
 #: The key whose values a batch's cases share one shortest-duration search over.
 SEARCHED_KEY = "move.duration"
