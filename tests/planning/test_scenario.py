@@ -260,7 +260,7 @@ def test_a_loaded_scenario_shares_no_table_with_its_input_or_the_defaults() -> N
     assert scenario_from_dict({}).raw["move"]["direction"] == [-1.0, 2.0, 0.0]
 
 
-def test_remembered_crane_point_a_and_workspace_give_what_a_fresh_build_gives() -> None:
+def test_remembered_crane_and_workspace_check_give_what_a_fresh_build_gives() -> None:
     from antiswing.planning.scenario import crane_from_value
 
     a, b = load_scenario(PAPER), load_scenario(PAPER, ["payload.cable_length=2.0"])
@@ -271,11 +271,6 @@ def test_remembered_crane_point_a_and_workspace_give_what_a_fresh_build_gives() 
     assert crane_from_value(dict(PAPER_CRANE_TABLE)) is crane_from_value(dict(PAPER_CRANE_TABLE))
     other = {**PAPER_CRANE_TABLE, "qd_max_deg_s": [60.0, 120.0, 120.0]}
     assert crane_from_value(other).qd_max[0] == pytest.approx(math.radians(60.0))
-    # point A: the same value as a fresh forward kinematics, and a copy a caller may change
-    r = a.r_start
-    np.testing.assert_array_equal(r, tcp_position(fresh, a.q_start))
-    r[0] = 99.0
-    np.testing.assert_array_equal(a.r_start, tcp_position(fresh, a.q_start))
     # a line that passed the workspace check does not let a longer one through
     with pytest.raises(UnreachableError, match="outside the workspace"):
         load_scenario(PAPER, ["move.distance=30"])

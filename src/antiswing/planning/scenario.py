@@ -139,7 +139,7 @@ def _show(v: Any) -> str:
 class _Memo:
     """A small cache of pure functions' results, the oldest entry dropped first when full
     (thread-safe). The scenario's expensive parts that do not change between the cases of a
-    sweep (the crane, point A, the workspace check) are kept here."""
+    sweep (the crane, the workspace check) are kept here."""
 
     def __init__(self, size: int) -> None:
         self._size = size
@@ -157,9 +157,8 @@ class _Memo:
             self._data[key] = value
 
 
-#: Cranes by their ``crane`` value; point A and a passed workspace check by crane and start.
+#: Cranes by their ``crane`` value; passed workspace checks by crane, start and line.
 _CRANES = _Memo(64)
-_R_START = _Memo(256)
 _WORKSPACE_OK = _Memo(256)
 
 
@@ -569,13 +568,10 @@ class Scenario:
 
     @property
     def r_start(self) -> FloatArray:
-        """TCP at the start (point A), m, shape (3,) (a fresh copy each time)."""
-        key = (id(self.crane), _array_key(self.q_start))
-        hit = _R_START.get(key)
-        if hit is None or hit[0] is not self.crane:  # (the crane kept alive: its id is its own)
-            hit = (self.crane, np.array(tcp_position(self.crane, self.q_start), dtype=float))
-            _R_START.put(key, hit)
-        return np.array(hit[1])
+        """TCP at the start (point A), m, shape (3,)."""
+        # not remembered: its layout (a view of the pose) is part of the result; the vessel's
+        # transforms of a contiguous copy differ from it in the last bit
+        return np.asarray(tcp_position(self.crane, self.q_start))
 
     @property
     def r_start_world(self) -> FloatArray:
