@@ -99,3 +99,20 @@ def test_value_key_tells_apart_what_plans_differently() -> None:
         _value_key(object())
     with pytest.raises(_NoKey):
         _value_key(np.array([object()]))
+
+
+def test_a_search_tries_each_duration_once(monkeypatch: Any) -> None:
+    import antiswing.planning.shortest as shortest_mod
+    from antiswing.planning.shortest import shortest_line_duration
+
+    tried: list[float] = []
+    check = shortest_mod.line_violations
+
+    def counted(sc: Any, method: Any) -> Any:
+        tried.append(sc.duration)
+        return check(sc, method)
+
+    monkeypatch.setattr(shortest_mod, "line_violations", counted)
+    sc = load_scenario(PAPER, ["planner.method='exact'"])
+    assert shortest_line_duration(sc, "exact")[0] == pytest.approx(2.259)  # the paper, 1 m
+    assert len(tried) == len(set(tried)) > 10  # halving began where doubling had been

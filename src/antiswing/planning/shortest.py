@@ -185,8 +185,12 @@ def shortest_line_duration(
 
 
 def _search(scenario: Scenario, method: Method, resolution: float) -> tuple[float, str]:
+    seen: dict[float, list[Violation]] = {}  # (halving starts where doubling stopped)
+
     def bad(T: float) -> list[Violation]:
-        return line_violations(replace(scenario, duration=T), method)
+        if T not in seen:
+            seen[T] = line_violations(replace(scenario, duration=T), method)
+        return seen[T]
 
     # doubling from 1 s up to MAX_SEARCH_S (a design may fail numerically at absurdly long
     # durations, such as the minimax robust design at 600 s: searched from below, that is moot)
