@@ -81,24 +81,24 @@ def test_remembered_searches_once_per_scenario_but_its_duration(searches: list[A
 
 
 def test_value_key_tells_apart_what_plans_differently() -> None:
-    from antiswing.planning.shortest import _NoKey, _value_key
+    from antiswing.planning.memo import _NoKey, value_key
 
-    keys = [_value_key(v) for v in (1, 1.0, True, 0.0, -0.0, "1", None, np.float64(1.0))]
+    keys = [value_key(v) for v in (1, 1.0, True, 0.0, -0.0, "1", None, np.float64(1.0))]
     assert len(set(keys)) == len(keys)
     a = np.array([1.0, 2.0])
-    assert _value_key(a) == _value_key(a.copy()) != _value_key(np.array([1.0, 2.0 + 1e-16 * 4]))
-    assert _value_key(a) != _value_key(a.astype(np.float32))
+    assert value_key(a) == value_key(a.copy()) != value_key(np.array([1.0, 2.0 + 1e-16 * 4]))
+    assert value_key(a) != value_key(a.astype(np.float32))
     sc = load_scenario(PAPER)
-    assert _value_key(sc, ("duration", "raw")) == _value_key(
+    assert value_key(sc, ("duration", "raw")) == value_key(
         replace(sc, duration=9.0), ("duration", "raw")
     )
-    assert _value_key(sc, ("duration", "raw")) != _value_key(
+    assert value_key(sc, ("duration", "raw")) != value_key(
         replace(sc, damping=1e-12), ("duration", "raw")
     )
     with pytest.raises(_NoKey):
-        _value_key(object())
+        value_key(object())
     with pytest.raises(_NoKey):
-        _value_key(np.array([object()]))
+        value_key(np.array([object()]))
 
 
 def test_a_search_tries_each_duration_once(monkeypatch: Any) -> None:

@@ -67,6 +67,7 @@ from antiswing.planning.flatness import (
     solve_flat_move,
 )
 from antiswing.planning.learning import LearningHistory, learn_displacement
+from antiswing.planning.memo import remembered
 from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
 from antiswing.planning.payload_path import (
     PayloadMove,
@@ -516,7 +517,13 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
         except InfeasibleDurationError as e:  # the swing design did not converge
             bad = [str(e)]
         if bad:
-            shortest = shortest_feasible_duration(problem, method=method)
+            shortest = remembered(  # a sweep's batch searches once per group of durations
+                "shortest_feasible_duration",
+                problem,
+                method,
+                lambda: shortest_feasible_duration(problem, method=method),
+                exclude=("duration",),
+            )
             if shortest <= problem.duration:  # the failure is not for lack of time
                 raise InfeasibleDurationError(bad[0], shortest)
             raise InfeasibleDurationError(
