@@ -27,3 +27,20 @@ def test_html_section_shows_the_three_cases() -> None:
         assert f"<td>{case}</td>" in out
     assert "data:image/png;base64," in out
     assert vessel_section(load_scenario(REPO / "examples" / "paper.toml")) == ""
+
+
+def test_report_of_a_payload_plan_on_a_vessel_says_where_it_is_checked() -> None:
+    """The closed loop runs a straight TCP line: for a payload plan it showed 0.56 m of payload
+    error and 32 deg of swing that the plan does not have; the report now says where a payload
+    plan is checked instead (its replay and MuJoCo)."""
+    from antiswing.outputs.report.page import build_report
+
+    sc = load_scenario(
+        REPO / "examples" / "stewart.toml",
+        ["control.hold_s=2", 'planner.method="payload"', "move.duration=6"],
+    )
+    html = build_report(sc)
+    vessel = html[html.index('<section id="vessel">') :]
+    vessel = vessel[: vessel.index("</section>")]
+    assert "antiswing validate" in vessel
+    assert "<td>no compensation</td>" not in vessel

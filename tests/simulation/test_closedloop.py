@@ -247,3 +247,21 @@ def test_controller_command_is_the_exact_world_to_base_transform(exact: tuple) -
         np.testing.assert_allclose(cmd[0] - ves.crane_position, want.r[0], atol=1e-9)
         np.testing.assert_allclose(cmd[1], want.v[0], atol=1e-9)
         np.testing.assert_allclose(cmd[2], want.a[0], atol=1e-8)
+
+
+def test_a_payload_plan_is_refused_with_where_it_is_checked(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The closed loop follows a straight TCP line; on examples/waypoints.toml's payload plan it
+    reported 556 mm of payload error and 32.3 deg of hold swing that the plan does not have."""
+    from antiswing.errors import AntiswingError
+
+    sc = load_scenario(REPO / "examples" / "waypoints.toml")
+    with pytest.raises(AntiswingError, match="a payload plan is checked by"):
+        cl.simulate_scenario(sc)
+    out = tmp_path / "sim"
+    assert main(["simulate", str(REPO / "examples" / "waypoints.toml"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "antiswing validate" in err
+    assert not out.exists()

@@ -601,7 +601,13 @@ def _controller_inputs(
     scenario: Scenario, p: Plan, cs: ControlSettings, ves: Vessel, plant_refine: int = 1
 ) -> _Inputs:
     """The controller's references, measurements (late, noisy, seeded), gains and start."""
-    if p.payload_move is None and p.scenario.move.path == "waypoints":
+    if p.payload_move is not None:
+        raise AntiswingError(
+            "the closed loop follows a line method's straight TCP line; a payload plan is "
+            "checked by `antiswing plan` (its 3-D replay with the winch) and `antiswing "
+            "validate` (MuJoCo, on the still or moving base)"
+        )
+    if p.scenario.move.path == "waypoints":
         raise AntiswingError(
             "the closed loop follows a straight TCP line; a line method's move through "
             "move.waypoints is checked by `antiswing plan` (its 3-D replay) and, on a still "

@@ -278,7 +278,18 @@ def build_report(
     )
 
     sections.append(_section("pareto", "Move time against robustness", _pareto_section(scenario)))
-    if scenario.vessel.moves:
+    if scenario.vessel.moves and shown == "payload":
+        sections.append(
+            _section(
+                "vessel",
+                "On the moving vessel",
+                "<p>The closed-loop comparison runs a line method's straight TCP line. This "
+                "payload plan was designed in the world frame on the moving vessel; its check "
+                "is the 3-D replay of its joint references and winch (metrics above) and "
+                "MuJoCo on the moving vessel (<code>antiswing validate</code>).</p>",
+            )
+        )
+    elif scenario.vessel.moves:
         from antiswing.outputs.vessel_section import vessel_section
 
         own_plan = own if isinstance(own, Plan) else None
