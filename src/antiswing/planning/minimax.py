@@ -56,7 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import InfeasibleDurationError
 from antiswing.models.payload import Pendulum
-from antiswing.planning.flatness import Swing, solve_flat_move
+from antiswing.planning.flatness import Swing, _flat_nodes, solve_flat_move
 
 __all__ = ["MAX_TOLERANCE", "MinimaxMove", "RobustParams", "solve_minimax_move"]
 
@@ -65,7 +65,6 @@ FloatArray = NDArray[np.float64]
 #: Largest relative band of cable length the design accepts (+-50 %).
 MAX_TOLERANCE = 0.5
 _PEAK_GRID = np.linspace(0.0, 1.0, 4001)
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(96)
 
 
 @dataclass(frozen=True)
@@ -212,7 +211,7 @@ def _gl_grid(n: int) -> FloatArray:
     """:func:`_sample` in ``tau`` at the Gauss-Legendre nodes mapped to ``[0, 1]``, point by
     point (shape (96, 3, n); cached per ``n``). Times :func:`_time_scale`: in ``t``."""
     if n not in _GL_GRIDS:
-        _GL_GRIDS[n] = _by_point(_sample(n, 1.0, 0.5 * (_GL_X + 1.0)))
+        _GL_GRIDS[n] = _by_point(_sample(n, 1.0, 0.5 * (_flat_nodes()[0] + 1.0)))
     return _GL_GRIDS[n]
 
 
@@ -860,9 +859,10 @@ class _Design:
         # can dip between the model's points); the model takes every _LIMIT_REFINE-th point
         self.fine = _uniform_grid(K, 2 * _LIMIT_REFINE * n + 1)
         self.scale = _time_scale(T)
-        tq = 0.5 * T * (_GL_X + 1.0)
+        gl_x, gl_w = _flat_nodes()  # the same 96 nodes as exact's (computed at the first use)
+        tq = 0.5 * T * (gl_x + 1.0)
         self.quad = _gl_grid(K)
-        wq = 0.5 * T * _GL_W
+        wq = 0.5 * T * gl_w
         self.terminal_w = np.stack([wq, wq * (T - tq)])  # rows: s'(T), s(T)
         l0 = pendulum.cable_length
         self.lengths, self.zetas = prm.members(pendulum)  # the nominal payload: zero anyway
