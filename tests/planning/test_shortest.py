@@ -116,3 +116,27 @@ def test_a_search_tries_each_duration_once(monkeypatch: Any) -> None:
     sc = load_scenario(PAPER, ["planner.method='exact'"])
     assert shortest_line_duration(sc, "exact")[0] == pytest.approx(2.259)  # the paper, 1 m
     assert len(tried) == len(set(tried)) > 10  # halving began where doubling had been
+
+
+@pytest.mark.parametrize("method", ["quintic", "payload"])
+def test_a_signal_stops_a_shortest_duration_search_at_its_next_try(
+    method: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Each duration a search tries is a safe point: one SIGTERM (as from `timeout`) stopped a
+    `robust` search only after it had tried every duration up to 600 s (over 10 minutes)."""
+    import os
+    import signal
+
+    import antiswing.planning.payload_path as pp
+    import antiswing.planning.shortest as sh
+    from antiswing.progress import Interrupted, deferred_interrupts
+
+    tries: list[float] = []
+    monkeypatch.setattr(sh, "line_violations", lambda sc, m: tries.append(sc.duration) or [])
+    real = pp.limit_violations
+    monkeypatch.setattr(pp, "limit_violations", lambda *a: tries.append(1.0) or real(*a))
+    sc = load_scenario(PAPER, [f'planner.method="{method}"', 'move.duration="shortest"'])
+    with pytest.raises(Interrupted), deferred_interrupts():
+        os.kill(os.getpid(), signal.SIGTERM)
+        plan(sc)
+    assert tries == []

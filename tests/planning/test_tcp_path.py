@@ -188,3 +188,24 @@ def test_the_closed_loop_refuses_a_waypoint_path_it_would_run_straight() -> None
     p = waypoint_plan("quintic", duration=10.0)
     with pytest.raises(AntiswingError, match="the closed loop follows a straight TCP line"):
         simulate_scenario(p.scenario, the_plan=p)
+
+
+def test_a_tcp_path_outside_the_workspace_is_refused_before_any_search(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """examples/waypoints.toml's payload waypoints taken as TCP points leave the workspace at
+    every duration; `robust` with the shortest duration searched for over 10 minutes first."""
+    from pathlib import Path
+
+    import antiswing.planning.shortest as sh
+    from antiswing.errors import UnreachableError
+    from antiswing.planning.scenario import load_scenario
+
+    tries: list[float] = []
+    monkeypatch.setattr(sh, "line_violations", lambda sc, m: tries.append(sc.duration) or [])
+    ex = Path(__file__).resolve().parents[2] / "examples" / "waypoints.toml"
+    sc = load_scenario(ex, ['planner.method="robust"'])
+    assert sc.move.shortest
+    with pytest.raises(UnreachableError, match=r"0\.05\d+ m outside the workspace"):
+        plan(sc)
+    assert tries == []

@@ -75,6 +75,7 @@ from antiswing.planning.trajectory import (
     to_world_frame,
 )
 from antiswing.planning.vessel_config import Compensation
+from antiswing.progress import check_interrupt
 
 __all__ = [
     "MAX_DESIGN_SWING_DEG",
@@ -459,6 +460,7 @@ def shortest_payload_duration(
     )
 
     def bad(T: float) -> list[Violation]:
+        check_interrupt()  # a safe point of a long search
         return limit_violations(crane, move.with_duration(T), q_start, limits, rate_hz, joints)[0]
 
     slowest = bad(MAX_SEARCH_S)  # what time cannot fix (a joint range, the workspace)

@@ -1086,8 +1086,9 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     if m == "payload":
         return _plan_payload(scenario, t0)
     if scenario.move.path == "waypoints":  # TCP waypoints: the profile along the path's arc
-        from antiswing.planning.tcp_path import line_scenario
+        from antiswing.planning.tcp_path import check_reachable, line_scenario
 
+        check_reachable(scenario)
         scenario = line_scenario(scenario)
     refusal = scenario.move.line_method_refusal()
     if refusal is None and abs(scenario.elevation) > math.radians(MAX_ELEVATION_DEG):

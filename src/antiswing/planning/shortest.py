@@ -34,6 +34,7 @@ from antiswing.planning.planner import (
 )
 from antiswing.planning.problem import FLAT_METHODS, Method
 from antiswing.planning.scenario import Scenario
+from antiswing.progress import check_interrupt
 
 __all__ = [
     "SHORTEST_METHODS",
@@ -125,6 +126,7 @@ def _search(scenario: Scenario, method: Method, resolution: float) -> tuple[floa
 
     def bad(T: float) -> list[Violation]:
         if T not in seen:
+            check_interrupt()  # a safe point: each try can take long (robust: 0.05-0.5 s)
             seen[T] = line_violations(replace(scenario, duration=T), method)
         return seen[T]
 

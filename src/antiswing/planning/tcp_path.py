@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError
-from antiswing.models.kinematics import JointTrajectory, tcp_motion
+from antiswing.models.kinematics import JointTrajectory, ik_path, tcp_motion
 from antiswing.models.spherical import simulate_spherical, swing_angles
 from antiswing.planning.paths import WaypointPath
 from antiswing.planning.scenario import Scenario
@@ -161,6 +161,30 @@ def tcp_path_of(sc: Scenario) -> TcpPath:
             _CACHE.clear()
         _CACHE[key] = path
     return path
+
+
+#: Points along a waypoint path at which :func:`check_reachable` tests the workspace.
+REACH_POINTS = 2001
+
+
+def check_reachable(sc: Scenario) -> None:
+    """Refuse a waypoint path that leaves the crane's workspace, before any planning.
+
+    On a still base (or without feedforward compensation) the TCP path is the same at every
+    duration, so no duration helps; without this check the shortest-duration search tried
+    durations up to its limit (with ``robust``, minutes) to find that out. On a vessel with
+    feedforward the base frame moves with time, so the joint references' IK decides.
+
+    Raises
+    ------
+    UnreachableError
+        A point of the path is outside the workspace (the message says by how much).
+    """
+    if _feedforward(sc):
+        return
+    path = tcp_path_of(sc)
+    pts, _, _ = path.evaluate(np.linspace(0.0, path.length, REACH_POINTS))
+    ik_path(sc.crane, pts, sc.q_start)  # the start's branch throughout; raises how far outside
 
 
 def line_scenario(sc: Scenario) -> Scenario:
