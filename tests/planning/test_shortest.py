@@ -136,6 +136,7 @@ def test_a_signal_stops_a_shortest_duration_search_at_its_next_try(
     real = pp.limit_violations
     monkeypatch.setattr(pp, "limit_violations", lambda *a: tries.append(1.0) or real(*a))
     sc = load_scenario(PAPER, [f'planner.method="{method}"', 'move.duration="shortest"'])
+
     def signalled_plan() -> None:
         with deferred_interrupts():
             os.kill(os.getpid(), signal.SIGTERM)
