@@ -145,3 +145,25 @@ def test_a_signal_stops_a_shortest_duration_search_at_its_next_try(
     with pytest.raises(Interrupted):
         signalled_plan()
     assert tries == []
+
+
+def test_the_shortest_duration_holds_where_feasibility_is_not_monotone_at_its_edge(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """robust through TCP waypoints met its limits between 2.003 and 2.004 s but not at 2.004 s,
+    the bisection's result rounded up, so `move.duration = "shortest"` was refused as too short;
+    the result is now checked and stepped up to the next duration that holds."""
+    import antiswing.planning.shortest as sh
+    from antiswing.planning.payload_path import Violation
+
+    def fake(sc: Any, method: str) -> list[Violation]:
+        T = sc.duration
+        on_grid = abs(T * 1e3 - round(T * 1e3)) < 1e-6  # a whole number of ms
+        fails = T < 1.9985 or (on_grid and 1.9995 < T < 2.0035)  # 2.000-2.003 s fail
+        return [Violation("max_accel", f"too short at {T}")] if fails else []
+
+    monkeypatch.setattr(sh, "line_violations", fake)
+    best, limit = sh.shortest_line_duration(load_scenario(PAPER), "quintic")
+    assert best == pytest.approx(2.004)
+    assert not fake(replace(load_scenario(PAPER), duration=best), "quintic")
+    assert limit == "max_accel"
