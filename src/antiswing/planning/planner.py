@@ -443,6 +443,10 @@ def _exact_feasible(problem: LineProblem, duration: float, method: Method) -> bo
     return not _exact_violations(lp)
 
 
+#: Steps of ``resolution`` a search may take up from its bisection's result to one that holds.
+MAX_EDGE_STEPS = 50
+
+
 def shortest_feasible_duration(
     problem: LineProblem, *, method: Method = "exact", resolution: float = 1e-3
 ) -> float:
@@ -475,14 +479,23 @@ def _bisect_shortest(
     feasible: Callable[[float], bool], lo: float, hi: float, resolution: float
 ) -> float:
     """Shortest feasible duration (s) between an infeasible ``lo`` and a feasible ``hi``, by
-    bisection to ``resolution``, rounded up to a multiple of it."""
+    bisection to ``resolution``, rounded up to a multiple of it.
+
+    Near its edge a design's feasibility need not be monotone in the duration (robust's minimax
+    finds local optima), so the rounded result is checked and stepped up by ``resolution``
+    (at most :data:`MAX_EDGE_STEPS` times) until it holds."""
     while hi - lo > resolution:
         mid = 0.5 * (lo + hi)
         if feasible(mid):
             hi = mid
         else:
             lo = mid
-    return math.ceil(hi / resolution) * resolution
+    k = math.ceil(hi / resolution)
+    for _ in range(MAX_EDGE_STEPS):
+        if feasible(k * resolution):
+            break
+        k += 1
+    return k * resolution
 
 
 def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = None) -> LinePlan:

@@ -48,8 +48,6 @@ __all__ = [
 SHORTEST_METHODS: tuple[Method, ...] = ("quintic", "zv", "zvd", "exact", "robust")
 #: Longest duration tried, s.
 MAX_SEARCH_S = 600.0
-#: Steps of ``resolution`` the search may take up from the bisection's result to one that holds.
-MAX_EDGE_STEPS = 50
 
 
 def _line_limit(msg: str) -> str:
@@ -146,12 +144,6 @@ def _search(scenario: Scenario, method: Method, resolution: float) -> tuple[floa
     while lo > 0.05 and not bad(lo):
         hi, lo = lo, 0.5 * lo
     shortest = _bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
-    # near its edge a design's feasibility need not be monotone in the duration (robust's
-    # minimax finds local optima): the rounded-up result is checked, and stepped up if it fails
-    for _ in range(MAX_EDGE_STEPS):
-        if not bad(shortest):
-            break
-        shortest = round(shortest + resolution, 9)
     # the result is rounded up, so the last infeasible duration is within two steps below it
     below = bad(shortest - resolution) or bad(shortest - 2 * resolution)
     return shortest, below[0].limit if below else "none"
