@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-test
 export MPLBACKEND := Agg
 
-.PHONY: demo test check lint typecheck bench docs system clean
+.PHONY: demo test check lint typecheck bench docs system clean kernels
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -19,7 +19,17 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/pip install -q -e '.[test]'
 	touch $@ $(VENV)/.installed
 
-demo: $(VENV)/.installed
+# the kernels compiled ahead of time (numba.pycc; src/antiswing/compiled.py says why), rebuilt
+# when a kernel's module changes
+KERNEL_SOURCES := src/antiswing/compiled.py tools/build_kernels.py \
+	$(addprefix src/antiswing/,models/antiswing_law.py models/payload.py models/kinematics.py \
+	models/spherical.py planning/flatness.py planning/minimax.py simulation/closedloop.py)
+AOT := src/antiswing/_aot.json
+
+$(AOT): $(VENV)/.installed $(KERNEL_SOURCES)
+	$(BIN)/python tools/build_kernels.py
+
+demo: $(VENV)/.installed $(AOT)
 	$(BIN)/python -m antiswing.campaigns.demo --out out/demo
 
 lint: $(STAMP)
@@ -37,7 +47,7 @@ system:
 	-@bash .ci/install-browser
 	-@bash .ci/install-gl
 
-test: check system
+test: check system $(AOT)
 	$(BIN)/python -m pytest
 
 $(VENV)/.installed-bench: $(BIN)/python pyproject.toml
@@ -45,12 +55,14 @@ $(VENV)/.installed-bench: $(BIN)/python pyproject.toml
 	touch $@ $(VENV)/.installed
 
 # every benchmark: medians and ratios against plain versions run in the same process
-bench: $(VENV)/.installed-bench
+bench: $(VENV)/.installed-bench $(AOT)
 	for b in kinematics planner startup robust payload closedloop sweep; do \
 		$(BIN)/python benchmarks/bench_$$b.py || exit 1; done
 
-docs: $(VENV)/.installed
+kernels: $(AOT)
+
+docs: $(VENV)/.installed $(AOT)
 	$(BIN)/python -m antiswing.campaigns.reproduction --out docs/reproduction.md
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache src/antiswing/_aot*

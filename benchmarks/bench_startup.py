@@ -9,8 +9,10 @@ machine's load hits every command alike), and takes their wall time:
   reference);
 * the same with its figures (goal: within 2.5x the reference);
 * for the breakdown, ``python -c "import antiswing.planning.planner"`` (the import alone), and
-  then, in as many fresh processes, the clock at each stage of a plan with figures (numpy, numba,
-  numba's one-time set-up at its first kernel call, antiswing, the plan, matplotlib, the figures).
+  then, in as many fresh processes, the clock at each stage of a plan with figures (numpy,
+  antiswing, the scenario, the plan, matplotlib, the figures), and whether the kernels built
+  ahead of time were used (``make`` builds them; see ``antiswing.compiled``: without them numba's
+  import and set-up cost about 0.5 s) and numba was imported.
 
 The numba cache (``cache=True`` on every kernel) and Python's bytecode cache are warmed by one
 untimed run first, as they are after the first use on a machine (``PYTHONDONTWRITEBYTECODE`` is
@@ -48,11 +50,6 @@ import json, sys, time
 t = [time.perf_counter()]
 import numpy
 t.append(time.perf_counter())
-import numba
-t.append(time.perf_counter())
-from numba.core.registry import cpu_target
-cpu_target.target_context.refresh()  # what numba's first call of any kernel sets up
-t.append(time.perf_counter())
 import antiswing.cli
 antiswing.cli.build_parser()
 from antiswing.outputs.export import render_outputs
@@ -65,18 +62,19 @@ p = plan(sc)
 t.append(time.perf_counter())
 render_outputs(p, figures=False)
 t.append(time.perf_counter())
+numba_before_figures = "numba" in sys.modules
 import matplotlib.figure, matplotlib.backends.backend_agg
 t.append(time.perf_counter())
 render_outputs(p, baseline=plan(sc, "quintic"), figures=True)
 t.append(time.perf_counter())
-print(json.dumps([b - a for a, b in zip(t, t[1:])]))
+from antiswing.compiled import aot_status
+print(json.dumps({"stages": [b - a for a, b in zip(t, t[1:])], "aot": aot_status(),
+                  "numba": numba_before_figures}))
 """
 STAGES = (
     "import numpy",
-    "import numba",
-    "numba's first-call set-up (imports scipy.linalg)",
     "import antiswing (cli, planner, scenario, export)",
-    "load the scenario (its first kernel call)",
+    "load the scenario",
     "plan (start-up: the kernels loaded; the plan)",
     "outputs without figures",
     "import matplotlib (figure, Agg)",
@@ -145,9 +143,14 @@ def main() -> int:
             [py, "-c", BREAKDOWN, str(SCENARIO)], check=True, env=env, cwd=REPO,
             capture_output=True, text=True,
         )  # fmt: skip
-        stages.append(json.loads(run.stdout))
-    print("  where a cold plan's time goes (median of as many fresh processes, their own clocks):")
-    for name, col in zip(STAGES, zip(*stages, strict=True), strict=True):
+        stages.append(json.loads(run.stdout.splitlines()[-1]))
+    (used, why), numba_loaded = stages[0]["aot"], stages[0]["numba"]
+    print(
+        "  where a cold plan's time goes (median of as many fresh processes, their own clocks); "
+        f"kernels {'built ahead of time' if used else 'compiled by numba: ' + why}, numba "
+        f"{'imported' if numba_loaded else 'not imported'} before the figures:"
+    )
+    for name, col in zip(STAGES, zip(*(x["stages"] for x in stages), strict=True), strict=True):
         print(f"    {name:<52} {statistics.median(col):6.3f} s")
     ok_a = med["antiswing plan --no-figures"] / ref <= GOAL_NO_FIGURES
     ok_b = med["antiswing plan (figures)"] / ref <= GOAL_FIGURES

@@ -18,8 +18,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
+
+from antiswing.compiled import kernel
 
 __all__ = ["AntiswingGains", "antiswing_acceleration", "filter_sigma"]
 
@@ -49,7 +50,7 @@ class AntiswingGains:
                 raise ValueError(f"antiswing {key} must be a finite number, got {val!r}")
 
 
-@njit(cache=True)
+@kernel
 def _sdd_a(
     th: float,
     sth: float,

@@ -25,9 +25,9 @@ from dataclasses import dataclass, field
 from typing import Literal, NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from antiswing.compiled import kernel
 from antiswing.errors import LimitViolationError, SingularPoseError, UnreachableError
 
 __all__ = [
@@ -501,18 +501,18 @@ class IKSolutions:
     branches: tuple[BranchName, ...]
 
 
-@njit(cache=True)
+@kernel
 def _max_nan(x: float, y: float) -> float:
     """``np.maximum`` of two floats (NaN if either is)."""
     return x if (x >= y or x != x) else y
 
 
-@njit(cache=True)
+@kernel
 def _wrap1(x: float) -> float:
     return (x + np.pi) % (2 * np.pi) - np.pi
 
 
-@njit(cache=True)
+@kernel(aot=True)
 def _ik_rows(
     p1: FloatArray,
     a: FloatArray,
@@ -559,7 +559,7 @@ def _ik_rows(
     return q, outside
 
 
-@njit(cache=True)
+@kernel
 def _unwrap_rows(q: FloatArray) -> None:
     """``np.unwrap(q, axis=0)`` in place (compiled; the same operations, column by column)."""
     N, n = q.shape
@@ -819,14 +819,14 @@ class JointTrajectory:
             raise LimitViolationError(bad[0] + more)
 
 
-@njit(cache=True)
+@kernel
 def _cross_into(out: FloatArray, a0: float, a1: float, a2: float, b: FloatArray) -> None:
     out[0] = a1 * b[2] - a2 * b[1]
     out[1] = a2 * b[0] - a0 * b[2]
     out[2] = a0 * b[1] - a1 * b[0]
 
 
-@njit(cache=True)
+@kernel
 def _solve3_into(J: FloatArray, b0: float, b1: float, b2: float, out: FloatArray) -> float:
     """Solve ``J x = b`` for one 3 x 3 ``J`` by Cramer's rule into ``out``; return ``det J``."""
     c00 = J[1, 1] * J[2, 2] - J[2, 1] * J[1, 2]
@@ -845,7 +845,7 @@ def _solve3_into(J: FloatArray, b0: float, b1: float, b2: float, out: FloatArray
     return float(det)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _pose_jacobian_into(
     Slist: FloatArray, M: FloatArray, qk: FloatArray, W: FloatArray, V: FloatArray,
     J: FloatArray, r: FloatArray, work: FloatArray,
@@ -907,7 +907,7 @@ def _pose_jacobian_into(
             J[u, i] = tmp[u] + V[i, u]
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _jdot_qdot_into(
     W: FloatArray, V: FloatArray, r: FloatArray, v: FloatArray, x: FloatArray, jdq: FloatArray
 ) -> None:
@@ -941,7 +941,7 @@ def _jdot_qdot_into(
         vsz += viz * x[i]
 
 
-@njit(cache=True)
+@kernel(aot=True)
 def _joint_rates(
     Slist: FloatArray, M: FloatArray, q: FloatArray, v: FloatArray, a: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -974,7 +974,7 @@ def _joint_rates(
     return qd, qdd, det
 
 
-@njit(cache=True)
+@kernel(aot=True)
 def _tcp_motion(
     Slist: FloatArray, M: FloatArray, q: FloatArray, qd: FloatArray, qdd: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -1093,7 +1093,7 @@ def _raise_singular(crane: Crane, t: FloatArray, r: FloatArray, det: FloatArray)
         )
 
 
-@njit(cache=True)
+@kernel(aot=True)
 def _line_rates(
     geo: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
     Slist: FloatArray,

@@ -21,9 +21,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from antiswing.compiled import kernel
 from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.models.antiswing_law import AntiswingGains, _sdd_a
 
@@ -125,7 +125,7 @@ class LineSimulation:
     thetad: FloatArray
 
 
-@njit(cache=True)
+@kernel
 def _accel(
     sddr: float,
     th: float,
@@ -151,7 +151,7 @@ def _accel(
     return sdd, thdd
 
 
-@njit(cache=True)
+@kernel(aot=True)
 def _rk4(
     sdd_half: FloatArray,
     dt: float,

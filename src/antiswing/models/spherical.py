@@ -30,9 +30,9 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from antiswing.compiled import kernel
 from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.models.payload import MAX_STEPS
 
@@ -47,7 +47,7 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
-@njit(cache=True)
+@kernel
 def _rhs(
     r: FloatArray, rd: FloatArray, ap: FloatArray, l: float, ld: float, ldd: float, zeta: float,
     g: float, out: FloatArray,
@@ -65,7 +65,7 @@ def _rhs(
         out[i] = g_i - lam * r[i] - c * perp
 
 
-@njit(cache=True)
+@kernel
 def rk4_step(
     x: FloatArray, dt: float, ap0: FloatArray, ap1: FloatArray, ap2: FloatArray,
     l0: float, l1: float, l2: float, ld0: float, ld1: float, ld2: float,
@@ -107,7 +107,7 @@ def rk4_step(
     x[3:] = vn
 
 
-@njit(cache=True)
+@kernel(aot=True)
 def _integrate(
     ap_half: FloatArray, l_half: FloatArray, ld_half: FloatArray, ldd_half: FloatArray,
     dt: float, zeta: float, g: float, x0: FloatArray,

@@ -30,10 +30,10 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.polynomial import Polynomial
 from numpy.typing import ArrayLike, NDArray
 
+from antiswing.compiled import kernel
 from antiswing.models.payload import Pendulum
 
 __all__ = ["FlatMove", "Swing", "solve_flat_move"]
@@ -174,7 +174,7 @@ def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> Floa
     return np.asarray(-num / np.cos(th - p.elevation))
 
 
-@njit(cache=True)
+@kernel(aot=True)
 def _acceleration(
     coef: FloatArray,
     c: FloatArray,
@@ -214,7 +214,7 @@ def _acceleration(
     return out
 
 
-@njit(cache=True)
+@kernel(aot=True)
 def _sensitivity_end(a: FloatArray, f: FloatArray, b: FloatArray, dt: float) -> tuple[float, float]:
     """RK4 of ``eta'' = f - a eta - b eta'`` from rest; ``a, f, b`` at half steps.
 

@@ -50,10 +50,10 @@ from functools import cached_property
 from typing import Any, NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.polynomial import Legendre
 from numpy.typing import ArrayLike, NDArray
 
+from antiswing.compiled import kernel
 from antiswing.errors import InfeasibleDurationError
 from antiswing.models.payload import Pendulum
 from antiswing.planning.flatness import Swing, _flat_nodes, solve_flat_move
@@ -295,7 +295,7 @@ class MinimaxMove:
         return _sdd(self.pendulum, *self.swing(t))
 
 
-@njit(cache=True)
+@kernel
 def _legendre_series(coef: FloatArray, x: FloatArray) -> FloatArray:
     """Each row of ``coef`` (S, D) as a Legendre series at the points ``x`` (M,), shape (S, M).
 
@@ -349,7 +349,7 @@ def _sdd_by_point(
     return _sdd_kernel(c, basis, scale, p.cable_length, cd, p.g, p.elevation, gradient)
 
 
-@njit(cache=True)
+@kernel
 def _sdd_kernel(
     c: FloatArray,
     basis: FloatArray,
@@ -417,7 +417,7 @@ def _band_end_states(
     return _band_kernel(u, du, lengths, zetas, g, phi, dt, gradient)
 
 
-@njit(cache=True)
+@kernel
 def _band_kernel(
     u: FloatArray,
     du: FloatArray,
@@ -494,7 +494,7 @@ def _band_kernel(
     return end, jac
 
 
-@njit(cache=True)
+@kernel
 def _limit_rows(
     uf: FloatArray,
     duf: FloatArray,
@@ -550,7 +550,7 @@ def _limit_rows(
     return gval, gjac
 
 
-@njit(cache=True)
+@kernel
 def _dots(G: FloatArray, s: FloatArray, lo: int, hi: int, out: FloatArray) -> None:
     """``out[i - lo] = G[i, :K] s`` for the rows ``lo <= i < hi``, four rows at a time
     (independent sums, so that the products' latency overlaps)."""
@@ -577,7 +577,7 @@ def _dots(G: FloatArray, s: FloatArray, lo: int, hi: int, out: FloatArray) -> No
         i += 1
 
 
-@njit(cache=True)
+@kernel
 def _predict(g: FloatArray, G: FloatArray, s: FloatArray, m: int) -> FloatArray:
     """The limit rows after the step ``s`` (K,) in the linearised model, ``g + G[:, :K] s``.
 
@@ -597,7 +597,7 @@ def _predict(g: FloatArray, G: FloatArray, s: FloatArray, m: int) -> FloatArray:
     return pred
 
 
-@njit(cache=True)
+@kernel
 def _cuts(pred: FloatArray, tol: FloatArray, rows: NDArray[np.bool_]) -> NDArray[np.int64]:
     """The limit rows to add to the step's LP (the cutting plane of :meth:`_Design.step`).
 

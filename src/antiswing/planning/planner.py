@@ -572,9 +572,9 @@ _startup_s: float | None = None
 
 
 def _load_kernels() -> None:
-    """Run each compiled kernel every line plan uses once on a tiny input (numba compiles it or
-    loads it from its cache on the first call): the swing simulation and the joint references
-    along the line."""
+    """Run each compiled kernel every line plan uses once on a tiny input (the first call loads
+    its ahead-of-time build, or has numba compile it or load it from its cache: see
+    :mod:`antiswing.compiled`): the swing simulation and the joint references along the line."""
     pend = Pendulum(1.0)
     simulate_line(pend, np.zeros(3), 1e-3, gains=AntiswingGains())
     crane = paper_crane()
@@ -605,8 +605,9 @@ def startup_time(method: Method | None = None) -> float:
     """This process's one-time start-up before its plans can compute, s.
 
     The import of the package (from the start of ``import antiswing`` to the end of this
-    module's import: numpy, numba, the models) plus loading the compiled kernels (each run once
-    on a tiny input, which makes numba compile them or load them from its cache): those of every
+    module's import: numpy, the models) plus loading the compiled kernels (each run once on a
+    tiny input, which loads their ahead-of-time build or has numba compile them or load them
+    from its cache, :mod:`antiswing.compiled`): those of every
     line plan at the first call in a process (:func:`plan` makes it), and those that only
     ``method`` uses (``exact`` and ``robust``: the swing design's) at the first call with it.
     Without ``method``, or with a method whose kernels are loaded, it returns the number so far.

@@ -55,9 +55,9 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
+from antiswing.compiled import kernel
 from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
 from antiswing.models.payload import MAX_STEPS
@@ -92,7 +92,7 @@ PLANT_STEPS_PER_PERIOD = 400
 MIN_PLANT_SUBSTEPS = 4
 
 
-@njit(cache=True)
+@kernel
 def _pose(eta: FloatArray, etad: FloatArray, etadd: FloatArray, out: FloatArray) -> None:
     """The base's orientation of one pose into ``out`` (5, 3): ``R`` (rows 0-2, ``R = Rz(yaw)
     Ry(pitch) Rx(roll)``), the world angular velocity ``omega`` (row 3, ``R' = [omega] R``) and
@@ -125,7 +125,7 @@ def _pose(eta: FloatArray, etad: FloatArray, etadd: FloatArray, out: FloatArray)
     out[4, 2] = etadd[5] + etadd[3] * e1z + dphi * (wx * e1y - wy * e1x)
 
 
-@njit(cache=True)
+@kernel
 def _rigid(
     pose: FloatArray, x: FloatArray, xd: FloatArray, xdd: FloatArray, out: FloatArray
 ) -> None:
@@ -149,7 +149,7 @@ def _rigid(
     out[2, 2] += a0 * r1 - a1 * r0 + w0 * v1 - w1 * v0 + 2.0 * (w0 * u1 - w1 * u0)
 
 
-@njit(cache=True)
+@kernel
 def _quintic(
     p0: float, v0: float, a0: float, p1: float, v1: float, a1: float, h: float, tau: float
 ) -> tuple[float, float, float]:
@@ -165,7 +165,7 @@ def _quintic(
     return p, v, a
 
 
-@njit(cache=True)
+@kernel
 def _observe(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
     """One step of the predictor-form third-order observer: state (pos, rate, accel) at the
     measurement's time -> one step later, corrected by measurement ``y``."""
@@ -177,7 +177,7 @@ def _observe(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
     x[2] = x[2] + K[2] * e
 
 
-@njit(cache=True)
+@kernel
 def _control_tick(
     k: int, rho: FloatArray, dt_c: float, ff: bool, fb: bool,
     ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
@@ -257,7 +257,7 @@ def _control_tick(
         cmd[2, j] = pose[0, j] * aw[0] + pose[1, j] * aw[1] + pose[2, j] * aw[2]
 
 
-@njit(cache=True)
+@kernel
 def _observe4(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
     """As :func:`_observe`, fourth order: (pos, rate, accel, jerk)."""
     e = y - x[0]
@@ -270,7 +270,7 @@ def _observe4(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
     x[3] = x[3] + K[3] * e
 
 
-@njit(cache=True)
+@kernel
 def _predict(obs: FloatArray, h: float, pred: FloatArray) -> None:
     """The motion observers' estimates (6, 4) carried ``h`` s ahead by their Taylor series:
     DOFs, rates and accelerations into ``pred`` (3, 6)."""
@@ -280,7 +280,7 @@ def _predict(obs: FloatArray, h: float, pred: FloatArray) -> None:
         pred[2, i] = obs[i, 2] + h * obs[i, 3]
 
 
-@njit(cache=True)
+@kernel
 def _loop(
     dt_c: float, n_sub: int, n_ticks: int, ff: bool, fb: bool,
     ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
