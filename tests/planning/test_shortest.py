@@ -167,3 +167,19 @@ def test_the_shortest_duration_holds_where_feasibility_is_not_monotone_at_its_ed
     assert best == pytest.approx(2.004)
     assert not fake(replace(load_scenario(PAPER), duration=best), "quintic")
     assert limit == "max_accel"
+
+
+def test_the_bisection_checks_its_rounded_result() -> None:
+    """Every shortest-duration search (line methods, TCP waypoints, payload paths) ends in
+    :func:`bisect_shortest`: where feasibility is not monotone at its edge, or the rounding
+    lands below the bisection's feasible end, the rounded result is stepped up until it holds."""
+    from antiswing.planning.memo import bisect_shortest
+
+    def feasible(T: float) -> bool:  # above 1.2345 s, but not at 1.235 s and 1.236 s
+        k = round(T / 1e-3)
+        return T > 1.2345 and not (k in (1235, 1236) and abs(T - k * 1e-3) < 1e-12)
+
+    got = bisect_shortest(feasible, 1.0, 2.0, 1e-3)
+    assert feasible(got)
+    assert got == pytest.approx(1.237, abs=1e-12)
+    assert bisect_shortest(lambda T: T >= 1.5, 1.0, 2.0, 1e-3) == pytest.approx(1.5, abs=1e-12)

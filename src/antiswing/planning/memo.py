@@ -1,26 +1,58 @@
-"""Searches done once inside a block: a sweep's batch shares its shortest-duration searches.
+"""Shortest-duration searches: the bisection every search ends with, and searches done once
+inside a block (a sweep's batch shares its shortest-duration searches).
 
-:func:`remembered` computes a value, or inside :func:`remembered_searches` returns the one
-found before for an equal key (dataclasses compared field by field, arrays by their bytes).
-Used by :mod:`antiswing.planning.planner` and :mod:`antiswing.planning.shortest`, below both.
+:func:`bisect_shortest` bisects between an infeasible and a feasible duration and checks its
+rounded result. :func:`remembered` computes a value, or inside :func:`remembered_searches`
+returns the one found before for an equal key (dataclasses compared field by field, arrays by
+their bytes). Used by :mod:`antiswing.planning.planner`, :mod:`antiswing.planning.shortest` and
+:mod:`antiswing.planning.payload_path`, below all three.
 """
 
 from __future__ import annotations
 
 import contextlib
 import contextvars
+import math
 from collections.abc import Callable, Hashable, Iterator
 from dataclasses import fields, is_dataclass
 from typing import Any, TypeVar
 
 import numpy as np
 
-__all__ = ["remembered", "remembered_searches", "value_key"]
+__all__ = ["MAX_EDGE_STEPS", "bisect_shortest", "remembered", "remembered_searches", "value_key"]
 
 _T = TypeVar("_T")
 _MEMO: contextvars.ContextVar[dict[Hashable, Any] | None] = contextvars.ContextVar(
     "antiswing_search_memo", default=None
 )
+
+
+#: Steps of ``resolution`` a search may take up from its bisection's result to one that holds.
+MAX_EDGE_STEPS = 50
+
+
+def bisect_shortest(
+    feasible: Callable[[float], bool], lo: float, hi: float, resolution: float
+) -> float:
+    """Shortest feasible duration (s) between an infeasible ``lo`` and a feasible ``hi``, by
+    bisection to ``resolution``, rounded up to a multiple of it.
+
+    Near its edge a design's feasibility need not be monotone in the duration (robust's minimax
+    finds local optima), and the rounded result may lie just below ``hi``, so the rounded
+    result is checked and stepped up by ``resolution`` (at most :data:`MAX_EDGE_STEPS` times)
+    until it holds."""
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    k = math.ceil(hi / resolution)
+    for _ in range(MAX_EDGE_STEPS):
+        if feasible(k * resolution):
+            break
+        k += 1
+    return k * resolution
 
 
 class _NoKey(Exception):

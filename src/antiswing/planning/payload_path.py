@@ -59,6 +59,7 @@ from antiswing.models.kinematics import Crane, JointTrajectory, tcp_motion
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import SphericalSimulation, simulate_spherical, swing_angles
 from antiswing.models.vessel import Vessel
+from antiswing.planning.memo import bisect_shortest
 from antiswing.planning.paths import (
     PathDerivatives,
     PathGeometry,
@@ -444,7 +445,8 @@ def shortest_payload_duration(
 
     The winch bounds give a lower bound in closed form (``|h| max phi' / v``,
     ``sqrt(|h| max |phi''| / a)``); from there the duration is doubled until every limit holds,
-    then bisected to ``resolution`` (rounded up to a multiple of it). The binding limit is the
+    then bisected to ``resolution`` (rounded up to a multiple of it, and stepped up where that
+    does not hold: :func:`~antiswing.planning.memo.bisect_shortest`). The binding limit is the
     one broken just below the result (the first of them, if several).
 
     Raises
@@ -476,13 +478,7 @@ def shortest_payload_duration(
         lo = 0.5 * lo  # the winch bound is a lower bound; search below it too
         while not bad(lo) and lo > 0.05:
             hi, lo = lo, 0.5 * lo
-    while hi - lo > resolution:
-        mid = 0.5 * (lo + hi)
-        if bad(mid):
-            lo = mid
-        else:
-            hi = mid
-    shortest = math.ceil(hi / resolution - 1e-9) * resolution
+    shortest = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
     below = bad(shortest - resolution) or bad(lo)
     return shortest, below[0].limit if below else "none"
 

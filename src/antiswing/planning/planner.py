@@ -67,7 +67,7 @@ from antiswing.planning.flatness import (
     solve_flat_move,
 )
 from antiswing.planning.learning import LearningHistory, learn_displacement
-from antiswing.planning.memo import remembered
+from antiswing.planning.memo import bisect_shortest, remembered
 from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
 from antiswing.planning.payload_path import (
     PayloadMove,
@@ -443,10 +443,6 @@ def _exact_feasible(problem: LineProblem, duration: float, method: Method) -> bo
     return not _exact_violations(lp)
 
 
-#: Steps of ``resolution`` a search may take up from its bisection's result to one that holds.
-MAX_EDGE_STEPS = 50
-
-
 def shortest_feasible_duration(
     problem: LineProblem, *, method: Method = "exact", resolution: float = 1e-3
 ) -> float:
@@ -472,30 +468,7 @@ def shortest_feasible_duration(
     lo = hi / 2.0
     while lo > 1e-3 and _exact_feasible(problem, lo, method):
         hi, lo = lo, lo / 2.0
-    return _bisect_shortest(lambda T: _exact_feasible(problem, T, method), lo, hi, resolution)
-
-
-def _bisect_shortest(
-    feasible: Callable[[float], bool], lo: float, hi: float, resolution: float
-) -> float:
-    """Shortest feasible duration (s) between an infeasible ``lo`` and a feasible ``hi``, by
-    bisection to ``resolution``, rounded up to a multiple of it.
-
-    Near its edge a design's feasibility need not be monotone in the duration (robust's minimax
-    finds local optima), so the rounded result is checked and stepped up by ``resolution``
-    (at most :data:`MAX_EDGE_STEPS` times) until it holds."""
-    while hi - lo > resolution:
-        mid = 0.5 * (lo + hi)
-        if feasible(mid):
-            hi = mid
-        else:
-            lo = mid
-    k = math.ceil(hi / resolution)
-    for _ in range(MAX_EDGE_STEPS):
-        if feasible(k * resolution):
-            break
-        k += 1
-    return k * resolution
+    return bisect_shortest(lambda T: _exact_feasible(problem, T, method), lo, hi, resolution)
 
 
 def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = None) -> LinePlan:

@@ -21,11 +21,10 @@ from dataclasses import replace
 import numpy as np
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
-from antiswing.planning.memo import remembered, remembered_searches
+from antiswing.planning.memo import bisect_shortest, remembered, remembered_searches
 from antiswing.planning.payload_path import Violation
 from antiswing.planning.planner import (
     CHECK_STEP,
-    _bisect_shortest,
     _checked_joints,
     _exact_violations,
     _plan_exact_unchecked,
@@ -143,7 +142,7 @@ def _search(scenario: Scenario, method: Method, resolution: float) -> tuple[floa
     lo = 0.5 * hi
     while lo > 0.05 and not bad(lo):
         hi, lo = lo, 0.5 * lo
-    shortest = _bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
+    shortest = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
     # the result is rounded up, so the last infeasible duration is within two steps below it
     below = bad(shortest - resolution) or bad(shortest - 2 * resolution)
     return shortest, below[0].limit if below else "none"
