@@ -332,7 +332,7 @@ def _validate_payload(args: argparse.Namespace, p: Any) -> int:
             f"{doc['payload_rest_max_error_m'] * 1e3:.4f} mm, residual swing "
             f"{doc['residual_swing_deg']:.4g} deg"
         )
-        print(f"wrote validation.json to {out}/")
+        print(_wrote(out, ["validation.json"]))
     return 0
 
 
@@ -357,7 +357,7 @@ def _validate_moving_base(args: argparse.Namespace, sc: Scenario, p: Plan) -> in
             f"deg; against the 3-D model: payload {m['payload_vs_model_max_m'] * 1e3:.3g} mm, "
             f"swing {m['swing_vs_model_max_deg']:.3g} deg"
         )
-        print(f"wrote validation.json, fig10_validation.png to {out}/")
+        print(_wrote(out, ["validation.json", "fig10_validation.png"]))
     return 0
 
 
@@ -473,17 +473,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             progress=_sweep_progress(bar),
         )
     shown = [m for m in metrics if m in res.metric_names]
-    wrote = "results.csv, sweep.json"
+    names, why = ["results.csv", "sweep.json"], ""
     if shown and len(res.varies) <= 2:
         atomic_write(out / "sweep.png", figure_png(res.plot(shown)))
-        wrote += ", sweep.png"
+        names.append("sweep.png")
     else:
-        wrote += f" (no plot: {len(res.varies)} keys vary)" if shown else " (no plot: no metric)"
+        why = f" (no plot: {len(res.varies)} keys vary)" if shown else " (no plot: no metric)"
     if not args.quiet:
         if res.skipped:
             print(f"skipped {res.skipped} cases already done in {out}/")
         print(res.summary())
-        print(f"wrote {wrote} to {out}/")
+        print(_wrote(out, names) + why)
     return 0
 
 
@@ -512,7 +512,7 @@ def _cmd_operability(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(res.table())
         print(f"{res.message}; {res.sweep.summary()}")
-        print(f"wrote operability.csv, operability.png, results.csv, sweep.json to {out}/")
+        print(_wrote(out, ["operability.csv", "operability.png", "results.csv", "sweep.json"]))
     return 0
 
 

@@ -228,7 +228,10 @@ def test_operability_of_the_north_sea_example(tmp_path: Path, capsys: Any) -> No
     out = tmp_path / "op"
     argv = ["operability", north, "--hs", "1:3:2", "--tp", "8", "--seeds", "2", "--workers", "2"]
     code = main([*argv, "--criterion", "payload_max_error_m<=0.05", "--out", str(out)])
-    assert code == 0, capsys.readouterr().err
+    text = capsys.readouterr()
+    assert code == 0, text.err
+    last = text.out.strip().splitlines()[-1]  # the final line names every file, as plan's does
+    assert last == f"wrote {out}/: operability.csv, operability.png, results.csv, sweep.json"
     rows = list(csv.DictReader(io.StringIO((out / "operability.csv").read_text())))
     assert len(rows) == 2
     for row in rows:

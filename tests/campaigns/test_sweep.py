@@ -130,6 +130,7 @@ def test_second_run_skips_every_case(local_sweep: Path, capsys: Any) -> None:
     assert main(["sweep", PAPER, *VARY, "--workers", "2", "--out", str(local_sweep)]) == 0
     out = capsys.readouterr().out
     assert f"skipped 12 cases already done in {local_sweep}/" in out
+    assert out.strip().splitlines()[-1].startswith(f"wrote {local_sweep}/: results.csv, sweep.json")
     assert (local_sweep / "results.csv").read_bytes() == before
     assert json.loads((local_sweep / "sweep.json").read_text())["skipped"] == 12
 
