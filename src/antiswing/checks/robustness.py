@@ -12,6 +12,7 @@ at its shortest feasible duration instead of being left out; the result says so
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -20,10 +21,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from antiswing.errors import AntiswingError, InfeasibleDurationError
+from antiswing.errors import AntiswingError
 from antiswing.models.payload import simulate_line
-from antiswing.planning.planner import LinePlan, Method, hold_after, plan_line, shortest_note
-from antiswing.planning.problem import LINE_METHODS
+from antiswing.planning.planner import (
+    LinePlan,
+    Method,
+    at_shortest_if_too_short,
+    hold_after,
+    plan_line,
+    shortest_note,
+)
+from antiswing.planning.problem import LINE_METHODS, LineProblem
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -110,6 +118,14 @@ class RobustnessResult:
         )
 
 
+def _plan_at(
+    problem: LineProblem, method: Method, rate_hz: float, duration: float | None
+) -> LinePlan:
+    """``plan_line`` of ``problem``, at ``duration`` where one is given."""
+    pb = problem if duration is None else replace(problem, duration=duration)
+    return plan_line(pb, method, rate_hz=rate_hz)
+
+
 def robustness(
     scenario: Scenario,
     *,
@@ -145,14 +161,11 @@ def robustness(
     for m in methods:
         problem = scenario.line_problem()
         try:
-            try:
-                lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
-            except InfeasibleDurationError as short:
-                t_min = short.shortest_feasible_s
-                if not (math.isfinite(t_min) and t_min > problem.duration):
-                    raise
-                lp = plan_line(replace(problem, duration=t_min), m, rate_hz=scenario.rate_hz)
-                notes[m] = shortest_note(t_min, problem.duration)
+            lp, short = at_shortest_if_too_short(
+                functools.partial(_plan_at, problem, m, scenario.rate_hz), problem.duration
+            )
+            if short is not None:
+                notes[m] = shortest_note(short.shortest_feasible_s, problem.duration)
         except AntiswingError as why:
             failed[m] = str(why)
             done += errs.size

@@ -41,7 +41,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
-from typing import TYPE_CHECKING, Any, Literal, NamedTuple
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -1215,6 +1215,30 @@ def shortest_note(shortest_s: float, duration_s: float) -> str:
     )
 
 
+_R = TypeVar("_R")
+
+
+def at_shortest_if_too_short(
+    run: Callable[[float | None], _R], duration: float
+) -> tuple[_R, InfeasibleDurationError | None]:
+    """``run(None)`` (at the given ``duration``, s), or where that is refused as too short for
+    the method, ``run(t_min)`` at the shortest feasible duration the refusal names, with the
+    refusal.
+
+    Raises
+    ------
+    InfeasibleDurationError
+        The refusal, where it names no longer feasible duration.
+    """
+    try:
+        return run(None), None
+    except InfeasibleDurationError as err:
+        t_min = err.shortest_feasible_s
+        if not (math.isfinite(t_min) and t_min > duration):
+            raise
+        return run(t_min), err
+
+
 def plan_feasible(scenario: Scenario, method: Method | None = None) -> FeasiblePlan:
     """:func:`plan`, or where the duration is too short for the method (``robust`` on the paper's
     3 s), the same move at its shortest feasible duration, saying so.
@@ -1224,14 +1248,14 @@ def plan_feasible(scenario: Scenario, method: Method | None = None) -> FeasibleP
     AntiswingError
         As :func:`plan`, for any other reason than a too-short duration.
     """
-    try:
-        return FeasiblePlan(plan(scenario, method))
-    except InfeasibleDurationError as err:
-        t_min = err.shortest_feasible_s
-        if not (math.isfinite(t_min) and t_min > scenario.duration):
-            raise
-        p = plan(replace(scenario, duration=t_min), method)
-        return FeasiblePlan(p, f"{shortest_note(t_min, scenario.duration)} ({err})")
+    p, short = at_shortest_if_too_short(
+        lambda T: plan(scenario if T is None else replace(scenario, duration=T), method),
+        scenario.duration,
+    )
+    if short is None:
+        return FeasiblePlan(p)
+    note = shortest_note(short.shortest_feasible_s, scenario.duration)
+    return FeasiblePlan(p, f"{note} ({short})")
 
 
 def _plan_payload(scenario: Scenario, t0: float) -> Plan:
