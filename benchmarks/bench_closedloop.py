@@ -25,14 +25,12 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
-import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
+from timing import median_time
 
 from antiswing.models.vessel import HarmonicMotion, Vessel
 from antiswing.planning.control import ControlSettings
@@ -81,25 +79,6 @@ def plain(p: Plan, vessel: Vessel, t_end: float, t_out: Arr) -> Arr:
     return np.asarray(r_a + s[:, None] * u + sol.y[:3].T)
 
 
-class Timing(NamedTuple):
-    """Medians of wall-clock and process CPU time, s."""
-
-    wall: float
-    cpu: float
-
-
-def median_time(fn: Callable[[], object], repeats: int) -> Timing:
-    """Median wall and CPU time of ``fn()``; on a loaded machine the CPU time is the fairer one
-    (it leaves out the time other processes hold the cores)."""
-    wall, cpu = [], []
-    for _ in range(repeats):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    return Timing(statistics.median(wall), statistics.median(cpu))
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
@@ -115,12 +94,14 @@ def main() -> None:
         res = simulate_scenario(sc, the_plan=p, vessel=ves, settings=full)
         runs.append(res.metrics["realtime_factor"])
 
-    t_ours = median_time(ours, args.repeats)
+    t_ours = median_time(ours, args.repeats, cpu="process")
     sim_s = p.line.motion_end_s + full.hold_s
     quiet = ControlSettings(noise_motion_m=0.0, noise_motion_rad=0.0, noise_swing_rad=0.0)
     ref = simulate_scenario(sc, the_plan=p, vessel=ves, settings=quiet)
     t_out = ref.t[:: max(1, (ref.t.size - 1) // 2000)]
-    t_plain = median_time(lambda: plain(p, ves, sim_s, t_out), max(1, args.repeats // 3))
+    t_plain = median_time(
+        lambda: plain(p, ves, sim_s, t_out), max(1, args.repeats // 3), cpu="process"
+    )
     pay = plain(p, ves, sim_s, t_out)
     idx = np.searchsorted(ref.t, t_out)
     diff = float(np.abs(ref.payload[idx] - pay).max())

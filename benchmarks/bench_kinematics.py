@@ -20,11 +20,10 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
-from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
+from timing import median_ms
 
 from antiswing import joint_trajectory, paper_crane, tcp_position
 from antiswing.models.kinematics import Crane
@@ -131,16 +130,6 @@ def reference_joint_trajectory(
 # ----------------------------------------------------------------------------------------------
 
 
-def median_ms(fn: Callable[[], object], repeats: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * float(np.median(times))
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=10_000)
@@ -169,13 +158,15 @@ def main() -> None:
     if max(dq, dqd, dqdd) > 1e-9:
         raise SystemExit("vectorised and reference results disagree")
 
-    fast = median_ms(lambda: joint_trajectory(crane, t, r, v, a, Q_A), args.repeats)
+    fast = median_ms(lambda: joint_trajectory(crane, t, r, v, a, Q_A), args.repeats, warm_up=True)
     verdict = "met" if fast < GOAL_MS else "MISSED"
     print(
         f"joint_trajectory (vectorised IK + Eqs. 26-27), {n} samples: median {fast:.2f} ms "
         f"over {args.repeats} repeats (goal < {GOAL_MS:g} ms: {verdict})"
     )
-    slow = median_ms(lambda: reference_joint_trajectory(crane, r, v, a, Q_A), args.ref_repeats)
+    slow = median_ms(
+        lambda: reference_joint_trajectory(crane, r, v, a, Q_A), args.ref_repeats, warm_up=True
+    )
     print(
         f"reference per-sample loop (mr-style FK/Jacobian, np.linalg.solve), {n} samples: "
         f"median {slow:.1f} ms over {args.ref_repeats} repeats"

@@ -40,13 +40,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
-import time
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
+from timing import median_ms
 
 from antiswing.planning.payload_path import payload_limits_of, references_of
 from antiswing.planning.planner import Plan, plan
@@ -57,16 +55,6 @@ GOAL_MS = 5.0
 GOAL_RATIO = 1.10
 PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
 SLEW = Path(__file__).resolve().parents[1] / "examples" / "slew-and-lower.toml"
-
-
-def median_ms(f: Any, repeats: int) -> float:
-    f()
-    ts = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        f()
-        ts.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(ts)
 
 
 def minimum_time(
@@ -181,8 +169,8 @@ def main() -> None:
         }
     )
     line = load_scenario(PAPER, ["planner.method='exact'"])
-    ms_payload = median_ms(lambda: plan(arc), args.repeats)
-    ms_exact = median_ms(lambda: plan(line), args.repeats)
+    ms_payload = median_ms(lambda: plan(arc), args.repeats, warm_up=True)
+    ms_exact = median_ms(lambda: plan(line), args.repeats, warm_up=True)
     print("planning time, 100 Hz, warm, median of", args.repeats)
     print(f"  payload, 90 deg arc + 0.3 m hoist, 5 s: {ms_payload:8.2f} ms (goal {GOAL_MS:g} ms)")
     print(f"  exact, the paper's 3 m line (reference): {ms_exact:8.2f} ms")

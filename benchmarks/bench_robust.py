@@ -39,6 +39,7 @@ from unittest import mock
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
+from timing import median_ms
 
 import antiswing.planning.minimax as minimax
 from antiswing.planning.planner import LineProblem, plan, plan_line
@@ -133,15 +134,6 @@ class LinprogLP:
 
     def warm_start(self, cols: list[object], rows: list[object]) -> None:
         pass
-
-
-def median_ms(fn: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def alternate_ms(
