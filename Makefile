@@ -27,7 +27,7 @@ KERNEL_SOURCES := src/antiswing/compiled.py tools/build_kernels.py \
 AOT := src/antiswing/_aot.json
 
 $(AOT): $(VENV)/.installed $(KERNEL_SOURCES)
-	$(BIN)/python tools/build_kernels.py
+	$(BIN)/python tools/build_kernels.py || echo "kernels not built ahead of time (no C compiler?): numba compiles them at first use"
 
 demo: $(VENV)/.installed $(AOT)
 	$(BIN)/python -m antiswing.campaigns.demo --out out/demo
