@@ -89,6 +89,15 @@ def test_base_twist_against_finite_differences(k: int) -> None:
     c = v.crane_position
     np.testing.assert_allclose(s.to_world(np.zeros(3)), s.b)
     np.testing.assert_allclose(s.to_world(-c), s.dofs.x[:, :3] - c, atol=1e-12)
+    # to_base inverts to_world, and keeps distances (R is a rotation)
+    p = np.random.default_rng(k).normal(size=(t.size, 3)) * 10
+    np.testing.assert_allclose(s.to_base(s.to_world(p)), p, atol=1e-12)
+    np.testing.assert_allclose(s.to_world(s.to_base(p)), p, atol=1e-12)
+    np.testing.assert_allclose(
+        np.linalg.norm(s.to_base(p) - s.to_base(np.zeros(3)), axis=1),
+        np.linalg.norm(p, axis=1),
+        rtol=1e-12,
+    )
 
 
 def test_harmonic_closed_form_and_still_dof() -> None:

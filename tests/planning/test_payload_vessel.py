@@ -120,3 +120,30 @@ def test_feedforward_on_the_north_sea() -> None:
     p = plan(sc)
     assert_meets_objective(p)
     assert second_replay(p) < MM
+
+
+@pytest.mark.parametrize("method", ["exact", "payload"])
+def test_the_deck_heaves_under_a_compensated_move(method: str) -> None:
+    """With feedforward compensation the payload holds its world path while the deck heaves
+    under it: ``limits.deck_height`` (base frame) is checked at every sample, not only at rest.
+    The paper crane's payload hangs 0.16 m above a deck at 0.5 m; a 0.1 m heave leaves it clear,
+    a 0.3 m heave brings the deck 0.14 m above the payload's lowest point."""
+    from antiswing.errors import AntiswingError
+
+    def case(heave: float) -> Scenario:
+        return load_scenario(
+            REPO / "examples" / "stewart.toml",
+            [
+                f"vessel.harmonic.amplitude=[0, 0, {heave}, 0, 0, 0]",
+                "limits.deck_height=0.5",
+                f'planner.method="{method}"',
+            ],
+        )
+
+    assert plan(case(0.1)).success
+    lowest = {
+        "exact": r"TCP comes down to z = 1\.360 m",
+        "payload": r"payload goes down to z = 0\.360 m",
+    }
+    with pytest.raises(AntiswingError, match=lowest[method] + r" in the moving base frame.*deck"):
+        plan(case(0.3))

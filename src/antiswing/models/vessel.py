@@ -551,6 +551,12 @@ class BaseState:
         pa = np.broadcast_to(np.asarray(p, dtype=float), self.b.shape)
         return np.asarray(self.b + np.einsum("nij,nj->ni", self.R, pa))
 
+    def to_base(self, p: ArrayLike) -> FloatArray:
+        """World points ``p`` (m, shape (N, 3) or (3,)) in the base frame: ``R^T (p - b)``,
+        the inverse of :meth:`to_world`."""
+        pa = np.broadcast_to(np.asarray(p, dtype=float), self.b.shape)
+        return np.asarray(np.einsum("nji,nj->ni", self.R, pa - self.b))
+
 
 @dataclass(frozen=True, eq=False)
 class Vessel:

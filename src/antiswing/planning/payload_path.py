@@ -348,7 +348,11 @@ class PayloadLimits:
     max_swing : float
         Bound on the designed cable angle from the vertical, rad.
     deck_height : float or None
-        The payload must stay above this z, m.
+        The payload must stay above this z, m, in the crane's base frame (the deck's).
+    deck_vessel : Vessel or None
+        Where the path is a world-frame path and the deck moves under it (feedforward
+        compensation on a moving vessel): the vessel whose deck it is; the payload's height is
+        then taken in the base frame at every sample. None: the path's frame is the deck's.
     """
 
     winch_speed: float = 1.0
@@ -356,6 +360,7 @@ class PayloadLimits:
     max_accel: float = 9.81
     max_swing: float = math.radians(MAX_DESIGN_SWING_DEG)
     deck_height: float | None = None
+    deck_vessel: Vessel | None = None
 
     def __post_init__(self) -> None:
         for k in ("winch_speed", "winch_accel", "max_accel", "max_swing"):
@@ -414,10 +419,13 @@ def limit_violations(
         out.append(Violation("max_swing", f"the designed swing reaches {math.degrees(sw):.3g} "
                              f"deg, above {math.degrees(limits.max_swing):.3g} deg"))  # fmt: skip
     if limits.deck_height is not None:
-        zmin = float(d.y.p[:, 2].min())
+        p, where = d.y.p, ""
+        if limits.deck_vessel is not None:  # the deck heaves and rolls under the world path
+            p, where = limits.deck_vessel.base_state(d.t).to_base(p), " in the moving base frame"
+        zmin = float(p[:, 2].min())
         if zmin <= limits.deck_height:
-            out.append(Violation("deck", f"the payload goes down to z = {zmin:.3f} m, not above "
-                                 f"the deck at {limits.deck_height:g} m"))  # fmt: skip
+            out.append(Violation("deck", f"the payload goes down to z = {zmin:.3f} m{where}, not "
+                                 f"above the deck at {limits.deck_height:g} m"))  # fmt: skip
     try:
         traj = d.trajectory()
         jt = joint_references(crane, traj, q_start) if joints is None else joints(traj)
@@ -718,6 +726,7 @@ def payload_limits_of(sc: Scenario) -> PayloadLimits:
         max_accel=sc.gravity if sc.max_accel is None else sc.max_accel,
         max_swing=math.radians(MAX_DESIGN_SWING_DEG) if ms is None else ms,
         deck_height=sc.deck_height,
+        deck_vessel=sc.vessel if _feedforward(sc) and sc.deck_height is not None else None,
     )
 
 
@@ -774,7 +783,7 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
         )
     path = payload_path_of(sc)
     lim = payload_limits_of(sc)
-    if lim.deck_height is not None:
+    if lim.deck_height is not None and lim.deck_vessel is None:  # (a moving deck: per sample)
         zmin = float(path.evaluate(np.linspace(0.0, path.length, 401)).p[:, 2].min())
         if zmin <= lim.deck_height:
             raise AntiswingError(

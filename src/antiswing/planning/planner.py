@@ -1138,6 +1138,25 @@ def _replayed_on_path(scenario: Scenario, lp: LinePlan) -> tuple[LinePlan, dict[
     return lp, lm
 
 
+def _check_moving_deck(scenario: Scenario, jt: JointTrajectory) -> None:
+    """With feedforward compensation on a moving vessel the TCP heaves and rolls in the base
+    frame (the deck's) as it holds its world path: the payload, at most a cable length below
+    it, must clear ``limits.deck_height`` at every sample ``jt`` (base frame), not only at A
+    and B, which the scenario checks."""
+    deck = scenario.deck_height
+    if deck is None or not (
+        scenario.vessel.moves and scenario.control.compensation == "feedforward"
+    ):
+        return
+    zmin = float(jt.r[:, 2].min())
+    if zmin - scenario.cable_length <= deck:
+        raise LimitViolationError(
+            f"compensating the vessel motion, the TCP comes down to z = {zmin:.3f} m in the "
+            f"moving base frame: the payload on its {scenario.cable_length:g} m cable would "
+            f"reach the deck at limits.deck_height = {deck:g} m"
+        )
+
+
 def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
     """:func:`plan` for a line method."""
     problem = scenario.line_problem()
@@ -1155,6 +1174,7 @@ def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
             + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
         )
     checked.check_limits(scenario.crane, bad)  # plan() makes it the shortest feasible duration
+    _check_moving_deck(scenario, checked)
     lm = line_metrics(lp)
     max_swing = scenario.move.max_swing
     if max_swing is not None and lm["max_swing_deg"] > math.degrees(max_swing):
