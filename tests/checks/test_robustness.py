@@ -13,9 +13,12 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from antiswing.checks.robustness import RobustnessResult, replay_residual_swing, robustness
+from antiswing.errors import AntiswingError
 from antiswing.planning.planner import plan, plan_line
 from antiswing.planning.problem import LINE_METHODS
 from antiswing.planning.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parents[2]
 
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
 
@@ -152,3 +155,35 @@ def test_the_robust_column_is_the_replay_of_the_robust_plan(
 def test_bad_error_grids_raise(errs: list[float]) -> None:
     with pytest.raises(ValueError, match="errors_pct"):
         robustness(load_scenario(PAPER), errors_pct=errs, methods=["quintic"])
+
+
+def test_through_tcp_waypoints_the_study_replays_the_path_in_3d() -> None:
+    """On a TCP waypoint path the study plans each line method along the path and replays it
+    in 3-D: at the planned cable it gives the plan's own residual swing (its 3-D replay);
+    it was the straight line's study, of a move the scenario does not make."""
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import scenario_from_dict
+
+    waypoints = [[-1.10, -1.00, 1.90], [-1.40, -0.30, 1.90], [-1.50, 0.10, 1.60]]
+    sc = scenario_from_dict(
+        {"move": {"path": "waypoints", "waypoints": waypoints, "duration": 5.0}}
+    )
+    res = robustness(sc, errors_pct=[-10.0, 0.0, 10.0], methods=["zvd", "exact"])
+    line = robustness(
+        scenario_from_dict({"move": {"distance": sc.distance, "duration": 5.0}}),
+        errors_pct=[0.0],
+        methods=["exact"],
+    )
+    for m in ("zvd", "exact"):
+        own = plan(sc, m).metrics.residual_swing_deg
+        assert res.residual_swing_deg[m][1] == pytest.approx(own, rel=1e-9), m
+    assert res.residual_swing_deg["exact"][1] > 1.0  # the bent path swings (7.01 deg)
+    assert line.residual_swing_deg["exact"][0] < 1e-6  # the straight line does not
+
+
+def test_payload_paths_are_refused() -> None:
+    from antiswing.planning.scenario import load_scenario
+
+    sc = load_scenario(REPO / "examples" / "slew-and-lower.toml")
+    with pytest.raises(AntiswingError, match="replays the line methods' plans"):
+        robustness(sc, methods=["exact"])

@@ -29,6 +29,7 @@ from antiswing.planning.planner import (
     at_shortest_if_too_short,
     hold_after,
     plan_line,
+    replay_on_path,
     shortest_note,
 )
 from antiswing.planning.problem import LINE_METHODS, LineProblem
@@ -144,6 +145,11 @@ def robustness(
     progress : callable, optional
         Called as ``progress(done, total)`` after each simulation.
 
+    Through TCP waypoints (``move.path = "waypoints"``) each plan is the line method's along
+    the path (as :func:`~antiswing.planning.planner.plan` makes it) and its replay the 3-D one
+    along the path, the swing taken from the vertical in any direction; the payload's own
+    paths (``arc``, hoisting) are refused, as the line methods cannot plan them.
+
     A method for which the scenario's duration is too short (e.g. ``robust`` on the paper's
     case) is planned at its shortest feasible duration, recorded in ``durations_s`` and
     ``notes``. A method that cannot plan the scenario otherwise is left out and listed in
@@ -152,6 +158,24 @@ def robustness(
     errs = np.asarray(errors_pct, dtype=float)
     if errs.ndim != 1 or errs.size == 0 or np.any(~np.isfinite(errs)) or np.any(errs <= -100):
         raise ValueError("errors_pct must be finite percentages > -100")
+    refusal = scenario.move.line_method_refusal()
+    if refusal is not None:
+        raise AntiswingError(f"the robustness study replays the line methods' plans: {refusal}")
+    on_path = scenario.move.path == "waypoints"  # the line methods through TCP waypoints
+    if on_path:
+        from antiswing.planning.tcp_path import check_reachable, line_scenario
+
+        check_reachable(scenario)
+        scenario = line_scenario(scenario)
+
+    def residual(lp: LinePlan, length: float) -> float:
+        """The residual swing (rad) of ``lp`` replayed on a cable of ``length`` m: in 3-D
+        along a waypoint path (from the vertical, in any direction), else in the plane."""
+        if on_path:
+            rp = replay_on_path(replace(scenario, cable_length=length), lp)
+            return float(rp.total_hold.max())
+        return replay_residual_swing(lp, length)
+
     l0 = scenario.cable_length
     total, done = len(methods) * errs.size, 0
     out: dict[str, NDArray[np.float64]] = {}
@@ -174,7 +198,7 @@ def robustness(
             continue
         vals = []
         for e in errs:
-            vals.append(math.degrees(replay_residual_swing(lp, l0 * (1 + e / 100.0))))
+            vals.append(math.degrees(residual(lp, l0 * (1 + e / 100.0))))
             done += 1
             if progress is not None:
                 progress(done, total)

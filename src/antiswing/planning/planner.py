@@ -86,6 +86,8 @@ from antiswing.planning.trajectory import WorldTrajectory, joint_references, wor
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from antiswing.planning.tcp_path import TcpPathReplay
+
 _IMPORTED = time.perf_counter()
 
 __all__ = [
@@ -1113,22 +1115,29 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     return replace(p, metrics=replace(p.metrics, binding_limit=binding))
 
 
-def _replayed_on_path(scenario: Scenario, lp: LinePlan) -> tuple[LinePlan, dict[str, float]]:
-    """A line plan along a TCP waypoint path with the swing of its 3-D replay
-    (:func:`antiswing.planning.tcp_path.replay_tcp_path`): ``theta`` and ``theta_hold`` the
-    cable's angle in the vertical plane through ``scenario.direction``; the metrics' swings
-    (``swing_at_tf_deg``, ``max_swing_deg``, ``residual_swing_deg``) its angle from the
-    vertical in any direction."""
+def replay_on_path(scenario: Scenario, lp: LinePlan) -> TcpPathReplay:
+    """The 3-D replay of a line plan along the scenario's TCP waypoint path
+    (:func:`antiswing.planning.tcp_path.replay_tcp_path`), on the pendulum of
+    ``scenario.cable_length`` (the planned one, or another for a robustness study)."""
     from antiswing.planning.tcp_path import replay_tcp_path
 
     h = lp.dt  # the grid's half steps: s and s' by their cubic Hermite midpoints
     s_half, sd_half = _midpoints(lp.s), _midpoints(lp.sd)
     s_half[1::2] += 0.125 * h * (lp.sd[:-1] - lp.sd[1:])
     sd_half[1::2] += 0.125 * h * (lp.sdd[:-1] - lp.sdd[1:])
-    rp = replay_tcp_path(
+    return replay_tcp_path(
         scenario, _half_times(h, lp.t.size - 1), s_half, sd_half, lp.sdd_half, h,
         residual_periods=RESIDUAL_PERIODS, hold_steps_per_period=HOLD_STEPS_PER_PERIOD,
     )  # fmt: skip
+
+
+def _replayed_on_path(scenario: Scenario, lp: LinePlan) -> tuple[LinePlan, dict[str, float]]:
+    """A line plan along a TCP waypoint path with the swing of its 3-D replay
+    (:func:`antiswing.planning.tcp_path.replay_tcp_path`): ``theta`` and ``theta_hold`` the
+    cable's angle in the vertical plane through ``scenario.direction``; the metrics' swings
+    (``swing_at_tf_deg``, ``max_swing_deg``, ``residual_swing_deg``) its angle from the
+    vertical in any direction."""
+    rp = replay_on_path(scenario, lp)
     lp = replace(lp, theta=rp.theta, thetad=rp.thetad, t_hold=rp.t_hold, theta_hold=rp.theta_hold)
     lm = line_metrics(lp)
     lm["residual_swing_deg"] = math.degrees(float(rp.total_hold.max()))
