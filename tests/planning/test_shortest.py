@@ -183,3 +183,27 @@ def test_the_bisection_checks_its_rounded_result() -> None:
     assert feasible(got)
     assert got == pytest.approx(1.237, abs=1e-12)
     assert bisect_shortest(lambda T: T >= 1.5, 1.0, 2.0, 1e-3) == pytest.approx(1.5, abs=1e-12)
+
+
+def test_a_too_short_plan_searches_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    """plan() answers a too-short ``exact`` or ``robust`` plan with one search, with every
+    limit; the line's own search (without the joint limits), whose result it did not use, is
+    not run as well."""
+    import antiswing.planning.planner as planner
+
+    line_searches = []
+    original = planner.shortest_feasible_duration
+
+    def counted(*args: Any, **kwargs: Any) -> float:
+        line_searches.append(args)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(planner, "shortest_feasible_duration", counted)
+    sc = load_scenario(PAPER, ["move.duration=2"])
+    with pytest.raises(InfeasibleDurationError, match=r"shortest feasible duration is 2\.259 s"):
+        planner.plan(sc, "exact")
+    assert line_searches == []
+    # plan_line alone still names the line's shortest duration
+    with pytest.raises(InfeasibleDurationError, match=r"the shortest feasible duration is 2\.259"):
+        planner.plan_line(sc.line_problem(), "exact", rate_hz=sc.rate_hz)
+    assert len(line_searches) == 1

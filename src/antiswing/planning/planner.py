@@ -473,7 +473,13 @@ def shortest_feasible_duration(
     return bisect_shortest(lambda T: _exact_feasible(problem, T, method), lo, hi, resolution)
 
 
-def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = None) -> LinePlan:
+def plan_line(
+    problem: LineProblem,
+    method: Method,
+    *,
+    rate_hz: float | None = None,
+    search_shortest: bool = True,
+) -> LinePlan:
     """Plan the move along the line with one method.
 
     Parameters
@@ -483,6 +489,11 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
     rate_hz : float, optional
         Output rate the grid must resolve; the grid step is at most ``min(1 ms, 1 / rate_hz)``
         and divides ``T_f``.
+    search_shortest : bool
+        Where ``exact`` or ``robust`` is refused, search the shortest feasible duration along
+        the line for the error (default). :func:`plan` turns it off where it searches the
+        shortest duration with the joint limits itself: the error then names the limit broken
+        and no duration (``shortest_feasible_s`` NaN).
 
     Returns
     -------
@@ -504,6 +515,8 @@ def plan_line(problem: LineProblem, method: Method, *, rate_hz: float | None = N
             bad = _exact_violations(lp)
         except InfeasibleDurationError as e:  # the swing design did not converge
             bad = [str(e)]
+        if bad and not search_shortest:
+            raise InfeasibleDurationError(bad[0], math.nan)
         if bad:
             shortest = remembered(  # a sweep's batch searches once per group of durations
                 "shortest_feasible_duration",
@@ -1085,7 +1098,6 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     if refusal is not None:
         raise AntiswingError(refusal)
     from antiswing.planning.shortest import (
-        SHORTEST_METHODS,
         line_violations,
         shortest_line_duration,
     )
@@ -1097,8 +1109,7 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     try:
         p = _plan_line_method(scenario, m, t0)
     except LimitViolationError as e:
-        compensating = scenario.vessel.moves and scenario.control.compensation == "feedforward"
-        if m not in SHORTEST_METHODS or scenario.move.shortest or compensating:
+        if not _searches(scenario, m):
             raise  # (compensating: the vessel sets the joint speeds, not the move's duration)
         best, why = shortest_line_duration(scenario, m)
         if best <= scenario.duration:  # not for lack of time
@@ -1147,6 +1158,16 @@ def _replayed_on_path(scenario: Scenario, lp: LinePlan) -> tuple[LinePlan, dict[
     return lp, lm
 
 
+def _searches(scenario: Scenario, method: Method) -> bool:
+    """Whether :func:`plan` answers a refused line plan with a search for the shortest feasible
+    duration with every limit (not where the vessel's compensation sets the joint speeds, or
+    the duration is the shortest already)."""
+    from antiswing.planning.shortest import SHORTEST_METHODS
+
+    compensating = scenario.vessel.moves and scenario.control.compensation == "feedforward"
+    return method in SHORTEST_METHODS and not scenario.move.shortest and not compensating
+
+
 def _check_moving_deck(scenario: Scenario, jt: JointTrajectory) -> None:
     """With feedforward compensation on a moving vessel the TCP heaves and rolls in the base
     frame (the deck's) as it holds its world path: the payload, at most a cable length below
@@ -1170,7 +1191,7 @@ def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
     """:func:`plan` for a line method."""
     problem = scenario.line_problem()
     _check_size(scenario, m)
-    lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
+    lp = plan_line(problem, m, rate_hz=scenario.rate_hz, search_shortest=not _searches(scenario, m))
     _check_output_samples(lp.motion_end_s, scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
     r0 = scenario.r_start
