@@ -27,7 +27,8 @@ KERNEL_SOURCES := src/antiswing/compiled.py tools/build_kernels.py \
 AOT := src/antiswing/_aot.json
 
 $(AOT): $(VENV)/.installed $(KERNEL_SOURCES)
-	$(BIN)/python tools/build_kernels.py || echo "kernels not built ahead of time (no C compiler?): numba compiles them at first use"
+	$(BIN)/python -c "import setuptools" 2>/dev/null || $(BIN)/pip install -q setuptools
+	$(BIN)/python tools/build_kernels.py || echo "numba compiles the kernels at their first use instead"
 
 demo: $(VENV)/.installed $(AOT)
 	$(BIN)/python -m antiswing.campaigns.demo --out out/demo
@@ -47,7 +48,8 @@ system:
 	-@bash .ci/install-browser
 	-@bash .ci/install-gl
 
-test: check system $(AOT)
+test: check system
+	$(MAKE) --no-print-directory kernels
 	$(BIN)/python -m pytest
 
 $(VENV)/.installed-bench: $(BIN)/python pyproject.toml

@@ -1,13 +1,17 @@
 """The compiled kernels (``antiswing.compiled``): the ahead-of-time build equals numba's to the
-bit, is used only where it is current, and keeps numba off the command line's cold path."""
+bit, is used only where it is current, hands numba the calls it does not fit, and keeps numba
+off the command line's cold path."""
 
 from __future__ import annotations
 
+import ast
+import io
 import json
 import os
+import re
 import subprocess
 import sys
-from collections.abc import Iterator
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -15,145 +19,202 @@ import numpy as np
 import pytest
 
 import antiswing.compiled as compiled
-from antiswing.planning.planner import plan
-from antiswing.planning.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
-EXAMPLES = REPO / "examples"
+SRC = REPO / "src" / "antiswing"
 
 
-def _equal(a: Any, b: Any) -> bool:
-    """Equal to the bit: arrays (NaN where NaN), tuples element-wise, scalars."""
-    if isinstance(a, tuple):
-        return isinstance(b, tuple) and len(a) == len(b) and all(map(_equal, a, b))
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        a, b = np.asarray(a), np.asarray(b)
-        return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
-    return bool(np.asarray(a).tobytes() == np.asarray(b).tobytes())
+@pytest.fixture
+def aot(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The build looked up afresh, whatever ``ANTISWING_JIT`` the tests run with."""
+    monkeypatch.delenv("ANTISWING_JIT", raising=False)
+    monkeypatch.setattr(compiled, "_aot", None)
+    monkeypatch.setattr(compiled, "_aot_reason", None)
+    monkeypatch.setattr(compiled, "_aot_specs", {})
 
 
-@pytest.fixture(scope="module")
-def calls() -> dict[str, list[tuple[Any, ...]]]:
-    """The arguments of the first calls of each ahead-of-time kernel in plans of the examples
-    with several methods (none of them tuned for this test)."""
-    seen: dict[str, list[tuple[Any, ...]]] = {}
-    original = compiled.Kernel.__call__
-
-    def record(self: compiled.Kernel, *args: Any) -> Any:
-        if self.aot and len(seen.setdefault(self.export_name, [])) < 3:
-            seen[self.export_name].append(args)
-        return original(self, *args)
-
-    cases = [
-        ("paper.toml", "paper", ()),
-        ("paper.toml", "exact", ("payload.cable_length=2.3", "move.duration=3.5")),
-        ("paper.toml", "robust", ("planner.robust.tolerance=0", "move.duration=4.4")),
-        ("paper.toml", "payload", ()),
-        ("waypoints.toml", None, ()),
-        ("stewart.toml", None, ()),
-        ("offshore.toml", "zvd", ()),
-    ]
-    compiled.Kernel.__call__ = record  # type: ignore[method-assign]
-    try:
-        for name, method, overrides in cases:
-            plan(load_scenario(EXAMPLES / name, overrides), method)
-    finally:
-        compiled.Kernel.__call__ = original  # type: ignore[method-assign]
-    return seen
+def _run(code: str, env: dict[str, str], *args: str) -> str:
+    out = subprocess.run(
+        [sys.executable, "-c", code, *args],
+        capture_output=True, text=True, cwd=REPO, env={**os.environ, **env},
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr[-3000:]
+    return out.stdout
 
 
-def test_the_build_is_current() -> None:
+def test_the_build_is_current(aot: None) -> None:
     """``make`` builds the kernels before the tests; a kernel changed since makes this fail
     (run ``make kernels``)."""
     used, reason = compiled.aot_status()
     assert used, f"the ahead-of-time kernels are not in use: {reason}"
     record = json.loads(compiled.AOT_RECORD.read_text())
-    aot = {name for name, k in compiled.kernels().items() if k.aot}
-    assert set(record["exports"]) == aot
+    for name in compiled.KERNEL_MODULES:
+        __import__(name)
+    built = {name for name, k in compiled.kernels().items() if k.aot}
+    assert set(record["exports"]) == built
 
 
-def test_every_ahead_of_time_kernel_is_called_by_the_plans(
-    calls: dict[str, list[tuple[Any, ...]]],
-) -> None:
-    aot = {name for name, k in compiled.kernels().items() if k.aot}
-    assert aot
-    assert aot <= set(calls), sorted(aot - set(calls))
+#: Run with ANTISWING_JIT=1 and an empty numba cache: numba compiles every kernel from the
+#: sources as they are (numba's on-disk cache does not see a change in a kernel that another
+#: module's kernel calls). Plans of the examples with several methods, none tuned for this test,
+#: record the first calls of each ahead-of-time kernel; each is then made again through the
+#: build, and on inputs no plan made (every float scaled by random factors near 1).
+BIT_FOR_BIT = """
+import importlib, json, sys
+import numpy as np
+import antiswing.compiled as compiled
+from antiswing.planning.planner import plan
+from antiswing.planning.scenario import load_scenario
+
+record = json.loads(compiled.AOT_RECORD.read_text())
+assert compiled._why_not(record) is None, compiled._why_not(record)
+aot = importlib.import_module(compiled.AOT_MODULE)
+seen = {}
+original = compiled.Kernel.__call__
+
+def recording(self, *args):
+    if self.aot and len(seen.setdefault(self.export_name, [])) < 3:
+        seen[self.export_name].append(args)
+    return original(self, *args)
+
+compiled.Kernel.__call__ = recording
+cases = [
+    ("paper.toml", "paper", ()),
+    ("paper.toml", "exact", ("payload.cable_length=2.3", "move.duration=3.5")),
+    ("paper.toml", "robust", ("planner.robust.tolerance=0", "move.duration=4.4")),
+    ("paper.toml", "payload", ()),
+    ("waypoints.toml", None, ()),
+    ("stewart.toml", None, ()),
+    ("offshore.toml", "zvd", ()),
+]
+for name, method, overrides in cases:
+    plan(load_scenario("examples/" + name, overrides), method)
+compiled.Kernel.__call__ = original
+
+def same(a, b):
+    if isinstance(a, tuple):
+        return isinstance(b, tuple) and len(a) == len(b) and all(map(same, a, b))
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+rng = np.random.default_rng(7)
+
+def perturb(x):
+    if isinstance(x, np.ndarray):
+        return x * rng.uniform(0.9, 1.1, x.shape)
+    if isinstance(x, tuple):
+        return tuple(perturb(y) for y in x)
+    return x * float(rng.uniform(0.9, 1.1)) if isinstance(x, float) else x
+
+kernels = compiled.kernels()
+compared, unequal = {}, []
+for name, calls in seen.items():
+    k, specs = kernels[name], record["exports"][name]
+    for args in calls + [perturb(calls[0])]:
+        want = k.dispatcher()(*args)
+        got = getattr(aot, name)(*[compiled._fit(a, s) for a, s in zip(args, specs)])
+        compared[name] = compared.get(name, 0) + 1
+        if not same(got, want):
+            unequal.append(name)
+print(json.dumps({"compared": compared, "unequal": unequal,
+                  "aot": sorted(n for n, k in kernels.items() if k.aot)}))
+"""
 
 
-def test_ahead_of_time_equals_numba_to_the_bit(calls: dict[str, list[tuple[Any, ...]]]) -> None:
-    kernels = compiled.kernels()
-    for name, arg_lists in calls.items():
-        k = kernels[name]
-        built = k.aot_function()
-        assert built is not None, name
-        for args in arg_lists:
-            want = k.dispatcher()(*args)
-            got = built(*(compiled._contiguous(a) for a in args))
-            assert _equal(got, want), name
+def test_ahead_of_time_equals_numba_to_the_bit(tmp_path: Path) -> None:
+    env = {"ANTISWING_JIT": "1", "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    res = json.loads(_run(BIT_FOR_BIT, env).splitlines()[-1])
+    assert res["unequal"] == []
+    assert sorted(res["compared"]) == res["aot"]  # every built kernel, on its calls
+    assert all(n >= 2 for n in res["compared"].values())
 
 
-def test_ahead_of_time_on_perturbed_inputs(calls: dict[str, list[tuple[Any, ...]]]) -> None:
-    """The same on inputs that no plan produced: every float of the recorded arguments scaled
-    by random factors near 1 (NaNs and out-of-reach targets included where they arise)."""
-    rng = np.random.default_rng(7)
+def test_inline_kernels_are_inlined() -> None:
+    """``@kernel(inline="always")`` reaches numba's inliner: the joint rates' pose and J'q'
+    helpers leave no call in the compiled code (a call costs 40 % of ``_tcp_motion``)."""
+    from antiswing.models.cranes import paper_crane
+    from antiswing.models.kinematics import _tcp_motion
 
-    def perturb(x: Any) -> Any:
-        if isinstance(x, np.ndarray):
-            return x * rng.uniform(0.9, 1.1, x.shape)
-        if isinstance(x, tuple):
-            return tuple(perturb(y) for y in x)
-        if isinstance(x, float):
-            return x * float(rng.uniform(0.9, 1.1))
-        return x
-
-    kernels = compiled.kernels()
-    for name, arg_lists in calls.items():
-        k = kernels[name]
-        built = k.aot_function()
-        assert built is not None, name
-        args = perturb(arg_lists[0])
-        assert _equal(built(*(compiled._contiguous(a) for a in args)), k.dispatcher()(*args)), name
+    crane = paper_crane()
+    q = np.zeros((3, 3))
+    disp = _tcp_motion.dispatcher()  # type: ignore[attr-defined]
+    disp(np.ascontiguousarray(crane.Slist), np.ascontiguousarray(crane.M), q, q, q)
+    buf = io.StringIO()
+    disp.inspect_types(file=buf)
+    typed = buf.getvalue()
+    for helper in ("_pose_jacobian_into", "_jdot_qdot_into"):
+        names = re.findall(rf"(\$\S+) = global\({helper}", typed)
+        assert names, helper  # it is called in the source
+        assert not [n for n in names if f"call {n}(" in typed], f"{helper} is called, not inlined"
 
 
-def test_a_strided_array_is_read_as_numba_reads_it() -> None:
-    """The build reads C-contiguous float64 only; the call makes other arrays so first."""
+def test_calls_the_build_does_not_fit_go_to_numba(aot: None) -> None:
+    """The build checks no more than the size of an array's items: a list for an array, an
+    array of another dimension or dtype go to numba, which answers or refuses them as before."""
+    from numba.core.errors import NumbaPendingDeprecationWarning, TypingError
+
     from antiswing.models.payload import _rk4
 
     sdd = np.linspace(-1.0, 1.0, 41)
+    args = (0.01, 1.0, 0.0, 9.81, 0.0, 0.0, 0.0, 0.0)
+    x0 = np.array([0.0, 0.0, 0.1, 0.0])
+    want = _rk4.dispatcher()(sdd, *args, x0)  # type: ignore[attr-defined]
     strided = np.repeat(sdd, 2)[::2]
     assert not strided.flags.c_contiguous
-    args = (0.01, 1.0, 0.0, 9.81, 0.0, 0.0, 0.0, 0.0, np.array([0.0, 0.0, 0.1, 0.0]))
-    assert _equal(_rk4(strided, *args), _rk4.dispatcher()(sdd, *args))
+    for call in (
+        (strided, *args, x0),  # made contiguous for the build
+        (sdd, *[int(a) if a == int(a) else a for a in args], x0),  # ints for floats
+    ):
+        got = _rk4(*call)
+        assert all(np.array_equal(g, w) for g, w in zip(got, want, strict=True))
+    with warnings.catch_warnings():  # (numba warns when it compiles, not from its cache)
+        warnings.simplefilter("ignore", NumbaPendingDeprecationWarning)
+        got = _rk4(sdd, *args, [0.0, 0.0, 0.1, 0.0])  # a list: numba's (deprecated) answer
+    assert all(np.array_equal(g, w) for g, w in zip(got, want, strict=True))
+    with pytest.raises(TypingError):
+        _rk4(np.tile(sdd, (2, 1)), *args, x0)  # a 2-D array where a 1-D one goes
+    assert _rk4.aot_function() is not None  # type: ignore[attr-defined]
 
 
-def test_a_build_from_other_sources_is_not_used(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+def test_a_build_that_is_not_current_is_not_used(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, aot: None
 ) -> None:
-    record = json.loads(compiled.AOT_RECORD.read_text())
-    record["sources"] = "0" * 64
-    stale = tmp_path / "_aot.json"
-    stale.write_text(json.dumps(record))
-    monkeypatch.setattr(compiled, "AOT_RECORD", stale)
-    monkeypatch.setattr(compiled, "_aot", None)
-    monkeypatch.setattr(compiled, "_aot_reason", None)
-    assert compiled.aot_status() == (
-        False,
-        "built from other sources than these (make rebuilds it)",
-    )
-    monkeypatch.setattr(compiled, "_aot_reason", None)
+    from antiswing.models.payload import _rk4
+
+    good = json.loads(compiled.AOT_RECORD.read_text())
+    cases: list[tuple[Any, str]] = [
+        ({**good, "sources": "0" * 64}, "built from other sources than these"),
+        ({**good, "cpu": "0" * 64}, "built for another CPU"),
+        ({**good, "numba_digest": "0" * 64}, "built with another numba"),
+        ({**good, "library_digest": "0" * 64}, "its library is not the one recorded"),
+        ({**good, "library": "../antiswing_elsewhere.so"}, "its library is not the one recorded"),
+        ({"failed": "no C compiler", "sources": good["sources"]}, "the build failed"),
+        ([], "its record is not a build record"),
+        ("abc", "its record is not a build record"),
+    ]
+    for record, reason in cases:
+        path = tmp_path / "_aot.json"
+        path.write_text(json.dumps(record))
+        monkeypatch.setattr(compiled, "AOT_RECORD", path)
+        monkeypatch.setattr(compiled, "_aot", None)
+        monkeypatch.setattr(compiled, "_aot_reason", None)
+        used, why = compiled.aot_status()
+        assert not used
+        assert why.startswith(reason), why
+        assert _rk4.aot_function() is None  # type: ignore[attr-defined]
     monkeypatch.setattr(compiled, "AOT_RECORD", tmp_path / "missing.json")
-    assert not compiled.aot_status()[0]
+    monkeypatch.setattr(compiled, "_aot_reason", None)
+    assert compiled.aot_status() == (False, "not built (make builds it: tools/build_kernels.py)")
 
 
 def test_the_digest_follows_the_sources(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     """A changed byte in a kernel module changes the digest (the build is then not used)."""
     before = compiled.source_digest()
     root = tmp_path / "antiswing"
-    src = Path(compiled.__file__).parent
     for name in (*compiled.KERNEL_MODULES, "antiswing.compiled"):
         rel = Path(*name.split(".")[1:]).with_suffix(".py")
         (root / rel).parent.mkdir(parents=True, exist_ok=True)
-        (root / rel).write_bytes((src / rel).read_bytes())
+        (root / rel).write_bytes((SRC / rel).read_bytes())
     monkeypatch.setattr(compiled, "__file__", str(root / "compiled.py"))
     assert compiled.source_digest() == before
     payload = root / "models" / "payload.py"
@@ -161,35 +222,63 @@ def test_the_digest_follows_the_sources(monkeypatch: pytest.MonkeyPatch, tmp_pat
     assert compiled.source_digest() != before
 
 
-def _cold(code: str, env: dict[str, str] | None = None) -> Iterator[str]:
-    out = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True, text=True, check=True, cwd=REPO, env={**os.environ, **(env or {})},
-    )  # fmt: skip
-    return iter(out.stdout.split())
+def test_every_module_with_kernels_is_listed() -> None:
+    """compiled.KERNEL_MODULES and the Makefile's KERNEL_SOURCES name every module that defines
+    a kernel (a kernel elsewhere would change without the build noticing)."""
+    defining = set()
+    for path in SRC.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef):
+                for dec in node.decorator_list:
+                    f = dec.func if isinstance(dec, ast.Call) else dec
+                    if isinstance(f, ast.Name) and f.id == "kernel":
+                        rel = path.relative_to(SRC.parent).with_suffix("")
+                        defining.add(".".join(rel.parts))
+    assert defining == set(compiled.KERNEL_MODULES)
+    make = (REPO / "Makefile").read_text()
+    block = make[make.index("KERNEL_SOURCES :=") : make.index("AOT :=")]
+    listed = set(re.findall(r"([\w/]+\.py)", block))
+    prefixed = {p if p.startswith(("src/", "tools/")) else f"src/antiswing/{p}" for p in listed}
+    want = {f"src/{m.replace('.', '/')}.py" for m in compiled.KERNEL_MODULES}
+    assert prefixed == want | {"src/antiswing/compiled.py", "tools/build_kernels.py"}
+
+
+def test_two_kernels_of_one_name_are_refused() -> None:
+    from antiswing.models.payload import _rk4
+
+    def _rk4_other() -> None:  # pragma: no cover - never compiled
+        pass
+
+    _rk4_other.__module__ = _rk4.__module__
+    _rk4_other.__name__ = "_rk4"
+    with pytest.raises(ValueError, match="two kernels are named models_payload___rk4"):
+        compiled.Kernel(_rk4_other, False, {})
 
 
 COLD_PLAN = """
-import sys
+import json, sys
 from antiswing import cli
 try:
-    cli.main(["plan", "examples/paper.toml", "--no-figures", "--out", sys.argv[-1]])
+    cli.main(["plan", "examples/paper.toml", "--no-figures", "--out", sys.argv[1]])
 except SystemExit:
     pass
-print("numba" in sys.modules, "scipy" in sys.modules)
+import antiswing.compiled as compiled
+metrics = json.load(open(sys.argv[1] + "/metrics.json"))
+print(json.dumps({"numba": "numba" in sys.modules, "scipy": "scipy" in sys.modules,
+                  "startup_s": metrics["startup_s"], "loading_s": compiled.loading_time()}))
 """
 
 
 def test_a_cold_plan_imports_neither_numba_nor_scipy(tmp_path: Path) -> None:
-    code = COLD_PLAN.replace("sys.argv[-1]", repr(str(tmp_path / "out")))
-    numba_loaded, scipy_loaded = list(_cold(code))[-2:]
-    assert (numba_loaded, scipy_loaded) == ("False", "False")
-    # and with ANTISWING_JIT=1 the same plan runs numba's kernels, to the same file
-    jit = tmp_path / "jit"
-    numba_loaded, _ = list(
-        _cold(COLD_PLAN.replace("sys.argv[-1]", repr(str(jit))), {"ANTISWING_JIT": "1"})
-    )[-2:]
-    assert numba_loaded == "True"
-    assert (jit / "trajectory.csv").read_bytes() == (
-        tmp_path / "out" / "trajectory.csv"
-    ).read_bytes()
+    env = {"ANTISWING_JIT": "0"}
+    built = json.loads(_run(COLD_PLAN, env, str(tmp_path / "aot")).splitlines()[-1])
+    assert (built["numba"], built["scipy"]) == (False, False)
+    # with ANTISWING_JIT=1 the same plan runs numba's kernels, to the same file, and its
+    # start-up counts numba's import (at the scenario's first kernel call, before the plan)
+    jit = json.loads(
+        _run(COLD_PLAN, {"ANTISWING_JIT": "1"}, str(tmp_path / "jit")).splitlines()[-1]
+    )
+    assert jit["numba"]
+    assert jit["startup_s"] >= jit["loading_s"] > 0
+    trajectory = [(tmp_path / d / "trajectory.csv").read_bytes() for d in ("aot", "jit")]
+    assert trajectory[0] == trajectory[1]

@@ -2,10 +2,13 @@
 
 ``make`` runs it (``make demo`` and ``make test`` need it; it reruns when a kernel's module
 changes). It plans the example scenarios with every kernel compiled by numba
-(``ANTISWING_JIT=1``), takes the types each kernel marked ``aot=True`` was called with (arrays
-made C-contiguous, as :mod:`antiswing.compiled` passes them), compiles those kernels with
-``numba.pycc`` for this machine's CPU into one extension module, and writes the record of the
-sources it was built from last, so that a half-finished build is never taken for a current one.
+(``ANTISWING_JIT=1``, with a fresh numba cache: numba's on-disk cache does not see a change in
+a kernel that another module's kernel calls), takes the types each kernel marked ``aot=True``
+was called with (arrays made C-contiguous, as :mod:`antiswing.compiled` passes them), compiles
+those kernels with ``numba.pycc`` for this machine's CPU model into one extension module, and
+writes the record last: the SHA-256 of the kernel sources (taken before the build and checked
+after it), of the library, of numba and of the CPU, and each export's argument kinds. A build
+that fails writes a record that says so, and the package compiles its kernels with numba.
 See :mod:`antiswing.compiled` for why (about 0.5 s of numba start-up per command).
 
 Run:  python tools/build_kernels.py [--out-dir DIR]
@@ -19,12 +22,16 @@ import os
 import sys
 import tempfile
 import time
+import traceback
 import warnings
 from pathlib import Path
+from typing import Any
 
 os.environ["ANTISWING_JIT"] = "1"  # the warm-up runs numba's kernels (before antiswing loads)
+_CACHE = tempfile.TemporaryDirectory(prefix="antiswing-numba-cache-")
+os.environ["NUMBA_CACHE_DIR"] = _CACHE.name  # nothing compiled from older sources
 
-import antiswing.compiled as compiled
+import antiswing.compiled as compiled  # noqa: E402 (after the environment is set)
 
 REPO = Path(__file__).resolve().parents[1]
 #: (scenario, method, ``--set`` overrides) whose plans call every ahead-of-time kernel.
@@ -48,7 +55,22 @@ def _warm_up() -> None:
         plan(sc, method)
 
 
-def _aot_signature(k: compiled.Kernel) -> object:
+def _spec(t: Any) -> Any:
+    """The argument kind :func:`antiswing.compiled._fit` checks for numba type ``t``."""
+    from numba.core import types
+
+    if isinstance(t, types.Array):
+        return t.ndim
+    if isinstance(t, types.BaseTuple):
+        return [_spec(x) for x in t.types]
+    if isinstance(t, types.Float):
+        return "float64"
+    if isinstance(t, types.Integer):
+        return "int64"
+    raise SystemExit(f"an ahead-of-time kernel cannot take a {t}")
+
+
+def _aot_signature(k: compiled.Kernel) -> Any:
     """The one signature ``k`` is built for: its numba signatures with every array C-contiguous
     and writable, compiled by numba for those types (the return type is numba's)."""
     from numba.core import types
@@ -59,7 +81,11 @@ def _aot_signature(k: compiled.Kernel) -> object:
                 raise SystemExit(f"{k!r}: an ahead-of-time kernel takes float64 arrays, not {t}")
             return types.Array(t.dtype, t.ndim, "C")
         if isinstance(t, types.BaseTuple):
-            return types.Tuple(tuple(norm(x) for x in t))
+            return types.Tuple(tuple(norm(x) for x in t.types))
+        if isinstance(t, types.Integer):
+            return types.int64
+        if isinstance(t, types.Float):
+            return types.float64
         return t
 
     disp = k.dispatcher()
@@ -74,8 +100,17 @@ def _aot_signature(k: compiled.Kernel) -> object:
     raise SystemExit(f"{k!r}: numba did not compile it for {args}")
 
 
+def _write_record(out_dir: Path, record: dict[str, Any]) -> None:
+    """Write the record through a file of its own, replaced in one step."""
+    fd, tmp = tempfile.mkstemp(dir=out_dir, prefix=".aot-record-", suffix=".part")
+    with os.fdopen(fd, "w") as f:
+        f.write(json.dumps(record, indent=1) + "\n")
+    os.replace(tmp, out_dir / compiled.AOT_RECORD.name)
+
+
 def build(out_dir: Path) -> list[str]:
     """Build the extension module and its record into ``out_dir``; return the exports."""
+    sources = compiled.source_digest()  # before any source is read for the build
     for name in compiled.KERNEL_MODULES:
         __import__(name)
     _warm_up()
@@ -83,40 +118,58 @@ def build(out_dir: Path) -> list[str]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # numba.pycc is pending deprecation (no replacement yet)
         from numba.pycc import CC
+    import numba
 
     name = compiled.AOT_MODULE.rsplit(".", 1)[-1]
+    specs = {}
     with tempfile.TemporaryDirectory() as tmp:
         cc = CC(name)
         cc.output_dir = tmp
-        cc.target_cpu = "host"  # as numba's just-in-time compilation does
+        cc.target_cpu = "host"  # this machine's CPU model, as numba's just-in-time compiler
         cc.verbose = False
         for k in chosen:
-            cc.export(k.export_name, _aot_signature(k))(k.py_func)
+            sig = _aot_signature(k)
+            specs[k.export_name] = [_spec(a) for a in sig.args]
+            cc.export(k.export_name, sig)(k.py_func)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             cc.compile()
+        if compiled.source_digest() != sources:
+            raise SystemExit("a kernel's source changed during the build; build again")
         (built,) = Path(tmp).glob(f"{name}*.so")
-        os.replace(built, out_dir / built.name)  # replaced whole; the record comes last
-    import numba
-
-    record = {
-        "sources": compiled.source_digest(),
-        "numba": numba.__version__,
-        "python": sys.version.split()[0],
-        "exports": sorted(k.export_name for k in chosen),
-    }
-    tmp_record = out_dir / (compiled.AOT_RECORD.name + ".part")
-    tmp_record.write_text(json.dumps(record, indent=1) + "\n")
-    os.replace(tmp_record, out_dir / compiled.AOT_RECORD.name)
-    return record["exports"]  # type: ignore[return-value]
+        library = out_dir / built.name
+        os.replace(built, library)  # replaced whole; the record comes last
+    numba_file = Path(numba.__file__).with_name("_version.py")
+    _write_record(
+        out_dir,
+        {
+            "sources": sources,
+            "cpu": compiled.cpu_fingerprint(),
+            "library": library.name,
+            "library_digest": compiled._file_digest(library),
+            "numba": numba.__version__,
+            "numba_file": str(numba_file),
+            "numba_digest": compiled._file_digest(numba_file),
+            "python": sys.version.split()[0],
+            "exports": specs,
+        },
+    )
+    return sorted(specs)
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--out-dir", type=Path, default=compiled.AOT_RECORD.parent)
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
-    exports = build(args.out_dir)
+    try:
+        exports = build(args.out_dir)
+    except (Exception, SystemExit) as e:  # the record says so; numba compiles the kernels
+        reason = str(e) or type(e).__name__
+        traceback.print_exc()
+        _write_record(args.out_dir, {"failed": reason, "sources": compiled.source_digest()})
+        print(f"the kernels were not built ahead of time: {reason}", file=sys.stderr)
+        return 1
     print(
         f"built {len(exports)} kernels ahead of time into {args.out_dir}/ in "
         f"{time.perf_counter() - t0:.0f} s: {', '.join(exports)}"

@@ -46,6 +46,7 @@ from typing import TYPE_CHECKING, Any, Literal, NamedTuple, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from antiswing.compiled import loading_time
 from antiswing.errors import (
     IMPORT_STARTED,
     AntiswingError,
@@ -557,6 +558,8 @@ def plan_line(
 # ----------------------------------------------------------------------------------------------
 
 _startup_s: float | None = None
+#: :func:`antiswing.compiled.loading_time` when the start-up was last added up, s.
+_counted_s = 0.0
 
 
 def _load_kernels() -> None:
@@ -593,24 +596,30 @@ def startup_time(method: Method | None = None) -> float:
     """This process's one-time start-up before its plans can compute, s.
 
     The import of the package (from the start of ``import antiswing`` to the end of this
-    module's import: numpy, the models) plus loading the compiled kernels (each run once on a
-    tiny input, which loads their ahead-of-time build or has numba compile them or load them
-    from its cache, :mod:`antiswing.compiled`): those of every
-    line plan at the first call in a process (:func:`plan` makes it), and those that only
-    ``method`` uses (``exact`` and ``robust``: the swing design's) at the first call with it.
-    Without ``method``, or with a method whose kernels are loaded, it returns the number so far.
+    module's import: numpy, the models), plus loading the compiled kernels: those of every line
+    plan at the first call in a process (:func:`plan` makes it), and those that only ``method``
+    uses (``exact`` and ``robust``: the swing design's) at the first call with it, each run
+    once on a tiny input; plus the first calls of kernels made before, elsewhere (e.g. in
+    :func:`~antiswing.planning.scenario.load_scenario`'s workspace check). A kernel's first
+    call loads its ahead-of-time build, or imports numba and compiles the kernel or loads it
+    from numba's cache (:func:`antiswing.compiled.loading_time`). Without ``method``, or with
+    a method whose kernels are loaded, it returns the number so far.
     """
-    global _startup_s
+    global _startup_s, _counted_s
     if _startup_s is None:
+        before = loading_time()  # first calls before this one, outside the loading below
         t0 = time.perf_counter()
         _load_kernels()
-        _startup_s = (_IMPORTED - IMPORT_STARTED) + (time.perf_counter() - t0)
+        _startup_s = (_IMPORTED - IMPORT_STARTED) + (time.perf_counter() - t0) + before
+        _counted_s = loading_time()
     more = _METHOD_KERNELS.get(method or "")
     if more is not None and more not in _loaded:
+        before = loading_time()
         t0 = time.perf_counter()
         more()
         _loaded.add(more)
-        _startup_s += time.perf_counter() - t0
+        _startup_s += (time.perf_counter() - t0) + (before - _counted_s)
+        _counted_s = loading_time()
     return _startup_s
 
 
