@@ -223,3 +223,77 @@ def test_figure_png_holds_the_pixels_of_matplotlibs_default_png(paper_plan: Plan
     assert a.shape == b.shape
     assert a.shape[:2] == (round(7.8 * 110), 880)
     np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (3, 5), (37, 11)])
+def test_rgba_png_decodes_to_its_pixels_in_pillow(shape: tuple[int, int]) -> None:
+    """Our PNG writer against an independent decoder (Pillow checks every chunk's CRC)."""
+    from PIL import Image
+
+    from antiswing.outputs.export import rgba_png
+
+    rgba = np.random.default_rng(sum(shape)).integers(0, 256, (*shape, 4), dtype=np.uint8)
+    png = rgba_png(rgba, 110, "antiswing test")
+    img = Image.open(io.BytesIO(png))
+    img.load()
+    assert img.mode == "RGBA"
+    np.testing.assert_array_equal(np.asarray(img), rgba)
+    assert img.info["dpi"] == pytest.approx((110, 110), abs=0.01)
+    assert img.info["Software"] == "antiswing test"
+
+
+@pytest.mark.parametrize(
+    "bad", [np.zeros((4, 4, 3), np.uint8), np.zeros((4, 4, 4)), np.zeros((0, 4, 4), np.uint8)]
+)
+def test_rgba_png_refuses_what_is_not_an_rgba_image(bad: np.ndarray) -> None:  # type: ignore[type-arg]
+    from antiswing.outputs.export import rgba_png
+
+    with pytest.raises(ValueError, match=r"uint8 RGBA image of shape \(H, W, 4\)"):
+        rgba_png(bad, 110)
+
+
+def test_figure_png_draws_what_savefig_draws_with_a_layout_engine() -> None:
+    """A constrained-layout figure: solved once, as savefig does (each solution starts from the
+    last one, so each side gets a figure of its own); the figure keeps its canvas and dpi."""
+    from PIL import Image
+
+    from antiswing.models.cranes import paper_crane
+    from antiswing.outputs.crane_figure import crane_axes_figure
+    from antiswing.outputs.export import figure_png
+
+    fig = crane_axes_figure(paper_crane())
+    canvas, dpi = fig.canvas, fig.dpi
+    ours = figure_png(fig)
+    assert (fig.canvas, fig.dpi) == (canvas, dpi)
+    buf = io.BytesIO()
+    crane_axes_figure(paper_crane()).savefig(buf, format="png", dpi=110)
+    a, b = (np.asarray(Image.open(io.BytesIO(x))) for x in (ours, buf.getvalue()))
+    assert a.shape == (round(5.2 * 110), round(11.0 * 110), 4)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_figures_are_built_and_drawn_with_the_collector_held_back(
+    paper_plan: Plan, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import gc
+
+    from antiswing.outputs import plots
+
+    seen: list[bool] = []
+    plot_joints = plots.plot_joints
+
+    def spy(p: Plan) -> object:
+        seen.append(gc.isenabled())
+        return plot_joints(p)
+
+    monkeypatch.setattr(plots, "plot_joints", spy)
+    assert gc.isenabled()
+    render_outputs(paper_plan)
+    assert seen == [False]
+    assert gc.isenabled()  # on again after
+    gc.disable()
+    try:  # a caller that holds it back itself keeps it so
+        render_outputs(paper_plan)
+        assert not gc.isenabled()
+    finally:
+        gc.enable()

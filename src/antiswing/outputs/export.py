@@ -10,12 +10,15 @@ an old one. A single file (:func:`atomic_write`) is written to a temporary name 
 from __future__ import annotations
 
 import ctypes
+import gc
 import io
 import json
 import math
 import os
 import shutil
+import struct
 import tempfile
+import zlib
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -41,6 +44,7 @@ __all__ = [
     "figure_png",
     "render_outputs",
     "result_dir",
+    "rgba_png",
     "ros_trajectory",
     "table_csv",
     "trajectory_columns",
@@ -335,13 +339,93 @@ def _ros_yaml(plan: Plan) -> bytes:
 #: zlib level of the PNG files: 1 compresses these line plots to within ~15 % of the default
 #: level 6's size in about half its time (the pixels are the same).
 PNG_COMPRESS_LEVEL = 1
+#: Resolution of every PNG figure, dots per inch.
+FIGURE_DPI = 110
+
+
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Hold Python's cyclic garbage collector back for a block; on again after it, if it was on.
+
+    Building and drawing a figure allocates some 10^5 matplotlib objects (and importing
+    matplotlib as many) that stay alive until the figure is drawn: they drive the collector into
+    full passes over every object of the process (some 3x10^5 with numpy and scipy loaded), about
+    60 ms of each cold ``antiswing plan`` with its figures, that free nothing. The figures'
+    cyclic garbage is collected as usual after the block. Nested blocks leave it to the outer.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _png_chunk(kind: bytes, data: bytes) -> bytes:
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def rgba_png(
+    rgba: np.ndarray[Any, np.dtype[np.uint8]], dpi: float, software: str | None = None
+) -> bytes:
+    """An 8-bit RGBA image as PNG bytes (no row filter, zlib level :data:`PNG_COMPRESS_LEVEL`).
+
+    The same pixels and file size as Pillow's PNG writer at that level in about a third of its
+    time (Pillow chooses a filter for each row; for these line plots on white, filtering gains
+    nothing).
+
+    Parameters
+    ----------
+    rgba : ndarray of uint8, shape (H, W, 4)
+        The image, rows from the top.
+    dpi : float
+        Resolution written into the file (``pHYs``, pixels per metre), dots per inch.
+    software : str, optional
+        A ``Software`` text entry (Latin-1).
+    """
+    if rgba.dtype != np.uint8 or rgba.ndim != 3 or rgba.shape[2] != 4 or 0 in rgba.shape:
+        raise ValueError(
+            f"expected a non-empty uint8 RGBA image of shape (H, W, 4); got {rgba.dtype} "
+            f"{rgba.shape}"
+        )
+    h, w, _ = rgba.shape
+    rows = np.empty((h, 1 + 4 * w), np.uint8)
+    rows[:, 0] = 0  # each row's filter type: None
+    rows[:, 1:] = rgba.reshape(h, 4 * w)
+    ppm = int(dpi / 0.0254 + 0.5)
+    chunks = [
+        _png_chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)),  # 8-bit RGBA
+        _png_chunk(b"pHYs", struct.pack(">IIB", ppm, ppm, 1)),
+    ]
+    if software is not None:
+        chunks.append(_png_chunk(b"tEXt", b"Software\0" + software.encode("latin-1")))
+    chunks.append(_png_chunk(b"IDAT", zlib.compress(rows.data, PNG_COMPRESS_LEVEL)))
+    return b"\x89PNG\r\n\x1a\n" + b"".join(chunks) + _png_chunk(b"IEND", b"")
 
 
 def figure_png(fig: Figure) -> bytes:
-    """A matplotlib figure rendered to PNG bytes (Agg, 110 dpi)."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
-    return buf.getvalue()
+    """A matplotlib figure rendered to PNG bytes (Agg, :data:`FIGURE_DPI`).
+
+    The pixels of ``fig.savefig(buf, format="png", dpi=FIGURE_DPI)``, drawn by the Agg canvas
+    directly and written by :func:`rgba_png`, with the garbage collector held back meanwhile;
+    the figure keeps its own canvas and dpi.
+    """
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    with _gc_paused():
+        canvas, dpi = fig.canvas, fig.dpi
+        agg = FigureCanvasAgg(fig)
+        try:
+            fig.dpi = FIGURE_DPI
+            agg.draw()  # type: ignore[no-untyped-call]  # a layout engine runs once, as in savefig
+            rgba = np.asarray(agg.buffer_rgba())  # type: ignore[no-untyped-call]
+            software = f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"
+            return rgba_png(rgba, FIGURE_DPI, software)
+        finally:
+            fig.dpi = dpi
+            fig.set_canvas(canvas)
 
 
 def render_outputs(
@@ -381,10 +465,11 @@ def render_outputs(
         from antiswing.outputs import plots
 
         shown = [plan] if baseline is None or baseline.method == plan.method else [plan, baseline]
-        out["fig7_motion.png"] = figure_png(plots.plot_motion(shown))
-        if plan.line.learning is not None:  # only a method that learns (paper) has Fig. 8
-            out["fig8_learning.png"] = figure_png(plots.plot_learning(plan))
-        out["fig9_joints.png"] = figure_png(plots.plot_joints(plan))
+        with _gc_paused():  # importing matplotlib, building and drawing (see _gc_paused)
+            out["fig7_motion.png"] = figure_png(plots.plot_motion(shown))
+            if plan.line.learning is not None:  # only a method that learns (paper) has Fig. 8
+                out["fig8_learning.png"] = figure_png(plots.plot_learning(plan))
+            out["fig9_joints.png"] = figure_png(plots.plot_joints(plan))
     return out
 
 
