@@ -65,9 +65,14 @@ p = plan(sc)
 t.append(time.perf_counter())
 render_outputs(p, figures=False)
 t.append(time.perf_counter())
-import matplotlib.figure, matplotlib.backends.backend_agg
+base = plan(sc, "quintic")
 t.append(time.perf_counter())
-render_outputs(p, baseline=plan(sc, "quintic"), figures=True)
+import gc
+gc.disable()  # as in the command: render_outputs imports matplotlib with the collector held back
+import matplotlib.figure, matplotlib.backends.backend_agg
+gc.enable()
+t.append(time.perf_counter())
+render_outputs(p, baseline=base, figures=True)
 t.append(time.perf_counter())
 print(json.dumps([b - a for a, b in zip(t, t[1:])]))
 """
@@ -79,8 +84,9 @@ STAGES = (
     "load the scenario (its first kernel call)",
     "plan (start-up: the kernels loaded; the plan)",
     "outputs without figures",
+    "the baseline plan (the quintic beside it in Fig. 7)",
     "import matplotlib (figure, Agg)",
-    "the baseline plan and three figures",
+    "outputs with the three figures (built, drawn, PNG)",
 )
 
 
