@@ -17,7 +17,9 @@ start-up is caught by :func:`main` like any other.
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
+import gc
 import json
 import math
 import os
@@ -793,6 +795,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     0 success, 2 bad input, 3 ``plan --strict`` missed the objective, 130 interrupted by
     Ctrl-C (128 + the signal number for SIGTERM and SIGHUP).
     """
+    # as the process ends, Python's last garbage collections pass over every object of numpy,
+    # scipy, numba and matplotlib to free nothing that matters (0.22 s of a cold ``plan`` with
+    # its figures, 0.14 s without): move them out of the collector's sight first (an atexit
+    # call runs before those passes; in-process callers only exit faster)
+    atexit.unregister(gc.freeze)
+    atexit.register(gc.freeze)
     try:
         from antiswing.progress import check_interrupt, deferred_interrupts
 
