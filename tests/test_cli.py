@@ -800,8 +800,16 @@ def test_degenerate_crane_gives_no_numpy_warning(tmp_path: Path) -> None:
 # ----------------------------------------------------------------------------------------------
 
 
+def _python_c(code: str) -> subprocess.CompletedProcess[str]:
+    """``python -c code`` in a fresh process with this checkout's antiswing."""
+    env = os.environ | {"PYTHONPATH": str(REPO / "src")}
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120
+    )
+
+
 def test_import_antiswing_exposes_the_api_without_mujoco() -> None:
-    code = (
+    proc = _python_c(
         "import sys, antiswing\n"
         "assert 'mujoco' not in sys.modules and 'numpy' not in sys.modules\n"
         "v = antiswing.validate\n"
@@ -811,12 +819,21 @@ def test_import_antiswing_exposes_the_api_without_mujoco() -> None:
         "assert p.success and antiswing.load_scenario and v\n"
         "print(sorted(set(antiswing.__all__) - set(dir(antiswing))))\n"
     )
-    env = os.environ | {"PYTHONPATH": str(REPO / "src")}
-    proc = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120
-    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+def test_the_command_line_freezes_the_heap_before_the_last_collections() -> None:
+    """At exit Python's last collections would pass over every object for nothing (0.22 s of a
+    cold ``plan`` with figures); ``main`` freezes them first, in an atexit call."""
+    proc = _python_c(  # registered before main's, this atexit call runs after it
+        "import atexit, gc, sys\n"
+        "atexit.register(lambda: print('frozen' if gc.get_freeze_count() else 'not frozen'))\n"
+        "from antiswing.cli import main\n"
+        "sys.exit(main(['fk', '--q-deg', '0', '0', '0']))\n"
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[-1] == "frozen"
 
 
 def test_the_readme_crane_file_round_trips(capsys: pytest.CaptureFixture[str]) -> None:
