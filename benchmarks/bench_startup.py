@@ -74,7 +74,10 @@ gc.enable()
 t.append(time.perf_counter())
 render_outputs(p, baseline=base, figures=True)
 t.append(time.perf_counter())
+import atexit
+atexit.register(gc.freeze)  # as antiswing.cli.main does, before Python's last collections
 print(json.dumps([b - a for a, b in zip(t, t[1:])]))
+print(time.time(), flush=True)  # the parent takes the exit from here to the process's end
 """
 STAGES = (
     "import numpy",
@@ -87,6 +90,7 @@ STAGES = (
     "the baseline plan (the quintic beside it in Fig. 7)",
     "import matplotlib (figure, Agg)",
     "outputs with the three figures (built, drawn, PNG)",
+    "exit (Python's shutdown, its heap frozen first)",
 )
 
 
@@ -151,7 +155,9 @@ def main() -> int:
             [py, "-c", BREAKDOWN, str(SCENARIO)], check=True, env=env, cwd=REPO,
             capture_output=True, text=True,
         )  # fmt: skip
-        stages.append(json.loads(run.stdout))
+        end = time.time()
+        lines = run.stdout.splitlines()
+        stages.append([*json.loads(lines[0]), end - float(lines[1])])
     print("  where a cold plan's time goes (median of as many fresh processes, their own clocks):")
     for name, col in zip(STAGES, zip(*stages, strict=True), strict=True):
         print(f"    {name:<52} {statistics.median(col):6.3f} s")
