@@ -63,13 +63,21 @@ t.append(time.perf_counter())
 render_outputs(p, figures=False)
 t.append(time.perf_counter())
 numba_before_figures = "numba" in sys.modules
-import matplotlib.figure, matplotlib.backends.backend_agg
+base = plan(sc, "quintic")
 t.append(time.perf_counter())
-render_outputs(p, baseline=plan(sc, "quintic"), figures=True)
+import gc
+gc.disable()  # as in the command: render_outputs imports matplotlib with the collector held back
+import matplotlib.figure, matplotlib.backends.backend_agg
+gc.enable()
+t.append(time.perf_counter())
+render_outputs(p, baseline=base, figures=True)
 t.append(time.perf_counter())
 from antiswing.compiled import aot_status
+import atexit
+atexit.register(gc.freeze)  # as antiswing.cli.main does, before Python's last collections
 print(json.dumps({"stages": [b - a for a, b in zip(t, t[1:])], "aot": aot_status(),
                   "numba": numba_before_figures}))
+print(time.time(), flush=True)  # the parent takes the exit from here to the process's end
 """
 STAGES = (
     "import numpy",
@@ -77,8 +85,10 @@ STAGES = (
     "load the scenario",
     "plan (start-up: the kernels loaded; the plan)",
     "outputs without figures",
+    "the baseline plan (the quintic beside it in Fig. 7)",
     "import matplotlib (figure, Agg)",
-    "the baseline plan and three figures",
+    "outputs with the three figures (built, drawn, PNG)",
+    "exit (Python's shutdown, its heap frozen first)",
 )
 
 
@@ -143,14 +153,17 @@ def main() -> int:
             [py, "-c", BREAKDOWN, str(SCENARIO)], check=True, env=env, cwd=REPO,
             capture_output=True, text=True,
         )  # fmt: skip
-        stages.append(json.loads(run.stdout.splitlines()[-1]))
-    (used, why), numba_loaded = stages[0]["aot"], stages[0]["numba"]
+        end = time.time()
+        lines = run.stdout.splitlines()
+        info = json.loads(lines[-2])
+        stages.append([*info["stages"], end - float(lines[-1])])
+    (used, why), numba_loaded = info["aot"], info["numba"]
     print(
         "  where a cold plan's time goes (median of as many fresh processes, their own clocks); "
         f"kernels {'built ahead of time' if used else 'compiled by numba: ' + why}, numba "
         f"{'imported' if numba_loaded else 'not imported'} before the figures:"
     )
-    for name, col in zip(STAGES, zip(*(x["stages"] for x in stages), strict=True), strict=True):
+    for name, col in zip(STAGES, zip(*stages, strict=True), strict=True):
         print(f"    {name:<52} {statistics.median(col):6.3f} s")
     ok_a = med["antiswing plan --no-figures"] / ref <= GOAL_NO_FIGURES
     ok_b = med["antiswing plan (figures)"] / ref <= GOAL_FIGURES
