@@ -14,9 +14,9 @@ Eqs. (23)-(24), each integrating Eqs. (17)-(20) over [0, T_f] with the quintic r
 ``p_r(k)``, then the final run with the learnt ``p_r`` over [0, T_f + 10 s] sampled at 1 kHz
 (the reference is zero after T_f, the antiswing term keeps acting). It checks that its learning
 errors agree with the planner's and prints the median and the ratio plain / ours. Goal: ours
-at least 50x faster. Beside it, the time of the ``paper`` plan's learning runs alone (its 11
-compiled RK4 integrations over [0, T_f] as the method is written), the part of the plan that no
-speed-up of the rest can remove.
+at least 50x faster. Beside it, the time of the ``paper`` plan's learning alone
+(``planner.paper_learning``: its 11 compiled RK4 integrations over [0, T_f] on the learning's own
+grid, step <= 5 ms), the part of the plan that no speed-up of the rest can remove.
 
 Run:  PYTHONPATH=src python benchmarks/bench_planner.py [--scenario FILE] [--repeats R]
       [--profile]
@@ -46,9 +46,15 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from antiswing.errors import InfeasibleDurationError
-from antiswing.models.payload import simulate_line
-from antiswing.planning.planner import METHODS, LinePlan, Method, plan, plan_line
-from antiswing.planning.profiles import make_profile
+from antiswing.planning.planner import (
+    LEARNING_MAX_STEP,
+    METHODS,
+    Method,
+    _grid,
+    paper_learning,
+    plan,
+    plan_line,
+)
 from antiswing.planning.scenario import Scenario, load_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -102,18 +108,6 @@ def plain_paper(sc: Scenario) -> tuple[Arr, Arr, Arr]:
         t_eval=t_eval,
     )  # fmt: skip
     return np.array(errors), np.array(prs), np.asarray(final.y)
-
-
-def learning_runs(sc: Scenario, line: LinePlan) -> None:
-    """The paper plan's learning iterations alone: one closed-loop RK4 run over [0, T_f] per
-    iteration with its p_r(k), on the plan's own grid (the floor of the method as written)."""
-    assert line.learning is not None
-    n = round(sc.duration / line.dt)
-    half = np.arange(2 * n + 1) * (0.5 * line.dt)
-    unit = make_profile(sc.profile, 1.0, sc.duration).acceleration(half)
-    pend, gains = line.problem.pendulum, line.problem.gains
-    for p_r in line.learning.p_r_m:
-        simulate_line(pend, p_r * unit, line.dt, gains=gains)
 
 
 #: The CPU time of this thread, s, beside the wall time: on a machine shared with other work
@@ -216,14 +210,17 @@ def main() -> int:
         f"  line planning only (the same work as the plain version): ours {line_only:.3f} ms, "
         f"speed-up {ratio_line:.1f}x"
     )
-    runs = functools.partial(learning_runs, sc, ours_paper.line)
+    problem = sc.line_problem()
+    runs = functools.partial(paper_learning, problem)
     rk4 = median_ms(runs, args.repeats)
+    _, n_learn = _grid(problem, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
+    n_plan = round(sc.duration / ours_paper.line.dt)
     print(
-        f"  of which the {sc.learning.iterations} learning runs alone (compiled RK4 of Eqs. "
-        f"17-20 over [0, T_f], {round(sc.duration / ours_paper.line.dt)} steps each): "
-        f"{rk4:.3f} ms (CPU {CPU_MS[id(runs)]:.3f} ms); the plan also keeps "
-        f"{ours_paper.line.t.size - round(sc.duration / ours_paper.line.dt) - 1} steps of its "
-        f"settling run after T_f and {ours_paper.line.t_hold.size - 1} of the hold"
+        f"  of which the learning alone ({sc.learning.iterations} compiled RK4 runs of Eqs. "
+        f"17-20 over [0, T_f], {n_learn} steps each on its own grid): {rk4:.3f} ms "
+        f"(CPU {CPU_MS[id(runs)]:.3f} ms); the plan then runs the learnt p_r from rest, "
+        f"{n_plan} steps to T_f on its own grid and {ours_paper.line.t.size - n_plan - 1} of its "
+        f"settling after T_f, and {ours_paper.line.t_hold.size - 1} of the hold"
     )
     # like for like with the whole plan: the plain version also turns its final run into
     # joint references at 1 kHz, sample by sample (benchmarks/bench_kinematics.py's reference)

@@ -9,7 +9,11 @@ finds as an explicit example or a case of a parametrized test.
 
 from __future__ import annotations
 
+import importlib.util
 import os
+from collections.abc import Callable
+from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import pytest
@@ -34,3 +38,20 @@ def searches(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
 
     monkeypatch.setattr(shortest_mod, "_search", counted)
     return ran
+
+
+@pytest.fixture
+def tool() -> Callable[[str], ModuleType]:
+    """Load a script of ``tools/`` by its file name (``tool("vessel_table.py")``): the tools
+    that print the docs' tables are not a package."""
+
+    def load(name: str) -> ModuleType:
+        path = Path(__file__).resolve().parents[1] / "tools" / name
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        assert spec is not None
+        assert spec.loader is not None
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        return mod
+
+    return load

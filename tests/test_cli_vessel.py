@@ -4,7 +4,9 @@ of the vessel (exit 2, one line, nothing written)."""
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -117,14 +119,8 @@ def test_bad_vessel_input_exits_2_in_one_line_and_writes_nothing(
     assert not out.exists()
 
 
-def test_docs_vessel_tables_are_current() -> None:
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("vessel_table", REPO / "tools/vessel_table.py")
-    assert spec is not None
-    assert spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+def test_docs_vessel_tables_are_current(tool: Callable[[str], ModuleType]) -> None:
+    mod = tool("vessel_table.py")
     page = (REPO / "docs" / "vessel.md").read_text()
     assert mod.examples_table() in page, "docs/vessel.md is stale: run tools/vessel_table.py"
     assert mod.limits_table() in page, "docs/vessel.md is stale: run tools/vessel_table.py"

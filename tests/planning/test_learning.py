@@ -14,16 +14,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from pathlib import Path
+from types import ModuleType
+from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import assume, example, given, settings
+from hypothesis import strategies as st
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from antiswing.errors import LearningDivergedError
+from antiswing.errors import LearningDivergedError, LimitViolationError, SimulationDivergedError
+from antiswing.models import payload
+from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.payload import Pendulum
+from antiswing.planning import planner
 from antiswing.planning.learning import LearningParams, learn_displacement
-from antiswing.planning.planner import LineProblem, plan_line
+from antiswing.planning.planner import LinePlan, LineProblem, paper_learning, plan_line
 
 FloatArray = NDArray[np.float64]
 G = 9.81
@@ -89,6 +97,147 @@ def test_paper_method_reproduces_eqs_17_to_24(length: float) -> None:
     np.testing.assert_allclose(lp.theta[k], second.y[2], atol=1e-7)
     # s(T_f) of the final run: the next learning error the paper would plot
     assert lp.at(T).s == pytest.approx(float(first.y[0, -1]), abs=1e-6)
+
+
+def _general_rhs(pb: LineProblem, p_r: float) -> Callable[[float, FloatArray], list[float]]:
+    """Eqs. (17)-(20) with the model's damping and line elevation (``docs/methods.md``)."""
+    pend, gn, T = pb.pendulum, pb.gains, pb.duration
+    l, g, phi = pend.cable_length, pend.g, pend.elevation
+    c = 2 * pend.damping_ratio * pend.omega0
+
+    def rhs(t: float, x: FloatArray) -> list[float]:
+        _, sd, th, thd = x
+        tau = t / T
+        sdd_ref = p_r / T**2 * 60.0 * tau * (1 - tau) * (1 - 2 * tau) if 0.0 < t < T else 0.0
+        sigma = thd + gn.alpha * th
+        s_a = (-g * math.sin(th) + gn.alpha * l * thd + gn.beta * sigma) / math.cos(th)
+        sdd = sdd_ref + gn.gamma * s_a
+        return [sd, sdd, thd, -c * thd - (sdd * math.cos(th - phi) + g * math.sin(th)) / l]
+
+    return rhs
+
+
+def _dop853(pb: LineProblem, p_r: float, t_end: float, t_eval: FloatArray | None = None) -> Any:
+    """The run of ``p_r`` from rest to ``t_end`` (s) by DOP853 at rtol 1e-12, split at ``T_f``
+    where the reference's jerk jumps; samples at ``t_eval`` (all within ``[0, t_end]``)."""
+    T = pb.duration
+    rhs = _general_rhs(pb, p_r)
+    first_eval = None if t_eval is None else t_eval[t_eval <= T]
+    sol = solve_ivp(rhs, (0.0, min(t_end, T)), [0.0] * 4, method="DOP853", rtol=1e-12,
+                    atol=1e-14, t_eval=first_eval)  # fmt: skip
+    assert sol.success
+    if t_end <= T:
+        return sol.y
+    x_tf = sol.y[:, -1] if t_eval is None else solve_ivp(
+        rhs, (0.0, T), [0.0] * 4, method="DOP853", rtol=1e-12, atol=1e-14
+    ).y[:, -1]  # fmt: skip
+    second_eval = None if t_eval is None else t_eval[t_eval > T]
+    after = solve_ivp(rhs, (T, t_end), x_tf, method="DOP853", rtol=1e-12, atol=1e-14,
+                      t_eval=second_eval)  # fmt: skip
+    assert after.success
+    return np.concatenate([sol.y, after.y], axis=1)
+
+
+def _dop853_learning(pb: LineProblem) -> tuple[FloatArray, FloatArray]:
+    """Eqs. (23)-(24) with each iteration integrated by DOP853 at rtol 1e-12."""
+    errors, prs = [], []
+    p_r = pb.distance
+    for _ in range(pb.learning.iterations):
+        e = pb.distance - float(_dop853(pb, p_r, pb.duration)[0, -1])
+        errors.append(e)
+        prs.append(p_r)
+        p_r = pb.learning.eta * e + p_r
+    return np.array(errors), np.array(prs)
+
+
+def _case(
+    length: float, zeta: float, phi_deg: float, distance: float, duration: float,
+    alpha: float, beta: float, gamma: float, eta: float,
+) -> LineProblem:  # fmt: skip
+    pend = Pendulum(length, zeta, G, math.radians(phi_deg))
+    return LineProblem(
+        pend, distance, duration, gains=AntiswingGains(alpha, beta, gamma),
+        learning=LearningParams(eta, ITERATIONS),
+    )  # fmt: skip
+
+
+#: Cases nobody tuned the learning's grid to: cable, move, gains, damping, line elevation.
+untuned_cases = st.builds(
+    _case,
+    st.floats(0.3, 6.0),
+    st.floats(0.0, 0.15),
+    st.floats(-20.0, 20.0),
+    st.floats(0.5, 6.0),
+    st.floats(1.5, 8.0),
+    st.floats(2.0, 30.0),
+    st.floats(2.0, 30.0),
+    st.floats(0.05, 0.6),
+    st.floats(0.5, 4.0),
+)
+
+
+def _plannable(pb: LineProblem) -> LinePlan:
+    try:
+        return plan_line(pb, "paper")
+    except (LearningDivergedError, SimulationDivergedError, LimitViolationError):
+        assume(False)  # blows up, or breaks the acceleration limit: no plan to compare
+        raise
+
+
+@settings(max_examples=8, deadline=None)
+@given(untuned_cases)
+@example(LineProblem(Pendulum(1.0), 3.0, 3.0))  # the paper's case: the largest error seen
+@example(LineProblem(Pendulum(0.4, 0.05), 2.0, 3.0))
+def test_the_learning_on_its_coarser_grid_agrees_with_an_independent_one(pb: LineProblem) -> None:
+    """The learning's runs on their own grid (step <= 5 ms) against the same learning with
+    every run integrated by DOP853 at rtol 1e-12: e(k) to 1e-8 m; p_r(k), which sums eta e(k)
+    and so carries s(T_f)'s integration error divided by the map's gain ds(T_f)/dp_r (about
+    0.08), to 1e-7 m."""
+    lp = _plannable(pb)
+    assert lp.learning is not None
+    errors, prs = _dop853_learning(pb)
+    np.testing.assert_allclose(lp.learning.errors_m, errors, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(lp.learning.p_r_m, prs, rtol=0, atol=1e-7)
+
+
+@settings(max_examples=8, deadline=None)
+@given(untuned_cases)
+def test_the_plans_final_run_keeps_its_accuracy(pb: LineProblem) -> None:
+    """The plan is the run of the learnt p_r(K) from rest on the plan's own grid (step <= 1 ms),
+    not a learning run: against DOP853 at rtol 1e-12 with the same p_r(K) over the whole
+    motion, s and s' to 1e-9 m (m/s) and the swing to 1e-9 rad."""
+    lp = _plannable(pb)
+    assert lp.learning is not None
+    assert lp.dt <= planner.MAX_STEP * (1 + 1e-12)
+    ref = _dop853(pb, float(lp.learning.p_r_m[-1]), lp.motion_end_s, t_eval=lp.t)
+    np.testing.assert_allclose(lp.s, ref[0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(lp.sd, ref[1], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(lp.theta, ref[2], rtol=0, atol=1e-9)
+
+
+def test_the_learning_runs_on_its_own_grid_of_at_most_5_ms(monkeypatch: pytest.MonkeyPatch) -> None:
+    """On the paper's case the learning's 11 runs take 600 steps of 5 ms each (not 3000 of
+    1 ms, the plan's grid); the plan's own run is on the 1 ms grid."""
+    steps: list[tuple[float, int]] = []
+    simulate = payload.simulate_line
+
+    def spy(pend: Pendulum, sdd_half: FloatArray, dt: float, **kw: Any) -> payload.LineSimulation:
+        steps.append((dt, (np.size(sdd_half) - 1) // 2))
+        return simulate(pend, sdd_half, dt, **kw)
+
+    monkeypatch.setattr(planner, "simulate_line", spy)
+    pb = LineProblem(Pendulum(1.0), 3.0, 3.0)
+    hist = paper_learning(pb)
+    assert steps == [(pytest.approx(5e-3, rel=1e-12), 600)] * ITERATIONS
+    steps.clear()
+    lp = plan_line(pb, "paper", rate_hz=100.0)
+    assert lp.learning is not None
+    np.testing.assert_array_equal(lp.learning.errors_m, hist.errors_m)
+    assert lp.dt == pytest.approx(1e-3, rel=1e-12)
+    assert steps[:ITERATIONS] == [(pytest.approx(5e-3, rel=1e-12), 600)] * ITERATIONS
+    # then the plan's run from rest on its own grid, continued after T_f, and the hold
+    assert steps[ITERATIONS] == (pytest.approx(1e-3, rel=1e-12), 3000)
+    assert len(steps) == ITERATIONS + 3
 
 
 def test_paper_learning_errors_shrink_as_in_fig_8() -> None:
@@ -160,3 +309,10 @@ def test_learning_params_validation(kwargs: dict[str, object]) -> None:
 def test_default_learning_params_are_the_papers() -> None:
     params = LearningParams()
     assert (params.eta, params.iterations) == (3.5, 11)
+
+
+def test_docs_learning_step_table_is_current(tool: Callable[[str], ModuleType]) -> None:
+    page = (Path(__file__).resolve().parents[2] / "docs" / "methods.md").read_text()
+    assert tool("learning_step_table.py").learning_step_table() in page, (
+        "docs/methods.md is stale: run tools/learning_step_table.py"
+    )

@@ -8,6 +8,9 @@ replay agrees with MuJoCo driving the crane's joints.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -162,20 +165,9 @@ def test_on_a_vessel_with_feedforward_the_world_tcp_goes_through_the_waypoints()
     assert not p.success
 
 
-def test_docs_table_is_current() -> None:
-    import importlib.util
-    from pathlib import Path
-
-    repo = Path(__file__).resolve().parents[2]
-    spec = importlib.util.spec_from_file_location(
-        "tcp_table", repo / "tools/tcp_waypoints_table.py"
-    )
-    assert spec is not None
-    assert spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    page = (repo / "docs" / "methods.md").read_text()
-    assert mod.waypoints_table() in page, (
+def test_docs_table_is_current(tool: Callable[[str], ModuleType]) -> None:
+    page = (Path(__file__).resolve().parents[2] / "docs" / "methods.md").read_text()
+    assert tool("tcp_waypoints_table.py").waypoints_table() in page, (
         "docs/methods.md is stale: run tools/tcp_waypoints_table.py"
     )
 

@@ -100,6 +100,7 @@ __all__ = [
     "PlanSize",
     "free_swing",
     "hold_after",
+    "paper_learning",
     "plan",
     "plan_line",
     "plan_size",
@@ -125,6 +126,8 @@ PAPER_SETTLE_PERIODS = 20
 PAPER_SETTLE_MIN_S = 20.0
 #: Largest internal step, s.
 MAX_STEP = 1e-3
+#: Largest step of the paper method's learning runs, s (:func:`paper_learning`).
+LEARNING_MAX_STEP = 5e-3
 #: Most output samples one plan may hold (600 s at 333 Hz, 100 s at 2000 Hz): each becomes a
 #: row of every trajectory file written.
 MAX_OUTPUT_SAMPLES = 200_000
@@ -215,12 +218,16 @@ def _steps(x: float) -> int:
 
 
 def _grid(
-    problem: LineProblem, rate_hz: float | None, closed_loop: bool = False
+    problem: LineProblem,
+    rate_hz: float | None,
+    closed_loop: bool = False,
+    max_step: float = MAX_STEP,
 ) -> tuple[float, int]:
-    """Step (s) and number of steps over ``T_f``: at most 1 ms, the output period, ``T_f / 200``
-    and a pendulum period / 200; for ``paper`` also within RK4's stability for its closed loop."""
+    """Step (s) and number of steps over ``T_f``: at most ``max_step`` (1 ms), the output period,
+    ``T_f / 200`` and a pendulum period / 200; for ``paper`` also within RK4's stability for its
+    closed loop."""
     duration = problem.duration
-    step = min(MAX_STEP, duration / 200.0, problem.pendulum.damped_period / 200.0)
+    step = min(max_step, duration / 200.0, problem.pendulum.damped_period / 200.0)
     if rate_hz is not None:
         step = min(step, 1.0 / rate_hz)
     if closed_loop:  # the paper's antiswing feedback inside the integration
@@ -335,26 +342,55 @@ def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -
     return _open_loop(method, problem, sdd, dt, end)
 
 
-def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
+def paper_learning(problem: LineProblem, max_step: float = LEARNING_MAX_STEP) -> LearningHistory:
+    """The learning of the ``paper`` method, Eqs. (23)-(24), on its own grid.
+
+    Each iteration integrates Eqs. (17)-(20) over ``[0, T_f]`` from rest with the reference of
+    its ``p_r(k)`` by RK4 and takes ``s(k, T_f)``. The grid is the plan's rule without the output
+    rate's cap and with the step at most ``max_step`` instead of 1 ms (``T_f / 200``, a period /
+    200 and the closed loop's stability stay): the learning needs only ``s(k, T_f)``, within
+    1e-9 m of the exact one on the paper's case at 5 ms (``docs/methods.md``).
+
+    Parameters
+    ----------
+    problem : LineProblem
+    max_step : float
+        Largest step, s. Default ``LEARNING_MAX_STEP`` (5 ms), what :func:`plan_line` uses.
+
+    Returns
+    -------
+    LearningHistory
+
+    Raises
+    ------
+    LearningDivergedError, SimulationDivergedError
+        The learning or the closed loop blew up.
+    """
     pend, T = problem.pendulum, problem.duration
-    dt, n = _grid(problem, rate_hz, closed_loop=True)
-    th = _half_times(dt, n)
-
+    dt, n = _grid(problem, None, closed_loop=True, max_step=max_step)
     # the reference is linear in its displacement: sample the unit profile once
-    unit = make_profile(problem.profile, 1.0, T).acceleration(th)
-
-    learnt: dict[float, LineSimulation] = {}  # the learning's last run, over [0, T_f]
+    unit = make_profile(problem.profile, 1.0, T).acceleration(_half_times(dt, n))
 
     def final_position(p_r: float) -> float:
         sim = simulate_line(pend, p_r * unit, dt, gains=problem.gains)
-        learnt.clear()
-        learnt[p_r] = sim
         return float(sim.s[-1])
 
-    def run(p_r: float, steps: int) -> LineSimulation:
-        """``steps`` steps from rest with the reference of ``p_r`` (zero after T_f): the run
-        over [0, T_f] continued from its last state, step for step the same as one run."""
-        head = learnt.get(p_r) or simulate_line(pend, p_r * unit, dt, gains=problem.gains)
+    return learn_displacement(final_position, problem.distance, problem.learning)
+
+
+def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
+    pend, T = problem.pendulum, problem.duration
+    hist = paper_learning(problem)
+    # The plan is the run of the learnt p_r(K) from rest on the plan's own grid: the reference
+    # of p_r(K) on [0, T_f], zero after it, the antiswing term acting throughout.
+    dt, n = _grid(problem, rate_hz, closed_loop=True)
+    p_r = float(hist.p_r_m[-1])
+    unit = make_profile(problem.profile, 1.0, T).acceleration(_half_times(dt, n))
+    head = simulate_line(pend, p_r * unit, dt, gains=problem.gains)
+
+    def run(steps: int) -> LineSimulation:
+        """``steps`` steps from rest: the run over [0, T_f] continued from its last state with
+        the reference zero after T_f, step for step the same as one run."""
         ref = np.zeros(2 * (steps - n) + 1)
         ref[0] = p_r * unit[-1]
         x0 = (head.s[-1], head.sd[-1], head.theta[-1], head.thetad[-1])
@@ -365,14 +401,13 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
         }
         return LineSimulation(t=np.arange(steps + 1, dtype=float) * dt, **cols)
 
-    hist = learn_displacement(final_position, problem.distance, problem.learning)
     # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
     # the swing have died out; the TCP speed left then stays for ever (the TCP drifts).
     settle_max = max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * pend.damped_period)
     chunk = min(settle_max, max(2.0, 2 * pend.damped_period))
     while True:
         m = _steps(n + chunk / dt)
-        sim = run(float(hist.p_r_m[-1]), m)
+        sim = run(m)
         active = (np.abs(sim.sdd) > REST_ACCEL) | (np.abs(sim.theta) > SETTLED_SWING)
         active[:n] = True  # the motion lasts at least until T_f
         last = int(np.flatnonzero(active)[-1])
