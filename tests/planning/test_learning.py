@@ -217,15 +217,15 @@ def test_the_plans_final_run_keeps_its_accuracy(pb: LineProblem) -> None:
 
 def test_the_learning_runs_on_its_own_grid_of_at_most_5_ms(monkeypatch: pytest.MonkeyPatch) -> None:
     """On the paper's case the learning's 11 runs take 600 steps of 5 ms each (not 3000 of
-    1 ms, the plan's grid); the plan's own run is on the 1 ms grid."""
+    1 ms, the plan's grid); the plan's own run, from rest past T_f, is on the 1 ms grid."""
     steps: list[tuple[float, int]] = []
-    simulate = payload.simulate_line
+    rk4 = payload._rk4
 
-    def spy(pend: Pendulum, sdd_half: FloatArray, dt: float, **kw: Any) -> payload.LineSimulation:
-        steps.append((dt, (np.size(sdd_half) - 1) // 2))
-        return simulate(pend, sdd_half, dt, **kw)
+    def spy(sdd_half: FloatArray, dt: float, *args: Any) -> Any:
+        steps.append((dt, (sdd_half.size - 1) // 2))
+        return rk4(sdd_half, dt, *args)
 
-    monkeypatch.setattr(planner, "simulate_line", spy)
+    monkeypatch.setattr(payload, "_rk4", spy)
     pb = LineProblem(Pendulum(1.0), 3.0, 3.0)
     hist = paper_learning(pb)
     assert steps == [(pytest.approx(5e-3, rel=1e-12), 600)] * ITERATIONS
@@ -234,10 +234,12 @@ def test_the_learning_runs_on_its_own_grid_of_at_most_5_ms(monkeypatch: pytest.M
     assert lp.learning is not None
     np.testing.assert_array_equal(lp.learning.errors_m, hist.errors_m)
     assert lp.dt == pytest.approx(1e-3, rel=1e-12)
+    assert len(steps) == ITERATIONS + 2  # the learning, the plan's run, the hold
     assert steps[:ITERATIONS] == [(pytest.approx(5e-3, rel=1e-12), 600)] * ITERATIONS
-    # then the plan's run from rest on its own grid, continued after T_f, and the hold
-    assert steps[ITERATIONS] == (pytest.approx(1e-3, rel=1e-12), 3000)
-    assert len(steps) == ITERATIONS + 3
+    dt, n = steps[ITERATIONS]
+    assert dt == pytest.approx(1e-3, rel=1e-12)
+    assert n > 3000  # from rest ...
+    assert n * dt >= lp.motion_end_s  # ... on past T_f
 
 
 def test_paper_learning_errors_shrink_as_in_fig_8() -> None:

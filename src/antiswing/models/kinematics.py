@@ -19,6 +19,7 @@ vectorised over them.
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
 from dataclasses import dataclass, field
@@ -760,6 +761,23 @@ def ik_path(crane: Crane, r: ArrayLike, q_start: ArrayLike) -> FloatArray:
 # ----------------------------------------------------------------------------------------------
 
 
+def _columns(a: FloatArray) -> FloatArray:
+    """The columns of ``a`` (N, n) as the contiguous rows of an (n, N) copy: numpy reduces
+    along them several times faster than down the columns of ``a`` (``axis=0``), to the same
+    values (maxima, minima and their first indices are exact)."""
+    return np.ascontiguousarray(a.T)
+
+
+class JointExtremes(NamedTuple):
+    """Each joint's extremes over a :class:`JointTrajectory`, shape (n,) each: smallest and
+    largest angle (rad), largest ``|q'|`` (rad/s) and ``|q''|`` (rad/s^2)."""
+
+    q_min: FloatArray
+    q_max: FloatArray
+    qd_peak: FloatArray
+    qdd_peak: FloatArray
+
+
 @dataclass(frozen=True, eq=False)
 class JointTrajectory:
     """Joint references along a Cartesian TCP path.
@@ -787,10 +805,23 @@ class JointTrajectory:
     det_J: FloatArray
     joint_names: tuple[str, ...]
 
+    @functools.cached_property
+    def extremes(self) -> JointExtremes:
+        """Each joint's extremes over the samples (computed once; the limit check and the
+        metrics read them)."""
+        q = _columns(self.q)
+        return JointExtremes(
+            q_min=q.min(axis=1),
+            q_max=q.max(axis=1),
+            qd_peak=np.abs(_columns(self.qd)).max(axis=1),
+            qdd_peak=np.abs(_columns(self.qdd)).max(axis=1),
+        )
+
     def limit_violations(self, crane: Crane) -> list[str]:
         """Describe every joint limit of ``crane`` this trajectory breaks (empty if none)."""
-        lo, hi = self.q.min(axis=0), self.q.max(axis=0)  # each joint's extremes at once
-        peaks = np.abs(self.qd).max(axis=0), np.abs(self.qdd).max(axis=0)
+        ext = self.extremes
+        lo, hi = ext.q_min, ext.q_max
+        peaks = ext.qd_peak, ext.qdd_peak
         out: list[str] = []
         for i, name in enumerate(self.joint_names):
             if lo[i] < crane.q_min[i] or hi[i] > crane.q_max[i]:

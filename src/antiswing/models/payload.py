@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.models.antiswing_law import AntiswingGains, _sdd_a
 
-__all__ = ["G", "LineSimulation", "Pendulum", "simulate_line"]
+__all__ = ["G", "LineRun", "LineSimulation", "Pendulum", "simulate_line"]
 
 FloatArray = NDArray[np.float64]
 
@@ -165,7 +165,7 @@ def _rk4(
     x0: FloatArray,
 ) -> tuple[FloatArray, int]:
     n = (sdd_half.shape[0] - 1) // 2
-    out = np.empty((n + 1, 5))
+    out = np.empty((5, n + 1))  # rows s, s', th, th', s'': each a contiguous column
     cphi = math.cos(phi)
     sphi = math.sin(phi)
     s, sd, th, thd = x0[0], x0[1], x0[2], x0[3]
@@ -173,11 +173,11 @@ def _rk4(
     last = n
     for k in range(n + 1):
         a0, b0 = _accel(sdd_half[2 * k], th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
-        out[k, 0] = s
-        out[k, 1] = sd
-        out[k, 2] = th
-        out[k, 3] = thd
-        out[k, 4] = a0
+        out[0, k] = s
+        out[1, k] = sd
+        out[2, k] = th
+        out[3, k] = thd
+        out[4, k] = a0
         if not (math.isfinite(s + sd + th + thd + a0) and abs(th) < 1.5):
             return out, k
         if k == last:
@@ -245,37 +245,74 @@ def simulate_line(
         If the state becomes non-finite or the swing exceeds 1.5 rad (86 deg), where the model
         of a taut cable and Eq. (19)'s division by ``cos th`` break down.
     """
-    sh = np.ascontiguousarray(sdd_half, dtype=float)
-    if sh.ndim != 1 or sh.size < 3 or sh.size % 2 == 0:
-        raise ValueError("sdd_half must be a 1-D array of odd length >= 3 (samples at dt/2)")
-    if sh.size > 2 * MAX_STEPS + 1:
-        raise AntiswingError(
-            f"the swing simulation would need {(sh.size - 1) // 2:,} steps, more than "
-            f"{MAX_STEPS:,}: the move is too long for its cable's swing period or output rate"
+    run = LineRun(pendulum, dt, gains)
+    out = run.states(sdd_half, x0, t_start)
+    t = np.arange(out.shape[1], dtype=float) * float(dt)
+    return LineSimulation(t=t, s=out[0], sd=out[1], sdd=out[4], theta=out[2], thetad=out[3])
+
+
+_REST = np.zeros(4)
+
+
+class LineRun:
+    """The checked, compiled RK4 of :func:`simulate_line` for one pendulum, step and gains,
+    for callers that run it many times (the learning of the ``paper`` method) and need only
+    the states.
+
+    Parameters
+    ----------
+    pendulum, dt, gains
+        As :func:`simulate_line`.
+    """
+
+    __slots__ = ("_args", "dt")
+
+    def __init__(self, pendulum: Pendulum, dt: float, gains: AntiswingGains | None = None):
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a finite step > 0 s, got {dt}")
+        self.dt = float(dt)
+        gn = gains if gains is not None else _NO_GAINS
+        c = 2 * pendulum.damping_ratio * pendulum.omega0
+        self._args = (
+            float(pendulum.cable_length),
+            float(c),
+            float(pendulum.g),
+            float(pendulum.elevation),
+            float(gn.alpha),
+            float(gn.beta),
+            float(gn.gamma if gains is not None else 0.0),
         )
-    if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a finite step > 0 s, got {dt}")
-    x = np.ascontiguousarray(x0, dtype=float).reshape(4)
-    gn = gains if gains is not None else AntiswingGains(0.0, 0.0, 0.0)
-    c = 2 * pendulum.damping_ratio * pendulum.omega0
-    out, bad = _rk4(
-        sh,
-        float(dt),
-        float(pendulum.cable_length),
-        float(c),
-        float(pendulum.g),
-        float(pendulum.elevation),
-        float(gn.alpha),
-        float(gn.beta),
-        float(gn.gamma if gains is not None else 0.0),
-        x,
-    )
-    if bad >= 0:
-        raise SimulationDivergedError(
-            f"the swing simulation diverged at t = {t_start + bad * dt:.3f} s "
-            f"(swing {math.degrees(out[bad, 2]):.1f} deg): the payload model is not valid there"
-        )
-    t = np.arange(out.shape[0], dtype=float) * float(dt)
-    return LineSimulation(
-        t=t, s=out[:, 0], sd=out[:, 1], sdd=out[:, 4], theta=out[:, 2], thetad=out[:, 3]
-    )
+
+    def states(
+        self,
+        sdd_half: ArrayLike,
+        x0: ArrayLike = _REST,
+        t_start: float = 0.0,
+    ) -> FloatArray:
+        """The states ``s, s', th, th', s''`` of :func:`simulate_line`, rows of shape (5, n + 1).
+
+        Raises
+        ------
+        SimulationDivergedError
+            As :func:`simulate_line`.
+        """
+        sh = np.ascontiguousarray(sdd_half, dtype=float)
+        if sh.ndim != 1 or sh.size < 3 or sh.size % 2 == 0:
+            raise ValueError("sdd_half must be a 1-D array of odd length >= 3 (samples at dt/2)")
+        if sh.size > 2 * MAX_STEPS + 1:
+            raise AntiswingError(
+                f"the swing simulation would need {(sh.size - 1) // 2:,} steps, more than "
+                f"{MAX_STEPS:,}: the move is too long for its cable's swing period or output rate"
+            )
+        x = np.ascontiguousarray(x0, dtype=float).reshape(4)
+        out, bad = _rk4(sh, self.dt, *self._args, x)
+        if bad >= 0:
+            raise SimulationDivergedError(
+                f"the swing simulation diverged at t = {t_start + bad * self.dt:.3f} s "
+                f"(swing {math.degrees(out[2, bad]):.1f} deg): the payload model is not valid "
+                "there"
+            )
+        return out
+
+
+_NO_GAINS = AntiswingGains(0.0, 0.0, 0.0)

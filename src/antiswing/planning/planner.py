@@ -59,7 +59,7 @@ from antiswing.models.kinematics import (
     line_joint_trajectory,
     tcp_position,
 )
-from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
+from antiswing.models.payload import MAX_STEPS, LineRun, LineSimulation, Pendulum, simulate_line
 from antiswing.planning.flatness import (
     FlatMove,
     _flat_nodes,
@@ -371,9 +371,10 @@ def paper_learning(problem: LineProblem, max_step: float = LEARNING_MAX_STEP) ->
     # the reference is linear in its displacement: sample the unit profile once
     unit = make_profile(problem.profile, 1.0, T).acceleration(_half_times(dt, n))
 
+    run = LineRun(pend, dt, problem.gains)
+
     def final_position(p_r: float) -> float:
-        sim = simulate_line(pend, p_r * unit, dt, gains=problem.gains)
-        return float(sim.s[-1])
+        return float(run.states(p_r * unit)[0, -1])
 
     return learn_displacement(final_position, problem.distance, problem.learning)
 
@@ -385,21 +386,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     # of p_r(K) on [0, T_f], zero after it, the antiswing term acting throughout.
     dt, n = _grid(problem, rate_hz, closed_loop=True)
     p_r = float(hist.p_r_m[-1])
-    unit = make_profile(problem.profile, 1.0, T).acceleration(_half_times(dt, n))
-    head = simulate_line(pend, p_r * unit, dt, gains=problem.gains)
-
-    def run(steps: int) -> LineSimulation:
-        """``steps`` steps from rest: the run over [0, T_f] continued from its last state with
-        the reference zero after T_f, step for step the same as one run."""
-        ref = np.zeros(2 * (steps - n) + 1)
-        ref[0] = p_r * unit[-1]
-        x0 = (head.s[-1], head.sd[-1], head.theta[-1], head.thetad[-1])
-        tail = simulate_line(pend, ref, dt, gains=problem.gains, x0=x0, t_start=T)
-        cols = {
-            k: np.concatenate([getattr(head, k)[:-1], getattr(tail, k)])
-            for k in ("s", "sd", "sdd", "theta", "thetad")
-        }
-        return LineSimulation(t=np.arange(steps + 1, dtype=float) * dt, **cols)
+    head = p_r * make_profile(problem.profile, 1.0, T).acceleration(_half_times(dt, n))
 
     # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
     # the swing have died out; the TCP speed left then stays for ever (the TCP drifts).
@@ -407,7 +394,9 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     chunk = min(settle_max, max(2.0, 2 * pend.damped_period))
     while True:
         m = _steps(n + chunk / dt)
-        sim = run(m)
+        ref = np.zeros(2 * m + 1)
+        ref[: head.size] = head
+        sim = simulate_line(pend, ref, dt, gains=problem.gains)
         active = (np.abs(sim.sdd) > REST_ACCEL) | (np.abs(sim.theta) > SETTLED_SWING)
         active[:n] = True  # the motion lasts at least until T_f
         last = int(np.flatnonzero(active)[-1])
@@ -1050,10 +1039,13 @@ class PlanSize(NamedTuple):
     bytes: int
 
 
-def plan_size(scenario: Scenario, method: Method | None = None) -> PlanSize:
-    """Bounds of the sizes :func:`plan` would allocate, computed without allocating them."""
+def plan_size(
+    scenario: Scenario, method: Method | None = None, problem: LineProblem | None = None
+) -> PlanSize:
+    """Bounds of the sizes :func:`plan` would allocate, computed without allocating them
+    (``problem`` is ``scenario.line_problem()`` where the caller has it already)."""
     m: Method = method or scenario.method
-    problem = scenario.line_problem()
+    problem = scenario.line_problem() if problem is None else problem
     p = problem.pendulum
     motion = problem.duration
     if m == "paper":
@@ -1081,9 +1073,9 @@ def _check_output_samples(
         )
 
 
-def _check_size(scenario: Scenario, method: Method) -> None:
+def _check_size(scenario: Scenario, method: Method, problem: LineProblem) -> None:
     """Refuse, before allocating, a plan whose memory bound exceeds ``MAX_PLAN_BYTES``."""
-    size = plan_size(scenario, method)
+    size = plan_size(scenario, method, problem)
     if size.bytes > MAX_PLAN_BYTES:
         raise AntiswingError(
             f"the {method} plan would take about {size.bytes / 2**30:.3g} GiB "
@@ -1100,12 +1092,12 @@ def _joint_metrics(
 ) -> dict[str, list[float]]:
     """Start and end angles of ``jt``; peak speeds and accelerations over ``checked`` (the
     samples the limit check used), or over ``jt``."""
-    peaks = jt if checked is None else checked
+    ext = (jt if checked is None else checked).extremes
     return {
         "q_start_deg": np.degrees(jt.q[0]).tolist(),
         "q_end_deg": np.degrees(jt.q[-1]).tolist(),
-        "max_abs_qd_deg_s": np.degrees(np.abs(peaks.qd).max(axis=0)).tolist(),
-        "max_abs_qdd_deg_s2": np.degrees(np.abs(peaks.qdd).max(axis=0)).tolist(),
+        "max_abs_qd_deg_s": np.degrees(ext.qd_peak).tolist(),
+        "max_abs_qdd_deg_s2": np.degrees(ext.qdd_peak).tolist(),
     }
 
 
@@ -1202,7 +1194,7 @@ def _replayed_on_path(scenario: Scenario, lp: LinePlan) -> tuple[LinePlan, dict[
 def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
     """:func:`plan` for a line method."""
     problem = scenario.line_problem()
-    _check_size(scenario, m)
+    _check_size(scenario, m, problem)
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz)
     _check_output_samples(lp.motion_end_s, scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import datetime
 import difflib
+import functools
 import math
 import re
 import reprlib
@@ -566,12 +567,17 @@ class Scenario:
     robust: RobustParams = field(default_factory=RobustParams)
     ei_v: float = EI_DEFAULT_V
 
-    @property
+    @functools.cached_property
     def r_start(self) -> FloatArray:
-        """TCP at the start (point A), m, shape (3,)."""
-        # not remembered: its layout (a view of the pose) is part of the result; the vessel's
-        # transforms of a contiguous copy differ from it in the last bit
-        return np.asarray(tcp_position(self.crane, self.q_start))
+        """TCP at the start (point A), m, shape (3,), read-only.
+
+        Computed once per scenario (a forward kinematics; a plan reads it several times). The
+        array itself is kept, not a copy: its layout (a view of the pose) is part of the
+        result, since the vessel's transforms of a contiguous copy differ from it in the last
+        bit."""
+        r = np.asarray(tcp_position(self.crane, self.q_start))
+        r.flags.writeable = False
+        return r
 
     @property
     def r_start_world(self) -> FloatArray:
