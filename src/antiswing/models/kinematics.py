@@ -599,8 +599,7 @@ def _ik_planar(
 
 
 def _raise_unreachable(crane: Crane, r: FloatArray, outside: FloatArray) -> None:
-    bad = outside > 1e-12
-    if np.any(bad):
+    if (outside > 1e-12).any():
         i = int(np.argmax(outside))
         raise UnreachableError(
             f"target r = ({r[i, 0]:.4g}, {r[i, 1]:.4g}, {r[i, 2]:.4g}) m is "
@@ -1115,7 +1114,7 @@ def joint_trajectory(
 
 def _raise_singular(crane: Crane, t: FloatArray, r: FloatArray, det: FloatArray) -> None:
     tol = singular_threshold(crane)
-    if np.any(np.abs(det) < tol):
+    if (np.abs(det) < tol).any():
         i = int(np.argmin(np.abs(det)))
         raise SingularPoseError(
             f"the path passes near a singular pose at t = {t[i]:.3f} s, "
@@ -1222,7 +1221,8 @@ def line_joint_trajectory(
     """
     cols = [np.ascontiguousarray(x, dtype=float) for x in (t, s, sd, sdd)]
     ta = cols[0]
-    if ta.size < 1 or not all(np.isfinite(x).all() for x in cols) or (np.diff(ta) <= 0).any():
+    finite = np.isfinite(np.concatenate(cols)).all()
+    if ta.size < 1 or not finite or (np.diff(ta) <= 0).any():
         raise ValueError("a line's samples must be finite, at increasing times")
     g = _knuckle_geometry(crane)
     r0a = np.ascontiguousarray(r0, dtype=float).reshape(3)

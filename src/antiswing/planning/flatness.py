@@ -190,27 +190,41 @@ def _acceleration(
     :func:`_sdd` (``cd = 2 zeta w0 l``)."""
     nb, nd, ne = coef.shape
     N = t.shape[0]
-    tau = np.empty(N)
-    for m in range(N):
-        tau[m] = min(max(t[m] / Tj[1], 0.0), 1.0)
-    sw = np.zeros((nd, N))
-    y = np.empty(N)
+    # Horner from each polynomial's highest nonzero coefficient: the zero padding above it
+    # would only carry y = +0 (tau >= 0), the same values with fewer operations
+    top = np.empty((nb, nd), dtype=np.int64)
     for k in range(nb):
         for j in range(nd):
-            ck, top = c[k], coef[k, j, ne - 1]
-            for m in range(N):
-                y[m] = top
-            for e in range(ne - 2, -1, -1):
-                ce = coef[k, j, e]
-                for m in range(N):  # independent samples: the loop vectorises
-                    y[m] = y[m] * tau[m] + ce
-            for m in range(N):
-                sw[j, m] += ck * y[m] / Tj[j]
+            hi = ne - 1
+            while hi > 0 and coef[k, j, hi] == 0.0:
+                hi -= 1
+            top[k, j] = hi
     out = np.empty(N)
-    for m in range(N):
-        th = sw[0, m]
-        num = l * sw[2, m] + cd * sw[1, m] + g * math.sin(th)
-        out[m] = -num / math.cos(th - phi)
+    B = 256  # samples per block: its work arrays stay in the L1 cache
+    tau = np.empty(B)
+    sw = np.empty((nd, B))
+    y = np.empty(B)
+    for m0 in range(0, N, B):
+        nm = min(B, N - m0)
+        for m in range(nm):
+            tau[m] = min(max(t[m0 + m] / Tj[1], 0.0), 1.0)
+        sw[:, :nm] = 0.0
+        for k in range(nb):
+            for j in range(nd):
+                hi = top[k, j]
+                ck, lead = c[k], coef[k, j, hi]
+                for m in range(nm):
+                    y[m] = lead
+                for e in range(hi - 1, -1, -1):
+                    ce = coef[k, j, e]
+                    for m in range(nm):  # independent samples: the loop vectorises
+                        y[m] = y[m] * tau[m] + ce
+                for m in range(nm):
+                    sw[j, m] += ck * y[m] / Tj[j]
+        for m in range(nm):
+            th = sw[0, m]
+            num = l * sw[2, m] + cd * sw[1, m] + g * math.sin(th)
+            out[m0 + m] = -num / math.cos(th - phi)
     return out
 
 
@@ -331,7 +345,7 @@ def solve_flat_move(
         if robust:
             F = np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)])
         resid = float(np.abs(F).max())
-        if resid <= tol * scale or not np.all(np.isfinite(F)):
+        if resid <= tol * scale or not np.isfinite(F).all():
             break
         # d sdd / d c_k = -(dnum_k den - num dden_k) / den^2
         dnum = dnum_c + g * (den if phi == 0.0 else np.cos(th)) * basis[:, 0]
@@ -346,7 +360,7 @@ def solve_flat_move(
                 cols = [(conditions(c + h * np.eye(nb)[j])[2:] - F[2:]) / h for j in range(nb)]
                 sens_rows = np.array(cols).T
             Jm = np.vstack([Jm, sens_rows])
-        if not np.all(np.isfinite(Jm)):
+        if not np.isfinite(Jm).all():
             resid = math.inf
             break
         step = np.linalg.lstsq(Jm, -F, rcond=None)[0]

@@ -56,6 +56,7 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import (
     JointTrajectory,
+    _columns,
     line_joint_trajectory,
     tcp_position,
 )
@@ -697,35 +698,34 @@ def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
         t = np.append(t, t_end)
     t = np.minimum(t, lp.t[-1])
     x = t / lp.dt
-    i = np.clip(np.floor(x).astype(int), 0, lp.t.size - 2)
+    i = np.minimum(np.maximum(np.floor(x).astype(int), 0), lp.t.size - 2)
     u = x - i
     h = lp.dt
 
     u2, u3 = u**2, u**3
     h00 = 2 * u3 - 3 * u2 + 1
-    h10 = u3 - 2 * u2 + u
+    h10h = (u3 - 2 * u2 + u) * h
     h01 = -2 * u3 + 3 * u2
-    h11 = u3 - u2
+    h11h = (u3 - u2) * h
     i1 = i + 1
+    # each column at the two ends of its sample's step, gathered once
+    s0, s1, sd0, sd1, sdd0, sdd1 = lp.s[i], lp.s[i1], lp.sd[i], lp.sd[i1], lp.sdd[i], lp.sdd[i1]
+    th0, th1, thd0, thd1 = lp.theta[i], lp.theta[i1], lp.thetad[i], lp.thetad[i1]
 
-    def herm(y: FloatArray, yd: FloatArray, yd1: FloatArray | None = None) -> FloatArray:
-        """``yd1`` is ``yd[i + 1]`` where ``yd`` is given at ``i`` only."""
-        if yd1 is None:
-            yd, yd1 = yd[i], yd[i1]
-        return np.asarray(h00 * y[i] + h10 * h * yd + h01 * y[i1] + h11 * h * yd1)
+    def herm(y0: FloatArray, y1: FloatArray, yd0: FloatArray, yd1: FloatArray) -> FloatArray:
+        return np.asarray(h00 * y0 + h10h * yd0 + h01 * y1 + h11h * yd1)
 
-    def lin(y: FloatArray) -> FloatArray:
-        return np.asarray((1 - u) * y[i] + u * y[i1])
-
-    j = np.concatenate([i, i1])  # th'' only where the interpolation reads it
-    thdd = lp.problem.pendulum.theta_ddot(lp.theta[j], lp.thetad[j], lp.sdd[j])
+    # th'' only where the interpolation reads it
+    thdd = lp.problem.pendulum.theta_ddot(
+        np.concatenate([th0, th1]), np.concatenate([thd0, thd1]), np.concatenate([sdd0, sdd1])
+    )
     return {
         "t": t,
-        "s": herm(lp.s, lp.sd),
-        "sd": herm(lp.sd, lp.sdd),
-        "sdd": lin(lp.sdd),
-        "theta": herm(lp.theta, lp.thetad),
-        "thetad": herm(lp.thetad, thdd[: i.size], thdd[i.size :]),
+        "s": herm(s0, s1, sd0, sd1),
+        "sd": herm(sd0, sd1, sdd0, sdd1),
+        "sdd": np.asarray((1 - u) * sdd0 + u * sdd1),
+        "theta": herm(th0, th1, thd0, thd1),
+        "thetad": herm(thd0, thd1, thdd[: i.size], thdd[i.size :]),
     }
 
 
@@ -895,9 +895,9 @@ def _merge(
     are in the result."""
     t_out = smp["t"]
     t_grid = lp.t[grid]
-    near = np.searchsorted(t_out, t_grid)
-    lo = np.abs(t_grid - t_out[np.clip(near - 1, 0, t_out.size - 1)])
-    hi = np.abs(t_grid - t_out[np.clip(near, 0, t_out.size - 1)])
+    near = np.searchsorted(t_out, t_grid)  # in [0, t_out.size]
+    lo = np.abs(t_grid - t_out[np.maximum(near - 1, 0)])
+    hi = np.abs(t_grid - t_out[np.minimum(near, t_out.size - 1)])
     grid = grid[np.minimum(lo, hi) > 1e-9]
     if grid.size == 0:  # every grid sample is an output sample (an output step of CHECK_STEP)
         at_out = (t_out, smp["s"], smp["sd"], smp["sdd"])
@@ -935,17 +935,23 @@ def _checked_joints(
     if coarse[-1] != n - 1:
         coarse = np.append(coarse, n - 1)
     first, out = _merge(scenario, lp, smp, coarse, r0)
-    peaks = {
-        int(k)
-        for y in (first.q, -first.q, np.abs(first.qd), np.abs(first.qdd))
-        for k in np.argmax(y, axis=0)
-    }
+    q = _columns(first.q)  # each joint's samples contiguous: np.argmax(first.q, axis=0) ...
+    peaks = np.unique(
+        np.concatenate(
+            [
+                q.argmax(axis=1),
+                q.argmin(axis=1),  # (the first smallest: np.argmax(-first.q, axis=0))
+                np.abs(_columns(first.qd)).argmax(axis=1),
+                np.abs(_columns(first.qdd)).argmax(axis=1),
+            ]
+        )
+    )
     half = stride * lp.dt * (1 + 1e-9)
     # every grid sample within ``half`` of a peak: on the uniform grid (step lp.dt) they lie in
     # the 2 stride + 4 samples from just before ``t_peak - half``
-    t_peak = first.t[sorted(peaks)][:, None]
+    t_peak = first.t[peaks][:, None]
     lo = np.searchsorted(lp.t[:n], t_peak - half) - 1
-    win = np.clip(lo + np.arange(2 * stride + 4), 0, n - 1)
+    win = np.minimum(np.maximum(lo + np.arange(2 * stride + 4), 0), n - 1)
     take = np.zeros(n, dtype=bool)  # the window samples, sorted, less the first pass's
     take[win[np.abs(lp.t[win] - t_peak) < half]] = True
     take[coarse] = False
@@ -954,18 +960,23 @@ def _checked_joints(
     at_out = first if out.size == first.t.size else _take(first, out)
     if fine.size == 0:
         return CheckedJoints(at_out, first)
-    nearest = np.clip(np.searchsorted(first.t, lp.t[fine]), 0, first.t.size - 1)
+    nearest = np.minimum(np.searchsorted(first.t, lp.t[fine]), first.t.size - 1)
     cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
     second = _line_joints(scenario, cols, first.q[nearest[0]], r0)
     # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
     turns = np.round((first.q[nearest] - second.q) / (2 * np.pi))
-    second = replace(second, q=second.q + 2 * np.pi * turns)
-    arrays: dict[str, Any] = {
-        f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])
-        for f in fields(first)
-        if f.name != "joint_names"
-    }
-    return CheckedJoints(at_out, replace(first, **arrays))
+    both = JointTrajectory(
+        t=np.concatenate([first.t, second.t]),
+        q=np.concatenate([first.q, second.q + 2 * np.pi * turns]),
+        qd=np.concatenate([first.qd, second.qd]),
+        qdd=np.concatenate([first.qdd, second.qdd]),
+        r=np.concatenate([first.r, second.r]),
+        v=np.concatenate([first.v, second.v]),
+        a=np.concatenate([first.a, second.a]),
+        det_J=np.concatenate([first.det_J, second.det_J]),
+        joint_names=first.joint_names,
+    )
+    return CheckedJoints(at_out, both)
 
 
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:

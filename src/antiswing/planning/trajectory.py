@@ -42,7 +42,7 @@ def _rows(x: ArrayLike | None, n: int, width: int, name: str) -> FloatArray | No
     want = (n,) if width == 0 else (n, width)
     if a.shape != want:
         raise ValueError(f"{name} must have shape {want}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not np.isfinite(a).all():
         raise ValueError(f"{name} holds a non-finite value")
     return a
 
@@ -75,7 +75,7 @@ class WorldTrajectory:
 
     def __post_init__(self) -> None:
         t = np.asarray(self.t, dtype=float).reshape(-1)
-        if t.size < 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        if t.size < 1 or not np.isfinite(t).all() or (np.diff(t) <= 0).any():
             raise ValueError("t must be a non-empty array of finite, increasing times")
         n = t.size
         object.__setattr__(self, "t", t)
