@@ -70,6 +70,8 @@ def _flat_nodes() -> tuple[FloatArray, FloatArray]:
 #: The power-series coefficients (ascending in tau) of each basis function and its first two
 #: derivatives, zero-padded at the top to one length: shape (4, 3, 13).
 _COEF = np.array([[np.pad(p.coef, (0, 13 - p.coef.size)) for p in ps] for ps in _BASIS])
+#: ``_TOP[nb]``: the highest power of tau with a nonzero coefficient among the first ``nb``.
+_TOP = {nb: int(np.flatnonzero(_COEF[:nb].any(axis=(0, 1))).max()) for nb in (1, 2, 3, 4)}
 #: RK4 steps of the cable-length sensitivity equation (robust design).
 _SENSITIVITY_STEPS = 1000
 
@@ -144,9 +146,10 @@ def _basis_values(nb: int, tau: FloatArray) -> FloatArray:
     shape (nb, 3, N): every polynomial by Horner's rule at once, with the operations of
     numpy's ``polyval`` (so the values are the same to the bit), in one pass."""
     coef = _COEF[:nb]
+    hi = _TOP[nb]  # Horner from the highest nonzero coefficient (the padding above carries +0)
     y = np.empty((*coef.shape[:2], tau.size))
-    y[...] = coef[:, :, -1, None]
-    for e in range(coef.shape[2] - 2, -1, -1):
+    y[...] = coef[:, :, hi, None]
+    for e in range(hi - 1, -1, -1):
         y *= tau
         y += coef[:, :, e, None]
     return y
@@ -275,6 +278,18 @@ def _length_sensitivity(p: Pendulum, c: FloatArray, T: float, grid: FloatArray) 
     return np.array([l * e, l * T * ed])
 
 
+def _abs_max(values: list[float]) -> float:
+    """``float(np.abs(values).max())`` of a few numbers: NaN if any is NaN."""
+    out = max(abs(x) for x in values)
+    return math.nan if any(x != x for x in values) else out
+
+
+def _abs_sum(a: list[float], b: list[float]) -> float:
+    """``float(np.abs(np.add(a, b)).sum())`` of a few numbers (under 8: numpy adds them in
+    order, as here)."""
+    return sum(abs(x + y) for x, y in zip(a, b, strict=True))
+
+
 def solve_flat_move(
     pendulum: Pendulum,
     distance: float,
@@ -344,8 +359,9 @@ def solve_flat_move(
         F = weights @ (-num / den) - target  # conditions(c), the swing evaluated once
         if robust:
             F = np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)])
-        resid = float(np.abs(F).max())
-        if resid <= tol * scale or not np.isfinite(F).all():
+        Fl = F.tolist()  # a few numbers: Python's arithmetic, numpy's values
+        resid = _abs_max(Fl)
+        if resid <= tol * scale or not all(map(math.isfinite, Fl)):
             break
         # d sdd / d c_k = -(dnum_k den - num dden_k) / den^2
         dnum = dnum_c + g * (den if phi == 0.0 else np.cos(th)) * basis[:, 0]
@@ -363,11 +379,12 @@ def solve_flat_move(
         if not np.isfinite(Jm).all():
             resid = math.inf
             break
-        step = np.linalg.lstsq(Jm, -F, rcond=None)[0]
+        step = np.linalg.lstsq(Jm, -F, rcond=None)[0].tolist()
+        cl = c.tolist()
         # damp the step so that the swing stays well inside (-pi/2, pi/2)
-        while np.abs(c + step).sum() > 1.4 and np.abs(step).max() > 1e-12:
-            step *= 0.5
-        c = c + step
+        while _abs_sum(cl, step) > 1.4 and _abs_max(step) > 1e-12:
+            step = [0.5 * x for x in step]
+        c = np.array([a + b for a, b in zip(cl, step, strict=True)])
     return FlatMove(
         pendulum=pendulum,
         distance=float(distance),
