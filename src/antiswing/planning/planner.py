@@ -808,10 +808,16 @@ class Plan:
 
 
 def _world(
-    scenario: Scenario, smp: dict[str, FloatArray], r0: FloatArray | None = None
+    scenario: Scenario,
+    smp: dict[str, FloatArray],
+    r0: FloatArray | None = None,
+    joints: JointTrajectory | None = None,
 ) -> WorldTrajectory:
     """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u`` (``r0`` is
-    ``scenario.r_start`` where the caller has it already: it costs a forward kinematics)."""
+    ``scenario.r_start`` where the caller has it already; ``joints`` the joint references at
+    the same samples, whose TCP path on a still base is this line, the same numbers)."""
+    if joints is not None and scenario.move.path != "waypoints" and not scenario.vessel.moves:
+        return WorldTrajectory(t=smp["t"], r=joints.r, v=joints.v, a=joints.a)
     if scenario.move.path == "waypoints":
         from antiswing.planning.tcp_path import along_path, tcp_path_of
 
@@ -1210,8 +1216,8 @@ def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
     _check_output_samples(lp.motion_end_s, scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
     r0 = scenario.r_start
-    traj = _world(scenario, smp, r0)
     jt, checked = _checked_joints(scenario, lp, smp, r0)
+    traj = _world(scenario, smp, r0, jt)
     bad = checked.limit_violations(scenario.crane)
     if bad and scenario.vessel.moves and scenario.control.compensation == "feedforward":
         raise LimitViolationError(  # a longer move does not help: the vessel sets the speed
