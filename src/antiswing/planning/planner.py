@@ -942,15 +942,13 @@ def _checked_joints(
         coarse = np.append(coarse, n - 1)
     first, out = _merge(scenario, lp, smp, coarse, r0)
     q = _columns(first.q)  # each joint's samples contiguous: np.argmax(first.q, axis=0) ...
-    peaks = np.unique(
-        np.concatenate(
-            [
-                q.argmax(axis=1),
-                q.argmin(axis=1),  # (the first smallest: np.argmax(-first.q, axis=0))
-                np.abs(_columns(first.qd)).argmax(axis=1),
-                np.abs(_columns(first.qdd)).argmax(axis=1),
-            ]
-        )
+    peaks = sorted(
+        {
+            *q.argmax(axis=1).tolist(),
+            *q.argmin(axis=1).tolist(),  # (the first smallest: np.argmax(-first.q, axis=0))
+            *np.abs(_columns(first.qd)).argmax(axis=1).tolist(),
+            *np.abs(_columns(first.qdd)).argmax(axis=1).tolist(),
+        }
     )
     half = stride * lp.dt * (1 + 1e-9)
     # every grid sample within ``half`` of a peak: on the uniform grid (step lp.dt) they lie in
@@ -970,7 +968,7 @@ def _checked_joints(
     cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
     second = _line_joints(scenario, cols, first.q[nearest[0]], r0)
     # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
-    turns = np.round((first.q[nearest] - second.q) / (2 * np.pi))
+    turns = np.rint((first.q[nearest] - second.q) / (2 * np.pi))  # np.round's values
     both = JointTrajectory(
         t=np.concatenate([first.t, second.t]),
         q=np.concatenate([first.q, second.q + 2 * np.pi * turns]),
