@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError
 from antiswing.models.payload import simulate_line
-from antiswing.planning.planner import LinePlan, Method, hold_after, plan_line, shortest_note
+from antiswing.planning.planner import LinePlan, Method, held_swing, plan_line, shortest_note
 from antiswing.planning.problem import LINE_METHODS
 
 if TYPE_CHECKING:
@@ -37,7 +37,7 @@ def replay_residual_swing(lp: LinePlan, cable_length: float) -> float:
     """Residual swing (rad) of a line plan replayed open loop with another cable length (m)."""
     pend = replace(lp.problem.pendulum, cable_length=cable_length)
     sim = simulate_line(pend, lp.sdd_half, lp.dt)
-    hold = hold_after(pend, lp.dt, sim, -1)
+    hold = held_swing(pend, lp.dt, sim, -1)
     return float(np.abs(hold.theta).max())
 
 

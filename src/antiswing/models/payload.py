@@ -163,27 +163,36 @@ def _rk4(
     beta: float,
     gamma: float,
     x0: FloatArray,
+    n_rest: int,
 ) -> tuple[FloatArray, int]:
-    n = (sdd_half.shape[0] - 1) // 2
-    out = np.empty((5, n + 1))  # rows s, s', th, th', s'': each a contiguous column
+    """``n_rest < 0``: the states (rows s, s', th, th', s'') over the steps of ``sdd_half``;
+    ``n_rest >= 0``: the swing alone (one row th) over ``n_rest`` steps of the reference 0
+    (``sdd_half`` unused), the same numbers as its row of a zero ``sdd_half``."""
+    rest = n_rest >= 0
+    n = n_rest if rest else (sdd_half.shape[0] - 1) // 2
+    out = np.empty((1 if rest else 5, n + 1))  # each row a contiguous column
     cphi = math.cos(phi)
     sphi = math.sin(phi)
     s, sd, th, thd = x0[0], x0[1], x0[2], x0[3]
     h2 = 0.5 * dt
     last = n
     for k in range(n + 1):
-        a0, b0 = _accel(sdd_half[2 * k], th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
-        out[0, k] = s
-        out[1, k] = sd
-        out[2, k] = th
-        out[3, k] = thd
-        out[4, k] = a0
+        r0 = 0.0 if rest else sdd_half[2 * k]
+        a0, b0 = _accel(r0, th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
+        if rest:
+            out[0, k] = th
+        else:
+            out[0, k] = s
+            out[1, k] = sd
+            out[2, k] = th
+            out[3, k] = thd
+            out[4, k] = a0
         if not (math.isfinite(s + sd + th + thd + a0) and abs(th) < 1.5):
             return out, k
         if k == last:
             break
-        m = sdd_half[2 * k + 1]
-        e = sdd_half[2 * k + 2]
+        m = 0.0 if rest else sdd_half[2 * k + 1]
+        e = 0.0 if rest else sdd_half[2 * k + 2]
         # stage 1: (sd, a0, thd, b0)
         a1, b1 = _accel(
             m, th + h2 * thd, thd + h2 * b0, length, c, g, cphi, sphi, alpha, beta, gamma
@@ -304,13 +313,32 @@ class LineRun:
                 f"the swing simulation would need {(sh.size - 1) // 2:,} steps, more than "
                 f"{MAX_STEPS:,}: the move is too long for its cable's swing period or output rate"
             )
+        return self._run(sh, x0, t_start, -1)
+
+    def swing_at_rest(self, steps: int, x0: ArrayLike, t_start: float = 0.0) -> FloatArray:
+        """The swing ``th`` (rad, shape (steps + 1,)) of ``steps`` steps with the TCP at rest
+        (the reference 0, no gains): :meth:`states` of a zero ``sdd_half``, its row ``th``
+        alone (nothing else computed or stored).
+
+        Raises
+        ------
+        SimulationDivergedError
+            As :func:`simulate_line`.
+        """
+        if not 1 <= steps <= MAX_STEPS:
+            raise AntiswingError(f"a swing simulation takes 1 to {MAX_STEPS:,} steps, not {steps}")
+        if self._args[-1] != 0.0:
+            raise ValueError("the swing at rest is for a run without antiswing gains")
+        return np.asarray(self._run(_REST[:1], x0, t_start, steps)[0])
+
+    def _run(self, sh: FloatArray, x0: ArrayLike, t_start: float, n_rest: int) -> FloatArray:
         x = np.ascontiguousarray(x0, dtype=float).reshape(4)
-        out, bad = _rk4(sh, self.dt, *self._args, x)
+        out, bad = _rk4(sh, self.dt, *self._args, x, n_rest)
         if bad >= 0:
+            th = out[0 if n_rest >= 0 else 2, bad]
             raise SimulationDivergedError(
                 f"the swing simulation diverged at t = {t_start + bad * self.dt:.3f} s "
-                f"(swing {math.degrees(out[2, bad]):.1f} deg): the payload model is not valid "
-                "there"
+                f"(swing {math.degrees(th):.1f} deg): the payload model is not valid there"
             )
         return out
 

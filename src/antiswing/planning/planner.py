@@ -92,6 +92,7 @@ _IMPORTED = time.perf_counter()
 __all__ = [
     "FLAT_METHODS",
     "METHODS",
+    "HeldSwing",
     "LinePlan",
     "LineProblem",
     "LineState",
@@ -100,6 +101,7 @@ __all__ = [
     "PlanMetrics",
     "PlanSize",
     "free_swing",
+    "held_swing",
     "hold_after",
     "paper_learning",
     "plan",
@@ -282,15 +284,21 @@ def free_swing(
         speed, whose impulse in ``l th'' = -s'' cos(th - phi) - ...`` changes the swing rate
         by ``sd cos(th - phi) / l`` (``docs/metrics.md``).
     """
+    h, n, x0 = _hold_start(pendulum, dt, theta, thetad, sd)
+    return simulate_line(pendulum, np.zeros(2 * n + 1), h, x0=x0, t_start=t_start)
+
+
+def _hold_start(
+    pendulum: Pendulum, dt: float, theta: float, thetad: float, sd: float
+) -> tuple[float, int, tuple[float, float, float, float]]:
+    """:func:`free_swing`'s step (s), number of steps and initial state."""
     span = RESIDUAL_PERIODS * pendulum.damped_period
     h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
     n = _steps(span / h)
     h = span / n
     if sd != 0.0:
         thetad += sd * math.cos(theta - pendulum.elevation) / pendulum.cable_length
-    return simulate_line(
-        pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad), t_start=t_start
-    )
+    return h, n, (0.0, 0.0, theta, thetad)
 
 
 def hold_after(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> LineSimulation:
@@ -305,11 +313,27 @@ def hold_after(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> Li
     )
 
 
+class HeldSwing(NamedTuple):
+    """:func:`hold_after`'s times (s, from the hold's start) and swing (rad), shape (M,)."""
+
+    t: FloatArray
+    theta: FloatArray
+
+
+def held_swing(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> HeldSwing:
+    """:func:`hold_after`'s times and swing alone (the same numbers, without the TCP's rows)."""
+    h, n, x0 = _hold_start(
+        pendulum, dt, float(sim.theta[k]), float(sim.thetad[k]), float(sim.sd[k])
+    )
+    theta = LineRun(pendulum, h).swing_at_rest(n, x0, float(sim.t[k]))
+    return HeldSwing(np.arange(n + 1, dtype=float) * h, theta)
+
+
 def _open_loop(
     method: Method, problem: LineProblem, sdd_half: FloatArray, dt: float, end: float
 ) -> LinePlan:
     sim = simulate_line(problem.pendulum, sdd_half, dt)
-    hold = hold_after(problem.pendulum, dt, sim, -1)
+    hold = held_swing(problem.pendulum, dt, sim, -1)
     return LinePlan(
         method=method,
         problem=problem,
@@ -406,7 +430,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
         chunk = min(2 * chunk, settle_max)
     k_end = min(last + 1, m)
     came_to_rest = last < m and abs(float(sim.sd[k_end])) <= REST_SPEED
-    hold = hold_after(pend, dt, sim, k_end)
+    hold = held_swing(pend, dt, sim, k_end)
     sl = slice(0, k_end + 1)
     return LinePlan(
         method="paper",
