@@ -222,7 +222,8 @@ def test_the_learning_runs_on_its_own_grid_of_at_most_5_ms(monkeypatch: pytest.M
     rk4 = payload._rk4
 
     def spy(sdd_half: FloatArray, dt: float, *args: Any) -> Any:
-        steps.append((dt, (sdd_half.size - 1) // 2))
+        n = args[-2]  # the steps to take (< 0: those of sdd_half)
+        steps.append((dt, n if n >= 0 else (sdd_half.size - 1) // 2))
         return rk4(sdd_half, dt, *args)
 
     monkeypatch.setattr(payload, "_rk4", spy)

@@ -163,23 +163,24 @@ def _rk4(
     beta: float,
     gamma: float,
     x0: FloatArray,
-    n_rest: int,
+    steps: int,
+    swing_only: bool,
 ) -> tuple[FloatArray, int]:
-    """``n_rest < 0``: the states (rows s, s', th, th', s'') over the steps of ``sdd_half``;
-    ``n_rest >= 0``: the swing alone (one row th) over ``n_rest`` steps of the reference 0
-    (``sdd_half`` unused), the same numbers as its row of a zero ``sdd_half``."""
-    rest = n_rest >= 0
-    n = n_rest if rest else (sdd_half.shape[0] - 1) // 2
-    out = np.empty((1 if rest else 5, n + 1))  # each row a contiguous column
+    """``steps`` RK4 steps (``steps < 0``: those of ``sdd_half``), the reference ``sdd_half``
+    and 0 after its samples; the states as rows s, s', th, th', s'' or (``swing_only``) the
+    row th alone, the same numbers as with the zeros written out."""
+    nh = sdd_half.shape[0]
+    n = steps if steps >= 0 else (nh - 1) // 2
+    out = np.empty((1 if swing_only else 5, n + 1))  # each row a contiguous column
     cphi = math.cos(phi)
     sphi = math.sin(phi)
     s, sd, th, thd = x0[0], x0[1], x0[2], x0[3]
     h2 = 0.5 * dt
     last = n
     for k in range(n + 1):
-        r0 = 0.0 if rest else sdd_half[2 * k]
+        r0 = sdd_half[2 * k] if 2 * k < nh else 0.0
         a0, b0 = _accel(r0, th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
-        if rest:
+        if swing_only:
             out[0, k] = th
         else:
             out[0, k] = s
@@ -191,8 +192,8 @@ def _rk4(
             return out, k
         if k == last:
             break
-        m = 0.0 if rest else sdd_half[2 * k + 1]
-        e = 0.0 if rest else sdd_half[2 * k + 2]
+        m = sdd_half[2 * k + 1] if 2 * k + 1 < nh else 0.0
+        e = sdd_half[2 * k + 2] if 2 * k + 2 < nh else 0.0
         # stage 1: (sd, a0, thd, b0)
         a1, b1 = _accel(
             m, th + h2 * thd, thd + h2 * b0, length, c, g, cphi, sphi, alpha, beta, gamma
@@ -254,10 +255,7 @@ def simulate_line(
         If the state becomes non-finite or the swing exceeds 1.5 rad (86 deg), where the model
         of a taut cable and Eq. (19)'s division by ``cos th`` break down.
     """
-    run = LineRun(pendulum, dt, gains)
-    out = run.states(sdd_half, x0, t_start)
-    t = np.arange(out.shape[1], dtype=float) * float(dt)
-    return LineSimulation(t=t, s=out[0], sd=out[1], sdd=out[4], theta=out[2], thetad=out[3])
+    return LineRun(pendulum, dt, gains).simulate(sdd_half, x0=x0, t_start=t_start)
 
 
 _REST = np.zeros(4)
@@ -265,8 +263,8 @@ _REST = np.zeros(4)
 
 class LineRun:
     """The checked, compiled RK4 of :func:`simulate_line` for one pendulum, step and gains,
-    for callers that run it many times (the learning of the ``paper`` method) and need only
-    the states.
+    for callers that run it many times (the learning of the ``paper`` method), need only some
+    of the states, or a reference that is zero after its samples.
 
     Parameters
     ----------
@@ -292,13 +290,29 @@ class LineRun:
             float(gn.gamma if gains is not None else 0.0),
         )
 
+    def simulate(
+        self,
+        sdd_half: ArrayLike,
+        steps: int | None = None,
+        *,
+        x0: ArrayLike = _REST,
+        t_start: float = 0.0,
+    ) -> LineSimulation:
+        """:func:`simulate_line`; with ``steps``, that many steps, the reference 0 after the
+        samples of ``sdd_half`` (then of any odd length up to ``2 steps + 1``)."""
+        out = self.states(sdd_half, steps, x0=x0, t_start=t_start)
+        t = np.arange(out.shape[1], dtype=float) * self.dt
+        return LineSimulation(t=t, s=out[0], sd=out[1], sdd=out[4], theta=out[2], thetad=out[3])
+
     def states(
         self,
         sdd_half: ArrayLike,
+        steps: int | None = None,
+        *,
         x0: ArrayLike = _REST,
         t_start: float = 0.0,
     ) -> FloatArray:
-        """The states ``s, s', th, th', s''`` of :func:`simulate_line`, rows of shape (5, n + 1).
+        """The states ``s, s', th, th', s''`` of :meth:`simulate`, rows of shape (5, n + 1).
 
         Raises
         ------
@@ -308,12 +322,15 @@ class LineRun:
         sh = np.ascontiguousarray(sdd_half, dtype=float)
         if sh.ndim != 1 or sh.size < 3 or sh.size % 2 == 0:
             raise ValueError("sdd_half must be a 1-D array of odd length >= 3 (samples at dt/2)")
-        if sh.size > 2 * MAX_STEPS + 1:
+        n = (sh.size - 1) // 2 if steps is None else steps
+        if n > MAX_STEPS:
             raise AntiswingError(
-                f"the swing simulation would need {(sh.size - 1) // 2:,} steps, more than "
+                f"the swing simulation would need {n:,} steps, more than "
                 f"{MAX_STEPS:,}: the move is too long for its cable's swing period or output rate"
             )
-        return self._run(sh, x0, t_start, -1)
+        if not (sh.size - 1) // 2 <= n:
+            raise ValueError(f"sdd_half holds more than the {n} steps to take")
+        return self._run(sh, x0, t_start, n, swing_only=False)
 
     def swing_at_rest(self, steps: int, x0: ArrayLike, t_start: float = 0.0) -> FloatArray:
         """The swing ``th`` (rad, shape (steps + 1,)) of ``steps`` steps with the TCP at rest
@@ -329,13 +346,15 @@ class LineRun:
             raise AntiswingError(f"a swing simulation takes 1 to {MAX_STEPS:,} steps, not {steps}")
         if self._args[-1] != 0.0:
             raise ValueError("the swing at rest is for a run without antiswing gains")
-        return np.asarray(self._run(_REST[:1], x0, t_start, steps)[0])
+        return np.asarray(self._run(_REST[:0], x0, t_start, steps, swing_only=True)[0])
 
-    def _run(self, sh: FloatArray, x0: ArrayLike, t_start: float, n_rest: int) -> FloatArray:
+    def _run(
+        self, sh: FloatArray, x0: ArrayLike, t_start: float, steps: int, swing_only: bool
+    ) -> FloatArray:
         x = np.ascontiguousarray(x0, dtype=float).reshape(4)
-        out, bad = _rk4(sh, self.dt, *self._args, x, n_rest)
+        out, bad = _rk4(sh, self.dt, *self._args, x, steps, swing_only)
         if bad >= 0:
-            th = out[0 if n_rest >= 0 else 2, bad]
+            th = out[0 if swing_only else 2, bad]
             raise SimulationDivergedError(
                 f"the swing simulation diverged at t = {t_start + bad * self.dt:.3f} s "
                 f"(swing {math.degrees(th):.1f} deg): the payload model is not valid there"

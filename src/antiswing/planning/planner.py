@@ -412,6 +412,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     dt, n = _grid(problem, rate_hz, closed_loop=True)
     p_r = float(hist.p_r_m[-1])
     head = p_r * make_profile(problem.profile, 1.0, T).acceleration(_half_times(dt, n))
+    final = LineRun(pend, dt, problem.gains)
 
     # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
     # the swing have died out; the TCP speed left then stays for ever (the TCP drifts).
@@ -419,9 +420,7 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     chunk = min(settle_max, max(2.0, 2 * pend.damped_period))
     while True:
         m = _steps(n + chunk / dt)
-        ref = np.zeros(2 * m + 1)
-        ref[: head.size] = head
-        sim = simulate_line(pend, ref, dt, gains=problem.gains)
+        sim = final.simulate(head, m)  # the reference zero after T_f
         active = (np.abs(sim.sdd) > REST_ACCEL) | (np.abs(sim.theta) > SETTLED_SWING)
         active[:n] = True  # the motion lasts at least until T_f
         last = int(np.flatnonzero(active)[-1])
