@@ -421,9 +421,9 @@ def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
     while True:
         m = _steps(n + chunk / dt)
         sim = final.simulate(head, m)  # the reference zero after T_f
-        active = (np.abs(sim.sdd) > REST_ACCEL) | (np.abs(sim.theta) > SETTLED_SWING)
-        active[:n] = True  # the motion lasts at least until T_f
-        last = int(np.flatnonzero(active)[-1])
+        # the last sample still active; the motion lasts at least until T_f (sample n - 1 on)
+        active = (np.abs(sim.sdd[n:]) > REST_ACCEL) | (np.abs(sim.theta[n:]) > SETTLED_SWING)
+        last = n + active.size - 1 - int(np.argmax(active[::-1])) if active.any() else n - 1
         if last < m or chunk >= settle_max:
             break
         chunk = min(2 * chunk, settle_max)
