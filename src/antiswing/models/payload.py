@@ -164,14 +164,14 @@ def _rk4(
     gamma: float,
     x0: FloatArray,
     steps: int,
-    swing_only: bool,
+    swing_only: int,
 ) -> tuple[FloatArray, int]:
     """``steps`` RK4 steps (``steps < 0``: those of ``sdd_half``), the reference ``sdd_half``
-    and 0 after its samples; the states as rows s, s', th, th', s'' or (``swing_only``) the
-    row th alone, the same numbers as with the zeros written out."""
+    and 0 after its samples; the states as rows s, s', th, th', s'' or (``swing_only`` 1, an
+    integer flag) the row th alone, the same numbers as with the zeros written out."""
     nh = sdd_half.shape[0]
     n = steps if steps >= 0 else (nh - 1) // 2
-    out = np.empty((1 if swing_only else 5, n + 1))  # each row a contiguous column
+    out = np.empty((1 if swing_only != 0 else 5, n + 1))  # each row a contiguous column
     cphi = math.cos(phi)
     sphi = math.sin(phi)
     s, sd, th, thd = x0[0], x0[1], x0[2], x0[3]
@@ -180,7 +180,7 @@ def _rk4(
     for k in range(n + 1):
         r0 = sdd_half[2 * k] if 2 * k < nh else 0.0
         a0, b0 = _accel(r0, th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
-        if swing_only:
+        if swing_only != 0:
             out[0, k] = th
         else:
             out[0, k] = s
@@ -352,7 +352,7 @@ class LineRun:
         self, sh: FloatArray, x0: ArrayLike, t_start: float, steps: int, swing_only: bool
     ) -> FloatArray:
         x = np.ascontiguousarray(x0, dtype=float).reshape(4)
-        out, bad = _rk4(sh, self.dt, *self._args, x, steps, swing_only)
+        out, bad = _rk4(sh, self.dt, *self._args, x, steps, int(swing_only))
         if bad >= 0:
             th = out[0 if swing_only else 2, bad]
             raise SimulationDivergedError(
