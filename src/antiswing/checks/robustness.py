@@ -27,7 +27,7 @@ from antiswing.planning.planner import (
     LinePlan,
     Method,
     at_shortest_if_too_short,
-    hold_after,
+    held_swing,
     plan_line,
     replay_on_path,
     shortest_note,
@@ -46,7 +46,7 @@ def replay_residual_swing(lp: LinePlan, cable_length: float) -> float:
     """Residual swing (rad) of a line plan replayed open loop with another cable length (m)."""
     pend = replace(lp.problem.pendulum, cable_length=cable_length)
     sim = simulate_line(pend, lp.sdd_half, lp.dt)
-    hold = hold_after(pend, lp.dt, sim, -1)
+    hold = held_swing(pend, lp.dt, sim, -1)
     return float(np.abs(hold.theta).max())
 
 

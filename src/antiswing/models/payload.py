@@ -27,7 +27,7 @@ from antiswing.compiled import kernel
 from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.models.antiswing_law import AntiswingGains, _sdd_a
 
-__all__ = ["G", "LineSimulation", "Pendulum", "simulate_line"]
+__all__ = ["G", "LineRun", "LineSimulation", "Pendulum", "simulate_line"]
 
 FloatArray = NDArray[np.float64]
 
@@ -163,27 +163,37 @@ def _rk4(
     beta: float,
     gamma: float,
     x0: FloatArray,
+    steps: int,
+    swing_only: int,
 ) -> tuple[FloatArray, int]:
-    n = (sdd_half.shape[0] - 1) // 2
-    out = np.empty((n + 1, 5))
+    """``steps`` RK4 steps (``steps < 0``: those of ``sdd_half``), the reference ``sdd_half``
+    and 0 after its samples; the states as rows s, s', th, th', s'' or (``swing_only`` 1, an
+    integer flag) the row th alone, the same numbers as with the zeros written out."""
+    nh = sdd_half.shape[0]
+    n = steps if steps >= 0 else (nh - 1) // 2
+    out = np.empty((1 if swing_only != 0 else 5, n + 1))  # each row a contiguous column
     cphi = math.cos(phi)
     sphi = math.sin(phi)
     s, sd, th, thd = x0[0], x0[1], x0[2], x0[3]
     h2 = 0.5 * dt
     last = n
     for k in range(n + 1):
-        a0, b0 = _accel(sdd_half[2 * k], th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
-        out[k, 0] = s
-        out[k, 1] = sd
-        out[k, 2] = th
-        out[k, 3] = thd
-        out[k, 4] = a0
+        r0 = sdd_half[2 * k] if 2 * k < nh else 0.0
+        a0, b0 = _accel(r0, th, thd, length, c, g, cphi, sphi, alpha, beta, gamma)
+        if swing_only != 0:
+            out[0, k] = th
+        else:
+            out[0, k] = s
+            out[1, k] = sd
+            out[2, k] = th
+            out[3, k] = thd
+            out[4, k] = a0
         if not (math.isfinite(s + sd + th + thd + a0) and abs(th) < 1.5):
             return out, k
         if k == last:
             break
-        m = sdd_half[2 * k + 1]
-        e = sdd_half[2 * k + 2]
+        m = sdd_half[2 * k + 1] if 2 * k + 1 < nh else 0.0
+        e = sdd_half[2 * k + 2] if 2 * k + 2 < nh else 0.0
         # stage 1: (sd, a0, thd, b0)
         a1, b1 = _accel(
             m, th + h2 * thd, thd + h2 * b0, length, c, g, cphi, sphi, alpha, beta, gamma
@@ -245,37 +255,111 @@ def simulate_line(
         If the state becomes non-finite or the swing exceeds 1.5 rad (86 deg), where the model
         of a taut cable and Eq. (19)'s division by ``cos th`` break down.
     """
-    sh = np.ascontiguousarray(sdd_half, dtype=float)
-    if sh.ndim != 1 or sh.size < 3 or sh.size % 2 == 0:
-        raise ValueError("sdd_half must be a 1-D array of odd length >= 3 (samples at dt/2)")
-    if sh.size > 2 * MAX_STEPS + 1:
-        raise AntiswingError(
-            f"the swing simulation would need {(sh.size - 1) // 2:,} steps, more than "
-            f"{MAX_STEPS:,}: the move is too long for its cable's swing period or output rate"
+    return LineRun(pendulum, dt, gains).simulate(sdd_half, x0=x0, t_start=t_start)
+
+
+_REST = np.zeros(4)
+
+
+class LineRun:
+    """The checked, compiled RK4 of :func:`simulate_line` for one pendulum, step and gains,
+    for callers that run it many times (the learning of the ``paper`` method), need only some
+    of the states, or a reference that is zero after its samples.
+
+    Parameters
+    ----------
+    pendulum, dt, gains
+        As :func:`simulate_line`.
+    """
+
+    __slots__ = ("_args", "dt")
+
+    def __init__(self, pendulum: Pendulum, dt: float, gains: AntiswingGains | None = None):
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a finite step > 0 s, got {dt}")
+        self.dt = float(dt)
+        gn = gains if gains is not None else _NO_GAINS
+        c = 2 * pendulum.damping_ratio * pendulum.omega0
+        self._args = (
+            float(pendulum.cable_length),
+            float(c),
+            float(pendulum.g),
+            float(pendulum.elevation),
+            float(gn.alpha),
+            float(gn.beta),
+            float(gn.gamma if gains is not None else 0.0),
         )
-    if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a finite step > 0 s, got {dt}")
-    x = np.ascontiguousarray(x0, dtype=float).reshape(4)
-    gn = gains if gains is not None else AntiswingGains(0.0, 0.0, 0.0)
-    c = 2 * pendulum.damping_ratio * pendulum.omega0
-    out, bad = _rk4(
-        sh,
-        float(dt),
-        float(pendulum.cable_length),
-        float(c),
-        float(pendulum.g),
-        float(pendulum.elevation),
-        float(gn.alpha),
-        float(gn.beta),
-        float(gn.gamma if gains is not None else 0.0),
-        x,
-    )
-    if bad >= 0:
-        raise SimulationDivergedError(
-            f"the swing simulation diverged at t = {t_start + bad * dt:.3f} s "
-            f"(swing {math.degrees(out[bad, 2]):.1f} deg): the payload model is not valid there"
-        )
-    t = np.arange(out.shape[0], dtype=float) * float(dt)
-    return LineSimulation(
-        t=t, s=out[:, 0], sd=out[:, 1], sdd=out[:, 4], theta=out[:, 2], thetad=out[:, 3]
-    )
+
+    def simulate(
+        self,
+        sdd_half: ArrayLike,
+        steps: int | None = None,
+        *,
+        x0: ArrayLike = _REST,
+        t_start: float = 0.0,
+    ) -> LineSimulation:
+        """:func:`simulate_line`; with ``steps``, that many steps, the reference 0 after the
+        samples of ``sdd_half`` (then of any odd length up to ``2 steps + 1``)."""
+        out = self.states(sdd_half, steps, x0=x0, t_start=t_start)
+        t = np.arange(out.shape[1], dtype=float) * self.dt
+        return LineSimulation(t=t, s=out[0], sd=out[1], sdd=out[4], theta=out[2], thetad=out[3])
+
+    def states(
+        self,
+        sdd_half: ArrayLike,
+        steps: int | None = None,
+        *,
+        x0: ArrayLike = _REST,
+        t_start: float = 0.0,
+    ) -> FloatArray:
+        """The states ``s, s', th, th', s''`` of :meth:`simulate`, rows of shape (5, n + 1).
+
+        Raises
+        ------
+        SimulationDivergedError
+            As :func:`simulate_line`.
+        """
+        sh = np.ascontiguousarray(sdd_half, dtype=float)
+        if sh.ndim != 1 or sh.size < 3 or sh.size % 2 == 0:
+            raise ValueError("sdd_half must be a 1-D array of odd length >= 3 (samples at dt/2)")
+        n = (sh.size - 1) // 2 if steps is None else steps
+        if n > MAX_STEPS:
+            raise AntiswingError(
+                f"the swing simulation would need {n:,} steps, more than "
+                f"{MAX_STEPS:,}: the move is too long for its cable's swing period or output rate"
+            )
+        if not (sh.size - 1) // 2 <= n:
+            raise ValueError(f"sdd_half holds more than the {n} steps to take")
+        return self._run(sh, x0, t_start, n, swing_only=False)
+
+    def swing_at_rest(self, steps: int, x0: ArrayLike, t_start: float = 0.0) -> FloatArray:
+        """The swing ``th`` (rad, shape (steps + 1,)) of ``steps`` steps with the TCP at rest
+        (the reference 0, no gains): :meth:`states` of a zero ``sdd_half``, its row ``th``
+        alone (nothing else computed or stored).
+
+        Raises
+        ------
+        SimulationDivergedError
+            As :func:`simulate_line`.
+        """
+        if not 1 <= steps <= MAX_STEPS:
+            raise AntiswingError(f"a swing simulation takes 1 to {MAX_STEPS:,} steps, not {steps}")
+        if self._args[-1] != 0.0:
+            raise ValueError("the swing at rest is for a run without antiswing gains")
+        return np.asarray(self._run(_REST[:0], x0, t_start, steps, swing_only=True)[0])
+
+    def _run(
+        self, sh: FloatArray, x0: ArrayLike, t_start: float, steps: int, swing_only: bool
+    ) -> FloatArray:
+        x = np.ascontiguousarray(x0, dtype=float).reshape(4)
+        out, bad = _rk4(sh, self.dt, *self._args, x, steps, int(swing_only))
+        if bad >= 0:
+            th = out[0 if swing_only else 2, bad]
+            raise SimulationDivergedError(
+                f"the swing simulation diverged at t = {t_start + bad * self.dt:.3f} s "
+                f"(swing {math.degrees(th):.1f} deg): the payload model is not valid there"
+            )
+        return out
+
+
+_NO_GAINS = AntiswingGains(0.0, 0.0, 0.0)

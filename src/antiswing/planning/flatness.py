@@ -70,6 +70,8 @@ def _flat_nodes() -> tuple[FloatArray, FloatArray]:
 #: The power-series coefficients (ascending in tau) of each basis function and its first two
 #: derivatives, zero-padded at the top to one length: shape (4, 3, 13).
 _COEF = np.array([[np.pad(p.coef, (0, 13 - p.coef.size)) for p in ps] for ps in _BASIS])
+#: ``_TOP[nb]``: the highest power of tau with a nonzero coefficient among the first ``nb``.
+_TOP = {nb: int(np.flatnonzero(_COEF[:nb].any(axis=(0, 1))).max()) for nb in (1, 2, 3, 4)}
 #: RK4 steps of the cable-length sensitivity equation (robust design).
 _SENSITIVITY_STEPS = 1000
 
@@ -144,9 +146,10 @@ def _basis_values(nb: int, tau: FloatArray) -> FloatArray:
     shape (nb, 3, N): every polynomial by Horner's rule at once, with the operations of
     numpy's ``polyval`` (so the values are the same to the bit), in one pass."""
     coef = _COEF[:nb]
+    hi = _TOP[nb]  # Horner from the highest nonzero coefficient (the padding above carries +0)
     y = np.empty((*coef.shape[:2], tau.size))
-    y[...] = coef[:, :, -1, None]
-    for e in range(coef.shape[2] - 2, -1, -1):
+    y[...] = coef[:, :, hi, None]
+    for e in range(hi - 1, -1, -1):
         y *= tau
         y += coef[:, :, e, None]
     return y
@@ -190,27 +193,41 @@ def _acceleration(
     :func:`_sdd` (``cd = 2 zeta w0 l``)."""
     nb, nd, ne = coef.shape
     N = t.shape[0]
-    tau = np.empty(N)
-    for m in range(N):
-        tau[m] = min(max(t[m] / Tj[1], 0.0), 1.0)
-    sw = np.zeros((nd, N))
-    y = np.empty(N)
+    # Horner from each polynomial's highest nonzero coefficient: the zero padding above it
+    # would only carry y = +0 (tau >= 0), the same values with fewer operations
+    top = np.empty((nb, nd), dtype=np.int64)
     for k in range(nb):
         for j in range(nd):
-            ck, top = c[k], coef[k, j, ne - 1]
-            for m in range(N):
-                y[m] = top
-            for e in range(ne - 2, -1, -1):
-                ce = coef[k, j, e]
-                for m in range(N):  # independent samples: the loop vectorises
-                    y[m] = y[m] * tau[m] + ce
-            for m in range(N):
-                sw[j, m] += ck * y[m] / Tj[j]
+            hi = ne - 1
+            while hi > 0 and coef[k, j, hi] == 0.0:
+                hi -= 1
+            top[k, j] = hi
     out = np.empty(N)
-    for m in range(N):
-        th = sw[0, m]
-        num = l * sw[2, m] + cd * sw[1, m] + g * math.sin(th)
-        out[m] = -num / math.cos(th - phi)
+    B = 256  # samples per block: its work arrays stay in the L1 cache
+    tau = np.empty(B)
+    sw = np.empty((nd, B))
+    y = np.empty(B)
+    for m0 in range(0, N, B):
+        nm = min(B, N - m0)
+        for m in range(nm):
+            tau[m] = min(max(t[m0 + m] / Tj[1], 0.0), 1.0)
+        sw[:, :nm] = 0.0
+        for k in range(nb):
+            for j in range(nd):
+                hi = top[k, j]
+                ck, lead = c[k], coef[k, j, hi]
+                for m in range(nm):
+                    y[m] = lead
+                for e in range(hi - 1, -1, -1):
+                    ce = coef[k, j, e]
+                    for m in range(nm):  # independent samples: the loop vectorises
+                        y[m] = y[m] * tau[m] + ce
+                for m in range(nm):
+                    sw[j, m] += ck * y[m] / Tj[j]
+        for m in range(nm):
+            th = sw[0, m]
+            num = l * sw[2, m] + cd * sw[1, m] + g * math.sin(th)
+            out[m0 + m] = -num / math.cos(th - phi)
     return out
 
 
@@ -259,6 +276,18 @@ def _length_sensitivity(p: Pendulum, c: FloatArray, T: float, grid: FloatArray) 
     f = -(thdd + cd / (2 * l) * thd) / l
     e, ed = _sensitivity_end(a, f, np.full_like(a, cd / l), T / n)
     return np.array([l * e, l * T * ed])
+
+
+def _abs_max(values: list[float]) -> float:
+    """``float(np.abs(values).max())`` of a few numbers: NaN if any is NaN."""
+    out = max(abs(x) for x in values)
+    return math.nan if any(x != x for x in values) else out
+
+
+def _abs_sum(a: list[float], b: list[float]) -> float:
+    """``float(np.abs(np.add(a, b)).sum())`` of a few numbers (under 8: numpy adds them in
+    order, as here)."""
+    return sum(abs(x + y) for x, y in zip(a, b, strict=True))
 
 
 def solve_flat_move(
@@ -330,8 +359,9 @@ def solve_flat_move(
         F = weights @ (-num / den) - target  # conditions(c), the swing evaluated once
         if robust:
             F = np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)])
-        resid = float(np.abs(F).max())
-        if resid <= tol * scale or not np.all(np.isfinite(F)):
+        Fl = F.tolist()  # a few numbers: Python's arithmetic, numpy's values
+        resid = _abs_max(Fl)
+        if resid <= tol * scale or not all(map(math.isfinite, Fl)):
             break
         # d sdd / d c_k = -(dnum_k den - num dden_k) / den^2
         dnum = dnum_c + g * (den if phi == 0.0 else np.cos(th)) * basis[:, 0]
@@ -346,14 +376,15 @@ def solve_flat_move(
                 cols = [(conditions(c + h * np.eye(nb)[j])[2:] - F[2:]) / h for j in range(nb)]
                 sens_rows = np.array(cols).T
             Jm = np.vstack([Jm, sens_rows])
-        if not np.all(np.isfinite(Jm)):
+        if not np.isfinite(Jm).all():
             resid = math.inf
             break
-        step = np.linalg.lstsq(Jm, -F, rcond=None)[0]
+        step = np.linalg.lstsq(Jm, -F, rcond=None)[0].tolist()
+        cl = c.tolist()
         # damp the step so that the swing stays well inside (-pi/2, pi/2)
-        while np.abs(c + step).sum() > 1.4 and np.abs(step).max() > 1e-12:
-            step *= 0.5
-        c = c + step
+        while _abs_sum(cl, step) > 1.4 and _abs_max(step) > 1e-12:
+            step = [0.5 * x for x in step]
+        c = np.array([a + b for a, b in zip(cl, step, strict=True)])
     return FlatMove(
         pendulum=pendulum,
         distance=float(distance),

@@ -57,10 +57,11 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import (
     JointTrajectory,
+    _columns,
     line_joint_trajectory,
     tcp_position,
 )
-from antiswing.models.payload import MAX_STEPS, LineSimulation, Pendulum, simulate_line
+from antiswing.models.payload import MAX_STEPS, LineRun, LineSimulation, Pendulum, simulate_line
 from antiswing.planning.flatness import (
     FlatMove,
     _flat_nodes,
@@ -94,6 +95,7 @@ _IMPORTED = time.perf_counter()
 __all__ = [
     "FLAT_METHODS",
     "METHODS",
+    "HeldSwing",
     "LinePlan",
     "LineProblem",
     "LineState",
@@ -102,7 +104,9 @@ __all__ = [
     "PlanMetrics",
     "PlanSize",
     "free_swing",
+    "held_swing",
     "hold_after",
+    "paper_learning",
     "plan",
     "plan_line",
     "plan_size",
@@ -128,6 +132,8 @@ PAPER_SETTLE_PERIODS = 20
 PAPER_SETTLE_MIN_S = 20.0
 #: Largest internal step, s.
 MAX_STEP = 1e-3
+#: Largest step of the paper method's learning runs, s (:func:`paper_learning`).
+LEARNING_MAX_STEP = 5e-3
 #: Most output samples one plan may hold (600 s at 333 Hz, 100 s at 2000 Hz): each becomes a
 #: row of every trajectory file written.
 MAX_OUTPUT_SAMPLES = 200_000
@@ -218,12 +224,16 @@ def _steps(x: float) -> int:
 
 
 def _grid(
-    problem: LineProblem, rate_hz: float | None, closed_loop: bool = False
+    problem: LineProblem,
+    rate_hz: float | None,
+    closed_loop: bool = False,
+    max_step: float = MAX_STEP,
 ) -> tuple[float, int]:
-    """Step (s) and number of steps over ``T_f``: at most 1 ms, the output period, ``T_f / 200``
-    and a pendulum period / 200; for ``paper`` also within RK4's stability for its closed loop."""
+    """Step (s) and number of steps over ``T_f``: at most ``max_step`` (1 ms), the output period,
+    ``T_f / 200`` and a pendulum period / 200; for ``paper`` also within RK4's stability for its
+    closed loop."""
     duration = problem.duration
-    step = min(MAX_STEP, duration / 200.0, problem.pendulum.damped_period / 200.0)
+    step = min(max_step, duration / 200.0, problem.pendulum.damped_period / 200.0)
     if rate_hz is not None:
         step = min(step, 1.0 / rate_hz)
     if closed_loop:  # the paper's antiswing feedback inside the integration
@@ -277,15 +287,21 @@ def free_swing(
         speed, whose impulse in ``l th'' = -s'' cos(th - phi) - ...`` changes the swing rate
         by ``sd cos(th - phi) / l`` (``docs/metrics.md``).
     """
+    h, n, x0 = _hold_start(pendulum, dt, theta, thetad, sd)
+    return simulate_line(pendulum, np.zeros(2 * n + 1), h, x0=x0, t_start=t_start)
+
+
+def _hold_start(
+    pendulum: Pendulum, dt: float, theta: float, thetad: float, sd: float
+) -> tuple[float, int, tuple[float, float, float, float]]:
+    """:func:`free_swing`'s step (s), number of steps and initial state."""
     span = RESIDUAL_PERIODS * pendulum.damped_period
     h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
     n = _steps(span / h)
     h = span / n
     if sd != 0.0:
         thetad += sd * math.cos(theta - pendulum.elevation) / pendulum.cable_length
-    return simulate_line(
-        pendulum, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, thetad), t_start=t_start
-    )
+    return h, n, (0.0, 0.0, theta, thetad)
 
 
 def hold_after(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> LineSimulation:
@@ -300,11 +316,27 @@ def hold_after(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> Li
     )
 
 
+class HeldSwing(NamedTuple):
+    """:func:`hold_after`'s times (s, from the hold's start) and swing (rad), shape (M,)."""
+
+    t: FloatArray
+    theta: FloatArray
+
+
+def held_swing(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> HeldSwing:
+    """:func:`hold_after`'s times and swing alone (the same numbers, without the TCP's rows)."""
+    h, n, x0 = _hold_start(
+        pendulum, dt, float(sim.theta[k]), float(sim.thetad[k]), float(sim.sd[k])
+    )
+    theta = LineRun(pendulum, h).swing_at_rest(n, x0, float(sim.t[k]))
+    return HeldSwing(np.arange(n + 1, dtype=float) * h, theta)
+
+
 def _open_loop(
     method: Method, problem: LineProblem, sdd_half: FloatArray, dt: float, end: float
 ) -> LinePlan:
     sim = simulate_line(problem.pendulum, sdd_half, dt)
-    hold = hold_after(problem.pendulum, dt, sim, -1)
+    hold = held_swing(problem.pendulum, dt, sim, -1)
     return LinePlan(
         method=method,
         problem=problem,
@@ -338,53 +370,69 @@ def _plan_profile(method: Method, problem: LineProblem, rate_hz: float | None) -
     return _open_loop(method, problem, sdd, dt, end)
 
 
-def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
+def paper_learning(problem: LineProblem, max_step: float = LEARNING_MAX_STEP) -> LearningHistory:
+    """The learning of the ``paper`` method, Eqs. (23)-(24), on its own grid.
+
+    Each iteration integrates Eqs. (17)-(20) over ``[0, T_f]`` from rest with the reference of
+    its ``p_r(k)`` by RK4 and takes ``s(k, T_f)``. The grid is the plan's rule without the output
+    rate's cap and with the step at most ``max_step`` instead of 1 ms (``T_f / 200``, a period /
+    200 and the closed loop's stability stay): the learning needs only ``s(k, T_f)``, within
+    1e-9 m of the exact one on the paper's case at 5 ms (``docs/methods.md``).
+
+    Parameters
+    ----------
+    problem : LineProblem
+    max_step : float
+        Largest step, s. Default ``LEARNING_MAX_STEP`` (5 ms), what :func:`plan_line` uses.
+
+    Returns
+    -------
+    LearningHistory
+
+    Raises
+    ------
+    LearningDivergedError, SimulationDivergedError
+        The learning or the closed loop blew up.
+    """
     pend, T = problem.pendulum, problem.duration
-    dt, n = _grid(problem, rate_hz, closed_loop=True)
-    th = _half_times(dt, n)
-
+    dt, n = _grid(problem, None, closed_loop=True, max_step=max_step)
     # the reference is linear in its displacement: sample the unit profile once
-    unit = make_profile(problem.profile, 1.0, T).acceleration(th)
+    unit = make_profile(problem.profile, 1.0, T).acceleration(_half_times(dt, n))
 
-    learnt: dict[float, LineSimulation] = {}  # the learning's last run, over [0, T_f]
+    run = LineRun(pend, dt, problem.gains)
 
     def final_position(p_r: float) -> float:
-        sim = simulate_line(pend, p_r * unit, dt, gains=problem.gains)
-        learnt.clear()
-        learnt[p_r] = sim
-        return float(sim.s[-1])
+        return float(run.states(p_r * unit)[0, -1])
 
-    def run(p_r: float, steps: int) -> LineSimulation:
-        """``steps`` steps from rest with the reference of ``p_r`` (zero after T_f): the run
-        over [0, T_f] continued from its last state, step for step the same as one run."""
-        head = learnt.get(p_r) or simulate_line(pend, p_r * unit, dt, gains=problem.gains)
-        ref = np.zeros(2 * (steps - n) + 1)
-        ref[0] = p_r * unit[-1]
-        x0 = (head.s[-1], head.sd[-1], head.theta[-1], head.thetad[-1])
-        tail = simulate_line(pend, ref, dt, gains=problem.gains, x0=x0, t_start=T)
-        cols = {
-            k: np.concatenate([getattr(head, k)[:-1], getattr(tail, k)])
-            for k in ("s", "sd", "sdd", "theta", "thetad")
-        }
-        return LineSimulation(t=np.arange(steps + 1, dtype=float) * dt, **cols)
+    return learn_displacement(final_position, problem.distance, problem.learning)
 
-    hist = learn_displacement(final_position, problem.distance, problem.learning)
+
+def _plan_paper(problem: LineProblem, rate_hz: float | None) -> LinePlan:
+    pend, T = problem.pendulum, problem.duration
+    hist = paper_learning(problem)
+    # The plan is the run of the learnt p_r(K) from rest on the plan's own grid: the reference
+    # of p_r(K) on [0, T_f], zero after it, the antiswing term acting throughout.
+    dt, n = _grid(problem, rate_hz, closed_loop=True)
+    p_r = float(hist.p_r_m[-1])
+    head = p_r * make_profile(problem.profile, 1.0, T).acceleration(_half_times(dt, n))
+    final = LineRun(pend, dt, problem.gains)
+
     # After T_f the antiswing term keeps acting. The motion ends when the TCP acceleration and
     # the swing have died out; the TCP speed left then stays for ever (the TCP drifts).
     settle_max = max(PAPER_SETTLE_MIN_S, PAPER_SETTLE_PERIODS * pend.damped_period)
     chunk = min(settle_max, max(2.0, 2 * pend.damped_period))
     while True:
         m = _steps(n + chunk / dt)
-        sim = run(float(hist.p_r_m[-1]), m)
-        active = (np.abs(sim.sdd) > REST_ACCEL) | (np.abs(sim.theta) > SETTLED_SWING)
-        active[:n] = True  # the motion lasts at least until T_f
-        last = int(np.flatnonzero(active)[-1])
+        sim = final.simulate(head, m)  # the reference zero after T_f
+        # the last sample still active; the motion lasts at least until T_f (sample n - 1 on)
+        active = (np.abs(sim.sdd[n:]) > REST_ACCEL) | (np.abs(sim.theta[n:]) > SETTLED_SWING)
+        last = n + active.size - 1 - int(np.argmax(active[::-1])) if active.any() else n - 1
         if last < m or chunk >= settle_max:
             break
         chunk = min(2 * chunk, settle_max)
     k_end = min(last + 1, m)
     came_to_rest = last < m and abs(float(sim.sd[k_end])) <= REST_SPEED
-    hold = hold_after(pend, dt, sim, k_end)
+    hold = held_swing(pend, dt, sim, k_end)
     sl = slice(0, k_end + 1)
     return LinePlan(
         method="paper",
@@ -671,35 +719,34 @@ def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
         t = np.append(t, t_end)
     t = np.minimum(t, lp.t[-1])
     x = t / lp.dt
-    i = np.clip(np.floor(x).astype(int), 0, lp.t.size - 2)
+    i = np.minimum(np.maximum(np.floor(x).astype(int), 0), lp.t.size - 2)
     u = x - i
     h = lp.dt
 
     u2, u3 = u**2, u**3
     h00 = 2 * u3 - 3 * u2 + 1
-    h10 = u3 - 2 * u2 + u
+    h10h = (u3 - 2 * u2 + u) * h
     h01 = -2 * u3 + 3 * u2
-    h11 = u3 - u2
+    h11h = (u3 - u2) * h
     i1 = i + 1
+    # each column at the two ends of its sample's step, gathered once
+    s0, s1, sd0, sd1, sdd0, sdd1 = lp.s[i], lp.s[i1], lp.sd[i], lp.sd[i1], lp.sdd[i], lp.sdd[i1]
+    th0, th1, thd0, thd1 = lp.theta[i], lp.theta[i1], lp.thetad[i], lp.thetad[i1]
 
-    def herm(y: FloatArray, yd: FloatArray, yd1: FloatArray | None = None) -> FloatArray:
-        """``yd1`` is ``yd[i + 1]`` where ``yd`` is given at ``i`` only."""
-        if yd1 is None:
-            yd, yd1 = yd[i], yd[i1]
-        return np.asarray(h00 * y[i] + h10 * h * yd + h01 * y[i1] + h11 * h * yd1)
+    def herm(y0: FloatArray, y1: FloatArray, yd0: FloatArray, yd1: FloatArray) -> FloatArray:
+        return np.asarray(h00 * y0 + h10h * yd0 + h01 * y1 + h11h * yd1)
 
-    def lin(y: FloatArray) -> FloatArray:
-        return np.asarray((1 - u) * y[i] + u * y[i1])
-
-    j = np.concatenate([i, i1])  # th'' only where the interpolation reads it
-    thdd = lp.problem.pendulum.theta_ddot(lp.theta[j], lp.thetad[j], lp.sdd[j])
+    # th'' only where the interpolation reads it
+    thdd = lp.problem.pendulum.theta_ddot(
+        np.concatenate([th0, th1]), np.concatenate([thd0, thd1]), np.concatenate([sdd0, sdd1])
+    )
     return {
         "t": t,
-        "s": herm(lp.s, lp.sd),
-        "sd": herm(lp.sd, lp.sdd),
-        "sdd": lin(lp.sdd),
-        "theta": herm(lp.theta, lp.thetad),
-        "thetad": herm(lp.thetad, thdd[: i.size], thdd[i.size :]),
+        "s": herm(s0, s1, sd0, sd1),
+        "sd": herm(sd0, sd1, sdd0, sdd1),
+        "sdd": np.asarray((1 - u) * sdd0 + u * sdd1),
+        "theta": herm(th0, th1, thd0, thd1),
+        "thetad": herm(thd0, thd1, thdd[: i.size], thdd[i.size :]),
     }
 
 
@@ -782,10 +829,16 @@ class Plan:
 
 
 def _world(
-    scenario: Scenario, smp: dict[str, FloatArray], r0: FloatArray | None = None
+    scenario: Scenario,
+    smp: dict[str, FloatArray],
+    r0: FloatArray | None = None,
+    joints: JointTrajectory | None = None,
 ) -> WorldTrajectory:
     """The line plan's samples as the world-frame TCP trajectory ``r_A + s(t) u`` (``r0`` is
-    ``scenario.r_start`` where the caller has it already: it costs a forward kinematics)."""
+    ``scenario.r_start`` where the caller has it already; ``joints`` the joint references at
+    the same samples, whose TCP path on a still base is this line, the same numbers)."""
+    if joints is not None and scenario.move.path != "waypoints" and not scenario.vessel.moves:
+        return WorldTrajectory(t=smp["t"], r=joints.r, v=joints.v, a=joints.a)
     if scenario.move.path == "waypoints":
         from antiswing.planning.tcp_path import along_path, tcp_path_of
 
@@ -869,9 +922,9 @@ def _merge(
     are in the result."""
     t_out = smp["t"]
     t_grid = lp.t[grid]
-    near = np.searchsorted(t_out, t_grid)
-    lo = np.abs(t_grid - t_out[np.clip(near - 1, 0, t_out.size - 1)])
-    hi = np.abs(t_grid - t_out[np.clip(near, 0, t_out.size - 1)])
+    near = np.searchsorted(t_out, t_grid)  # in [0, t_out.size]
+    lo = np.abs(t_grid - t_out[np.maximum(near - 1, 0)])
+    hi = np.abs(t_grid - t_out[np.minimum(near, t_out.size - 1)])
     grid = grid[np.minimum(lo, hi) > 1e-9]
     if grid.size == 0:  # every grid sample is an output sample (an output step of CHECK_STEP)
         at_out = (t_out, smp["s"], smp["sd"], smp["sdd"])
@@ -909,17 +962,21 @@ def _checked_joints(
     if coarse[-1] != n - 1:
         coarse = np.append(coarse, n - 1)
     first, out = _merge(scenario, lp, smp, coarse, r0)
-    peaks = {
-        int(k)
-        for y in (first.q, -first.q, np.abs(first.qd), np.abs(first.qdd))
-        for k in np.argmax(y, axis=0)
-    }
+    q = _columns(first.q)  # each joint's samples contiguous: np.argmax(first.q, axis=0) ...
+    peaks = sorted(
+        {
+            *q.argmax(axis=1).tolist(),
+            *q.argmin(axis=1).tolist(),  # (the first smallest: np.argmax(-first.q, axis=0))
+            *np.abs(_columns(first.qd)).argmax(axis=1).tolist(),
+            *np.abs(_columns(first.qdd)).argmax(axis=1).tolist(),
+        }
+    )
     half = stride * lp.dt * (1 + 1e-9)
     # every grid sample within ``half`` of a peak: on the uniform grid (step lp.dt) they lie in
     # the 2 stride + 4 samples from just before ``t_peak - half``
-    t_peak = first.t[sorted(peaks)][:, None]
+    t_peak = first.t[peaks][:, None]
     lo = np.searchsorted(lp.t[:n], t_peak - half) - 1
-    win = np.clip(lo + np.arange(2 * stride + 4), 0, n - 1)
+    win = np.minimum(np.maximum(lo + np.arange(2 * stride + 4), 0), n - 1)
     take = np.zeros(n, dtype=bool)  # the window samples, sorted, less the first pass's
     take[win[np.abs(lp.t[win] - t_peak) < half]] = True
     take[coarse] = False
@@ -928,18 +985,23 @@ def _checked_joints(
     at_out = first if out.size == first.t.size else _take(first, out)
     if fine.size == 0:
         return CheckedJoints(at_out, first)
-    nearest = np.clip(np.searchsorted(first.t, lp.t[fine]), 0, first.t.size - 1)
+    nearest = np.minimum(np.searchsorted(first.t, lp.t[fine]), first.t.size - 1)
     cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
     second = _line_joints(scenario, cols, first.q[nearest[0]], r0)
     # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
-    turns = np.round((first.q[nearest] - second.q) / (2 * np.pi))
-    second = replace(second, q=second.q + 2 * np.pi * turns)
-    arrays: dict[str, Any] = {
-        f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])
-        for f in fields(first)
-        if f.name != "joint_names"
-    }
-    return CheckedJoints(at_out, replace(first, **arrays))
+    turns = np.rint((first.q[nearest] - second.q) / (2 * np.pi))  # np.round's values
+    both = JointTrajectory(
+        t=np.concatenate([first.t, second.t]),
+        q=np.concatenate([first.q, second.q + 2 * np.pi * turns]),
+        qd=np.concatenate([first.qd, second.qd]),
+        qdd=np.concatenate([first.qdd, second.qdd]),
+        r=np.concatenate([first.r, second.r]),
+        v=np.concatenate([first.v, second.v]),
+        a=np.concatenate([first.a, second.a]),
+        det_J=np.concatenate([first.det_J, second.det_J]),
+        joint_names=first.joint_names,
+    )
+    return CheckedJoints(at_out, both)
 
 
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
@@ -1013,10 +1075,13 @@ class PlanSize(NamedTuple):
     bytes: int
 
 
-def plan_size(scenario: Scenario, method: Method | None = None) -> PlanSize:
-    """Bounds of the sizes :func:`plan` would allocate, computed without allocating them."""
+def plan_size(
+    scenario: Scenario, method: Method | None = None, problem: LineProblem | None = None
+) -> PlanSize:
+    """Bounds of the sizes :func:`plan` would allocate, computed without allocating them
+    (``problem`` is ``scenario.line_problem()`` where the caller has it already)."""
     m: Method = method or scenario.method
-    problem = scenario.line_problem()
+    problem = scenario.line_problem() if problem is None else problem
     p = problem.pendulum
     motion = problem.duration
     if m == "paper":
@@ -1044,9 +1109,9 @@ def _check_output_samples(
         )
 
 
-def _check_size(scenario: Scenario, method: Method) -> None:
+def _check_size(scenario: Scenario, method: Method, problem: LineProblem) -> None:
     """Refuse, before allocating, a plan whose memory bound exceeds ``MAX_PLAN_BYTES``."""
-    size = plan_size(scenario, method)
+    size = plan_size(scenario, method, problem)
     if size.bytes > MAX_PLAN_BYTES:
         raise AntiswingError(
             f"the {method} plan would take about {size.bytes / 2**30:.3g} GiB "
@@ -1063,12 +1128,12 @@ def _joint_metrics(
 ) -> dict[str, list[float]]:
     """Start and end angles of ``jt``; peak speeds and accelerations over ``checked`` (the
     samples the limit check used), or over ``jt``."""
-    peaks = jt if checked is None else checked
+    ext = (jt if checked is None else checked).extremes
     return {
         "q_start_deg": np.degrees(jt.q[0]).tolist(),
         "q_end_deg": np.degrees(jt.q[-1]).tolist(),
-        "max_abs_qd_deg_s": np.degrees(np.abs(peaks.qd).max(axis=0)).tolist(),
-        "max_abs_qdd_deg_s2": np.degrees(np.abs(peaks.qdd).max(axis=0)).tolist(),
+        "max_abs_qd_deg_s": np.degrees(ext.qd_peak).tolist(),
+        "max_abs_qdd_deg_s2": np.degrees(ext.qdd_peak).tolist(),
     }
 
 
@@ -1199,13 +1264,13 @@ def _check_moving_deck(scenario: Scenario, jt: JointTrajectory) -> None:
 def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
     """:func:`plan` for a line method."""
     problem = scenario.line_problem()
-    _check_size(scenario, m)
+    _check_size(scenario, m, problem)
     lp = plan_line(problem, m, rate_hz=scenario.rate_hz, search_shortest=not _searches(scenario, m))
     _check_output_samples(lp.motion_end_s, scenario.rate_hz)
     smp = _sample(lp, scenario.rate_hz)
     r0 = scenario.r_start
-    traj = _world(scenario, smp, r0)
     jt, checked = _checked_joints(scenario, lp, smp, r0)
+    traj = _world(scenario, smp, r0, jt)
     bad = checked.limit_violations(scenario.crane)
     if bad and scenario.vessel.moves and scenario.control.compensation == "feedforward":
         raise LimitViolationError(  # a longer move does not help: the vessel sets the speed
