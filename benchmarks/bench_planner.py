@@ -34,9 +34,7 @@ import io
 import math
 import os
 import pstats
-import statistics
 import sys
-import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -59,6 +57,7 @@ from antiswing.planning.scenario import Scenario, load_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_kinematics import reference_joint_trajectory
+from timing import median_ms, median_time
 
 Arr = NDArray[np.float64]
 
@@ -110,24 +109,6 @@ def plain_paper(sc: Scenario) -> tuple[Arr, Arr, Arr]:
     return np.array(errors), np.array(prs), np.asarray(final.y)
 
 
-#: The CPU time of this thread, s, beside the wall time: on a machine shared with other work
-#: the wall time also counts the time the process waits for a core.
-CPU_MS: dict[int, float] = {}
-
-
-def median_ms(fn: Callable[[], object], repeats: int) -> float:
-    """Median wall time of ``fn()``, ms; its median CPU time goes to ``CPU_MS[id(fn)]``."""
-    times, cpu = [], []
-    for _ in range(repeats):
-        c0 = time.thread_time()
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-        cpu.append(time.thread_time() - c0)
-    CPU_MS[id(fn)] = 1e3 * statistics.median(cpu)
-    return 1e3 * statistics.median(times)
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
@@ -164,13 +145,14 @@ def main() -> int:
     for m in METHODS:
         ours(m)()  # warm-up: numba compiles or loads its cache
         whole = functools.partial(plan, scen[m], m)
-        plan_ms[m] = median_ms(whole, args.repeats)
+        timed = median_time(whole, args.repeats)
+        plan_ms[m] = timed.wall_ms
         medians[m] = median_ms(ours(m), args.repeats)
         goal = GOAL_PLAN_MS.get(m, GOAL_MS)
         ok = "ok" if plan_ms[m] <= goal else "MISSED"
         print(
             f"  {m:<8} whole plan: median {plan_ms[m]:7.3f} ms over {args.repeats} "
-            f"(CPU {CPU_MS[id(whole)]:.3f} ms; goal <= {goal:g} ms: {ok}); "
+            f"(CPU {timed.cpu_ms:.3f} ms; goal <= {goal:g} ms: {ok}); "
             f"with joints_at(1 kHz) on top {medians[m]:7.3f} ms"
         )
     if args.profile:
@@ -212,13 +194,14 @@ def main() -> int:
     )
     problem = sc.line_problem()
     runs = functools.partial(paper_learning, problem)
-    rk4 = median_ms(runs, args.repeats)
+    learning = median_time(runs, args.repeats)
+    rk4 = learning.wall_ms
     _, n_learn = _grid(problem, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
     n_plan = round(sc.duration / ours_paper.line.dt)
     print(
         f"  of which the learning alone ({sc.learning.iterations} compiled RK4 runs of Eqs. "
         f"17-20 over [0, T_f], {n_learn} steps each on its own grid): {rk4:.3f} ms "
-        f"(CPU {CPU_MS[id(runs)]:.3f} ms); the plan then runs the learnt p_r from rest, "
+        f"(CPU {learning.cpu_ms:.3f} ms); the plan then runs the learnt p_r from rest, "
         f"{n_plan} steps to T_f on its own grid and {ours_paper.line.t.size - n_plan - 1} of its "
         f"settling after T_f, and {ours_paper.line.t_hold.size - 1} of the hold"
     )

@@ -179,10 +179,14 @@ def test_the_bisection_checks_its_rounded_result() -> None:
         k = round(T / 1e-3)
         return T > 1.2345 and not (k in (1235, 1236) and abs(T - k * 1e-3) < 1e-12)
 
-    got = bisect_shortest(feasible, 1.0, 2.0, 1e-3)
+    got, infeasible = bisect_shortest(feasible, 1.0, 2.0, 1e-3)
     assert feasible(got)
     assert got == pytest.approx(1.237, abs=1e-12)
-    assert bisect_shortest(lambda T: T >= 1.5, 1.0, 2.0, 1e-3) == pytest.approx(1.5, abs=1e-12)
+    assert infeasible == pytest.approx(1.236, abs=1e-12)  # where the binding limit shows
+    assert not feasible(infeasible)
+    shortest, infeasible = bisect_shortest(lambda T: T >= 1.5, 1.0, 2.0, 1e-3)
+    assert shortest == pytest.approx(1.5, abs=1e-12)
+    assert 1.499 <= infeasible < 1.5
 
 
 def test_a_too_short_plan_searches_once(monkeypatch: pytest.MonkeyPatch) -> None:

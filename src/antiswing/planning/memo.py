@@ -15,11 +15,18 @@ import contextvars
 import math
 from collections.abc import Callable, Hashable, Iterator
 from dataclasses import fields, is_dataclass
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 
-__all__ = ["MAX_EDGE_STEPS", "bisect_shortest", "remembered", "remembered_searches", "value_key"]
+__all__ = [
+    "MAX_EDGE_STEPS",
+    "Bisection",
+    "bisect_shortest",
+    "remembered",
+    "remembered_searches",
+    "value_key",
+]
 
 _T = TypeVar("_T")
 _MEMO: contextvars.ContextVar[dict[Hashable, Any] | None] = contextvars.ContextVar(
@@ -31,9 +38,24 @@ _MEMO: contextvars.ContextVar[dict[Hashable, Any] | None] = contextvars.ContextV
 MAX_EDGE_STEPS = 50
 
 
+class Bisection(NamedTuple):
+    """What :func:`bisect_shortest` found.
+
+    Attributes
+    ----------
+    shortest : float
+        The shortest feasible duration, a multiple of the resolution, s.
+    infeasible : float
+        The longest duration found infeasible below it, s (where its binding limit shows).
+    """
+
+    shortest: float
+    infeasible: float
+
+
 def bisect_shortest(
     feasible: Callable[[float], bool], lo: float, hi: float, resolution: float
-) -> float:
+) -> Bisection:
     """Shortest feasible duration (s) between an infeasible ``lo`` and a feasible ``hi``, by
     bisection to ``resolution``, rounded up to a multiple of it.
 
@@ -51,8 +73,9 @@ def bisect_shortest(
     for _ in range(MAX_EDGE_STEPS):
         if feasible(k * resolution):
             break
+        lo = k * resolution
         k += 1
-    return k * resolution
+    return Bisection(k * resolution, lo)
 
 
 class _NoKey(Exception):

@@ -486,8 +486,8 @@ def shortest_payload_duration(
         lo = 0.5 * lo  # the winch bound is a lower bound; search below it too
         while not bad(lo) and lo > 0.05:
             hi, lo = lo, 0.5 * lo
-    shortest = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
-    below = bad(shortest - resolution) or bad(lo)
+    shortest, infeasible = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
+    below = bad(shortest - resolution) or bad(infeasible)
     return shortest, below[0].limit if below else "none"
 
 

@@ -519,7 +519,9 @@ def shortest_feasible_duration(
     lo = hi / 2.0
     while lo > 1e-3 and _exact_feasible(problem, lo, method):
         hi, lo = lo, lo / 2.0
-    return bisect_shortest(lambda T: _exact_feasible(problem, T, method), lo, hi, resolution)
+    return bisect_shortest(
+        lambda T: _exact_feasible(problem, T, method), lo, hi, resolution
+    ).shortest
 
 
 def plan_line(

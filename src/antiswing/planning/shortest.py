@@ -142,7 +142,6 @@ def _search(scenario: Scenario, method: Method, resolution: float) -> tuple[floa
     lo = 0.5 * hi
     while lo > 0.05 and not bad(lo):
         hi, lo = lo, 0.5 * lo
-    shortest = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
-    # the result is rounded up, so the last infeasible duration is within two steps below it
-    below = bad(shortest - resolution) or bad(shortest - 2 * resolution)
+    shortest, infeasible = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
+    below = bad(shortest - resolution) or bad(infeasible)
     return shortest, below[0].limit if below else "none"
