@@ -158,21 +158,21 @@ def test_calls_the_build_does_not_fit_go_to_numba(aot: None) -> None:
     sdd = np.linspace(-1.0, 1.0, 41)
     args = (0.01, 1.0, 0.0, 9.81, 0.0, 0.0, 0.0, 0.0)
     x0 = np.array([0.0, 0.0, 0.1, 0.0])
-    want = _rk4.dispatcher()(sdd, *args, x0)  # type: ignore[attr-defined]
+    want = _rk4.dispatcher()(sdd, *args, x0, -1, 0)  # type: ignore[attr-defined]
     strided = np.repeat(sdd, 2)[::2]
     assert not strided.flags.c_contiguous
     for call in (
-        (strided, *args, x0),  # made contiguous for the build
-        (sdd, *[int(a) if a == int(a) else a for a in args], x0),  # ints for floats
+        (strided, *args, x0, -1, 0),  # made contiguous for the build
+        (sdd, *[int(a) if a == int(a) else a for a in args], x0, -1, 0),  # ints for floats
     ):
         got = _rk4(*call)
         assert all(np.array_equal(g, w) for g, w in zip(got, want, strict=True))
     with warnings.catch_warnings():  # (numba warns when it compiles, not from its cache)
         warnings.simplefilter("ignore", NumbaPendingDeprecationWarning)
-        got = _rk4(sdd, *args, [0.0, 0.0, 0.1, 0.0])  # a list: numba's (deprecated) answer
+        got = _rk4(sdd, *args, [0.0, 0.0, 0.1, 0.0], -1, 0)  # a list: numba's (deprecated) answer
     assert all(np.array_equal(g, w) for g, w in zip(got, want, strict=True))
     with pytest.raises(TypingError):
-        _rk4(np.tile(sdd, (2, 1)), *args, x0)  # a 2-D array where a 1-D one goes
+        _rk4(np.tile(sdd, (2, 1)), *args, x0, -1, 0)  # a 2-D array where a 1-D one goes
     assert _rk4.aot_function() is not None  # type: ignore[attr-defined]
 
 
