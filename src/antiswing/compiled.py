@@ -184,16 +184,22 @@ class _Unfit(Exception):
     """Arguments that the build's signature does not take (numba gets the call)."""
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _fit(x: Any, spec: Any) -> Any:
     """``x`` as the build reads an argument of ``spec`` (``"float64"``, ``"int64"``, an
     array's number of dimensions, or a list of specs for a tuple); raises :class:`_Unfit`.
 
     Arrays must be float64 (made C-contiguous: the build would read another layout's memory
     as if it were one); the build checks no more than the size of their items."""
-    if isinstance(spec, int):
-        if not (isinstance(x, np.ndarray) and x.dtype == np.float64 and x.ndim == spec):
+    kind = type(x)
+    if kind is np.ndarray:  # the common cases first: a kernel is called with arrays and floats
+        if type(spec) is not int or x.ndim != spec or x.dtype != _F64:
             raise _Unfit
         return x if x.flags.c_contiguous else np.ascontiguousarray(x)
+    if kind is float and spec == "float64":
+        return x
     if isinstance(spec, list):
         if not (isinstance(x, tuple) and len(x) == len(spec)):
             raise _Unfit
