@@ -535,3 +535,16 @@ def test_report_on_a_moving_vessel_has_its_vessel_section() -> None:
     for case in ("no compensation", "feedforward", "feedforward + feedback"):
         assert case in sec, case
     assert "payload error max (mm)" in sec
+
+
+def test_the_robustness_note_says_which_replay(paper: Scenario) -> None:
+    """Through TCP waypoints the study replays each plan in 3-D along the path, not in the
+    plane (checks/robustness.py); the section's note says which."""
+    from antiswing.outputs.report.page import _robustness_note
+    from antiswing.planning.scenario import scenario_from_dict
+
+    waypoints = [[-1.10, -1.00, 1.90], [-1.40, -0.30, 1.90], [-1.50, 0.10, 1.60]]
+    sc = scenario_from_dict({"move": {"path": "waypoints", "waypoints": waypoints}})
+    assert "in 3-D" in _robustness_note(sc)
+    assert "s''(t)" in _robustness_note(paper)
+    assert "3-D" not in _robustness_note(paper)

@@ -164,6 +164,21 @@ def _robustness(scenario: Scenario) -> tuple[RobustnessResult | None, dict[str, 
     return res, dict(res.failed)
 
 
+def _robustness_note(scenario: Scenario) -> str:
+    """What the robustness section shows: the line plan replayed in the plane, or along a TCP
+    waypoint path in 3-D (:func:`antiswing.checks.robustness.robustness`)."""
+    if scenario.move.path == "waypoints":
+        return (
+            "Each method's plan along the TCP waypoint path replayed open loop in 3-D on a "
+            "cable off by the error; residual swing (the cable's angle from the vertical, in "
+            "any direction) over ten periods after the motion."
+        )
+    return (
+        "Each method's planned s''(t) replayed open loop on a cable off by the error; "
+        "residual swing over ten periods after the motion."
+    )
+
+
 def _section(key: str, title: str, body: str, note: str = "") -> str:
     n = f'<p class="note">{note}</p>' if note else ""
     return f'<section id="{key}">\n<h2>{esc(title)}</h2>\n{n}\n{body}\n</section>'
@@ -271,9 +286,7 @@ def build_report(
             "robustness",
             "Robustness to the cable length",
             div(rfig, PLOT_IDS["robustness"]),
-            "Each method's planned s''(t) replayed open loop on a cable off by the error; "
-            "residual swing over ten periods after the motion."
-            + ("" if rob is None else _notes(dict(rob.notes))),
+            _robustness_note(scenario) + ("" if rob is None else _notes(dict(rob.notes))),
         )
     )
 
