@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from test_payload_path import MM, assert_meets_objective
 
 from antiswing.cli import main
 from antiswing.errors import AntiswingError
@@ -34,8 +35,6 @@ ca = pytest.importorskip("casadi")
 REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "examples" / "paper.toml"
 SLEW = REPO / "examples" / "slew-and-lower.toml"
-MM = 1e-3
-SWING_DEG = 0.01
 LINE = ["planner.method='payload'", "move.duration='shortest'"]
 WAYPOINTS = {
     "crane": "paper",
@@ -172,12 +171,7 @@ def assert_every_limit_and_the_objective(p: Plan, sc: Any) -> None:
     swing = np.arctan2(np.hypot(cable[:, 0], cable[:, 1]), cable[:, 2])
     ms = math.radians(60.0) if sc.move.max_swing is None else sc.move.max_swing
     assert swing.max() <= ms
-    m = p.metrics
-    assert m.payload_path_max_error_m is not None
-    assert m.payload_path_max_error_m < MM
-    assert m.final_position_error_m < MM
-    assert m.residual_swing_deg < SWING_DEG
-    assert p.success, p.message
+    assert_meets_objective(p)
     # the joint accelerations are continuous: no jump between samples beyond their slope
     dq = np.abs(np.diff(jt.qdd, axis=0)).max(axis=0)
     assert np.all(dq < 0.25 * crane.qdd_max), np.degrees(dq)
