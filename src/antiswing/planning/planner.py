@@ -105,7 +105,6 @@ __all__ = [
     "PlanSize",
     "free_swing",
     "held_swing",
-    "hold_after",
     "paper_learning",
     "plan",
     "plan_line",
@@ -259,6 +258,14 @@ def _midpoints(y: FloatArray) -> FloatArray:
 HOLD_STEPS_PER_PERIOD = 500
 
 
+class HeldSwing(NamedTuple):
+    """The free swing after the motion: times (s, from the hold's start) and swing (rad),
+    shape (M,)."""
+
+    t: FloatArray
+    theta: FloatArray
+
+
 def free_swing(
     pendulum: Pendulum,
     dt: float,
@@ -266,7 +273,7 @@ def free_swing(
     thetad: float,
     t_start: float = 0.0,
     sd: float = 0.0,
-) -> LineSimulation:
+) -> HeldSwing:
     """The free swing after the motion, the TCP brought to rest and held, ``RESIDUAL_PERIODS``.
 
     Parameters
@@ -286,25 +293,23 @@ def free_swing(
         the joint references (which end at that sample) stop it: a step of ``-sd`` in its
         speed, whose impulse in ``l th'' = -s'' cos(th - phi) - ...`` changes the swing rate
         by ``sd cos(th - phi) / l`` (``docs/metrics.md``).
+
+    Returns
+    -------
+    HeldSwing
+        The swing alone (the TCP at rest: its rows are neither computed nor stored).
     """
-    h, n, x0 = _hold_start(pendulum, dt, theta, thetad, sd)
-    return simulate_line(pendulum, np.zeros(2 * n + 1), h, x0=x0, t_start=t_start)
-
-
-def _hold_start(
-    pendulum: Pendulum, dt: float, theta: float, thetad: float, sd: float
-) -> tuple[float, int, tuple[float, float, float, float]]:
-    """:func:`free_swing`'s step (s), number of steps and initial state."""
     span = RESIDUAL_PERIODS * pendulum.damped_period
     h = max(dt, pendulum.damped_period / HOLD_STEPS_PER_PERIOD)
     n = _steps(span / h)
     h = span / n
     if sd != 0.0:
         thetad += sd * math.cos(theta - pendulum.elevation) / pendulum.cable_length
-    return h, n, (0.0, 0.0, theta, thetad)
+    swing = LineRun(pendulum, h).swing_at_rest(n, (0.0, 0.0, theta, thetad), t_start)
+    return HeldSwing(np.arange(n + 1, dtype=float) * h, swing)
 
 
-def hold_after(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> LineSimulation:
+def held_swing(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> HeldSwing:
     """:func:`free_swing` from sample ``k`` of ``sim``, the TCP stopped there."""
     return free_swing(
         pendulum,
@@ -314,22 +319,6 @@ def hold_after(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> Li
         float(sim.t[k]),
         float(sim.sd[k]),
     )
-
-
-class HeldSwing(NamedTuple):
-    """:func:`hold_after`'s times (s, from the hold's start) and swing (rad), shape (M,)."""
-
-    t: FloatArray
-    theta: FloatArray
-
-
-def held_swing(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> HeldSwing:
-    """:func:`hold_after`'s times and swing alone (the same numbers, without the TCP's rows)."""
-    h, n, x0 = _hold_start(
-        pendulum, dt, float(sim.theta[k]), float(sim.thetad[k]), float(sim.sd[k])
-    )
-    theta = LineRun(pendulum, h).swing_at_rest(n, x0, float(sim.t[k]))
-    return HeldSwing(np.arange(n + 1, dtype=float) * h, theta)
 
 
 def _open_loop(
