@@ -44,6 +44,7 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from antiswing.errors import InfeasibleDurationError
+from antiswing.models.payload import averaged_free_swing
 from antiswing.planning.planner import (
     LEARNING_MAX_STEP,
     METHODS,
@@ -198,12 +199,18 @@ def main() -> int:
     rk4 = learning.wall_ms
     _, n_learn = _grid(problem, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
     n_plan = round(sc.duration / ours_paper.line.dt)
+    pend, ln = problem.pendulum, ours_paper.line
+    th = float(ln.theta[-1])  # the hold's first state, after the stop (planner.free_swing)
+    thd = float(ln.thetad[-1])
+    thd += float(ln.sd[-1]) * math.cos(th - pend.elevation) / pend.cable_length
+    small = averaged_free_swing(pend, th, thd, ln.t_hold - ln.t_hold[0]) is not None
     print(
         f"  of which the learning alone ({sc.learning.iterations} compiled RK4 runs of Eqs. "
         f"17-20 over [0, T_f], {n_learn} steps each on its own grid): {rk4:.3f} ms "
         f"(CPU {learning.cpu_ms:.3f} ms); the plan then runs the learnt p_r from rest, "
         f"{n_plan} steps to T_f on its own grid and {ours_paper.line.t.size - n_plan - 1} of its "
-        f"settling after T_f, and {ours_paper.line.t_hold.size - 1} of the hold"
+        f"settling after T_f; the hold's {ours_paper.line.t_hold.size} samples are "
+        + ("in closed form (the swing is small)" if small else "integrated too")
     )
     # like for like with the whole plan: the plain version also turns its final run into
     # joint references at 1 kHz, sample by sample (benchmarks/bench_kinematics.py's reference)

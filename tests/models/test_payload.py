@@ -18,7 +18,15 @@ from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
 from antiswing.errors import SimulationDivergedError
-from antiswing.models.payload import G, Pendulum, simulate_line
+from antiswing.models.payload import (
+    AVERAGED_MAX_AMPLITUDE,
+    AVERAGED_MAX_DAMPING,
+    AVERAGED_MAX_PERIODS,
+    G,
+    Pendulum,
+    averaged_free_swing,
+    simulate_line,
+)
 from antiswing.planning.profiles import Quintic
 
 FloatArray = NDArray[np.float64]
@@ -266,3 +274,62 @@ def test_the_hold_shortcut_is_the_free_pendulum() -> None:
     np.testing.assert_allclose(sim.theta, ref.y[0], atol=1e-8)
     for col in (sim.s, sim.sd, sim.sdd):
         assert not np.any(col)
+
+
+def _free_swing_dop853(p: Pendulum, theta: float, thetad: float, t: FloatArray) -> FloatArray:
+    """The free damped pendulum ``th'' + 2 zeta w0 th' + w0^2 sin th = 0`` by DOP853, its
+    tolerance scaled to the amplitude."""
+    c, w2 = 2 * p.damping_ratio * p.omega0, p.omega0**2
+    amp = math.hypot(theta, thetad / p.omega0)
+
+    def rhs(_: float, x: FloatArray) -> list[float]:
+        return [x[1], -c * x[1] - w2 * math.sin(x[0])]
+
+    ref = solve_ivp(
+        rhs, (0.0, float(t[-1])), [theta, thetad], method="DOP853", t_eval=t,
+        rtol=1e-13, atol=1e-15 * amp,
+    )  # fmt: skip
+    return np.asarray(ref.y[0])
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.03, AVERAGED_MAX_DAMPING])
+@pytest.mark.parametrize("amplitude", [1e-12, 3e-4, AVERAGED_MAX_AMPLITUDE])
+@pytest.mark.parametrize("length", [1.0, 25.0])
+def test_the_averaged_free_swing_is_within_1e_7_of_the_amplitude(
+    zeta: float, amplitude: float, length: float
+) -> None:
+    """The closed form against DOP853 over ten damped periods, from six phases of the swing
+    (the swing at rest at its peak, at its fastest, and between): within 1e-7 of the
+    amplitude, the error bound it is used under."""
+    p = Pendulum(length, damping_ratio=zeta)
+    t = np.linspace(0.0, AVERAGED_MAX_PERIODS * p.damped_period, 4001)
+    worst = 0.0
+    for phase in np.linspace(0.0, 2 * math.pi, 7)[:-1]:
+        # an amplitude just inside the bound: the state's amplitude with its frequency shift
+        a = amplitude * (1 - 1e-6)
+        wd = 2 * math.pi / p.damped_period
+        theta = a * math.cos(phase)
+        thetad = -p.damping_ratio * p.omega0 * theta - a * wd * math.sin(phase)
+        swing = averaged_free_swing(p, theta, thetad, t)
+        assert swing is not None
+        worst = max(worst, float(np.abs(swing - _free_swing_dop853(p, theta, thetad, t)).max()))
+    assert worst < 1e-7 * amplitude
+
+
+def test_the_averaged_free_swing_is_refused_beyond_its_bounds() -> None:
+    p = Pendulum(1.0)
+    t = np.linspace(0.0, AVERAGED_MAX_PERIODS * p.damped_period, 101)
+    a = AVERAGED_MAX_AMPLITUDE
+    assert averaged_free_swing(p, 0.9 * a, 0.0, t) is not None
+    assert averaged_free_swing(p, 1.1 * a, 0.0, t) is None  # too large a swing
+    assert averaged_free_swing(p, 0.0, 1.1 * a * p.omega0, t) is None
+    assert averaged_free_swing(p, 0.5 * a, 0.0, 1.01 * t) is None  # too long a span
+    damped = Pendulum(1.0, damping_ratio=1.01 * AVERAGED_MAX_DAMPING)
+    assert averaged_free_swing(damped, 0.5 * a, 0.0, t) is None  # too much damping
+    # beyond, the integrated model holds the error bound: 1.1e-3 rad, RK4 at 500 steps/period
+    theta = 1.1 * a
+    n = 5000
+    h = AVERAGED_MAX_PERIODS * p.damped_period / n
+    sim = simulate_line(p, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, 0.0))
+    ref = _free_swing_dop853(p, theta, 0.0, sim.t)
+    assert float(np.abs(sim.theta - ref).max()) < 1e-7 * theta

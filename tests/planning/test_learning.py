@@ -188,16 +188,21 @@ def _plannable(pb: LineProblem) -> LinePlan:
 @given(untuned_cases)
 @example(LineProblem(Pendulum(1.0), 3.0, 3.0))  # the paper's case: the largest error seen
 @example(LineProblem(Pendulum(0.4, 0.05), 2.0, 3.0))
+@example(_case(1.0, 0.0, 0.0, 1.0, 2.0, 2.0, 7.0, 0.5, 4.0))  # a learning that amplifies
 def test_the_learning_on_its_coarser_grid_agrees_with_an_independent_one(pb: LineProblem) -> None:
     """The learning's runs on their own grid (step <= 5 ms) against the same learning with
     every run integrated by DOP853 at rtol 1e-12: e(k) to 1e-8 m; p_r(k), which sums eta e(k)
     and so carries s(T_f)'s integration error divided by the map's gain ds(T_f)/dp_r (about
-    0.08), to 1e-7 m."""
+    0.08), to 1e-7 m. Where the learning does not converge (the map ``e(k) -> e(k + 1)``
+    amplifies), it amplifies the runs' integration errors as it amplifies ``e(k)``: both
+    tolerances then grow by the errors' growth ``max |e(k)| / |e(0)|`` (26 on a 1 m move in
+    2 s with eta = 4)."""
     lp = _plannable(pb)
     assert lp.learning is not None
     errors, prs = _dop853_learning(pb)
-    np.testing.assert_allclose(lp.learning.errors_m, errors, rtol=0, atol=1e-8)
-    np.testing.assert_allclose(lp.learning.p_r_m, prs, rtol=0, atol=1e-7)
+    growth = max(1.0, float(np.abs(errors).max() / abs(errors[0])))
+    np.testing.assert_allclose(lp.learning.errors_m, errors, rtol=0, atol=1e-8 * growth)
+    np.testing.assert_allclose(lp.learning.p_r_m, prs, rtol=0, atol=1e-7 * growth)
 
 
 @settings(max_examples=8, deadline=None)
@@ -235,7 +240,8 @@ def test_the_learning_runs_on_its_own_grid_of_at_most_5_ms(monkeypatch: pytest.M
     assert lp.learning is not None
     np.testing.assert_array_equal(lp.learning.errors_m, hist.errors_m)
     assert lp.dt == pytest.approx(1e-3, rel=1e-12)
-    assert len(steps) == ITERATIONS + 2  # the learning, the plan's run, the hold
+    # the learning and the plan's run; the hold (a swing of 3e-4 rad) is in closed form
+    assert len(steps) == ITERATIONS + 1
     assert steps[:ITERATIONS] == [(pytest.approx(5e-3, rel=1e-12), 600)] * ITERATIONS
     dt, n = steps[ITERATIONS]
     assert dt == pytest.approx(1e-3, rel=1e-12)

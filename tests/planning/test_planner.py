@@ -31,7 +31,7 @@ from antiswing.errors import (
 )
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.kinematics import tcp_position
-from antiswing.models.payload import Pendulum
+from antiswing.models.payload import AVERAGED_MAX_AMPLITUDE, LineRun, Pendulum
 from antiswing.planning import planner
 from antiswing.planning.planner import (
     METHODS,
@@ -476,6 +476,32 @@ def test_the_size_bound_is_an_upper_bound() -> None:
 # ----------------------------------------------------------------------------------------------
 # The residual swing includes the stop of a drifting TCP (issue 8, independent 3-D check)
 # ----------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("method", "closed_form"),
+    [("paper", True), ("exact", True), ("zvd", True), ("zv", False), ("quintic", False)],
+)
+def test_the_hold_is_the_integrated_model_within_1e_7_of_its_amplitude(
+    method: str, closed_form: bool
+) -> None:
+    """Where the swing after the motion is small (paper, exact, zvd on the paper's case) the
+    hold is the averaged closed form, otherwise (zv: 1.1e-3 rad; quintic) RK4; either way it
+    is the swing that RK4 integrates from the same state (after the stop), within 1e-7 of the
+    amplitude."""
+    lp = plan(load_scenario(PAPER), method).line
+    pend = lp.problem.pendulum
+    thetad = float(lp.thetad[-1]) + float(lp.sd[-1]) * math.cos(float(lp.theta[-1])) / (
+        pend.cable_length
+    )
+    amplitude = math.hypot(float(lp.theta[-1]), thetad / pend.omega0)
+    assert (amplitude < AVERAGED_MAX_AMPLITUDE) == closed_form
+    h = float(lp.t_hold[1] - lp.t_hold[0])
+    rk4 = LineRun(pend, h).swing_at_rest(
+        lp.t_hold.size - 1, (0.0, 0.0, float(lp.theta[-1]), thetad)
+    )
+    assert float(np.abs(lp.theta_hold - rk4).max()) <= 1e-7 * amplitude + 1e-300
+    assert lp.residual_swing == pytest.approx(float(np.abs(rk4).max()), rel=1e-7, abs=1e-300)
 
 
 def test_paper_residual_swing_includes_stopping_the_drifting_tcp() -> None:

@@ -27,7 +27,7 @@ from antiswing.compiled import kernel
 from antiswing.errors import AntiswingError, SimulationDivergedError
 from antiswing.models.antiswing_law import AntiswingGains, _sdd_a
 
-__all__ = ["G", "LineRun", "LineSimulation", "Pendulum", "simulate_line"]
+__all__ = ["G", "LineRun", "LineSimulation", "Pendulum", "averaged_free_swing", "simulate_line"]
 
 FloatArray = NDArray[np.float64]
 
@@ -101,6 +101,70 @@ class Pendulum:
         th = np.asarray(theta, dtype=float)
         l = self.cable_length
         return np.asarray(0.5 * l * l * np.asarray(thetad) ** 2 + self.g * l * (1 - np.cos(th)))
+
+
+#: Largest amplitude (rad) and damping ratio, and longest span (damped periods), for which
+#: :func:`averaged_free_swing` is used: its error there is below 1e-7 of the amplitude
+#: (``tests/models/test_payload.py`` holds it to DOP853).
+AVERAGED_MAX_AMPLITUDE = 1e-3
+AVERAGED_MAX_DAMPING = 0.5
+AVERAGED_MAX_PERIODS = 10.0
+
+
+def averaged_free_swing(
+    pendulum: Pendulum, theta: float, thetad: float, t: FloatArray
+) -> FloatArray | None:
+    """The free swing (TCP at rest) in closed form where it is small, else None.
+
+    The model with the TCP at rest, ``th'' + 2 zeta w0 th' + w0^2 sin th = 0``, by first-order
+    averaging (Krylov-Bogoliubov) of its cubic term: ``th = a(t) cos(psi(t))`` with
+    ``a = a0 exp(-zeta w0 t)`` and ``psi' = w_d - w0^2 a^2 / (16 w_d)``, ``w_d = w0 sqrt(1 -
+    zeta^2)`` (the small-swing frequency less the pendulum's amplitude-dependent shift). Its
+    error is of order ``a0^3``: below ``1e-7 a0`` for ``a0 <= AVERAGED_MAX_AMPLITUDE``,
+    ``zeta <= AVERAGED_MAX_DAMPING`` and ``t`` within ``AVERAGED_MAX_PERIODS`` damped periods,
+    where it is used (RK4 at 500 steps per period has an error of the same order, at about five
+    times the cost).
+
+    Parameters
+    ----------
+    pendulum : Pendulum
+    theta, thetad : float
+        Swing (rad) and its rate (rad/s) at ``t = 0``.
+    t : ndarray, shape (M,)
+        Times from that state, s, in ``[0, AVERAGED_MAX_PERIODS * damped_period]``.
+
+    Returns
+    -------
+    ndarray, shape (M,), or None
+        The swing, rad; None where the amplitude, the damping or the span is beyond the bounds
+        above (the caller integrates the model instead).
+    """
+    w0, z = pendulum.omega0, pendulum.damping_ratio
+    if (
+        z > AVERAGED_MAX_DAMPING
+        or t.size == 0
+        or t[-1] > AVERAGED_MAX_PERIODS * (pendulum.damped_period * (1 + 1e-9))
+    ):
+        return None
+    sigma = z * w0
+    wd = w0 * math.sqrt(1 - z * z)
+    u = thetad + sigma * theta  # = -a0 w sin(psi0), w the frequency at t = 0
+    w, a2 = wd, theta * theta + (u / wd) ** 2
+    for _ in range(3):  # w depends on a0 by a term of order a0^2: three passes fix it
+        w = wd - w0 * w0 * a2 / (16 * wd)
+        a2 = theta * theta + (u / w) ** 2
+    if not a2 <= AVERAGED_MAX_AMPLITUDE**2:
+        return None
+    # psi - w_d t = psi0 - (w0^2 a0^2 / 16 w_d) int_0^t exp(-2 sigma t') dt'
+    psi0, shift = math.atan2(-u / w, theta), w0 * w0 * a2 / (16 * wd)
+    if sigma == 0.0:  # psi = (w_d - shift) t + psi0, a = a0: in place
+        out = np.multiply(t, wd - shift)
+        out += psi0
+        np.cos(out, out=out)
+        out *= math.sqrt(a2)
+        return out
+    psi = wd * t + psi0 - shift * (-np.expm1(-2 * sigma * t) / (2 * sigma))
+    return np.asarray(math.sqrt(a2) * np.exp(-sigma * t) * np.cos(psi))
 
 
 @dataclass(frozen=True, eq=False)

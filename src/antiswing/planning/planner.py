@@ -61,7 +61,14 @@ from antiswing.models.kinematics import (
     line_joint_trajectory,
     tcp_position,
 )
-from antiswing.models.payload import MAX_STEPS, LineRun, LineSimulation, Pendulum, simulate_line
+from antiswing.models.payload import (
+    MAX_STEPS,
+    LineRun,
+    LineSimulation,
+    Pendulum,
+    averaged_free_swing,
+    simulate_line,
+)
 from antiswing.planning.flatness import (
     FlatMove,
     _flat_nodes,
@@ -281,8 +288,11 @@ def free_swing(
     pendulum : Pendulum
     dt : float
         The plan's step, s. The hold's step is this, or ``period / HOLD_STEPS_PER_PERIOD``
-        where that is longer (RK4's relative amplitude error is then below 1e-7;
-        ``tests/planning/test_planner.py`` checks it).
+        where that is longer. A small swing (up to 1e-3 rad on a pendulum damped up to
+        ``zeta = 0.5``) is the model's averaged closed form there
+        (:func:`~antiswing.models.payload.averaged_free_swing`), a larger one the model
+        integrated by RK4 at that step; either within 1e-7 of the amplitude
+        (``tests/models/test_payload.py``, ``tests/planning/test_planner.py``).
     theta, thetad : float
         Swing (rad) and its rate (rad/s) at the end of the motion.
     t_start : float
@@ -305,8 +315,11 @@ def free_swing(
     h = span / n
     if sd != 0.0:
         thetad += sd * math.cos(theta - pendulum.elevation) / pendulum.cable_length
-    swing = LineRun(pendulum, h).swing_at_rest(n, (0.0, 0.0, theta, thetad), t_start)
-    return HeldSwing(np.arange(n + 1, dtype=float) * h, swing)
+    t = np.arange(n + 1, dtype=float) * h
+    swing = averaged_free_swing(pendulum, theta, thetad, t)
+    if swing is None:  # a larger swing: the model integrated
+        swing = LineRun(pendulum, h).swing_at_rest(n, (0.0, 0.0, theta, thetad), t_start)
+    return HeldSwing(t, swing)
 
 
 def held_swing(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> HeldSwing:
