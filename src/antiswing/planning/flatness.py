@@ -70,6 +70,8 @@ def _flat_nodes() -> tuple[FloatArray, FloatArray]:
 #: The power-series coefficients (ascending in tau) of each basis function and its first two
 #: derivatives, zero-padded at the top to one length: shape (4, 3, 13).
 _COEF = np.array([[np.pad(p.coef, (0, 13 - p.coef.size)) for p in ps] for ps in _BASIS])
+#: ``exact``'s two (C-contiguous, for :func:`_newton2`).
+_COEF2 = np.ascontiguousarray(_COEF[:2])
 #: ``_TOP[nb]``: the highest power of tau with a nonzero coefficient among the first ``nb``.
 _TOP = {nb: int(np.flatnonzero(_COEF[:nb].any(axis=(0, 1))).max()) for nb in (1, 2, 3, 4)}
 #: RK4 steps of the cable-length sensitivity equation (robust design).
@@ -177,6 +179,49 @@ def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> Floa
     return np.asarray(-num / np.cos(th - p.elevation))
 
 
+@kernel
+def _tops(coef: FloatArray) -> NDArray[np.int64]:
+    """The highest power with a nonzero coefficient of each polynomial ``coef[k, j]`` (shape
+    (nb, 3, ne) ascending): Horner's rule starts there, as :func:`_basis_values` does (the zero
+    padding above it would only carry ``y = +0`` for ``tau >= 0``: the same values)."""
+    nb, nd, ne = coef.shape
+    top = np.empty((nb, nd), dtype=np.int64)
+    for k in range(nb):
+        for j in range(nd):
+            hi = ne - 1
+            while hi > 0 and coef[k, j, hi] == 0.0:
+                hi -= 1
+            top[k, j] = hi
+    return top
+
+
+@kernel
+def _horner(coef: FloatArray, hi: int, tau: FloatArray, n: int, y: FloatArray) -> None:
+    """``y[:n]`` = the polynomial ``coef`` (ascending, highest nonzero power ``hi``) at
+    ``tau[:n]``, by Horner's rule with the operations of numpy's ``polyval``."""
+    lead = coef[hi]
+    for m in range(n):
+        y[m] = lead
+    for e in range(hi - 1, -1, -1):
+        ce = coef[e]
+        for m in range(n):  # independent samples: the loop vectorises
+            y[m] = y[m] * tau[m] + ce
+
+
+@kernel
+def _node_basis(coef: FloatArray, t: FloatArray, T: float) -> FloatArray:
+    """:func:`_basis_values` of the polynomials ``coef`` (shape (nb, 3, ne)) at
+    ``tau = t / T`` (``t`` in [0, T], shape (N,)), compiled, to the bit: shape (nb, 3, N)."""
+    nb, nd, _ = coef.shape
+    top = _tops(coef)
+    tau = t / T
+    out = np.empty((nb, nd, t.shape[0]))
+    for k in range(nb):
+        for j in range(nd):
+            _horner(coef[k, j], top[k, j], tau, t.shape[0], out[k, j])
+    return out
+
+
 @kernel(aot=True)
 def _acceleration(
     coef: FloatArray,
@@ -191,17 +236,9 @@ def _acceleration(
     """``s''`` of the swing ``sum_k c_k b_k(t / T)`` at times ``t`` (compiled): per sample the
     operations of :func:`_basis_values` (Horner), :func:`_swing` (``Tj = T**j``) and
     :func:`_sdd` (``cd = 2 zeta w0 l``)."""
-    nb, nd, ne = coef.shape
+    nb, nd, _ = coef.shape
     N = t.shape[0]
-    # Horner from each polynomial's highest nonzero coefficient: the zero padding above it
-    # would only carry y = +0 (tau >= 0), the same values with fewer operations
-    top = np.empty((nb, nd), dtype=np.int64)
-    for k in range(nb):
-        for j in range(nd):
-            hi = ne - 1
-            while hi > 0 and coef[k, j, hi] == 0.0:
-                hi -= 1
-            top[k, j] = hi
+    top = _tops(coef)
     out = np.empty(N)
     B = 256  # samples per block: its work arrays stay in the L1 cache
     tau = np.empty(B)
@@ -214,14 +251,8 @@ def _acceleration(
         sw[:, :nm] = 0.0
         for k in range(nb):
             for j in range(nd):
-                hi = top[k, j]
-                ck, lead = c[k], coef[k, j, hi]
-                for m in range(nm):
-                    y[m] = lead
-                for e in range(hi - 1, -1, -1):
-                    ce = coef[k, j, e]
-                    for m in range(nm):  # independent samples: the loop vectorises
-                        y[m] = y[m] * tau[m] + ce
+                ck = c[k]
+                _horner(coef[k, j], top[k, j], tau, nm, y)
                 for m in range(nm):
                     sw[j, m] += ck * y[m] / Tj[j]
         for m in range(nm):
@@ -254,6 +285,161 @@ def _sensitivity_end(a: FloatArray, f: FloatArray, b: FloatArray, dt: float) -> 
         e += dt / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x)
         ed += dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
     return e, ed
+
+
+@kernel(aot=True)
+def _terminal_rows(
+    basis: FloatArray,
+    c: FloatArray,
+    t: FloatArray,
+    wq: FloatArray,
+    T: float,
+    p: float,
+    l: float,
+    cd: float,
+    g: float,
+    phi: float,
+) -> FloatArray:
+    """The terminal conditions of the swing ``sum_k c_k b_k(t / T)`` and their Jacobian
+    (compiled, one pass over the quadrature nodes).
+
+    Parameters
+    ----------
+    basis : ndarray, shape (nb, 3, N)
+        ``b_k, b_k', b_k''`` (derivatives in tau) at ``tau = t / T``.
+    c : ndarray, shape (nb,)
+        Coefficients, rad.
+    t : ndarray, shape (N,)
+        The Gauss-Legendre nodes on [0, T], s; ``wq`` (N,) their weights on [-1, 1].
+    T, p : float
+        Duration (s) and displacement (m).
+    l, cd, g, phi : float
+        Cable length (m), ``2 zeta w0 l`` (m/s), gravity (m/s^2), line elevation (rad).
+
+    Returns
+    -------
+    ndarray, shape (2, nb + 1)
+        Column ``nb``: ``F = (s'(T), s(T) - p)`` (m/s, m) with ``s'(T) = int s'' dt`` and
+        ``s(T) = int (T - t) s'' dt``; columns ``0 .. nb - 1``: ``dF / dc_k``, with
+        ``d s'' / d c_k = -(dnum_k den - num dden_k) / den^2`` for ``s'' = -num / den``,
+        ``num = l th'' + cd th' + g sin th``, ``den = cos(th - phi)``.
+    """
+    nb = c.shape[0]
+    T2 = T * T
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    out = np.zeros((2, nb + 1))
+    for m in range(t.shape[0]):
+        th = 0.0
+        thd = 0.0
+        thdd = 0.0
+        for k in range(nb):
+            th += c[k] * basis[k, 0, m]
+            thd += c[k] * basis[k, 1, m]
+            thdd += c[k] * basis[k, 2, m]
+        thd /= T
+        thdd /= T2
+        sth, cth = math.sin(th), math.cos(th)
+        den = cth * cphi + sth * sphi  # cos(th - phi) (cos th itself where phi = 0)
+        sd = sth * cphi - cth * sphi  # sin(th - phi)
+        num = l * thdd + cd * thd + g * sth
+        wa = 0.5 * T * wq[m]  # the weight of s'(T); (T - t) times it that of s(T)
+        wb = wa * (T - t[m])
+        sdd = -num / den
+        out[0, nb] += wa * sdd
+        out[1, nb] += wb * sdd
+        for k in range(nb):
+            b0 = basis[k, 0, m]
+            dnum = l * basis[k, 2, m] / T2 + cd * basis[k, 1, m] / T + g * cth * b0
+            dsdd = -(dnum * den + num * sd * b0) / (den * den)  # dden_k = -sd b0
+            out[0, k] += wa * dsdd
+            out[1, k] += wb * dsdd
+    out[1, nb] -= p
+    return out
+
+
+@kernel
+def _lstsq2(a: float, b: float, c: float, d: float, f0: float, f1: float) -> tuple[float, float]:
+    """``np.linalg.lstsq([[a, b], [c, d]], [f0, f1], rcond=None)[0]`` of a 2 x 2 system: the
+    solution where the smaller singular value exceeds ``2 eps`` times the larger (Gaussian
+    elimination with partial pivoting), else the minimum-norm least-squares solution of the
+    rank-1 (or zero) matrix, ``A^T f / |A|_F^2``."""
+    e, h = 0.5 * (a + d), 0.5 * (c - b)
+    q, r = math.hypot(e, h), math.hypot(0.5 * (a - d), 0.5 * (c + b))
+    s1, s2 = q + r, abs(q - r)  # the singular values
+    if s1 == 0.0:
+        return 0.0, 0.0
+    if s2 <= 2.0 * 2.220446049250313e-16 * s1:
+        n2 = a * a + b * b + c * c + d * d
+        return (a * f0 + c * f1) / n2, (b * f0 + d * f1) / n2
+    if abs(c) > abs(a):  # pivot on the larger of the first column
+        a, b, c, d, f0, f1 = c, d, a, b, f1, f0
+    m = c / a
+    x1 = (f1 - m * f0) / (d - m * b)
+    return (f0 - b * x1) / a, x1
+
+
+@kernel(aot=True)
+def _newton2(
+    coef: FloatArray,
+    x: FloatArray,
+    wq: FloatArray,
+    T: float,
+    p: float,
+    l: float,
+    cd: float,
+    g: float,
+    phi: float,
+    tol: float,
+) -> tuple[FloatArray, float, int]:
+    """Newton's method on the two terminal conditions of :func:`_terminal_rows` from ``c = 0``
+    (compiled): at most 50 iterations, converged when ``max |F| <= tol`` (m/s, m), each step
+    halved while ``sum |c + step| > 1.4`` (the swing stays well inside (-pi/2, pi/2)) and the
+    step's largest entry exceeds 1e-12. ``coef`` (shape (2, 3, ne)) are the two basis
+    polynomials (:data:`_COEF`), ``x`` and ``wq`` (N,) the Gauss-Legendre nodes and weights on
+    [-1, 1]; the rest as for :func:`_terminal_rows`.
+
+    Returns
+    -------
+    c : ndarray, shape (2,)
+        Coefficients, rad.
+    residual : float
+        ``max |F|`` at ``c`` (NaN if a condition is NaN; inf if the Jacobian is not finite).
+    iterations : int
+    """
+    c0 = 0.0
+    c1 = 0.0
+    resid = math.inf
+    it = 0
+    c = np.zeros(2)
+    t = 0.5 * T * (x + 1.0)
+    basis = _node_basis(coef, t, T)
+    for _ in range(50):
+        it += 1
+        c[0] = c0
+        c[1] = c1
+        R = _terminal_rows(basis, c, t, wq, T, p, l, cd, g, phi)
+        f0, f1 = R[0, 2], R[1, 2]
+        resid = math.nan if f0 != f0 or f1 != f1 else max(abs(f0), abs(f1))
+        if resid <= tol or not (math.isfinite(f0) and math.isfinite(f1)):
+            break
+        if not (
+            math.isfinite(R[0, 0])
+            and math.isfinite(R[0, 1])
+            and math.isfinite(R[1, 0])
+            and math.isfinite(R[1, 1])
+        ):
+            resid = math.inf
+            break
+        x0, x1 = _lstsq2(R[0, 0], R[0, 1], R[1, 0], R[1, 1], -f0, -f1)
+        # damp the step so that the swing stays well inside (-pi/2, pi/2)
+        while abs(c0 + x0) + abs(c1 + x1) > 1.4 and max(abs(x0), abs(x1)) > 1e-12:
+            x0 *= 0.5
+            x1 *= 0.5
+        c0 += x0
+        c1 += x1
+    c[0] = c0
+    c[1] = c1
+    return c, resid, it
 
 
 def _length_sensitivity(p: Pendulum, c: FloatArray, T: float, grid: FloatArray) -> FloatArray:
@@ -320,76 +506,48 @@ def solve_flat_move(
     """
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration must be > 0 s, got {duration}")
-    T = float(duration)
+    T, p = float(duration), float(distance)
     gl_x, gl_w = _flat_nodes()
+    l, g, phi = pendulum.cable_length, pendulum.g, pendulum.elevation
+    cdamp = 2 * pendulum.damping_ratio * pendulum.omega0 * l
+    tol_abs = tol * max(abs(distance), 1.0)
+    if not robust:  # the whole iteration compiled
+        c, resid, it = _newton2(_COEF2, gl_x, gl_w, T, p, l, cdamp, g, phi, tol_abs)
+        return FlatMove(pendulum, p, T, c, resid, it)
+    nb = 4
     t = 0.5 * T * (gl_x + 1.0)
-    w = 0.5 * T * gl_w
-    tau = t / T
-    nb = 4 if robust else 2
-
-    def sample(tau: FloatArray) -> FloatArray:
-        return np.asarray(_basis_values(nb, tau) / np.array([T**j for j in range(3)])[:, None])
-
-    basis = sample(tau)
-    grid = sample(np.linspace(0.0, 1.0, 2 * _SENSITIVITY_STEPS + 1)) if robust else basis
-    l, z, g, phi = pendulum.cable_length, pendulum.damping_ratio, pendulum.g, pendulum.elevation
-    cdamp = 2 * z * pendulum.omega0 * l
-    weights = np.stack([w, w * (T - t)])  # rows give s'(T) and s(T)
-    target = np.array([0.0, float(distance)])
+    basis = _basis_values(nb, t / T)
+    grid = _basis_values(nb, np.linspace(0.0, 1.0, 2 * _SENSITIVITY_STEPS + 1))
+    grid /= np.array([T**j for j in range(3)])[:, None]
     c = np.zeros(nb)
-    scale = max(abs(distance), 1.0)
-    resid = np.inf
+    resid = math.inf
     it = 0
     sens_rows: FloatArray | None = None
-
-    def conditions(c: FloatArray) -> FloatArray:
-        th, thd, thdd = _combine(c, basis)
-        sdd = -(l * thdd + cdamp * thd + g * np.sin(th)) / np.cos(th - phi)
-        F = weights @ sdd - target
-        return np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)]) if robust else F
-
-    dnum_c = l * basis[:, 2] + cdamp * basis[:, 1]  # the part of dnum that c does not change
     for _ in range(50):
         it += 1
-        th, thd, thdd = _combine(c, basis)
-        sth = np.sin(th)
-        num = l * thdd + cdamp * thd + g * sth
-        # th - phi is th itself on a horizontal line: its sine and cosine are th's
-        den = np.cos(th) if phi == 0.0 else np.cos(th - phi)
-        F = weights @ (-num / den) - target  # conditions(c), the swing evaluated once
-        if robust:
-            F = np.concatenate([F, _length_sensitivity(pendulum, c, T, grid)])
+        rows = _terminal_rows(basis, c, t, gl_w, T, p, l, cdamp, g, phi)
+        F = np.concatenate([rows[:, nb], _length_sensitivity(pendulum, c, T, grid)])
         Fl = F.tolist()  # a few numbers: Python's arithmetic, numpy's values
         resid = _abs_max(Fl)
-        if resid <= tol * scale or not all(map(math.isfinite, Fl)):
+        if resid <= tol_abs or not all(map(math.isfinite, Fl)):
             break
-        # d sdd / d c_k = -(dnum_k den - num dden_k) / den^2
-        dnum = dnum_c + g * (den if phi == 0.0 else np.cos(th)) * basis[:, 0]
-        dden = -(sth if phi == 0.0 else np.sin(th - phi)) * basis[:, 0]
-        dsdd = -(dnum * den - num * dden) / den**2  # (nb, n)
-        Jm = weights @ dsdd.T
-        if robust:
-            # the sensitivity rows by forward differences; once the steps are small they
-            # change little, so they are kept (a chord iteration: fewer model evaluations)
-            if sens_rows is None or it <= 3:
-                h = 1e-7
-                cols = [(conditions(c + h * np.eye(nb)[j])[2:] - F[2:]) / h for j in range(nb)]
-                sens_rows = np.array(cols).T
-            Jm = np.vstack([Jm, sens_rows])
+        # the sensitivity rows by forward differences; once the steps are small they change
+        # little, so they are kept (a chord iteration: fewer model evaluations)
+        if sens_rows is None or it <= 3:
+            h = 1e-7
+            cols = [
+                (_length_sensitivity(pendulum, c + h * np.eye(nb)[j], T, grid) - F[2:]) / h
+                for j in range(nb)
+            ]
+            sens_rows = np.array(cols).T
+        Jm = np.vstack([rows[:, :nb], sens_rows])
         if not np.isfinite(Jm).all():
             resid = math.inf
             break
         step = np.linalg.lstsq(Jm, -F, rcond=None)[0].tolist()
         cl = c.tolist()
-        # damp the step so that the swing stays well inside (-pi/2, pi/2)
+        # damp the step as _newton2 does
         while _abs_sum(cl, step) > 1.4 and _abs_max(step) > 1e-12:
             step = [0.5 * x for x in step]
         c = np.array([a + b for a, b in zip(cl, step, strict=True)])
-    return FlatMove(
-        pendulum=pendulum,
-        distance=float(distance),
-        duration=T,
-        coefficients=c,
-        residual=resid,
-        iterations=it,
-    )
+    return FlatMove(pendulum, p, T, c, resid, it)

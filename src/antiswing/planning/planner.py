@@ -64,7 +64,6 @@ from antiswing.models.kinematics import (
 from antiswing.models.payload import MAX_STEPS, LineRun, LineSimulation, Pendulum, simulate_line
 from antiswing.planning.flatness import (
     FlatMove,
-    _flat_nodes,
     _sensitivity_end,
     solve_flat_move,
 )
@@ -616,11 +615,13 @@ def _load_kernels() -> None:
 
 def _load_flat_kernels() -> None:
     """:func:`_load_kernels` for the kernels of ``exact`` and ``robust`` alone."""
-    from antiswing.planning.flatness import _acceleration
+    from antiswing.planning.flatness import _acceleration, _terminal_rows
 
     _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
     _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
-    _flat_nodes()
+    _terminal_rows(np.zeros((1, 3, 1)), np.zeros(1), np.ones(1), np.ones(1), 1.0, 0.0, 1.0, 0.0,
+                   1.0, 0.0)  # fmt: skip
+    solve_flat_move(Pendulum(1.0), 0.0, 1.0)  # the Newton iteration's (_flat_nodes' too)
 
 
 #: Kernels that only some methods use, loaded at the first plan of such a method.
