@@ -212,3 +212,175 @@ def test_compiled_acceleration_is_the_model_of_the_designed_swing(robust: bool) 
     mv = solve_flat_move(p, 3.0, 8.0 if robust else 4.0, robust=robust)
     t = np.concatenate([np.linspace(-1.0, mv.duration + 1.0, 2001), [0.0, mv.duration]])
     np.testing.assert_array_equal(mv.acceleration(t), _sdd(p, *mv.swing(t)))
+
+
+# --- the compiled Newton iteration against a plain numpy one ----------------------------------
+
+#: Pendulums and moves of the comparison: the paper's, damped, inclined lines (phi != 0) both
+#: ways, long and short durations (at 0.3 s and 1.2 s the damping of the step acts, and Newton
+#: takes 10 and more iterations), a tiny and a zero displacement.
+NEWTON_CASES = [
+    *CASES,
+    (Pendulum(2.0, damping_ratio=0.05, elevation=0.3), 3.0, 4.0),
+    (Pendulum(1.0), 3.0, 1.2),
+    (Pendulum(1.0), 3.0, 0.3),
+    (Pendulum(1.0, damping_ratio=0.02), 3.0, 60.0),
+    (Pendulum(5.0, damping_ratio=0.2, elevation=math.radians(45.0)), 8.0, 9.0),
+    (Pendulum(1.5, elevation=math.radians(-10.0)), 1e-4, 3.0),
+    (Pendulum(1.5, elevation=math.radians(-10.0)), 0.0, 3.0),
+]
+NEWTON_IDS = [*IDS, "damped-inclined", "short", "very-short", "very-long", "steep", "tiny", "zero"]
+
+
+class _PlainDesign:
+    """The terminal conditions of ``exact`` and their Jacobian, written plainly with numpy:
+    the basis by ``numpy.polynomial`` at the 96 Gauss-Legendre nodes, ``s''`` of the pendulum
+    model, the quadratures as matrix products (the library's numpy code before its Newton
+    iteration was compiled)."""
+
+    def __init__(self, pend: Pendulum, p: float, T: float) -> None:
+        from antiswing.planning.flatness import _BASIS
+
+        x, w = np.polynomial.legendre.leggauss(96)
+        t = 0.5 * T * (x + 1.0)
+        self.B = np.array([[poly(t / T) / T**j for j, poly in enumerate(ps)] for ps in _BASIS[:2]])
+        self.W = np.stack([0.5 * T * w, 0.5 * T * w * (T - t)])  # rows: s'(T), s(T)
+        self.pend, self.p = pend, p
+
+    def _parts(self, c: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        pd = self.pend
+        th, thd, thdd = np.tensordot(c, self.B, axes=1)
+        cd = 2 * pd.damping_ratio * pd.omega0 * pd.cable_length
+        num = pd.cable_length * thdd + cd * thd + pd.g * np.sin(th)
+        return th, num, np.cos(th - pd.elevation)
+
+    def sdd(self, c: FloatArray) -> FloatArray:
+        """The TCP acceleration at the nodes, m/s^2."""
+        _, num, den = self._parts(c)
+        return np.asarray(-num / den)
+
+    def conditions(self, c: FloatArray) -> FloatArray:
+        """``(s'(T), s(T) - p)``, m/s and m."""
+        return np.asarray(self.W @ self.sdd(c) - [0.0, self.p])
+
+    def jacobian(self, c: FloatArray) -> FloatArray:
+        """``d conditions / d c``, shape (2, 2)."""
+        pd = self.pend
+        th, num, den = self._parts(c)
+        cd = 2 * pd.damping_ratio * pd.omega0 * pd.cable_length
+        B0, B1, B2 = self.B[:, 0], self.B[:, 1], self.B[:, 2]
+        dnum = pd.cable_length * B2 + cd * B1 + pd.g * np.cos(th) * B0
+        dden = -np.sin(th - pd.elevation) * B0
+        return np.asarray(self.W @ (-(dnum * den - num * dden) / den**2).T)
+
+    def solve(self, tol: float = 1e-13) -> tuple[FloatArray, float, int]:
+        """Newton from ``c = 0`` with numpy's least squares and the library's step rule: halve
+        the step while ``sum |c + step| > 1.4`` and ``max |step| > 1e-12``; at most 50 steps."""
+        c, resid, it = np.zeros(2), math.inf, 0
+        for it in range(1, 51):  # noqa: B007 (it is returned)
+            F = self.conditions(c)
+            resid = float(np.abs(F).max())
+            if resid <= tol * max(abs(self.p), 1.0) or not np.isfinite(F).all():
+                break
+            step = np.linalg.lstsq(self.jacobian(c), -F, rcond=None)[0]
+            while np.abs(c + step).sum() > 1.4 and np.abs(step).max() > 1e-12:
+                step = 0.5 * step
+            c = c + step
+        return c, resid, it
+
+
+def _kernel_rows(pend: Pendulum, p: float, T: float, c: FloatArray) -> FloatArray:
+    """The compiled conditions and Jacobian, ``[J | F]`` (2, 3), at the nodes of exact."""
+    from antiswing.planning.flatness import _COEF2, _flat_nodes, _node_basis, _terminal_rows
+
+    x, w = _flat_nodes()
+    t = 0.5 * T * (x + 1.0)
+    l = pend.cable_length
+    cd = 2 * pend.damping_ratio * pend.omega0 * l
+    return np.asarray(
+        _terminal_rows(_node_basis(_COEF2, t, T), c, t, w, T, p, l, cd, pend.g, pend.elevation)
+    )
+
+
+@pytest.mark.parametrize(("pend", "p", "T"), NEWTON_CASES, ids=NEWTON_IDS)
+def test_compiled_newton_lands_on_the_plain_numpy_newton(
+    pend: Pendulum, p: float, T: float
+) -> None:
+    ref_c, ref_resid, ref_it = _PlainDesign(pend, p, T).solve()
+    move = solve_flat_move(pend, p, T)
+    assert move.coefficients.shape == (2,)
+    # the same root to rounding (the sums run in another order): relative to the larger
+    # coefficient, as the smaller is rounding noise on an undamped horizontal line
+    scale = max(float(np.abs(ref_c).max()), 1e-300)
+    np.testing.assert_allclose(move.coefficients, ref_c, rtol=0, atol=2e-14 * scale)
+    assert move.iterations == ref_it
+    tol = 1e-13 * max(p, 1.0)
+    assert ref_resid <= tol
+    assert move.residual <= tol
+
+
+@pytest.mark.parametrize(("pend", "p", "T"), NEWTON_CASES[:10], ids=NEWTON_IDS[:10])
+def test_compiled_conditions_and_jacobian_match_numpy_and_finite_differences(
+    pend: Pendulum, p: float, T: float
+) -> None:
+    plain = _PlainDesign(pend, p, T)
+    c_star = solve_flat_move(pend, p, T).coefficients
+    rng = np.random.default_rng(8)
+    for c in (np.zeros(2), c_star, c_star + rng.normal(0.0, 0.05, 2), rng.normal(0.0, 0.3, 2)):
+        rows = _kernel_rows(pend, p, T, c)
+        F, J = rows[:, 2], rows[:, :2]
+        size = float(np.abs(plain.W @ np.abs(plain.sdd(c))).max())  # what F's terms add up to
+        np.testing.assert_allclose(F, plain.conditions(c), rtol=0, atol=1e-14 * size)
+        # (an entry that cancels to about zero, as d s'(T) / d c1 at c = 0 does, is held to
+        # the size of the others)
+        Jmax = float(np.abs(J).max())
+        np.testing.assert_allclose(J, plain.jacobian(c), rtol=1e-12, atol=1e-14 * Jmax)
+        # the Jacobian is the derivative of the conditions (central differences of the
+        # compiled conditions themselves)
+        h = 1e-6
+        fd = np.array(
+            [
+                (
+                    _kernel_rows(pend, p, T, c + h * e)[:, 2]
+                    - _kernel_rows(pend, p, T, c - h * e)[:, 2]
+                )
+                / (2 * h)
+                for e in np.eye(2)
+            ]
+        ).T
+        np.testing.assert_allclose(J, fd, rtol=1e-7, atol=1e-7 * Jmax)
+
+
+@pytest.mark.parametrize("T", [0.3, 1.0, 3.0, 4.0, 7.3, 60.0])
+def test_compiled_basis_at_the_nodes_is_numpys_to_the_bit(T: float) -> None:
+    from antiswing.planning.flatness import _COEF, _basis_values, _flat_nodes, _node_basis
+
+    t = 0.5 * T * (_flat_nodes()[0] + 1.0)
+    for nb in (2, 4):
+        coef = np.ascontiguousarray(_COEF[:nb])
+        np.testing.assert_array_equal(_node_basis(coef, t, T), _basis_values(nb, t / T))
+
+
+def test_compiled_two_by_two_least_squares_is_numpys() -> None:
+    from antiswing.planning.flatness import _lstsq2
+
+    rng = np.random.default_rng(3)
+    u = rng.normal(size=2)
+    matrices = [rng.normal(size=(2, 2)) * 10.0 ** rng.uniform(-3, 3) for _ in range(50)]
+    matrices += [
+        np.outer(u, [2.0, -1.0]),  # rank 1
+        np.array([[1.0, 1.0], [1.0, 1.0 + 2.0**-52]]),  # rank 1 to numpy's rcond (2 eps)
+        np.array([[1.0, 1.0], [1.0, 1.0 + 2.0**-40]]),  # ill-conditioned, rank 2
+        np.array([[0.0, 3.0], [0.0, -1.0]]),
+        np.array([[1e-9, 2.0], [3.0, 4.0]]),  # needs the row exchange
+        np.zeros((2, 2)),
+    ]
+    for A in matrices:
+        f = rng.normal(size=2)
+        ref = np.linalg.lstsq(A, f, rcond=None)[0]
+        got = _lstsq2(A[0, 0], A[0, 1], A[1, 0], A[1, 1], f[0], f[1])
+        # both solutions are as accurate as the condition number allows
+        sv = np.linalg.svd(A, compute_uv=False)
+        rank2 = sv[1] > 2 * np.finfo(float).eps * sv[0]
+        rtol = max(1e-12, 10 * np.finfo(float).eps * sv[0] / sv[1]) if rank2 else 1e-12
+        np.testing.assert_allclose(got, ref, rtol=rtol, atol=1e-12 * float(np.abs(ref).max()))

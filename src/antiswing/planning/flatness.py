@@ -363,11 +363,10 @@ def _lstsq2(a: float, b: float, c: float, d: float, f0: float, f1: float) -> tup
     solution where the smaller singular value exceeds ``2 eps`` times the larger (Gaussian
     elimination with partial pivoting), else the minimum-norm least-squares solution of the
     rank-1 (or zero) matrix, ``A^T f / |A|_F^2``."""
-    e, h = 0.5 * (a + d), 0.5 * (c - b)
-    q, r = math.hypot(e, h), math.hypot(0.5 * (a - d), 0.5 * (c + b))
-    s1, s2 = q + r, abs(q - r)  # the singular values
-    if s1 == 0.0:
+    s1 = math.hypot(0.5 * (a + d), 0.5 * (c - b)) + math.hypot(0.5 * (a - d), 0.5 * (c + b))
+    if s1 == 0.0:  # s1 the larger singular value, s2 the smaller (s1 s2 = |det|)
         return 0.0, 0.0
+    s2 = abs(a * d - b * c) / s1
     if s2 <= 2.0 * 2.220446049250313e-16 * s1:
         n2 = a * a + b * b + c * c + d * d
         return (a * f0 + c * f1) / n2, (b * f0 + d * f1) / n2
