@@ -58,7 +58,7 @@ $(VENV)/.installed-bench: $(BIN)/python pyproject.toml
 
 # every benchmark: medians and ratios against plain versions run in the same process
 bench: $(VENV)/.installed-bench $(AOT)
-	for b in kinematics planner startup robust payload closedloop sweep; do \
+	for b in kinematics flatness planner startup robust payload closedloop sweep; do \
 		$(BIN)/python benchmarks/bench_$$b.py || exit 1; done
 
 kernels: $(AOT)

@@ -7,6 +7,7 @@ the payload must follow the designed swing, and the TCP must stop at the target.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -232,7 +233,14 @@ NEWTON_CASES = [
 NEWTON_IDS = [*IDS, "damped-inclined", "short", "very-short", "very-long", "steep", "tiny", "zero"]
 
 
-class _PlainDesign:
+@functools.cache
+def _leggauss96() -> tuple[FloatArray, FloatArray]:
+    """numpy's 96 Gauss-Legendre nodes and weights on [-1, 1] (about 10 ms: computed once)."""
+    x, w = np.polynomial.legendre.leggauss(96)
+    return x, w
+
+
+class PlainDesign:
     """The terminal conditions of ``exact`` and their Jacobian, written plainly with numpy:
     the basis by ``numpy.polynomial`` at the 96 Gauss-Legendre nodes, ``s''`` of the pendulum
     model, the quadratures as matrix products (the library's numpy code before its Newton
@@ -241,7 +249,7 @@ class _PlainDesign:
     def __init__(self, pend: Pendulum, p: float, T: float) -> None:
         from antiswing.planning.flatness import _BASIS
 
-        x, w = np.polynomial.legendre.leggauss(96)
+        x, w = _leggauss96()
         t = 0.5 * T * (x + 1.0)
         self.B = np.array([[poly(t / T) / T**j for j, poly in enumerate(ps)] for ps in _BASIS[:2]])
         self.W = np.stack([0.5 * T * w, 0.5 * T * w * (T - t)])  # rows: s'(T), s(T)
@@ -306,7 +314,7 @@ def _kernel_rows(pend: Pendulum, p: float, T: float, c: FloatArray) -> FloatArra
 def test_compiled_newton_lands_on_the_plain_numpy_newton(
     pend: Pendulum, p: float, T: float
 ) -> None:
-    ref_c, ref_resid, ref_it = _PlainDesign(pend, p, T).solve()
+    ref_c, ref_resid, ref_it = PlainDesign(pend, p, T).solve()
     move = solve_flat_move(pend, p, T)
     assert move.coefficients.shape == (2,)
     # the same root to rounding (the sums run in another order): relative to the larger
@@ -323,7 +331,7 @@ def test_compiled_newton_lands_on_the_plain_numpy_newton(
 def test_compiled_conditions_and_jacobian_match_numpy_and_finite_differences(
     pend: Pendulum, p: float, T: float
 ) -> None:
-    plain = _PlainDesign(pend, p, T)
+    plain = PlainDesign(pend, p, T)
     c_star = solve_flat_move(pend, p, T).coefficients
     rng = np.random.default_rng(8)
     for c in (np.zeros(2), c_star, c_star + rng.normal(0.0, 0.05, 2), rng.normal(0.0, 0.3, 2)):
