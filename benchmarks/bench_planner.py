@@ -4,7 +4,8 @@ For each method, times ``antiswing.planning.planner.plan(scenario, method)``: th
 with its joint references at the scenario's 100 Hz and the limit check on the planning grid,
 median over R repeats after one warm-up call per method (numba compiles or loads its cache
 then; ``metrics.startup_s`` reports that once per process). Goals (issue 8): ``exact`` at most
-1 ms, ``paper`` at most 2 ms, every method under 10 ms. It also times ``plan.joints_at(1000.0)``
+1 ms, ``paper`` at most 2 ms, every other method under 10 ms but ``robust``, whose minimax design
+has issue 12's 50 ms. It also times ``plan.joints_at(1000.0)``
 (the 1 kHz references a controller would take) on top, and prints where the time of the
 ``exact`` and ``paper`` plans goes (cProfile, the largest entries).
 
@@ -58,13 +59,15 @@ from antiswing.planning.scenario import Scenario, load_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_kinematics import reference_joint_trajectory
+from bench_robust import GOAL_MS as ROBUST_GOAL_MS
 from timing import median_ms, median_time
 
 Arr = NDArray[np.float64]
 
 GOAL_MS = 10.0
-#: Whole plan with its 100 Hz joint references, warm (issue 8).
-GOAL_PLAN_MS: dict[Method, float] = {"exact": 1.0, "paper": 2.0}
+#: Whole plan with its 100 Hz joint references, warm (issue 8; ``robust``: its minimax design,
+#: issue 12's goal, timed by ``benchmarks/bench_robust.py`` too).
+GOAL_PLAN_MS: dict[Method, float] = {"exact": 1.0, "paper": 2.0, "robust": ROBUST_GOAL_MS}
 GOAL_SPEEDUP = 50.0
 SETTLE_S = 10.0
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
@@ -157,7 +160,7 @@ def main() -> int:
             f"with joints_at(1 kHz) on top {medians[m]:7.3f} ms"
         )
     if args.profile:
-        for m in GOAL_PLAN_MS:
+        for m in ("exact", "paper"):
             print(f"  where the time of the {m} plan goes (cProfile, 50 plans, tottime):")
             pr = cProfile.Profile()
             pr.enable()
@@ -241,7 +244,7 @@ def main() -> int:
     )
     all_ok = (
         fast
-        and all(v < GOAL_MS for v in medians.values())
+        and all(v < max(GOAL_MS, GOAL_PLAN_MS.get(m, 0.0)) for m, v in medians.items())
         and all(plan_ms[m] <= g for m, g in GOAL_PLAN_MS.items())
     )
     print(f"goals: {'all met' if all_ok else 'NOT all met'}")
