@@ -571,6 +571,52 @@ def test_the_joint_check_finds_the_whole_planning_grids_extremes(method: str, ca
         )
 
 
+def _general_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Turn off the shortcuts taken where the output times are planning-grid times."""
+    monkeypatch.setattr(planner, "_on_grid", lambda lp, t: None)
+
+
+@pytest.mark.parametrize("method", ["exact", "paper", "zvd", "quintic"])
+@pytest.mark.parametrize("rate_hz", [100.0, 50.0, 250.0, 1000.0, 37.0, 0.5])
+def test_output_times_on_the_grid_take_the_general_paths_values(
+    method: str, rate_hz: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Where every output time is a grid time (100 Hz on the 1 ms grid: every 10th sample),
+    # _sample takes the grid samples (the cubic Hermite's values there, to its rounding), and
+    # the limit check's merge of output samples and grid knows the grid samples that are
+    # output samples by their index: the same samples checked, the same limits found.
+    sc = replace(load_scenario(PAPER), rate_hz=rate_hz)
+    lp = plan_line(sc.line_problem(), method, rate_hz=rate_hz)  # type: ignore[arg-type]
+    fast = planner._sample(lp, rate_hz)
+    on = planner._on_grid(lp, fast["t"])
+    # off the grid: 37 Hz, and zvd's last sample (the motion ends a period after T_f, between
+    # grid times); on it at 0.5 Hz too (t = 0, 2 s and the end of the motion)
+    if rate_hz == 37.0 or method == "zvd":
+        assert on is None
+    else:
+        assert on is not None
+        np.testing.assert_array_equal(fast["s"], lp.s[on])
+    fast_check = planner._checked_joints(sc, lp, fast)
+    _general_path(monkeypatch)
+    hermite = planner._sample(lp, rate_hz)
+    np.testing.assert_array_equal(fast["t"], hermite["t"])
+    for key in ("s", "sd", "sdd", "theta", "thetad"):
+        scale = float(np.abs(lp.sdd if key == "sdd" else getattr(lp, key)).max())
+        np.testing.assert_allclose(fast[key], hermite[key], rtol=0, atol=1e-13 * scale)
+    general = planner._checked_joints(sc, lp, hermite)
+    np.testing.assert_array_equal(fast_check.checked.t, general.checked.t)
+    np.testing.assert_array_equal(fast_check.joints.t, general.joints.t)
+    for got, want in zip(fast_check.checked.extremes, general.checked.extremes, strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-12)
+    for name in ("q", "qd", "qdd"):
+        np.testing.assert_allclose(
+            getattr(fast_check.joints, name), getattr(general.joints, name), rtol=1e-12,
+            atol=1e-12,
+        )  # fmt: skip
+    bad = fast_check.checked.limit_violations(sc.crane)
+    assert bad == general.checked.limit_violations(sc.crane)
+
+
 def test_resampling_is_bounded_before_allocating() -> None:
     p = plan(load_scenario(PAPER), "exact")
     with pytest.raises(AntiswingError, match=r"3,000,002 output samples .* more than 200,000"):

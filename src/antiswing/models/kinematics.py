@@ -405,6 +405,12 @@ class _KnuckleGeometry:
     phib: float
     s3: float  # w3 = s3 * b
     lengths: FloatArray  # (y_off, La, phia, Lb, phib, s3), for the compiled IK
+    #: What the compiled joint trajectory along a line reads of the crane (each array
+    #: C-contiguous): the IK's arguments before the targets, ``Slist`` and ``M``.
+    ik_args: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+    Slist: FloatArray
+    M: FloatArray
+    singular_tol: float  # singular_threshold(crane), m^3
 
 
 #: :func:`_knuckle_geometry` per live crane (by id, checked against a weak reference): every
@@ -451,11 +457,13 @@ def _knuckle_geometry_of(crane: Crane) -> _KnuckleGeometry:
             raise ValueError(f"crane {crane.name!r}: the {what} has no length in the arm plane")
     La, phia = float(np.hypot(*dA)), float(np.arctan2(dA[1], dA[0]))
     Lb, phib = float(np.hypot(*dB)), float(np.arctan2(dB[1], dB[0]))
+    p1, a, b, ex = (np.ascontiguousarray(x) for x in (p1, a, b, ex))
+    lengths = np.array([y_off, La, phia, Lb, phib, s3])
     return _KnuckleGeometry(
-        p1=np.ascontiguousarray(p1),
-        a=np.ascontiguousarray(a),
-        b=np.ascontiguousarray(b),
-        ex=np.ascontiguousarray(ex),
+        p1=p1,
+        a=a,
+        b=b,
+        ex=ex,
         y_off=y_off,
         P2=P2,
         La=La,
@@ -463,7 +471,11 @@ def _knuckle_geometry_of(crane: Crane) -> _KnuckleGeometry:
         Lb=Lb,
         phib=phib,
         s3=s3,
-        lengths=np.array([y_off, La, phia, Lb, phib, s3]),
+        lengths=lengths,
+        ik_args=(p1, a, b, ex, np.ascontiguousarray(P2), lengths),
+        Slist=np.ascontiguousarray(S, dtype=float),
+        M=np.ascontiguousarray(crane.M, dtype=float),
+        singular_tol=SINGULAR_DET_TOL * (La + Lb) ** 3,
     )
 
 
@@ -1060,8 +1072,7 @@ def tcp_motion(crane: Crane, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Tcp
 
 def singular_threshold(crane: Crane) -> float:
     """``|det J|`` below which a pose of a knuckle-boom crane counts as near-singular, m^3."""
-    g = _knuckle_geometry(crane)
-    return SINGULAR_DET_TOL * (g.La + g.Lb) ** 3
+    return _knuckle_geometry(crane).singular_tol
 
 
 def joint_trajectory(
@@ -1219,22 +1230,21 @@ def line_joint_trajectory(
     UnreachableError, SingularPoseError
         As :func:`joint_trajectory`.
     """
-    cols = [np.ascontiguousarray(x, dtype=float) for x in (t, s, sd, sdd)]
-    ta = cols[0]
-    finite = np.isfinite(np.concatenate(cols)).all()
-    if ta.size < 1 or not finite or (np.diff(ta) <= 0).any():
+    ta, sa, sda, sdda = (np.ascontiguousarray(x, dtype=float) for x in (t, s, sd, sdd))
+    finite = np.isfinite(np.concatenate((ta, sa, sda, sdda))).all()
+    if ta.size < 1 or not finite or (ta[1:] <= ta[:-1]).any():
         raise ValueError("a line's samples must be finite, at increasing times")
     g = _knuckle_geometry(crane)
     r0a = np.ascontiguousarray(r0, dtype=float).reshape(3)
     ua = np.ascontiguousarray(u, dtype=float).reshape(3)
     qs = np.ascontiguousarray(q_start, dtype=float).reshape(-1)
     r, v, a, q, qd, qdd, det, outside, o_first = _line_rates(
-        (g.p1, g.a, g.b, g.ex, g.P2, g.lengths), np.ascontiguousarray(crane.Slist),
-        np.ascontiguousarray(crane.M), r0a, ua, cols[1], cols[2], cols[3], qs,
-    )  # fmt: skip
+        g.ik_args, g.Slist, g.M, r0a, ua, sa, sda, sdda, qs
+    )
     if o_first > 1e-12:
         _raise_unreachable(crane, r[:1], np.array([o_first]))
-    _raise_unreachable(crane, r, outside)
+    if det.size != ta.size:  # the kernel stopped at a sample out of reach
+        _raise_unreachable(crane, r, outside)
     _raise_singular(crane, ta, r, det)
     return JointTrajectory(
         t=ta, q=q, qd=qd, qdd=qdd, r=r, v=v, a=a, det_J=det, joint_names=crane.joint_names

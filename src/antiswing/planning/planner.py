@@ -701,14 +701,48 @@ class PlanMetrics:
         return d
 
 
+#: An output time counts as a planning-grid time within this fraction of the grid's step.
+ON_GRID = 1e-9
+
+
+def _on_grid(lp: LinePlan, t: FloatArray) -> NDArray[np.intp] | None:
+    """The planning-grid sample at each of the increasing times ``t`` (s) where every one of
+    them is within ``ON_GRID`` grid steps of one, else None."""
+    j = np.rint(t * (1.0 / lp.dt)).astype(np.intp)
+    if j[0] < 0 or j[-1] >= lp.t.size:
+        return None
+    if not float(np.abs(lp.t[j] - t).max()) <= ON_GRID * lp.dt:
+        return None
+    return j
+
+
 def _sample(lp: LinePlan, rate_hz: float) -> dict[str, FloatArray]:
-    """Resample the grid at ``rate_hz`` from 0 to ``motion_end_s`` (cubic Hermite)."""
+    """Resample the grid at ``rate_hz`` from 0 to ``motion_end_s`` (cubic Hermite).
+
+    Where every output time is a grid time (to ``ON_GRID`` steps: 100 Hz on the 1 ms grid,
+    every 10th sample), the Hermite's value there is the grid sample's (to the last bits: its
+    weights at ``u`` within ``ON_GRID`` of 0 or 1), which is taken instead."""
     t_end = lp.motion_end_s
     k = np.arange(math.floor(t_end * rate_hz + 1e-9) + 1)
     t = k / rate_hz
     if t_end - t[-1] > 1e-9:
         t = np.append(t, t_end)
     t = np.minimum(t, lp.t[-1])
+    j = _on_grid(lp, t)
+    if j is not None:
+        return {
+            "t": t,
+            "s": lp.s[j],
+            "sd": lp.sd[j],
+            "sdd": lp.sdd[j],
+            "theta": lp.theta[j],
+            "thetad": lp.thetad[j],
+        }
+    return _hermite(lp, t)
+
+
+def _hermite(lp: LinePlan, t: FloatArray) -> dict[str, FloatArray]:
+    """The grid's cubic Hermite interpolation at the times ``t`` (s, within the plan)."""
     x = t / lp.dt
     i = np.minimum(np.maximum(np.floor(x).astype(int), 0), lp.t.size - 2)
     u = x - i
@@ -829,7 +863,8 @@ def _world(
     ``scenario.r_start`` where the caller has it already; ``joints`` the joint references at
     the same samples, whose TCP path on a still base is this line, the same numbers)."""
     if joints is not None and scenario.move.path != "waypoints" and not scenario.vessel.moves:
-        return WorldTrajectory(t=smp["t"], r=joints.r, v=joints.v, a=joints.a)
+        # the joint references' samples: finite, (N, 3), at their checked increasing times
+        return WorldTrajectory.checked_already(smp["t"], joints.r, joints.v, joints.a)
     if scenario.move.path == "waypoints":
         from antiswing.planning.tcp_path import along_path, tcp_path_of
 
@@ -912,11 +947,17 @@ def _merge(
     (a grid sample within 1 ns of an output sample left out), and where the output samples
     are in the result."""
     t_out = smp["t"]
-    t_grid = lp.t[grid]
-    near = np.searchsorted(t_out, t_grid)  # in [0, t_out.size]
-    lo = np.abs(t_grid - t_out[np.maximum(near - 1, 0)])
-    hi = np.abs(t_grid - t_out[np.minimum(near, t_out.size - 1)])
-    grid = grid[np.minimum(lo, hi) > 1e-9]
+    on = _on_grid(lp, t_out)
+    if on is not None:  # the output times are grid times: those grid samples are left out
+        out_of_grid = np.ones(lp.t.size, dtype=bool)
+        out_of_grid[on] = False
+        grid = grid[out_of_grid[grid]]
+    else:
+        t_grid = lp.t[grid]
+        near = np.searchsorted(t_out, t_grid)  # in [0, t_out.size]
+        lo = np.abs(t_grid - t_out[np.maximum(near - 1, 0)])
+        hi = np.abs(t_grid - t_out[np.minimum(near, t_out.size - 1)])
+        grid = grid[np.minimum(lo, hi) > 1e-9]
     if grid.size == 0:  # every grid sample is an output sample (an output step of CHECK_STEP)
         at_out = (t_out, smp["s"], smp["sd"], smp["sdd"])
         return _line_joints(scenario, at_out, scenario.q_start, r0), np.arange(t_out.size)

@@ -85,6 +85,21 @@ class WorldTrajectory:
         for name in ("cable_length", "cable_rate", "cable_accel"):
             object.__setattr__(self, name, _rows(getattr(self, name), n, 0, name))
 
+    @classmethod
+    def checked_already(
+        cls, t: FloatArray, r: FloatArray, v: FloatArray, a: FloatArray
+    ) -> WorldTrajectory:
+        """The trajectory of arrays that already hold what ``__post_init__`` checks (float64,
+        ``t`` of shape (N,) finite and increasing, ``r, v, a`` of shape (N, 3) finite: e.g. a
+        :class:`~antiswing.models.kinematics.JointTrajectory`'s path), without checking them
+        again; no payload or cable."""
+        self = object.__new__(cls)
+        for name, x in (("t", t), ("r", r), ("v", v), ("a", a)):
+            object.__setattr__(self, name, x)
+        for name in ("payload", "cable_length", "cable_rate", "cable_accel"):
+            object.__setattr__(self, name, None)
+        return self
+
     @property
     def n_samples(self) -> int:
         """Number of samples ``N``."""
