@@ -680,6 +680,56 @@ def test_compiled_unwrap_is_numpys() -> None:
     np.testing.assert_array_equal(got, np.unwrap(q, axis=0))
 
 
+def _numpy_peak_windows(
+    t: Arr, q: Arr, qd: Arr, qdd: Arr, grid_t: Arr, stride: int, half: float
+) -> NDArray[np.intp]:
+    """The limit check's windows written with numpy (as the planner had them)."""
+    n = grid_t.size
+    peaks = sorted(
+        {
+            *np.argmax(q, axis=0).tolist(),
+            *np.argmin(q, axis=0).tolist(),
+            *np.argmax(np.abs(qd), axis=0).tolist(),
+            *np.argmax(np.abs(qdd), axis=0).tolist(),
+        }
+    )
+    t_peak = t[peaks][:, None]
+    lo = np.searchsorted(grid_t, t_peak - half) - 1
+    win = np.minimum(np.maximum(lo + np.arange(2 * stride + 4), 0), n - 1)
+    take = np.zeros(n, dtype=bool)
+    take[win[np.abs(grid_t[win] - t_peak) < half]] = True
+    coarse = np.arange(0, n, stride)
+    take[coarse] = False
+    take[n - 1] = False
+    return np.flatnonzero(take)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_compiled_peak_windows_are_numpys(seed: int) -> None:
+    """The limit check's compiled windows around each joint's peaks are numpy's argmax, argmin,
+    searchsorted and masks: ties (the first peak), NaNs (the first NaN), peaks at the ends,
+    off-grid peak times, strides from 1 up."""
+    from antiswing.models.kinematics import _peak_windows
+
+    rng = np.random.default_rng(seed)
+    n, stride = int(rng.integers(5, 400)), int(rng.integers(1, 15))
+    dt = float(rng.uniform(1e-4, 1e-2))
+    grid_t = np.arange(n) * dt
+    m = int(rng.integers(1, 60))
+    t = np.sort(rng.uniform(0.0, grid_t[-1], m))
+    if seed % 2:  # on the grid, the first and last included
+        t = grid_t[np.unique(np.r_[0, rng.integers(0, n, m), n - 1])]
+    q, qd, qdd = (rng.normal(size=(t.size, 3)).round(1) for _ in range(3))  # ties
+    if seed == 3:
+        q[t.size // 2, 1] = np.nan
+        qdd[-1, 2] = np.nan
+    if seed == 4:
+        qd[:] = 0.0
+    half = stride * dt * (1 + 1e-9)
+    got = _peak_windows(t, q, qd, qdd, grid_t, stride, half)
+    np.testing.assert_array_equal(got, _numpy_peak_windows(t, q, qd, qdd, grid_t, stride, half))
+
+
 def test_unreachable_error_is_a_value_error() -> None:
     assert issubclass(UnreachableError, ValueError)
     assert issubclass(SingularPoseError, ValueError)

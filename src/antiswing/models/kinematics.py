@@ -862,6 +862,59 @@ class JointTrajectory:
 
 
 @kernel
+def _arg_extreme(a: FloatArray, i: int, mode: int) -> int:
+    """Row of the extreme of column ``i`` of ``a`` (N, n): ``np.argmax`` (``mode`` 0),
+    ``np.argmin`` (1) or ``np.argmax`` of ``|a|`` (2): the first extreme, or the first NaN."""
+    best = 0
+    bv = abs(a[0, i]) if mode == 2 else a[0, i]
+    if bv != bv:
+        return 0
+    for k in range(1, a.shape[0]):
+        x = abs(a[k, i]) if mode == 2 else a[k, i]
+        if x != x:
+            return k
+        if (x < bv) if mode == 1 else (x > bv):
+            best, bv = k, x
+    return best
+
+
+@kernel(aot=True)
+def _peak_windows(
+    t: FloatArray,
+    q: FloatArray,
+    qd: FloatArray,
+    qdd: FloatArray,
+    grid_t: FloatArray,
+    stride: int,
+    half: float,
+) -> NDArray[np.int64]:
+    """The grid samples that refine a coarse joint-limit check (compiled; see
+    :func:`antiswing.planning.planner._checked_joints`).
+
+    Around each joint's peaks over the samples ``t`` (N,), ``q, qd, qdd`` (N, n) (the first
+    largest and smallest angle, largest ``|q'|`` and ``|q''|``, or the first NaN), every time
+    of ``grid_t`` (M,) (a uniform grid of step ``dt``, increasing) within ``half`` (s, about
+    ``stride dt``) of the peak, found among the ``2 stride + 4`` grid samples from just
+    before ``t_peak - half``; less the coarse pass's samples, every ``stride``-th and the last.
+    Returns their indices into ``grid_t``, increasing.
+    """
+    n = grid_t.shape[0]
+    take = np.zeros(n, dtype=np.bool_)
+    for i in range(q.shape[1]):
+        for a, mode in ((q, 0), (q, 1), (qd, 2), (qdd, 2)):
+            tp = t[_arg_extreme(a, i, mode)]
+            lo = np.searchsorted(grid_t, tp - half) - 1
+            for w in range(2 * stride + 4):
+                k = min(max(lo + w, 0), n - 1)
+                if abs(grid_t[k] - tp) < half:
+                    take[k] = True
+    for k in range(0, n, stride):
+        take[k] = False
+    take[n - 1] = False
+    return np.flatnonzero(take)
+
+
+@kernel
 def _cross_into(out: FloatArray, a0: float, a1: float, a2: float, b: FloatArray) -> None:
     out[0] = a1 * b[2] - a2 * b[1]
     out[1] = a2 * b[0] - a0 * b[2]

@@ -57,7 +57,7 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import (
     JointTrajectory,
-    _columns,
+    _peak_windows,
     line_joint_trajectory,
     tcp_position,
 )
@@ -994,25 +994,9 @@ def _checked_joints(
     if coarse[-1] != n - 1:
         coarse = np.append(coarse, n - 1)
     first, out = _merge(scenario, lp, smp, coarse, r0)
-    q = _columns(first.q)  # each joint's samples contiguous: np.argmax(first.q, axis=0) ...
-    peaks = sorted(
-        {
-            *q.argmax(axis=1).tolist(),
-            *q.argmin(axis=1).tolist(),  # (the first smallest: np.argmax(-first.q, axis=0))
-            *np.abs(_columns(first.qd)).argmax(axis=1).tolist(),
-            *np.abs(_columns(first.qdd)).argmax(axis=1).tolist(),
-        }
-    )
+    # every grid sample within ``half`` of a peak of the first pass, less the first pass's
     half = stride * lp.dt * (1 + 1e-9)
-    # every grid sample within ``half`` of a peak: on the uniform grid (step lp.dt) they lie in
-    # the 2 stride + 4 samples from just before ``t_peak - half``
-    t_peak = first.t[peaks][:, None]
-    lo = np.searchsorted(lp.t[:n], t_peak - half) - 1
-    win = np.minimum(np.maximum(lo + np.arange(2 * stride + 4), 0), n - 1)
-    take = np.zeros(n, dtype=bool)  # the window samples, sorted, less the first pass's
-    take[win[np.abs(lp.t[win] - t_peak) < half]] = True
-    take[coarse] = False
-    fine = np.flatnonzero(take)
+    fine = _peak_windows(first.t, first.q, first.qd, first.qdd, lp.t[:n], stride, half)
     # the output samples: all of the first pass where no grid sample was merged in
     at_out = first if out.size == first.t.size else _take(first, out)
     if fine.size == 0:
