@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from dataclasses import fields
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -130,3 +132,21 @@ def test_world_frame_refuses_a_base_of_another_length() -> None:
     p = to_base_frame(_world_line(t, np.ones(3)), VESSEL.base_state(t))
     with pytest.raises(ValueError, match="one sample per row"):
         to_world_frame(p, VESSEL.base_state(t[:-1]))
+
+
+def test_a_trajectory_checked_already_is_the_checked_one() -> None:
+    # the planner's world trajectory of its joint references skips the checks they passed
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
+
+    paper = Path(__file__).resolve().parents[2] / "examples" / "paper.toml"
+    p = plan(load_scenario(paper), "exact")
+    jt = p.joints
+    checked = WorldTrajectory(t=jt.t, r=jt.r, v=jt.v, a=jt.a)
+    for f in fields(WorldTrajectory):
+        got, want = getattr(p.trajectory, f.name), getattr(checked, f.name)
+        assert (got is None) == (want is None)
+        if want is not None:
+            np.testing.assert_array_equal(got, want)
+            assert (got.dtype, got.shape) == (want.dtype, want.shape)
+    assert p.trajectory.n_samples == checked.n_samples
