@@ -40,6 +40,7 @@ from antiswing import (
 from antiswing.models.cranes import knuckle_boom
 from antiswing.models.kinematics import (
     SINGULAR_DET_TOL,
+    JointTrajectory,
     exp_twist,
     ik_path,
     singular_threshold,
@@ -658,6 +659,79 @@ def test_line_joint_trajectory_is_joint_trajectory_of_the_line(
     np.testing.assert_allclose(turn.q, ref.q + 2 * np.pi, rtol=0, atol=1e-12)  # q_start's turn
     with pytest.raises(UnreachableError, match="outside the workspace"):
         line_joint_trajectory(crane, t, r0, u, 100.0 * s, sd, sdd, q0)
+
+
+def _two_passes(
+    crane: Crane, path: tuple[Arr, ...], r0: Arr, u: Arr, q0: Arr, grid: tuple[Arr, ...],
+    stride: int, half: float,
+) -> tuple[JointTrajectory, JointTrajectory]:  # fmt: skip
+    """The refined line's two passes as separate calls joined by numpy (as the planner had it)."""
+    from antiswing.models.kinematics import line_joint_trajectory
+
+    t, s, sd, sdd = path
+    first = line_joint_trajectory(crane, t, r0, u, s, sd, sdd, q0)
+    fine = _numpy_peak_windows(first.t, first.q, first.qd, first.qdd, grid[0], stride, half)
+    if fine.size == 0:
+        return first, first
+    nearest = np.minimum(np.searchsorted(first.t, grid[0][fine]), first.t.size - 1)
+    gt, gs, gsd, gsdd = (y[fine] for y in grid)
+    second = line_joint_trajectory(crane, gt, r0, u, gs, gsd, gsdd, first.q[nearest[0]])
+    turns = np.rint((first.q[nearest] - second.q) / (2 * np.pi))
+    joined = {
+        name: np.concatenate([getattr(first, name), getattr(second, name)])
+        for name in ("t", "q", "qd", "qdd", "r", "v", "a", "det_J")
+    }
+    joined["q"] = np.concatenate([first.q, second.q + 2 * np.pi * turns])
+    return first, JointTrajectory(**joined, joint_names=first.joint_names)
+
+
+@pytest.mark.parametrize(
+    ("crane", "q_deg", "direction", "every", "stride"),
+    [
+        (PAPER, (-50.0, 60.0, -60.0), (-1.0, 2.0, 0.0), 10, 10),
+        (PAPER, (170.0, 50.0, 60.0), (-0.3, 0.2, -1.0), 7, 10),  # the slew near pi, down
+        (OFFSHORE, (-179.0, 30.0, -40.0), (0.0, 1.0, 0.0), 10, 10),  # the slew crosses pi
+        (PAPER, (-50.0, 60.0, -60.0), (-1.0, 2.0, 0.0), 1, 1),  # all coarse: no windows
+    ],
+)
+def test_refined_line_is_its_two_passes_joined(
+    crane: Crane, q_deg: tuple[float, float, float], direction: tuple[float, float, float],
+    every: int, stride: int,
+) -> None:  # fmt: skip
+    """The limit check's compiled call along a line (both passes joined) gives the values of
+    line_joint_trajectory along the samples, then along the grid around their peaks from the
+    first pass's branch, joined by numpy, to the bit; and their errors in their order."""
+    from antiswing.models.kinematics import refined_line_joint_trajectory
+
+    q0 = np.radians(q_deg)
+    r0 = tcp_position(crane, q0)
+    u = np.asarray(direction) / np.linalg.norm(direction)
+    tg = np.linspace(0.0, 2.0, 2001)
+    ev = Quintic(0.8, 2.0).evaluate(tg)
+    grid = (tg, ev.s, ev.sd, ev.sdd)
+    k = np.unique(np.r_[np.arange(0, tg.size, every), tg.size - 1])
+    path = tuple(np.ascontiguousarray(y[k]) for y in grid)
+    half = stride * (tg[1] - tg[0]) * (1 + 1e-9)
+    got = refined_line_joint_trajectory(crane, path, r0, u, q0, grid, stride, half)
+    want = _two_passes(crane, path, r0, u, q0, grid, stride, half)
+    assert (got.first is got.both) == (want[0] is want[1]) == (stride == 1)
+    for g, w in zip(got, want, strict=True):
+        for name in ("t", "q", "qd", "qdd", "r", "v", "a", "det_J"):
+            np.testing.assert_array_equal(getattr(g, name), getattr(w, name))
+    # the errors: of the first pass, then of the grid samples around its peaks
+    far = (grid[0], 100.0 * grid[1], grid[2], grid[3])  # the grid leaves the workspace
+    nan = tuple(y.copy() for y in grid)
+    nan[3][:] = np.nan  # (a grid sample is not finite)
+    bad_path = (path[0], 100.0 * path[1], path[2], path[3])
+    for p, gr, err in ((path, far, UnreachableError), (path, nan, ValueError),
+                       (bad_path, grid, UnreachableError)):  # fmt: skip
+        if stride == 1 and p is path:
+            continue  # (no grid sample is read)
+        with pytest.raises(err) as want_err:
+            _two_passes(crane, p, r0, u, q0, gr, stride, half)
+        with pytest.raises(err) as got_err:
+            refined_line_joint_trajectory(crane, p, r0, u, q0, gr, stride, half)
+        assert str(got_err.value) == str(want_err.value)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -47,6 +47,7 @@ __all__ = [
     "jdot_qdot",
     "joint_trajectory",
     "line_joint_trajectory",
+    "refined_line_joint_trajectory",
     "singular_threshold",
     "skew",
     "tcp_motion",
@@ -54,6 +55,9 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+#: The compiled IK's arguments before its targets (:func:`_ik_rows`): ``p1, a, b, ex, P2,
+#: lengths``.
+IkArgs = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
 
 #: A pose is *near-singular* when ``|det J| < SINGULAR_DET_TOL * L**3``, where ``L`` is the
 #: crane's maximum planar reach ``L_a + L_b`` (m). For the paper's crane (L = 3.44 m) this is
@@ -407,7 +411,7 @@ class _KnuckleGeometry:
     lengths: FloatArray  # (y_off, La, phia, Lb, phib, s3), for the compiled IK
     #: What the compiled joint trajectory along a line reads of the crane (each array
     #: C-contiguous): the IK's arguments before the targets, ``Slist`` and ``M``.
-    ik_args: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+    ik_args: IkArgs
     Slist: FloatArray
     M: FloatArray
     singular_tol: float  # singular_threshold(crane), m^3
@@ -1189,7 +1193,7 @@ def _raise_singular(crane: Crane, t: FloatArray, r: FloatArray, det: FloatArray)
 
 @kernel(aot=True)
 def _line_rates(
-    geo: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    geo: IkArgs,
     Slist: FloatArray,
     M: FloatArray,
     r0: FloatArray,
@@ -1283,14 +1287,9 @@ def line_joint_trajectory(
     UnreachableError, SingularPoseError
         As :func:`joint_trajectory`.
     """
-    ta, sa, sda, sdda = (np.ascontiguousarray(x, dtype=float) for x in (t, s, sd, sdd))
-    finite = np.isfinite(np.concatenate((ta, sa, sda, sdda))).all()
-    if ta.size < 1 or not finite or (ta[1:] <= ta[:-1]).any():
-        raise ValueError("a line's samples must be finite, at increasing times")
+    ta, sa, sda, sdda = _line_columns(t, s, sd, sdd)
     g = _knuckle_geometry(crane)
-    r0a = np.ascontiguousarray(r0, dtype=float).reshape(3)
-    ua = np.ascontiguousarray(u, dtype=float).reshape(3)
-    qs = np.ascontiguousarray(q_start, dtype=float).reshape(-1)
+    r0a, ua, qs = _line_start(r0, u, q_start)
     r, v, a, q, qd, qdd, det, outside, o_first = _line_rates(
         g.ik_args, g.Slist, g.M, r0a, ua, sa, sda, sdda, qs
     )
@@ -1301,4 +1300,202 @@ def line_joint_trajectory(
     _raise_singular(crane, ta, r, det)
     return JointTrajectory(
         t=ta, q=q, qd=qd, qdd=qdd, r=r, v=v, a=a, det_J=det, joint_names=crane.joint_names
+    )
+
+
+#: A joint trajectory's arrays ``t, q, qd, qdd, r, v, a, det_J`` (the compiled kernels' form).
+Passes = tuple[
+    FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray
+]
+
+
+@kernel(aot=True)
+def _join_passes(first: Passes, second: Passes) -> Passes:
+    """The samples of two passes along one path, ``first`` then ``second`` (each ``t, q, qd,
+    qdd, r, v, a, det_J``), in one trajectory (compiled): each sample of ``second`` is a stretch
+    of the path that ``first`` has too, so its angles are moved by whole turns onto the branch
+    of ``first``'s sample at the next time (``np.rint`` of the difference over 2 pi)."""
+    m, f = first[0].shape[0], second[0].shape[0]
+    n = first[1].shape[1]
+    t = np.empty(m + f)
+    t[:m] = first[0]
+    t[m:] = second[0]
+    det = np.empty(m + f)
+    det[:m] = first[7]
+    det[m:] = second[7]
+    q = np.empty((m + f, n))
+    qd = np.empty((m + f, n))
+    qdd = np.empty((m + f, n))
+    q[:m] = first[1]
+    qd[:m] = first[2]
+    qd[m:] = second[2]
+    qdd[:m] = first[3]
+    qdd[m:] = second[3]
+    q1, q2 = first[1], second[1]
+    for k in range(f):
+        near = min(np.searchsorted(first[0], second[0][k]), m - 1)
+        for i in range(n):
+            q[m + k, i] = q2[k, i] + 2 * np.pi * np.rint((q1[near, i] - q2[k, i]) / (2 * np.pi))
+    r = np.empty((m + f, 3))
+    v = np.empty((m + f, 3))
+    a = np.empty((m + f, 3))
+    r[:m] = first[4]
+    r[m:] = second[4]
+    v[:m] = first[5]
+    v[m:] = second[5]
+    a[:m] = first[6]
+    a[m:] = second[6]
+    return t, q, qd, qdd, r, v, a, det
+
+
+@kernel
+def _all_regular(det: FloatArray, tol: float) -> bool:
+    """No ``|det J| < tol`` (a NaN is not below it, as ``(np.abs(det) < tol).any()``)."""
+    for k in range(det.shape[0]):  # noqa: SIM110 (numba compiles no generator for all())
+        if abs(det[k]) < tol:
+            return False
+    return True
+
+
+@kernel(aot=True)
+def _refined_line_rates(
+    geo: IkArgs,
+    Slist: FloatArray,
+    M: FloatArray,
+    r0: FloatArray,
+    u: FloatArray,
+    qs: FloatArray,
+    path: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    grid: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    stride: int,
+    half: float,
+    singular_tol: float,
+) -> tuple[int, Passes, FloatArray, float]:
+    """:func:`_line_rates` along ``path`` (``t, s, sd, sdd``), then along the samples of
+    ``grid`` (the same columns) that :func:`_peak_windows` picks around its peaks, joined by
+    :func:`_join_passes` (compiled). Returns a status, the trajectory and the ``outside`` and
+    first-sample distance of the pass it concerns: 0 done (both passes joined), 1 the path
+    leaves the workspace, 2 it passes a singular pose (``|det J| < singular_tol``), 3 a grid
+    sample is not finite, 4 and 5 as 1 and 2 for the grid samples (the trajectory and
+    ``outside`` of the pass concerned)."""
+    t1, s1, sd1, sdd1 = path
+    r, v, a, q, qd, qdd, det, outside, o_min = _line_rates(geo, Slist, M, r0, u, s1, sd1, sdd1, qs)
+    first = (t1, q, qd, qdd, r, v, a, det)
+    if det.shape[0] != t1.shape[0]:
+        return 1, first, outside, o_min
+    if not _all_regular(det, singular_tol):
+        return 2, first, outside, o_min
+    fine = _peak_windows(t1, q, qd, qdd, grid[0], stride, half)
+    if fine.shape[0] == 0:
+        return 0, first, outside, o_min
+    t2 = grid[0][fine]
+    s2, sd2, sdd2 = grid[1][fine], grid[2][fine], grid[3][fine]
+    for k in range(fine.shape[0]):
+        ok = np.isfinite(t2[k]) and np.isfinite(s2[k]) and np.isfinite(sd2[k])
+        if not (ok and np.isfinite(sdd2[k]) and (k == 0 or t2[k] > t2[k - 1])):
+            return 3, first, outside, o_min
+    near = min(np.searchsorted(t1, t2[0]), t1.shape[0] - 1)
+    r, v, a, q, qd, qdd, det, outside, o_min = _line_rates(
+        geo, Slist, M, r0, u, s2, sd2, sdd2, q[near].copy()
+    )
+    second = (t2, q, qd, qdd, r, v, a, det)
+    if det.shape[0] != t2.shape[0]:
+        return 4, second, outside, o_min
+    if not _all_regular(det, singular_tol):
+        return 5, second, outside, o_min
+    return 0, _join_passes(first, second), outside, o_min
+
+
+def _passes(jt: JointTrajectory) -> Passes:
+    """The arrays of ``jt`` in the kernels' order (:data:`Passes`)."""
+    return (jt.t, jt.q, jt.qd, jt.qdd, jt.r, jt.v, jt.a, jt.det_J)
+
+
+class RefinedLine(NamedTuple):
+    """Joint references along a line at its samples, and with the grid samples around their
+    peaks (:func:`refined_line_joint_trajectory`).
+
+    Attributes
+    ----------
+    first : JointTrajectory
+        At the line's samples.
+    both : JointTrajectory
+        At the line's samples, then at the grid samples around each joint's peaks (``first``
+        itself where there are none).
+    """
+
+    first: JointTrajectory
+    both: JointTrajectory
+
+
+def refined_line_joint_trajectory(
+    crane: Crane,
+    path: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    r0: FloatArray,
+    u: FloatArray,
+    q_start: FloatArray,
+    grid: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    stride: int,
+    half: float,
+) -> RefinedLine:
+    """:func:`line_joint_trajectory` along the line's samples ``path = (t, s, sd, sdd)``, then
+    along the samples of ``grid`` (the same columns on a uniform grid) within ``half`` (s) of
+    each joint's peaks there (:func:`_peak_windows`, ``stride`` grid steps per coarse step),
+    each from the first pass's branch, in one compiled pass; the same values, and the same
+    errors in the same order, as the two calls of :func:`line_joint_trajectory` and
+    :func:`_join_passes` (``tests/models/test_kinematics.py``).
+
+    Raises
+    ------
+    ValueError
+        A sample is not finite or the times do not increase.
+    UnreachableError, SingularPoseError
+        As :func:`joint_trajectory`.
+    """
+    cols = _line_columns(*path)
+    g = _knuckle_geometry(crane)
+    r0a, ua, qs = _line_start(r0, u, q_start)
+    status, (t, q, qd, qdd, r, v, a, det), outside, o_first = _refined_line_rates(
+        g.ik_args, g.Slist, g.M, r0a, ua, qs, cols, grid, stride, half, g.singular_tol
+    )
+    if status == 3:
+        raise ValueError("a line's samples must be finite, at increasing times")
+    if status in (1, 4):
+        if o_first > 1e-12:
+            _raise_unreachable(crane, r[:1], np.array([o_first]))
+        _raise_unreachable(crane, r, outside)
+    if status in (2, 5):
+        _raise_singular(crane, t, r, det)
+    m = cols[0].size
+    both = JointTrajectory(
+        t=t, q=q, qd=qd, qdd=qdd, r=r, v=v, a=a, det_J=det, joint_names=crane.joint_names
+    )
+    if t.size == m:
+        return RefinedLine(both, both)
+    first = JointTrajectory(
+        t=t[:m], q=q[:m], qd=qd[:m], qdd=qdd[:m], r=r[:m], v=v[:m], a=a[:m], det_J=det[:m],
+        joint_names=crane.joint_names,
+    )  # fmt: skip
+    return RefinedLine(first, both)
+
+
+def _line_columns(
+    t: FloatArray, s: FloatArray, sd: FloatArray, sdd: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """A line's samples as float64 C-contiguous columns, checked finite at increasing times."""
+    ta, sa, sda, sdda = (np.ascontiguousarray(x, dtype=float) for x in (t, s, sd, sdd))
+    finite = np.isfinite(np.concatenate((ta, sa, sda, sdda))).all()
+    if ta.size < 1 or not finite or (ta[1:] <= ta[:-1]).any():
+        raise ValueError("a line's samples must be finite, at increasing times")
+    return ta, sa, sda, sdda
+
+
+def _line_start(
+    r0: FloatArray, u: FloatArray, q_start: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A line's start (m), direction and start configuration (rad) as the kernels read them."""
+    return (
+        np.ascontiguousarray(r0, dtype=float).reshape(3),
+        np.ascontiguousarray(u, dtype=float).reshape(3),
+        np.ascontiguousarray(q_start, dtype=float).reshape(-1),
     )

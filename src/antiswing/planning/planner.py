@@ -57,8 +57,11 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import (
     JointTrajectory,
+    _join_passes,
+    _passes,
     _peak_windows,
     line_joint_trajectory,
+    refined_line_joint_trajectory,
     tcp_position,
 )
 from antiswing.models.payload import MAX_STEPS, LineRun, LineSimulation, Pendulum, simulate_line
@@ -610,8 +613,12 @@ def _load_kernels() -> None:
     crane = paper_crane()
     q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
     r = tcp_position(crane, q)
-    line_joint_trajectory(crane, np.arange(2.0), r[0], r[1] - r[0], np.arange(2.0),
-                          np.zeros(2), np.zeros(2), q[0])  # fmt: skip
+    t, zero = np.arange(2.0), np.zeros(2)
+    jt = line_joint_trajectory(crane, t, r[0], r[1] - r[0], t, zero, zero, q[0])
+    line = (t, t, zero, zero)  # and the limit check's (along the line, and elsewhere)
+    refined_line_joint_trajectory(crane, line, r[0], r[1] - r[0], q[0], line, 1, 0.5)
+    _peak_windows(jt.t, jt.q, jt.qd, jt.qdd, t, 1, 0.5)
+    _join_passes(_passes(jt), _passes(jt))
 
 
 def _load_flat_kernels() -> None:
@@ -927,25 +934,26 @@ def _line_joints(
         from antiswing.planning.tcp_path import along_path, path_references, tcp_path_of
 
         return path_references(scenario, along_path(tcp_path_of(scenario), *cols), q_start)
-    vessel = scenario.vessel
-    ff = vessel.moves and scenario.control.compensation == "feedforward"
-    if not ff:  # the base frame's line: one compiled pass
+    if _base_line(scenario):  # the base frame's line: one compiled pass
         t, s, sd, sdd = cols
         return line_joint_trajectory(scenario.crane, t, r0, scenario.direction, s, sd, sdd, q_start)
     w = WorldTrajectory.along_line(cols[0], scenario.r_start_world, scenario.direction, *cols[1:])
-    return joint_references(scenario.crane, w, q_start, vessel.base_state(w.t))
+    return joint_references(scenario.crane, w, q_start, scenario.vessel.base_state(w.t))
 
 
-def _merge(
-    scenario: Scenario,
-    lp: LinePlan,
-    smp: dict[str, FloatArray],
-    grid: NDArray[np.intp],
-    r0: FloatArray,
-) -> tuple[JointTrajectory, NDArray[np.intp]]:
-    """Joint references along the output samples and the grid samples ``grid`` merged in time
-    (a grid sample within 1 ns of an output sample left out), and where the output samples
-    are in the result."""
+def _base_line(scenario: Scenario) -> bool:
+    """Whether the joint references follow the line in the base frame: a line move (not TCP
+    waypoints) without feedforward compensation of a moving vessel."""
+    ff = scenario.vessel.moves and scenario.control.compensation == "feedforward"
+    return scenario.move.path != "waypoints" and not ff
+
+
+def _merged_columns(
+    lp: LinePlan, smp: dict[str, FloatArray], grid: NDArray[np.intp]
+) -> tuple[tuple[FloatArray, FloatArray, FloatArray, FloatArray], NDArray[np.intp] | None]:
+    """The columns ``t, s, sd, sdd`` of the output samples and the grid samples ``grid`` merged
+    in time (a grid sample within 1 ns of an output sample left out), and where the output
+    samples are among them (None: they are all of them)."""
     t_out = smp["t"]
     on = _on_grid(lp, t_out)
     if on is not None:  # the output times are grid times: those grid samples are left out
@@ -959,18 +967,16 @@ def _merge(
         hi = np.abs(t_grid - t_out[np.minimum(near, t_out.size - 1)])
         grid = grid[np.minimum(lo, hi) > 1e-9]
     if grid.size == 0:  # every grid sample is an output sample (an output step of CHECK_STEP)
-        at_out = (t_out, smp["s"], smp["sd"], smp["sdd"])
-        return _line_joints(scenario, at_out, scenario.q_start, r0), np.arange(t_out.size)
+        return (t_out, smp["s"], smp["sd"], smp["sdd"]), None
     order = np.argsort(np.concatenate([t_out, lp.t[grid]]), kind="stable")
-    cols = tuple(
+    t, s, sd, sdd = (
         np.concatenate([smp[key], y[grid]])[order]
         for key, y in (("t", lp.t), ("s", lp.s), ("sd", lp.sd), ("sdd", lp.sdd))
     )
-    merged = _line_joints(scenario, cols, scenario.q_start, r0)
     out = np.empty(t_out.size, dtype=np.intp)
     out_pos = np.flatnonzero(order < t_out.size)
     out[order[out_pos]] = out_pos
-    return merged, out
+    return (t, s, sd, sdd), out
 
 
 def _checked_joints(
@@ -985,7 +991,9 @@ def _checked_joints(
     second pass takes every planning-grid sample within ``CHECK_STEP``. The maxima are thus the
     planning grid's unless two peaks of a joint differ by less than what the first pass can
     resolve (``tests/planning/test_planner.py`` holds them to the whole grid's). The output
-    samples' values are those of the output path alone.
+    samples' values are those of the output path alone. Along the line in the base frame, both
+    passes are one compiled call
+    (:func:`~antiswing.models.kinematics.refined_line_joint_trajectory`).
     """
     r0 = scenario.r_start if r0 is None else r0
     n = int(np.searchsorted(lp.t, smp["t"][-1] + 1e-12))  # grid samples up to the last output
@@ -993,31 +1001,24 @@ def _checked_joints(
     coarse = np.arange(0, n, stride)
     if coarse[-1] != n - 1:
         coarse = np.append(coarse, n - 1)
-    first, out = _merge(scenario, lp, smp, coarse, r0)
+    cols, out = _merged_columns(lp, smp, coarse)
     # every grid sample within ``half`` of a peak of the first pass, less the first pass's
     half = stride * lp.dt * (1 + 1e-9)
-    fine = _peak_windows(first.t, first.q, first.qd, first.qdd, lp.t[:n], stride, half)
+    grid = (lp.t[:n], lp.s[:n], lp.sd[:n], lp.sdd[:n])
+    if _base_line(scenario):
+        first, both = refined_line_joint_trajectory(
+            scenario.crane, cols, r0, scenario.direction, scenario.q_start, grid, stride, half
+        )
+    else:
+        first = both = _line_joints(scenario, cols, scenario.q_start, r0)
+        fine = _peak_windows(first.t, first.q, first.qd, first.qdd, grid[0], stride, half)
+        if fine.size:  # each window from the first pass's branch at its next sample
+            near = min(int(np.searchsorted(first.t, grid[0][fine[0]])), first.t.size - 1)
+            second = _line_joints(scenario, tuple(y[fine] for y in grid), first.q[near], r0)
+            joined = _join_passes(_passes(first), _passes(second))
+            both = JointTrajectory(*joined, joint_names=first.joint_names)
     # the output samples: all of the first pass where no grid sample was merged in
-    at_out = first if out.size == first.t.size else _take(first, out)
-    if fine.size == 0:
-        return CheckedJoints(at_out, first)
-    nearest = np.minimum(np.searchsorted(first.t, lp.t[fine]), first.t.size - 1)
-    cols = (lp.t[fine], lp.s[fine], lp.sd[fine], lp.sdd[fine])
-    second = _line_joints(scenario, cols, first.q[nearest[0]], r0)
-    # each window is one stretch of the path; put its angles on the first pass's branch of 2 pi
-    turns = np.rint((first.q[nearest] - second.q) / (2 * np.pi))  # np.round's values
-    both = JointTrajectory(
-        t=np.concatenate([first.t, second.t]),
-        q=np.concatenate([first.q, second.q + 2 * np.pi * turns]),
-        qd=np.concatenate([first.qd, second.qd]),
-        qdd=np.concatenate([first.qdd, second.qdd]),
-        r=np.concatenate([first.r, second.r]),
-        v=np.concatenate([first.v, second.v]),
-        a=np.concatenate([first.a, second.a]),
-        det_J=np.concatenate([first.det_J, second.det_J]),
-        joint_names=first.joint_names,
-    )
-    return CheckedJoints(at_out, both)
+    return CheckedJoints(first if out is None else _take(first, out), both)
 
 
 def _objective(lp: LinePlan, metrics: dict[str, float]) -> tuple[bool, str]:
