@@ -734,6 +734,31 @@ def test_refined_line_is_its_two_passes_joined(
         assert str(got_err.value) == str(want_err.value)
 
 
+def test_refined_line_raises_the_singular_pose_of_either_pass() -> None:
+    """A singular pose is the first pass's error where the line's samples pass it, else that
+    of the grid samples around their peaks (here a grid that reaches the slew axis there)."""
+    from antiswing.models.kinematics import refined_line_joint_trajectory
+
+    r0 = tcp_position(PAPER, Q_A)
+    end = np.array([0.0, 0.0, 3.0])  # on the slew axis: singular
+    u = (end - r0) / np.linalg.norm(end - r0)
+    tg = np.linspace(0.0, 2.0, 2001)
+    ev = Quintic(float(np.linalg.norm(end - r0)), 2.0).evaluate(tg)
+    k = np.arange(0, 1501, 10)  # the line's samples up to t = 1.5 s: short of the axis
+    path = (tg[k], ev.s[k], ev.sd[k], ev.sdd[k])
+    c = ev.s[-1] / ev.s[1500]  # a grid that reaches the axis at t = 1.5 s
+    half = 10 * (tg[1] - tg[0]) * (1 + 1e-9)
+    for p, grid, when in (
+        ((tg, ev.s, ev.sd, ev.sdd), (tg, ev.s, ev.sd, ev.sdd), r"t = 2\.000 s"),  # the line's
+        (path, (tg, c * ev.s, c * ev.sd, c * ev.sdd), r"t = 1\.(499|501) s"),  # the grid's
+    ):
+        with pytest.raises(SingularPoseError, match=when) as got:
+            refined_line_joint_trajectory(PAPER, p, r0, u, Q_A, grid, 10, half)
+        with pytest.raises(SingularPoseError) as want:
+            _two_passes(PAPER, p, r0, u, Q_A, grid, 10, half)
+        assert str(got.value) == str(want.value)
+
+
 # ----------------------------------------------------------------------------------------------
 # error paths
 # ----------------------------------------------------------------------------------------------
