@@ -43,6 +43,7 @@ from antiswing.models.kinematics import (
     JointTrajectory,
     exp_twist,
     ik_path,
+    refined_line_joint_trajectory,
     singular_threshold,
     skew,
 )
@@ -1174,3 +1175,24 @@ def test_tcp_motion_is_fk_jacobian_and_jdot_qdot() -> None:
         h = 1e-6
         fd = (tcp_position(crane, q + h * qd) - tcp_position(crane, q - h * qd)) / (2 * h)
         np.testing.assert_allclose(m.v, fd, atol=1e-7)
+
+
+def test_the_refined_line_refuses_a_grid_it_cannot_read() -> None:
+    """Columns of different lengths, an empty grid, a stride < 1 or a window <= 0: one-line
+    errors before the compiled pass reads anything."""
+    crane = paper_crane()
+    q = np.radians([[-50.0, 60.0, -60.0], [-49.0, 60.0, -60.0]])
+    r = tcp_position(crane, q)
+    t, zero = np.arange(2.0), np.zeros(2)
+    line = (t, t, zero, zero)
+    args = (crane, line, r[0], r[1] - r[0], q[0])
+    refined_line_joint_trajectory(*args, line, 1, 0.5)  # fits
+    with pytest.raises(ValueError, match="one length"):
+        refined_line_joint_trajectory(*args, (t, t[:1], zero, zero), 1, 0.5)
+    empty = np.zeros(0)
+    with pytest.raises(ValueError, match="finite, at increasing times"):
+        refined_line_joint_trajectory(*args, (empty, empty, empty, empty), 1, 0.5)
+    with pytest.raises(ValueError, match="stride >= 1"):
+        refined_line_joint_trajectory(*args, line, 0, 0.5)
+    with pytest.raises(ValueError, match="half > 0"):
+        refined_line_joint_trajectory(*args, line, 1, 0.0)

@@ -333,3 +333,14 @@ def test_the_averaged_free_swing_is_refused_beyond_its_bounds() -> None:
     sim = simulate_line(p, np.zeros(2 * n + 1), h, x0=(0.0, 0.0, theta, 0.0))
     ref = _free_swing_dop853(p, theta, 0.0, sim.t)
     assert float(np.abs(sim.theta - ref).max()) < 1e-7 * theta
+
+
+def test_the_averaged_free_swing_refuses_what_it_is_not_for() -> None:
+    """Far beyond the amplitude bound (where the frequency's first-order estimate would reach
+    zero), at negative times, on no times: None, for the caller to integrate instead."""
+    p = Pendulum(1.0)
+    t = np.linspace(0.0, p.period, 11)
+    assert averaged_free_swing(p, 4.0, 0.0, t) is None
+    assert averaged_free_swing(p, -4.0, 0.0, t) is None
+    assert averaged_free_swing(p, 1e-4, 0.0, t - 0.1) is None
+    assert averaged_free_swing(p, 1e-4, 0.0, np.zeros(0)) is None

@@ -200,6 +200,7 @@ def test_the_learning_on_its_coarser_grid_agrees_with_an_independent_one(pb: Lin
     lp = _plannable(pb)
     assert lp.learning is not None
     errors, prs = _dop853_learning(pb)
+    assert errors[0] != 0.0  # (a first run on target would leave nothing to learn)
     growth = max(1.0, float(np.abs(errors).max() / abs(errors[0])))
     np.testing.assert_allclose(lp.learning.errors_m, errors, rtol=0, atol=1e-8 * growth)
     np.testing.assert_allclose(lp.learning.p_r_m, prs, rtol=0, atol=1e-7 * growth)

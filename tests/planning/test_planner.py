@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -483,13 +484,24 @@ def test_the_size_bound_is_an_upper_bound() -> None:
     [("paper", True), ("exact", True), ("zvd", True), ("zv", False), ("quintic", False)],
 )
 def test_the_hold_is_the_integrated_model_within_1e_7_of_its_amplitude(
-    method: str, closed_form: bool
+    method: str, closed_form: bool, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Where the swing after the motion is small (paper, exact, zvd on the paper's case) the
     hold is the averaged closed form, otherwise (zv: 1.1e-3 rad; quintic) RK4; either way it
     is the swing that RK4 integrates from the same state (after the stop), within 1e-7 of the
-    amplitude."""
+    amplitude (where RK4 is the hold, this checks the state it starts from)."""
+    closed: list[bool] = []
+    averaged = planner.averaged_free_swing
+
+    def spy(*args: Any) -> FloatArray | None:
+        out = averaged(*args)
+        closed.append(out is not None)
+        return out
+
+    monkeypatch.setattr(planner, "averaged_free_swing", spy)
     lp = plan(load_scenario(PAPER), method).line
+    assert closed  # the hold was computed, by the path the plan took:
+    assert set(closed) == {closed_form}
     pend = lp.problem.pendulum
     thetad = float(lp.thetad[-1]) + float(lp.sd[-1]) * math.cos(float(lp.theta[-1])) / (
         pend.cable_length

@@ -36,6 +36,7 @@ __all__ = [
     "Crane",
     "IKSolutions",
     "JointTrajectory",
+    "RefinedLine",
     "TcpMotion",
     "crane_points",
     "exp_twist",
@@ -903,6 +904,8 @@ def _peak_windows(
     Returns their indices into ``grid_t``, increasing.
     """
     n = grid_t.shape[0]
+    if n == 0 or t.shape[0] == 0:
+        return np.empty(0, dtype=np.int64)
     take = np.zeros(n, dtype=np.bool_)
     for i in range(q.shape[1]):
         for a, mode in ((q, 0), (q, 1), (qd, 2), (qdd, 2)):
@@ -1445,18 +1448,47 @@ def refined_line_joint_trajectory(
     errors in the same order, as the two calls of :func:`line_joint_trajectory` and
     :func:`_join_passes` (``tests/models/test_kinematics.py``).
 
+    Parameters
+    ----------
+    crane : Crane
+    path : tuple of 4 ndarray, each shape (N,)
+        The line's samples: times ``t`` (s, increasing), position along the line ``s`` (m),
+        its speed ``sd`` (m/s) and acceleration ``sdd`` (m/s^2).
+    r0 : ndarray, shape (3,)
+        The line's start, m (base frame).
+    u : ndarray, shape (3,)
+        The line's unit direction.
+    q_start : ndarray, shape (n,)
+        The joint angles at the start, rad (they choose the IK branch).
+    grid : tuple of 4 ndarray, each shape (M,)
+        The same columns on the planning grid (uniform step ``dt``, s).
+    stride : int
+        Grid steps per step of the coarse pass, >= 1.
+    half : float
+        Half-width of the window around each peak, s (> 0; about ``stride dt``).
+
+    Returns
+    -------
+    RefinedLine
+        ``first`` at the ``N`` line samples; ``both`` those and then the ``K`` grid samples
+        around the peaks (angles in rad, rates in rad/s and rad/s^2, TCP in m, m/s, m/s^2).
+
     Raises
     ------
     ValueError
-        A sample is not finite or the times do not increase.
+        A sample is not finite, the times do not increase, the columns differ in length, or
+        ``stride < 1`` or ``half <= 0``.
     UnreachableError, SingularPoseError
         As :func:`joint_trajectory`.
     """
     cols = _line_columns(*path)
+    grid_cols = _line_columns(*grid)
+    if not (stride >= 1 and half > 0):
+        raise ValueError(f"the refinement takes stride >= 1 and half > 0 s, not {stride}, {half}")
     g = _knuckle_geometry(crane)
     r0a, ua, qs = _line_start(r0, u, q_start)
     status, (t, q, qd, qdd, r, v, a, det), outside, o_first = _refined_line_rates(
-        g.ik_args, g.Slist, g.M, r0a, ua, qs, cols, grid, stride, half, g.singular_tol
+        g.ik_args, g.Slist, g.M, r0a, ua, qs, cols, grid_cols, int(stride), half, g.singular_tol
     )
     if status == 3:
         raise ValueError("a line's samples must be finite, at increasing times")
@@ -1482,8 +1514,14 @@ def refined_line_joint_trajectory(
 def _line_columns(
     t: FloatArray, s: FloatArray, sd: FloatArray, sdd: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """A line's samples as float64 C-contiguous columns, checked finite at increasing times."""
+    """A line's samples as float64 C-contiguous columns of one length, checked finite at
+    increasing times."""
     ta, sa, sda, sdda = (np.ascontiguousarray(x, dtype=float) for x in (t, s, sd, sdd))
+    if not (ta.ndim == 1 and ta.shape == sa.shape == sda.shape == sdda.shape):
+        raise ValueError(
+            "a line's samples t, s, sd, sdd must be 1-D columns of one length, got shapes "
+            f"{ta.shape}, {sa.shape}, {sda.shape}, {sdda.shape}"
+        )
     finite = np.isfinite(np.concatenate((ta, sa, sda, sdda))).all()
     if ta.size < 1 or not finite or (ta[1:] <= ta[:-1]).any():
         raise ValueError("a line's samples must be finite, at increasing times")

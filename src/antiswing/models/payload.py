@@ -131,25 +131,24 @@ def averaged_free_swing(
     theta, thetad : float
         Swing (rad) and its rate (rad/s) at ``t = 0``.
     t : ndarray, shape (M,)
-        Times from that state, s, in ``[0, AVERAGED_MAX_PERIODS * damped_period]``.
+        Times from that state, s, increasing, in ``[0, AVERAGED_MAX_PERIODS * damped_period]``.
 
     Returns
     -------
     ndarray, shape (M,), or None
         The swing, rad; None where the amplitude, the damping or the span is beyond the bounds
-        above (the caller integrates the model instead).
+        above, or ``t`` is empty (the caller integrates the model instead).
     """
     w0, z = pendulum.omega0, pendulum.damping_ratio
-    if (
-        z > AVERAGED_MAX_DAMPING
-        or t.size == 0
-        or t[-1] > AVERAGED_MAX_PERIODS * (pendulum.damped_period * (1 + 1e-9))
-    ):
+    span_max = AVERAGED_MAX_PERIODS * pendulum.damped_period * (1 + 1e-9)
+    if z > AVERAGED_MAX_DAMPING or t.size == 0 or not (t[0] >= 0.0 and t[-1] <= span_max):
         return None
     sigma = z * w0
     wd = w0 * math.sqrt(1 - z * z)
     u = thetad + sigma * theta  # = -a0 w sin(psi0), w the frequency at t = 0
     w, a2 = wd, theta * theta + (u / wd) ** 2
+    if not a2 <= 4 * AVERAGED_MAX_AMPLITUDE**2:  # far beyond the bound (and w kept > 0)
+        return None
     for _ in range(3):  # w depends on a0 by a term of order a0^2: three passes fix it
         w = wd - w0 * w0 * a2 / (16 * wd)
         a2 = theta * theta + (u / w) ** 2

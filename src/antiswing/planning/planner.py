@@ -885,7 +885,7 @@ def _world(
     the same samples, whose TCP path on a still base is this line, the same numbers)."""
     if joints is not None and scenario.move.path != "waypoints" and not scenario.vessel.moves:
         # the joint references' samples: finite, (N, 3), at their checked increasing times
-        return WorldTrajectory.checked_already(smp["t"], joints.r, joints.v, joints.a)
+        return WorldTrajectory._checked_already(smp["t"], joints.r, joints.v, joints.a)
     if scenario.move.path == "waypoints":
         from antiswing.planning.tcp_path import along_path, tcp_path_of
 

@@ -86,13 +86,25 @@ class WorldTrajectory:
             object.__setattr__(self, name, _rows(getattr(self, name), n, 0, name))
 
     @classmethod
-    def checked_already(
+    def _checked_already(
         cls, t: FloatArray, r: FloatArray, v: FloatArray, a: FloatArray
     ) -> WorldTrajectory:
-        """The trajectory of arrays that already hold what ``__post_init__`` checks (float64,
-        ``t`` of shape (N,) finite and increasing, ``r, v, a`` of shape (N, 3) finite: e.g. a
-        :class:`~antiswing.models.kinematics.JointTrajectory`'s path), without checking them
-        again; no payload or cable."""
+        """The trajectory of arrays that already hold what ``__post_init__`` checks, without
+        checking them again (private: for the planner's joint references); no payload or
+        cable.
+
+        Parameters
+        ----------
+        t : ndarray, shape (N,)
+            Times, s: float64, finite, increasing.
+        r, v, a : ndarray, shape (N, 3)
+            TCP position (m), velocity (m/s) and acceleration (m/s^2), float64, finite: e.g. a
+            :class:`~antiswing.models.kinematics.JointTrajectory`'s path.
+
+        Returns
+        -------
+        WorldTrajectory
+        """
         self = object.__new__(cls)
         for name, x in (("t", t), ("r", r), ("v", v), ("a", a)):
             object.__setattr__(self, name, x)
