@@ -28,10 +28,19 @@ from scipy.integrate import solve_ivp
 from antiswing.errors import LearningDivergedError, LimitViolationError, SimulationDivergedError
 from antiswing.models import payload
 from antiswing.models.antiswing_law import AntiswingGains
-from antiswing.models.payload import Pendulum
+from antiswing.models.payload import LineRun, Pendulum
 from antiswing.planning import planner
 from antiswing.planning.learning import LearningParams, learn_displacement
-from antiswing.planning.planner import LinePlan, LineProblem, paper_learning, plan_line
+from antiswing.planning.planner import (
+    LEARNING_MAX_STEP,
+    LinePlan,
+    LineProblem,
+    _grid,
+    _half_times,
+    paper_learning,
+    plan_line,
+)
+from antiswing.planning.profiles import make_profile
 
 FloatArray = NDArray[np.float64]
 G = 9.81
@@ -184,26 +193,54 @@ def _plannable(pb: LineProblem) -> LinePlan:
         raise
 
 
+#: Each learning run's s(T_f) on the learning's grid against DOP853, per metre of its ``p_r``
+#: (at least 1 m), m/m. Measured: at most 2.3e-9 over 620 runs of 200 random cases and the 64
+#: corners of ``untuned_cases``, 1.2e-8 on the learning that amplifies below (p_r to 10 m).
+RUN_ERROR_PER_M = 2e-8
+
+
+def _learning_run(pb: LineProblem) -> Callable[[float], float]:
+    """``p_r -> s(T_f)`` of one learning run on the learning's own grid (planner.paper_learning)."""
+    dt, n = _grid(pb, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
+    unit = make_profile(pb.profile, 1.0, pb.duration).acceleration(_half_times(dt, n))
+    run = LineRun(pb.pendulum, dt, pb.gains)
+    return lambda p_r: float(run.states(p_r * unit)[0, -1])
+
+
 @settings(max_examples=8, deadline=None)
 @given(untuned_cases)
-@example(LineProblem(Pendulum(1.0), 3.0, 3.0))  # the paper's case: the largest error seen
+@example(LineProblem(Pendulum(1.0), 3.0, 3.0))  # the paper's case
 @example(LineProblem(Pendulum(0.4, 0.05), 2.0, 3.0))
 @example(_case(1.0, 0.0, 0.0, 1.0, 2.0, 2.0, 7.0, 0.5, 4.0))  # a learning that amplifies
+@example(_case(1.0, 0.0, 1.0, 3.5, 1.6875, 8.0, 9.0, 0.5, 0.5))  # a slow one, p_r to 13 m
+@example(_case(0.3, 0.0, 20.0, 6.0, 1.5, 30.0, 30.0, 0.6, 0.5))  # a corner, p_r to 34 m
 def test_the_learning_on_its_coarser_grid_agrees_with_an_independent_one(pb: LineProblem) -> None:
-    """The learning's runs on their own grid (step <= 5 ms) against the same learning with
-    every run integrated by DOP853 at rtol 1e-12: e(k) to 1e-8 m; p_r(k), which sums eta e(k)
-    and so carries s(T_f)'s integration error divided by the map's gain ds(T_f)/dp_r (about
-    0.08), to 1e-7 m. Where the learning does not converge (the map ``e(k) -> e(k + 1)``
-    amplifies), it amplifies the runs' integration errors as it amplifies ``e(k)``: both
-    tolerances then grow by the errors' growth ``max |e(k)| / |e(0)|`` (26 on a 1 m move in
-    2 s with eta = 4)."""
+    """The learning's runs on their own grid (step <= 5 ms) against DOP853 at rtol 1e-12.
+
+    Each run's ``s(T_f)``, at every ``p_r(k)`` the learning visits: within
+    ``eps = RUN_ERROR_PER_M max(|p_r|, 1 m)``. The whole learning against the same learning with
+    every run by DOP853: a run's error ``eps_k`` moves ``p_r(k + 1)`` by ``eta eps_k``, which
+    the map ``e(k) -> e(k + 1) = r e(k)`` (``r = 1 - eta ds(T_f)/dp_r``, read off DOP853's
+    errors) then carries on; to first order ``|p_r(k) diff| <= eta eps S_k`` and ``|e(k) diff|
+    <= eps (1 + |1 - r| S_k)`` with ``S_k = sum_{i<k} |r|^i``: p_r(k) gathers every run's error
+    where the learning contracts slowly (``r`` near 1) and both grow with ``e(k)`` where it
+    amplifies (``|r| > 1``)."""
     lp = _plannable(pb)
     assert lp.learning is not None
+    ours = lp.learning
+    run = _learning_run(pb)
+    eps = RUN_ERROR_PER_M * max(1.0, float(np.abs(ours.p_r_m).max()))
+    for p_r, e in zip(ours.p_r_m.tolist(), ours.errors_m.tolist(), strict=True):
+        s_tf = run(p_r)
+        assert pb.distance - s_tf == e  # the learning's own run
+        assert abs(s_tf - float(_dop853(pb, p_r, pb.duration)[0, -1])) <= eps
     errors, prs = _dop853_learning(pb)
     assert errors[0] != 0.0  # (a first run on target would leave nothing to learn)
-    growth = max(1.0, float(np.abs(errors).max() / abs(errors[0])))
-    np.testing.assert_allclose(lp.learning.errors_m, errors, rtol=0, atol=1e-8 * growth)
-    np.testing.assert_allclose(lp.learning.p_r_m, prs, rtol=0, atol=1e-7 * growth)
+    ratios = errors[1:] / errors[:-1]
+    rho, kappa = float(np.abs(ratios).max()), float(np.abs(1.0 - ratios).max())
+    S = np.concatenate([[0.0], np.cumsum(rho ** np.arange(errors.size - 1))])
+    assert np.all(np.abs(ours.errors_m - errors) <= eps * (1.0 + kappa * S))
+    assert np.all(np.abs(ours.p_r_m - prs) <= eps * pb.learning.eta * S)
 
 
 @settings(max_examples=8, deadline=None)
