@@ -194,8 +194,8 @@ def _plannable(pb: LineProblem) -> LinePlan:
 
 
 #: Each learning run's s(T_f) on the learning's grid against DOP853, per metre of its ``p_r``
-#: (at least 1 m), m/m. Measured: at most 2.3e-9 over 620 runs of 200 random cases and the 64
-#: corners of ``untuned_cases``, 1.2e-8 on the learning that amplifies below (p_r to 10 m).
+#: (at least 1 m), m/m. Measured: at most 2.3e-9 over 608 runs of 180 random cases and 210 runs
+#: at the corners of ``untuned_cases``' ranges, 1.2e-8 on the learning that amplifies below.
 RUN_ERROR_PER_M = 2e-8
 
 
