@@ -1378,9 +1378,9 @@ def _refined_line_rates(
     ``grid`` (the same columns) that :func:`_peak_windows` picks around its peaks, joined by
     :func:`_join_passes` (compiled). Returns a status, the trajectory and the ``outside`` and
     first-sample distance of the pass it concerns: 0 done (both passes joined), 1 the path
-    leaves the workspace, 2 it passes a singular pose (``|det J| < singular_tol``), 3 a grid
-    sample is not finite, 4 and 5 as 1 and 2 for the grid samples (the trajectory and
-    ``outside`` of the pass concerned)."""
+    leaves the workspace, 2 it passes a singular pose (``|det J| < singular_tol``), 4 and 5 as
+    1 and 2 for the grid samples (the trajectory and ``outside`` of the pass concerned). Both
+    ``path`` and ``grid`` are finite at increasing times (:func:`_line_columns`)."""
     t1, s1, sd1, sdd1 = path
     r, v, a, q, qd, qdd, det, outside, o_min = _line_rates(geo, Slist, M, r0, u, s1, sd1, sdd1, qs)
     first = (t1, q, qd, qdd, r, v, a, det)
@@ -1393,10 +1393,6 @@ def _refined_line_rates(
         return 0, first, outside, o_min
     t2 = grid[0][fine]
     s2, sd2, sdd2 = grid[1][fine], grid[2][fine], grid[3][fine]
-    for k in range(fine.shape[0]):
-        ok = np.isfinite(t2[k]) and np.isfinite(s2[k]) and np.isfinite(sd2[k])
-        if not (ok and np.isfinite(sdd2[k]) and (k == 0 or t2[k] > t2[k - 1])):
-            return 3, first, outside, o_min
     near = min(np.searchsorted(t1, t2[0]), t1.shape[0] - 1)
     r, v, a, q, qd, qdd, det, outside, o_min = _line_rates(
         geo, Slist, M, r0, u, s2, sd2, sdd2, q[near].copy()
@@ -1490,8 +1486,6 @@ def refined_line_joint_trajectory(
     status, (t, q, qd, qdd, r, v, a, det), outside, o_first = _refined_line_rates(
         g.ik_args, g.Slist, g.M, r0a, ua, qs, cols, grid_cols, int(stride), half, g.singular_tol
     )
-    if status == 3:
-        raise ValueError("a line's samples must be finite, at increasing times")
     if status in (1, 4):
         if o_first > 1e-12:
             _raise_unreachable(crane, r[:1], np.array([o_first]))
