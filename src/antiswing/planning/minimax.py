@@ -56,7 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 from antiswing.compiled import kernel
 from antiswing.errors import InfeasibleDurationError
 from antiswing.models.payload import Pendulum
-from antiswing.planning.flatness import Swing, _flat_nodes, solve_flat_move
+from antiswing.planning.flatness import Swing, _flat_nodes, _sdd, solve_flat_move
 
 __all__ = ["MAX_TOLERANCE", "MinimaxMove", "RobustParams", "solve_minimax_move"]
 
@@ -323,12 +323,6 @@ def _legendre_series(coef: FloatArray, x: FloatArray) -> FloatArray:
                     c1 = tmp + c1 * xi * ((2 * nd - 1) / nd)
             out[r, i] = c0 + c1 * xi
     return out
-
-
-def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> FloatArray:
-    l = p.cable_length
-    num = l * thdd + 2 * p.damping_ratio * p.omega0 * l * thd + p.g * np.sin(th)
-    return np.asarray(-num / np.cos(th - p.elevation))
 
 
 def _sdd_and_gradient(
