@@ -45,12 +45,12 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from antiswing.errors import InfeasibleDurationError
-from antiswing.models.payload import averaged_free_swing
 from antiswing.planning.planner import (
     LEARNING_MAX_STEP,
     METHODS,
     Method,
     _grid,
+    free_swing,
     paper_learning,
     plan,
     plan_line,
@@ -202,11 +202,10 @@ def main() -> int:
     rk4 = learning.wall_ms
     _, n_learn = _grid(problem, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
     n_plan = round(sc.duration / ours_paper.line.dt)
-    pend, ln = problem.pendulum, ours_paper.line
-    th = float(ln.theta[-1])  # the hold's first state, after the stop (planner.free_swing)
-    thd = float(ln.thetad[-1])
-    thd += float(ln.sd[-1]) * math.cos(th - pend.elevation) / pend.cable_length
-    small = averaged_free_swing(pend, th, thd, ln.t_hold - ln.t_hold[0]) is not None
+    ln = ours_paper.line  # its hold again, from the plan's last sample
+    small = free_swing(
+        problem.pendulum, ln.dt, float(ln.theta[-1]), float(ln.thetad[-1]), sd=float(ln.sd[-1])
+    ).closed_form
     print(
         f"  of which the learning alone ({sc.learning.iterations} compiled RK4 runs of Eqs. "
         f"17-20 over [0, T_f], {n_learn} steps each on its own grid): {rk4:.3f} ms "

@@ -269,10 +269,11 @@ HOLD_STEPS_PER_PERIOD = 500
 
 class HeldSwing(NamedTuple):
     """The free swing after the motion: times (s, from the hold's start) and swing (rad),
-    shape (M,)."""
+    shape (M,); ``closed_form`` whether it is the averaged closed form (else RK4)."""
 
     t: FloatArray
     theta: FloatArray
+    closed_form: bool = False
 
 
 def free_swing(
@@ -319,9 +320,10 @@ def free_swing(
         thetad += sd * math.cos(theta - pendulum.elevation) / pendulum.cable_length
     t = np.arange(n + 1, dtype=float) * h
     swing = averaged_free_swing(pendulum, theta, thetad, t)
-    if swing is None:  # a larger swing: the model integrated
-        swing = LineRun(pendulum, h).swing_at_rest(n, (0.0, 0.0, theta, thetad), t_start)
-    return HeldSwing(t, swing)
+    if swing is not None:
+        return HeldSwing(t, swing, closed_form=True)
+    # a larger swing: the model integrated
+    return HeldSwing(t, LineRun(pendulum, h).swing_at_rest(n, (0.0, 0.0, theta, thetad), t_start))
 
 
 def held_swing(pendulum: Pendulum, dt: float, sim: LineSimulation, k: int) -> HeldSwing:
