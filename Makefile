@@ -5,18 +5,32 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-test
 export MPLBACKEND := Agg
 
-.PHONY: demo test check lint typecheck bench docs system clean kernels
+# Every distribution that `make demo`, `make test` and `make bench` install, transitive ones,
+# pip and setuptools included, is pinned in $(LOCK) (name==version). The venv is built from it
+# anew whenever it changes; `make lock` moves it forward on purpose (README, "The lock").
+# pyproject.toml keeps its ranges for users who `pip install` the package.
+LOCK := requirements-lock.txt
+# the lock is the only constraint (it overrides a machine's global pip constraint); the
+# project's own build uses the locked setuptools (no build isolation, which would fetch another)
+PIP := PIP_CONSTRAINT=$(CURDIR)/$(LOCK) $(BIN)/python -m pip
+PIP_INSTALL := $(PIP) install -q --no-build-isolation
 
-$(BIN)/python:
+.PHONY: demo test check lint typecheck bench docs system clean kernels lock
+
+# a stamp, not $(BIN)/python: that is a link, and make reads its target's (old) time
+VENV_MADE := $(VENV)/.made
+$(VENV_MADE): $(LOCK)
+	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --upgrade pip
-
-$(VENV)/.installed: $(BIN)/python pyproject.toml
-	$(BIN)/pip install -q -e .
+	$(PIP) install -q pip setuptools
 	touch $@
 
-$(STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/pip install -q -e '.[test]'
+$(VENV)/.installed: $(VENV_MADE) pyproject.toml
+	$(PIP_INSTALL) -e .
+	touch $@
+
+$(STAMP): $(VENV_MADE) pyproject.toml
+	$(PIP_INSTALL) -e '.[test]'
 	touch $@ $(VENV)/.installed
 
 # the kernels compiled ahead of time (numba.pycc; src/antiswing/compiled.py says why), rebuilt
@@ -27,7 +41,6 @@ KERNEL_SOURCES := src/antiswing/compiled.py tools/build_kernels.py \
 AOT := src/antiswing/_aot.json
 
 $(AOT): $(VENV)/.installed $(KERNEL_SOURCES)
-	$(BIN)/python -c "import setuptools" 2>/dev/null || $(BIN)/pip install -q setuptools
 	$(BIN)/python tools/build_kernels.py || echo "numba compiles the kernels at their first use instead"
 
 demo: $(VENV)/.installed $(AOT)
@@ -52,8 +65,8 @@ test: check system
 	$(MAKE) --no-print-directory kernels
 	$(BIN)/python -m pytest
 
-$(VENV)/.installed-bench: $(BIN)/python pyproject.toml
-	$(BIN)/pip install -q -e '.[test,bench]'
+$(VENV)/.installed-bench: $(VENV_MADE) pyproject.toml
+	$(PIP_INSTALL) -e '.[test,bench]'
 	touch $@ $(VENV)/.installed
 
 # every benchmark: medians and ratios against plain versions run in the same process
@@ -66,5 +79,17 @@ kernels: $(AOT)
 docs: $(VENV)/.installed $(AOT)
 	$(BIN)/python -m antiswing.campaigns.reproduction --out docs/reproduction.md
 
+# move the lock forward on purpose: the newest releases that pyproject.toml's ranges admit, resolved
+# in a venv of their own; then `make test docs` and `git diff docs` say what the new lock changes
+LOCK_VENV := .lock-venv
+lock:
+	rm -rf $(LOCK_VENV)
+	$(PYTHON) -m venv $(LOCK_VENV)
+	$(LOCK_VENV)/bin/python -m pip install -q --upgrade pip setuptools
+	$(LOCK_VENV)/bin/python -m pip install -q -e '.[test,bench]'
+	$(LOCK_VENV)/bin/python tools/write_lock.py $(LOCK)
+	rm -rf $(LOCK_VENV)
+	@echo "$(LOCK) written; now: make test docs && git diff docs"
+
 clean:
-	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache src/antiswing/_aot*
+	rm -rf $(VENV) $(LOCK_VENV) out .pytest_cache .mypy_cache .ruff_cache src/antiswing/_aot*

@@ -68,7 +68,10 @@ def _sdd_a(
 
 def filter_sigma(theta: ArrayLike, thetad: ArrayLike, alpha: float) -> NDArray[np.float64]:
     """Eq. (18): ``sigma = th' + alpha th``, rad/s, for ``theta`` (rad) and ``thetad`` (rad/s)."""
-    return np.asarray(thetad, dtype=float) + alpha * np.asarray(theta, dtype=float)
+    sigma: NDArray[np.float64] = np.asarray(thetad, dtype=float) + alpha * np.asarray(
+        theta, dtype=float
+    )
+    return sigma
 
 
 def antiswing_acceleration(

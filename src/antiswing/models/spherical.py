@@ -149,7 +149,8 @@ class SphericalSimulation:
 
     def payload(self, pivot: ArrayLike) -> FloatArray:
         """World payload position (N, 3), m, given the pivot positions (N, 3), m."""
-        return np.asarray(pivot, dtype=float) + self.rho
+        p: FloatArray = np.asarray(pivot, dtype=float) + self.rho
+        return p
 
     def swing(self, direction: ArrayLike | None = None) -> SwingAngles:
         """The cable's angles from the world vertical (see :func:`swing_angles`)."""

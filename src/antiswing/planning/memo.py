@@ -97,7 +97,8 @@ def value_key(v: Any, exclude: tuple[str, ...] = ()) -> Hashable:
             raise _NoKey
         return ("ndarray", v.dtype.str, v.shape, v.tobytes())
     if v is None or isinstance(v, bool | int | float | str | np.generic):
-        return (type(v), repr(v))
+        kind: type = type(v)
+        return (kind, repr(v))
     if isinstance(v, tuple | list):
         return (type(v), tuple(value_key(x) for x in v))
     if isinstance(v, dict):

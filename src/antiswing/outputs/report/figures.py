@@ -62,7 +62,8 @@ def _horizontal_unit(direction: FloatArray) -> FloatArray:
     nh = float(np.linalg.norm(h))
     if nh < 1e-9:
         return np.array([1.0, 0.0, 0.0])
-    return h / nh
+    unit: FloatArray = h / nh
+    return unit
 
 
 def _payload(scenario: Scenario, r_tcp: FloatArray, theta: FloatArray) -> FloatArray:

@@ -115,7 +115,8 @@ def _horizontal_unit(line_direction: ArrayLike) -> FloatArray:
     nh = float(np.linalg.norm(h))
     if nh < 1e-9 or nh < 1e-3 * float(np.linalg.norm(u)):
         raise ValueError(f"line_direction must have a horizontal part, got {u.tolist()}")
-    return h / nh
+    unit: FloatArray = h / nh
+    return unit
 
 
 @dataclass(frozen=True, eq=False)
