@@ -18,7 +18,13 @@ from numpy.typing import ArrayLike
 
 from antiswing.cli import main
 from antiswing.models.kinematics import fk
-from antiswing.models.vessel import HarmonicMotion, MotionDofs, Vessel, VesselMotion
+from antiswing.models.vessel import (
+    FileMotion,
+    HarmonicMotion,
+    MotionDofs,
+    Vessel,
+    VesselMotion,
+)
 from antiswing.planning.control import ControlSettings, control_settings
 from antiswing.planning.planner import plan
 from antiswing.planning.scenario import load_scenario
@@ -118,6 +124,24 @@ def test_harmonic_feedforward_holds_the_payload_still_without_compensation_it_sw
     assert ff.metrics["hold_swing_max_deg"] < 0.05
     assert none.metrics["hold_swing_max_deg"] > 1.0  # degrees, as the issue expects
     assert none.metrics["payload_max_error_m"] > 0.1
+
+
+@pytest.mark.parametrize("latency_s", [0.0, 0.5])
+def test_a_recorded_motion_log_runs_from_its_start(exact: tuple, latency_s: float) -> None:
+    """The log starts at t = 0: the start-up must not sample it before (issue 17 part 3 #1:
+    "covers 0..T s, asked for -0.0001..-0.0001 s")."""
+    sc, p = exact
+    harm = stewart()
+    cs = ControlSettings(latency_s=latency_s, **QUIET)
+    t_log = np.arange(0.0, p.line.motion_end_s + cs.hold_s + 1.0, 0.01)
+    log = Vessel(FileMotion(t_log, harm.motion.dofs(t_log).x), harm.crane_position)
+    res = cl.simulate_scenario(sc, the_plan=p, vessel=log, settings=cs)
+    ref = cl.simulate_scenario(sc, the_plan=p, vessel=harm, settings=cs)
+    # the log is the harmonic motion sampled: the same run once the controller has measured
+    # it (before t = latency it holds the log's first pose)
+    later = res.t > latency_s + 3.0
+    err = float(np.abs(res.tcp - ref.tcp)[later].max())
+    assert err < 1e-4
 
 
 def test_latency_is_predicted_away(exact: tuple) -> None:

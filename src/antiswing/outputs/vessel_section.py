@@ -92,12 +92,13 @@ def _case(cs: ControlSettings, comp: str, fb: str) -> ControlSettings:
 
 
 def _motion(sc: Scenario) -> str:
-    t = np.linspace(0.0, 3600.0, 36001)
-    x = sc.vessel.motion.dofs(t).x
+    span = min(3600.0, sc.vessel.motion.t_end)  # a recorded log: as long as it lasts
+    x = sc.vessel.motion.dofs(np.linspace(0.0, span, 36001)).x
     sd = x.std(axis=0)
+    over = "1 h" if span == 3600.0 else f"{span:g} s"
     return (
         f"heave {sd[2]:.3g} m, roll {math.degrees(sd[3]):.3g} deg, pitch "
-        f"{math.degrees(sd[4]):.3g} deg (std over 1 h)"
+        f"{math.degrees(sd[4]):.3g} deg (std over {over})"
     )
 
 

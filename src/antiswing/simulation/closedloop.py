@@ -652,10 +652,13 @@ def _controller_inputs(
     t_meas = t_ctrl - cs.latency_s  # a recorded log starts at 0: before it, its first pose
     late = ves.motion.dofs(t_meas if ves.motion.kind != "file" else np.maximum(t_meas, 0.0))
     meas = np.ascontiguousarray(late.x + rng.standard_normal(late.x.shape) * noise_sd)
-    hj = 1e-4  # the jerk at the start by central differences of the accelerations
-    jerk0 = ves.motion.dofs([t_meas[0] + hj]).xdd[0] - ves.motion.dofs([t_meas[0] - hj]).xdd[0]
-    if ves.motion.kind == "file":
-        jerk0 = np.zeros(6)
+    hj = 1e-4  # the jerk at the start by central differences of the accelerations; a log
+    # is not sampled there (it starts at 0, before it its first pose, held: no jerk)
+    jerk0 = (
+        np.zeros(6)
+        if ves.motion.kind == "file"
+        else ves.motion.dofs([t_meas[0] + hj]).xdd[0] - ves.motion.dofs([t_meas[0] - hj]).xdd[0]
+    )
     obs0 = np.ascontiguousarray(
         np.stack([late.x[0], late.xd[0], late.xdd[0], jerk0 / (2 * hj)], axis=1)
     )
