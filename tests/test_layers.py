@@ -28,7 +28,13 @@ ORDER = [
     "campaigns",
     "cli",
 ]
-RANK = {"errors": 0, "progress": 0, "compiled": 0, **{k: i for i, k in enumerate(ORDER) if i >= 2}}
+RANK = {
+    "errors": 0,
+    "progress": 0,
+    "compiled": 0,
+    "inputs": 0,
+    **{k: i for i, k in enumerate(ORDER) if i >= 2},
+}
 RANK.update({"__main__": RANK["cli"], "__init__": RANK["cli"]})
 LAZY_UPWARD_OK = {"antiswing.outputs.plots"}
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from antiswing.errors import AntiswingError, ScenarioError
+from antiswing.models import vessel
 from antiswing.models.kinematics import skew
 from antiswing.models.vessel import (
     BaseState,
@@ -171,8 +172,21 @@ def test_file_motion_reads_degrees_and_is_c2(tmp_path: Path) -> None:
             + "\n".join(f"{t},0,0,0,0,0,0" for t in [0, 1, 1, 2]),
             "increase strictly",
         ),
+        # issue 17 part 3: 1_0 read as 10; 1e300 a false "outside the workspace"; times 1e-300
+        # apart a "singular matrix"
+        ("t,surge,sway,heave,roll,pitch,yaw\n" + "0,0,0,0,0,0,0\n" * 3 + "1_0,0,0,0,0,0,0\n",
+         "number"),
+        ("t,surge,sway,heave,roll,pitch,yaw\n"
+         + "".join(f"{t},0,0,{h},0,0,0\n" for t, h in [(0, 0), (1, 1e300), (2, 0), (3, 0)]),
+         "heave on row 2 is 1e\\+300 m, beyond \\+-1000"),
+        ("t,surge,sway,heave,roll,pitch,yaw\n"
+         + "".join(f"{t},0,0,0,{r},0,0\n" for t, r in [(0, 0), (1, 0), (2, 91), (3, 0)]),
+         "roll on row 3 is 91 deg, beyond \\+-90"),
+        ("t,surge,sway,heave,roll,pitch,yaw\n"
+         + "".join(f"{k}e-300,0,0,0,0,0,0\n" for k in range(4)),
+         "at least 1e-06 s; row 2"),
     ],
-)
+)  # fmt: skip
 def test_bad_motion_file(tmp_path: Path, text: str, match: str) -> None:
     with pytest.raises(ScenarioError, match=match):
         FileMotion.from_csv(_write(tmp_path, "m.csv", text))
@@ -197,6 +211,22 @@ def test_rao_csv_roundtrip_and_errors(tmp_path: Path) -> None:
         RaoTable.from_csv(_write(tmp_path, "r3.csv", "omega,heading\n1,2\n"))
     with pytest.raises(ScenarioError, match="unknown RAO preset 'tanker'"):
         RaoTable.preset("tanker")
+    huge = [head] + [r.replace(",1,", ",1e300,", 1) for r in rows[1:]]  # heave 1e300 m/m
+    with pytest.raises(ScenarioError, match="a heave amplitude beyond 20 m/m"):
+        RaoTable.from_csv(_write(tmp_path, "r4.csv", "\n".join(huge)))
+
+
+def test_a_motion_log_over_its_row_limit_is_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(vessel, "MAX_MOTION_ROWS", 10)
+    rows = "t,surge,sway,heave,roll,pitch,yaw\n"
+    assert FileMotion.from_csv(_write(tmp_path, "ok.csv", rows + "".join(
+        f"{t},0,0,0,0,0,0\n" for t in range(10)))).t_end == 9.0  # fmt: skip
+    with pytest.raises(ScenarioError, match="more than 10 rows, the limit"):
+        FileMotion.from_csv(
+            _write(tmp_path, "m.csv", rows + "".join(f"{t},0,0,0,0,0,0\n" for t in range(11)))
+        )
 
 
 @pytest.mark.parametrize("bad", [0.0, -3.0])

@@ -30,6 +30,8 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
+import warnings
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -41,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError, ScenarioError
+from antiswing.inputs import MAX_MOTION_BYTES, MAX_MOTION_ROWS, MAX_RAO_BYTES, read_text
 from antiswing.models.waves import CHUNK, N_COMPONENTS, JonswapSpectrum, WaveComponents, realise
 
 __all__ = [
@@ -68,6 +71,14 @@ MotionKind = Literal["none", "harmonic", "sea", "file"]
 #: Built-in RAO tables: name -> CSV file in ``antiswing/models/data``.
 RAO_PRESETS = {"supply": "supply_raos.csv"}
 _ROT = slice(3, 6)
+#: Most rows of an RAO table CSV (a grid of, say, 1000 frequencies x 100 headings).
+MAX_RAO_ROWS = 100_000
+#: Largest RAO amplitude: translations m/m, rotations rad/m (20 m/m, 180 deg/m).
+MAX_RAO_AMP = np.array([20.0] * 3 + [math.pi] * 3)
+#: Largest motion in a log: surge, sway, heave m, roll, pitch, yaw rad (1 km, 90, 90, 360 deg).
+MAX_LOG_MOTION = np.array([1000.0] * 3 + [math.pi / 2] * 2 + [2 * math.pi])
+#: Shortest time step of a motion log, s (1 us; the spline's equations are singular below).
+MIN_LOG_STEP_S = 1e-6
 
 
 class MotionDofs(NamedTuple):
@@ -99,31 +110,35 @@ def _six(x: ArrayLike, name: str) -> FloatArray:
     return a
 
 
-def _read_text(path: str | Path, what: str) -> str:
-    p = Path(path)
-    try:
-        return p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{what} {str(p)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(f"cannot read {what} {str(p)!r}: {e}") from None
-
-
 def _numeric_csv(
-    text: str, where: str, header: list[str], min_rows: int
+    text: str, where: str, header: list[str], min_rows: int, max_rows: int
 ) -> tuple[FloatArray, list[str]]:
     """The numbers of a CSV with the given header, shape (rows, len(header)), and its notes
-    (lines starting with ``#``)."""
-    notes = [ln[1:].strip() for ln in text.splitlines() if ln.startswith("#")]
-    body = [ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
-    rows = list(csv.reader(io.StringIO("\n".join(body))))
-    if not rows or [c.strip() for c in rows[0]] != header:
+    (lines starting with ``#``); at most ``max_rows`` rows of numbers (``float`` syntax without
+    ``_`` separators: ``1_0`` is not a number)."""
+    notes = [m.group(1).strip() for m in re.finditer(r"(?m)^#(.*)$", text)]
+    head = re.search(r"(?m)^(?!#)(.*\S.*)$", text)
+    if head is None or [c.strip() for c in next(csv.reader([head.group(1)]))] != header:
         raise ScenarioError(f"{where}: the header must be {','.join(header)}")
+    body = text[head.end() :]
+    if re.search(r"(?m)^[^#\n][^\n]*#", body):  # a note is a whole line
+        raise ScenarioError(f"{where}: every value must be a number")
+    if re.search(r"(?m)^[ \t\r\f\v]+$", body):  # a blank line is skipped, as an empty one
+        body = re.sub(r"(?m)^[ \t\r\f\v]+$", "", body)
+    data = np.empty((0, len(header)))
     try:
-        data = np.array([[float(c) for c in r] for r in rows[1:]], dtype=float)
+        if re.search(r"(?m)^(?!#).*\S", body):  # else loadtxt warns of no data
+            with warnings.catch_warnings():  # that a blank line is not counted as a row
+                warnings.filterwarnings("ignore", "Input line", UserWarning)
+                data = np.loadtxt(
+                    io.StringIO(body), dtype=float, delimiter=",", comments="#", ndmin=2,
+                    max_rows=max_rows + 1, quotechar='"',
+                )  # fmt: skip
     except ValueError:
         raise ScenarioError(f"{where}: every value must be a number") from None
-    if data.ndim != 2 or data.shape[0] < min_rows or data.shape[1] != len(header):
+    if data.shape[0] > max_rows:
+        raise ScenarioError(f"{where}: more than {max_rows:,} rows, the limit")
+    if data.shape[0] < min_rows or data.shape[1] != len(header):
         raise ScenarioError(
             f"{where}: needs at least {min_rows} rows of {len(header)} numbers each"
         )
@@ -313,7 +328,7 @@ class RaoTable:
         ScenarioError
             A missing, unreadable or malformed file, in one line.
         """
-        return cls._parse(_read_text(path, "RAO file"), repr(str(path)))
+        return cls._parse(read_text(path, "RAO file", MAX_RAO_BYTES), repr(str(path)))
 
     @classmethod
     def preset(cls, name: str) -> RaoTable:
@@ -331,7 +346,7 @@ class RaoTable:
         want = ["omega_rad_s", "heading_deg"]
         for d in DOF_NAMES:
             want += [f"{d}_amp", f"{d}_phase_deg"]
-        data, notes = _numeric_csv(text, f"RAO file {where}", want, 2)
+        data, notes = _numeric_csv(text, f"RAO file {where}", want, 2, MAX_RAO_ROWS)
         w, h = np.unique(data[:, 0]), np.unique(data[:, 1])
         if data.shape[0] != w.size * h.size:
             raise ScenarioError(
@@ -351,6 +366,13 @@ class RaoTable:
             raise ScenarioError(f"RAO file {where}: each frequency-heading pair exactly once")
         amp = data[:, 2::2].reshape(w.size, h.size, 6).copy()
         amp[..., _ROT] = np.radians(amp[..., _ROT])
+        big = amp > MAX_RAO_AMP
+        if np.any(big):
+            j = int(np.nonzero(big)[2][0])
+            unit, lim = ("m/m", MAX_RAO_AMP[j]) if j < 3 else ("deg/m", 180.0)
+            raise ScenarioError(
+                f"RAO file {where}: a {DOF_NAMES[j]} amplitude beyond {lim:g} {unit}"
+            )
         ph = np.radians(data[:, 3::2]).reshape(w.size, h.size, 6)
         try:
             return cls(
@@ -450,6 +472,22 @@ class FileMotion(VesselMotion):
                 f"the motion log's time column must increase strictly; row {i + 1} has t = "
                 f"{t[i]:g} s after {t[i - 1]:g} s"
             )
+        if np.any(np.diff(t) < MIN_LOG_STEP_S):
+            i = int(np.argmax(np.diff(t) < MIN_LOG_STEP_S)) + 1
+            raise AntiswingError(
+                f"the motion log's time steps must be at least {MIN_LOG_STEP_S:g} s; row {i + 1} "
+                f"is {t[i] - t[i - 1]:.3g} s after the one before"
+            )
+        big = np.abs(x) > MAX_LOG_MOTION
+        if np.any(big):
+            i, j = (int(k[0]) for k in np.nonzero(big))
+            deg = j >= 3
+            lim = math.degrees(MAX_LOG_MOTION[j]) if deg else MAX_LOG_MOTION[j]
+            val = math.degrees(x[i, j]) if deg else x[i, j]
+            raise AntiswingError(
+                f"the motion log's {DOF_NAMES[j]} on row {i + 1} is {val:.6g} "
+                f"{'deg' if deg else 'm'}, beyond +-{lim:g}"
+            )
         object.__setattr__(self, "t", t - t[0])
         object.__setattr__(self, "x", x)
 
@@ -493,7 +531,8 @@ class FileMotion(VesselMotion):
             A missing, unreadable or malformed file, or a time column that does not increase.
         """
         where = f"motion file {str(path)!r}"
-        data, _ = _numeric_csv(_read_text(path, "motion file"), where, ["t", *DOF_NAMES], 4)
+        text = read_text(path, "motion file", MAX_MOTION_BYTES)
+        data, _ = _numeric_csv(text, where, ["t", *DOF_NAMES], 4, MAX_MOTION_ROWS)
         x = data[:, 1:].copy()
         x[:, _ROT] = np.radians(x[:, _ROT])
         try:

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError, ScenarioError, UnreachableError
+from antiswing.inputs import MAX_SCENARIO_BYTES, read_bytes
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import PRESETS, get_crane, knuckle_boom, preset_table
 from antiswing.models.kinematics import Crane, ik_all, tcp_position
@@ -796,7 +797,7 @@ def _check_workspace(sc: Scenario) -> None:
 
 def _read_toml(p: Path, what: str) -> dict[str, Any]:
     try:
-        return tomllib.loads(p.read_bytes().decode("utf-8"))
+        return tomllib.loads(read_bytes(p, f"{what} file", MAX_SCENARIO_BYTES).decode("utf-8"))
     except FileNotFoundError:
         raise ScenarioError(f"{what} file {str(p)!r} does not exist") from None
     except IsADirectoryError:
