@@ -116,3 +116,74 @@ def test_ctrl_c_during_start_up_prints_one_line(tmp_path: Path) -> None:
     assert "Traceback" not in err
     assert err.strip().splitlines() == ["antiswing: interrupted; no partial files were left"]
     assert not out.exists()
+
+
+BLOCKED_READ = """
+import os, sys
+from antiswing.progress import deferred_interrupts
+with deferred_interrupts():
+    print("ready", flush=True)
+    os.read(os.open(sys.argv[1], os.O_RDONLY), 1)  # a FIFO nobody writes: blocks
+"""
+
+
+def _ends_within(proc: subprocess.Popen[str], sig: int, seconds: float) -> tuple[float, str]:
+    """Send ``sig``; the seconds until ``proc`` ended (fails beyond ``seconds``) and stderr."""
+    t0 = time.monotonic()
+    proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=seconds)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        pytest.fail(f"{signal.Signals(sig).name} left the process running {seconds} s")
+    return time.monotonic() - t0, err
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
+def test_one_signal_ends_a_blocked_read(sig: int, tmp_path: Path) -> None:
+    """Issue 17 part 3 #3: the first signal only set a flag, which a blocked read never checks."""
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    args = [sys.executable, "-c", BLOCKED_READ, str(fifo)]
+    with subprocess.Popen(
+        args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV
+    ) as proc:
+        assert proc.stdout is not None
+        assert proc.stdout.readline() == "ready\n"
+        time.sleep(0.2)  # inside the read
+        took, _ = _ends_within(proc, sig, 2.0)
+    assert proc.returncode != 0
+    assert took < 2.0
+
+
+LONG = [
+    ("simulate", "north-sea.toml", ["control.hold_s=3600", "control.rate_hz=300"]),
+    ("validate", "north-sea.toml", ["control.hold_s=3600"]),
+    ("plan", "slew-and-lower.toml", ["planner.timing='optimal'"]),
+]
+
+
+@pytest.mark.parametrize(("command", "example", "sets"), LONG, ids=[c[0] for c in LONG])
+def test_one_sigterm_ends_a_long_command_within_2_s(
+    command: str, example: str, sets: list[str], tmp_path: Path
+) -> None:
+    """Issue 17 part 3 #4, #6: SIGTERM waited 10-30 s for the closed loop or MuJoCo, and IPOPT
+    ran on (CasADi catches the interrupt); one signal now ends each within 2 s, in one line."""
+    out = tmp_path / "out"
+    args = [sys.executable, "-m", "antiswing", command, str(PAPER.parent / example)]
+    for s in sets:
+        args += ["--set", s]
+    with subprocess.Popen(
+        [*args, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=ENV,
+    ) as proc:  # fmt: skip
+        time.sleep(5.0)  # past start-up, inside the computation
+        assert proc.poll() is None, "the command ended before it could be interrupted"
+        took, err = _ends_within(proc, signal.SIGTERM, 2.0)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert err.strip().splitlines() == [
+        "antiswing: interrupted by SIGTERM; no partial files were left"
+    ]
+    assert took < 2.0
+    assert not out.exists()

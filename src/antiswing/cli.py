@@ -802,12 +802,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     atexit.unregister(gc.freeze)
     atexit.register(gc.freeze)
     try:
-        from antiswing.progress import check_interrupt, deferred_interrupts
+        from antiswing.progress import Interrupted, check_interrupt, deferred_interrupts
 
         # one deferred block from start-up on: a signal during an import (numpy's C extensions
         # would turn it into an ImportError) or between start-up and the command waits for the
-        # next safe point
-        with deferred_interrupts():
+        # next safe point, at most progress.GRACE_S; after HARD_S the process ends with the line
+        with deferred_interrupts(lambda signum: _interrupted(Interrupted(signum))):
             parser = build_parser()
             args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
             check_interrupt()
@@ -817,9 +817,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt as e:
         return _interrupted(e)
-    except SystemError as e:  # a second Ctrl-C inside compiled code
-        if isinstance(e.__cause__, KeyboardInterrupt):
-            return _interrupted(e.__cause__)
+    except Exception as e:  # a second signal inside compiled code (SystemError) or an import
+        cause = e.__cause__ or e.__context__
+        if isinstance(cause, KeyboardInterrupt):
+            return _interrupted(cause)
         raise
     return code
 

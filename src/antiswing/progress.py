@@ -6,26 +6,32 @@ rather than a ``KeyboardInterrupt``. So while :func:`deferred_interrupts` is act
 wraps every command in it) the first SIGINT, SIGTERM or SIGHUP only sets a flag, and
 :func:`check_interrupt` raises :class:`Interrupted` (a ``KeyboardInterrupt``) at the next safe
 point: each progress update and each file about to be written. A second signal interrupts at
-once. :func:`signals_blocked` holds all three back around a step that must not be cut in two
+once; so does the first after :data:`GRACE_S` without a safe point, and after :data:`HARD_S`
+the process ends wherever it is (one signal ends any command within 2 s).
+:func:`signals_blocked` holds all three back around a step that must not be cut in two
 (moving a result directory into place).
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import FrameType, TracebackType
 from typing import Any, TextIO
 
 __all__ = [
+    "GRACE_S",
     "HANDLED_SIGNALS",
+    "HARD_S",
     "Interrupted",
     "Progress",
     "check_interrupt",
     "deferred_interrupts",
+    "quiet_stderr",
     "signals_blocked",
 ]
 
@@ -34,8 +40,15 @@ HANDLED_SIGNALS: tuple[signal.Signals, ...] = tuple(
     getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
 )
 
+#: Seconds from the first signal until it is delivered again if no safe point took it.
+GRACE_S = 0.5
+#: Seconds from the first signal until the process ends wherever it is.
+HARD_S = 1.5
+
 _INTERRUPTED = threading.Event()
 _RECEIVED: list[int] = []  # the signal of the pending interrupt
+_BLOCKED: list[int] = []  # one entry per signals_blocked block in progress
+_SAVED_STDERR: list[int] = []  # the real stderr's descriptor inside quiet_stderr blocks
 
 
 class Interrupted(KeyboardInterrupt):
@@ -73,25 +86,63 @@ def _handlers(handler: Any) -> Iterator[None]:
 
 
 @contextmanager
-def deferred_interrupts() -> Iterator[None]:
+def deferred_interrupts(last_word: Callable[[int], int] | None = None) -> Iterator[None]:
     """Defer SIGINT, SIGTERM and SIGHUP to the next :func:`check_interrupt` (main thread only;
-    elsewhere a no-op)."""
+    elsewhere a no-op), for at most :data:`GRACE_S`.
+
+    A command that reaches no safe point within :data:`GRACE_S` of the first signal (a read or
+    a connect that blocks, a solver that takes long between iterations) gets the signal again,
+    which interrupts it where it is (a blocked system call returns). One that is still running
+    :data:`HARD_S` after the signal (inside compiled code that does not return) ends there:
+    ``last_word(signum)`` prints its line and gives the exit code (default ``128 + signum``),
+    then the process exits (``os._exit``), except inside :func:`signals_blocked`, which is
+    finished first.
+    """
     if not _in_main_thread():
         yield
         return
+    done = threading.Event()
+    lock = threading.Lock()
+    main_id = threading.main_thread().ident
+
+    def watchdog(signum: int) -> None:
+        if done.wait(GRACE_S):
+            return
+        with lock:
+            if done.is_set():
+                return
+            if main_id is not None:
+                signal.pthread_kill(main_id, signum)  # the handler raises: a second signal
+        if done.wait(HARD_S - GRACE_S):
+            return
+        while _BLOCKED and not done.wait(0.01):  # a rename into place is finished first
+            pass
+        with lock:
+            if done.is_set():
+                return
+            if _SAVED_STDERR:  # inside quiet_stderr: the line goes to the real stderr
+                os.dup2(_SAVED_STDERR[-1], 2)
+            code = 128 + signum if last_word is None else last_word(signum)
+            sys.stderr.flush()
+            os._exit(code)
 
     def handler(signum: int, frame: FrameType | None) -> None:
         if _INTERRUPTED.is_set():
             raise Interrupted(signum)
         _RECEIVED[:] = [signum]
         _INTERRUPTED.set()
+        threading.Thread(target=watchdog, args=(signum,), daemon=True).start()
 
     _INTERRUPTED.clear()
     _RECEIVED.clear()
     try:
         with _handlers(handler):
-            yield
-            check_interrupt()
+            try:
+                yield
+                check_interrupt()
+            finally:
+                with lock:
+                    done.set()
     finally:
         _INTERRUPTED.clear()
         _RECEIVED.clear()
@@ -105,10 +156,31 @@ def signals_blocked() -> Iterator[None]:
         yield
         return
     old = signal.pthread_sigmask(signal.SIG_BLOCK, HANDLED_SIGNALS)
+    _BLOCKED.append(1)
     try:
         yield
     finally:
+        _BLOCKED.pop()
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextmanager
+def quiet_stderr() -> Iterator[None]:
+    """Send file descriptor 2 to ``os.devnull`` for the block: a compiled solver's own lines
+    (CasADi's warning when a signal stops IPOPT) do not reach the user, whose one line about
+    the interrupt still does (:func:`deferred_interrupts` restores the descriptor first)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    _SAVED_STDERR.append(saved)
+    try:
+        os.dup2(null, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        _SAVED_STDERR.remove(saved)
+        os.close(null)
+        os.close(saved)
 
 
 class Progress:

@@ -25,6 +25,7 @@ from antiswing.cli import main
 from antiswing.errors import AntiswingError
 from antiswing.models.cranes import offshore_crane, paper_crane
 from antiswing.models.kinematics import Crane, tcp_position
+from antiswing.planning import timing
 from antiswing.planning.paths import ArcPath, LinePath, PiecewiseTiming, WaypointPath, compose
 from antiswing.planning.payload_path import tcp_from_payload, tcp_terms
 from antiswing.planning.planner import Plan, plan
@@ -266,3 +267,19 @@ def test_optimal_on_a_compensated_moving_vessel_is_refused() -> None:
     assert sc.vessel.moves
     with pytest.raises(AntiswingError, match="plans on a still base"):
         plan(sc)
+
+
+def test_optimal_through_too_many_waypoints_is_refused_up_front() -> None:
+    """Issue 17 part 3 #4: 1000 waypoints ran for 13.5 min at 4.4 GB; now refused at once."""
+    n = timing.MAX_OPTIMAL_WAYPOINTS + 1  # along the two waypoints' line, a little wavy
+    line = np.linspace(WAYPOINTS["move"]["waypoints"][0], WAYPOINTS["move"]["waypoints"][1], n)
+    many = (line + 0.01 * np.outer(np.arange(n) % 2, [0.0, 0.0, 1.0])).tolist()
+    d = {**WAYPOINTS, "move": {**WAYPOINTS["move"], "waypoints": many, "hoist_m": 0.0}}
+    with pytest.raises(AntiswingError, match="takes at most 10 waypoints, got 11"):
+        plan(scenario_from_dict(d))
+
+
+def test_optimal_stops_at_its_time_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(timing, "OPTIMAL_TIME_LIMIT_S", 0.2)
+    with pytest.raises(AntiswingError, match=r"within its time limit of 0\.2 s"):
+        plan(with_timing(PAPER, "optimal", LINE))

@@ -868,8 +868,9 @@ def _plan_optimal(
     """``planner.timing = "optimal"``: the ``cruise`` timing's shortest move (over its blends,
     the smooth law among them), then the minimum-time timing along the same path from there
     (:mod:`antiswing.planning.timing`)."""
-    from antiswing.planning.timing import optimal_timing
+    from antiswing.planning.timing import check_path_size, optimal_timing
 
+    check_path_size(move.path)
     if not sc.move.shortest:
         raise AntiswingError(
             f"planner.timing = 'optimal' finds the duration itself: set move.duration = "

@@ -28,6 +28,7 @@ violation is an error there. The initial guess is the smooth timing law's shorte
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -54,12 +55,14 @@ from antiswing.planning.payload_path import (
     limit_violations,
     tcp_terms,
 )
+from antiswing.progress import check_interrupt, quiet_stderr
 
 __all__ = [
     "MinimumTime",
     "OptimalTiming",
     "casadi_path",
     "casadi_tcp",
+    "check_path_size",
     "limit_usage",
     "optimal_timing",
     "solve_minimum_time",
@@ -72,6 +75,11 @@ INTERVALS = 40
 POINTS = 4
 #: Margins by which the limits are tightened, tried in turn.
 MARGINS = (1e-3, 1e-2, 3e-2)
+#: Most waypoints ``planner.timing = "optimal"`` takes: the problem grows with the path's spans
+#: (10 waypoints: 38 s and 290 MB unloaded; 30: 107 s), so more are refused before any work.
+MAX_OPTIMAL_WAYPOINTS = 10
+#: Wall-clock limit of all the solves of one :func:`optimal_timing`, s (the examples: 15-45 s).
+OPTIMAL_TIME_LIMIT_S = 180.0
 PATH_ORDER = 5
 CABLE_ORDER = 3
 
@@ -254,6 +262,7 @@ def solve_minimum_time(
     margin: float = 0.0,
     path_order: int = PATH_ORDER,
     cable_order: int = CABLE_ORDER,
+    time_limit_s: float = OPTIMAL_TIME_LIMIT_S,
 ) -> MinimumTime:
     """Minimise the duration of ``guess``'s path and hoist under ``limits`` once (module
     docstring).
@@ -279,6 +288,13 @@ def solve_minimum_time(
         ``l^(2)`` continuous, so the joint accelerations are); 4 and 2 for a relaxation whose
         joint and winch accelerations may jump (``benchmarks/bench_payload.py``'s path bound).
         The state (derivatives 0 to ``n - 1``) is at rest at both ends.
+    time_limit_s : float
+        IPOPT's wall-clock limit (``max_wall_time``), s.
+
+    Raises
+    ------
+    antiswing.progress.Interrupted
+        A signal arrived during the solve (IPOPT stops at it).
     """
     ca = _casadi()
     from antiswing.planning.trajectory import joint_references
@@ -347,6 +363,8 @@ def solve_minimum_time(
         if sh > 0:
             opti.subject_to(LZ[:, k + 1] == ca.vertcat(*_taylor(LZ[:, k], CL[k], rho, co)))
     for j in range(N * M + 1):
+        if j % 16 == 0:
+            check_interrupt()  # building a large path's problem takes seconds
         k = min(j // M, N - 1)
         res, qdj, qddj, a2, wj, z1, l_0, l_1, l_2 = point(
             Z[:, k], CZ[k], LZ[:, k], CL[k], (j - k * M) * rho / M, Q[:, j]
@@ -378,12 +396,15 @@ def solve_minimum_time(
     opti.minimize(Tv / T0 + 1e-10 * (ca.sumsqr(CZ) + ca.sumsqr(CL)) / N)
     opti.solver(
         "ipopt", {"print_time": False},
-        {"print_level": 0, "sb": "yes", "max_iter": 3000, "tol": 1e-9},
+        {"print_level": 0, "sb": "yes", "max_iter": 3000, "tol": 1e-9,
+         "max_wall_time": max(float(time_limit_s), 1e-3)},
     )  # fmt: skip
     try:
-        opti.solve()
+        with quiet_stderr():  # CasADi's warning line when a signal stops IPOPT
+            opti.solve()
         ok = True
-    except RuntimeError:
+    except RuntimeError:  # IPOPT failed, ran out of time, or was stopped by a signal
+        check_interrupt()
         ok = False
     T = float(opti.debug.value(Tv))
     h = T / N
@@ -397,6 +418,21 @@ def solve_minimum_time(
     return MinimumTime(T, str(opti.stats()["return_status"]), ok, pt, ct)
 
 
+def check_path_size(path: PathGeometry) -> None:
+    """Refuse a path too large for :func:`optimal_timing` before any work.
+
+    Raises
+    ------
+    AntiswingError
+        A path through more than :data:`MAX_OPTIMAL_WAYPOINTS` waypoints.
+    """
+    if isinstance(path, WaypointPath) and len(path.points) > MAX_OPTIMAL_WAYPOINTS:
+        raise AntiswingError(
+            f"planner.timing = 'optimal' takes at most {MAX_OPTIMAL_WAYPOINTS} waypoints, got "
+            f"{len(path.points)}; use planner.timing = 'smooth' or 'cruise'"
+        )
+
+
 def optimal_timing(
     crane: Crane,
     guess: PayloadMove,
@@ -407,6 +443,7 @@ def optimal_timing(
     joints: References | None = None,
     intervals: int = INTERVALS,
     points: int = POINTS,
+    time_limit_s: float | None = None,
 ) -> OptimalTiming:
     """The minimum-time timing of ``guess``'s path and hoist under ``limits`` (module
     docstring).
@@ -424,21 +461,41 @@ def optimal_timing(
         As :func:`solve_minimum_time`.
     rate_hz : float
         The output rate at which the result is checked, Hz.
+    time_limit_s : float, optional
+        Wall-clock limit of all the solves, s; default :data:`OPTIMAL_TIME_LIMIT_S`.
 
     Raises
     ------
     AntiswingError
-        Without CasADi (``pip install antiswing[optimal]``), or if no margin gives a timing
-        that meets every limit.
+        Without CasADi (``pip install antiswing[optimal]``), a path through more than
+        :data:`MAX_OPTIMAL_WAYPOINTS` waypoints, no timing within ``time_limit_s``, or if no
+        margin gives a timing that meets every limit.
     """
+    check_path_size(guess.path)
     q0 = np.asarray(q_start, dtype=float)
+    limit = OPTIMAL_TIME_LIMIT_S if time_limit_s is None else float(time_limit_s)
+    end = time.monotonic() + limit
+
+    def left() -> float:
+        rest = end - time.monotonic()
+        if rest <= 0:
+            raise AntiswingError(
+                f"planner.timing = 'optimal' found no timing within its time limit of "
+                f"{limit:g} s; use planner.timing = 'smooth' or 'cruise'"
+            )
+        return rest
+
     kw: dict[str, Any] = {"joints": joints, "intervals": intervals, "points": points}
-    relaxed = solve_minimum_time(crane, guess, q0, limits, path_order=4, cable_order=2, **kw)
+    relaxed = solve_minimum_time(
+        crane, guess, q0, limits, path_order=4, cable_order=2, time_limit_s=left(), **kw
+    )
     starts = ([timed_move(guess, relaxed)] if relaxed.success else []) + [guess]
     last = ""
     for start in starts:
         for margin in MARGINS:
-            sol = solve_minimum_time(crane, start, q0, limits, margin=margin, **kw)
+            sol = solve_minimum_time(
+                crane, start, q0, limits, margin=margin, time_limit_s=left(), **kw
+            )
             if not sol.success:
                 last = f"IPOPT did not converge ({sol.status})"
                 continue
