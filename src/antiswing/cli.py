@@ -827,7 +827,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     atexit.unregister(gc.freeze)
     atexit.register(gc.freeze)
     try:
-        from antiswing.progress import Interrupted, check_interrupt, deferred_interrupts
+        from antiswing.progress import (
+            Interrupted,
+            Progress,
+            check_interrupt,
+            deferred_interrupts,
+        )
 
         # one deferred block from start-up on: a signal during an import (numpy's C extensions
         # would turn it into an ImportError) or between start-up and the command waits for the
@@ -837,7 +842,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
             _check_out(getattr(args, "out", None))
             check_interrupt()
-            code: int = args.func(args)
+            # a bar drawn (on a terminal) only if a long step reports: progress.report
+            with Progress(args.command, enabled=not getattr(args, "quiet", False), lazy=True):
+                code: int = args.func(args)
     except (ValueError, OSError) as e:  # AntiswingError is a ValueError
         print(f"antiswing: error: {_one_line(str(e))}", file=sys.stderr)
         return EXIT_BAD_INPUT

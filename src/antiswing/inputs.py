@@ -27,8 +27,8 @@ __all__ = [
     "read_text",
 ]
 
-#: Largest scenario (or crane, or sweep) TOML file, bytes: 1 MiB (the examples are 1-3 kB).
-MAX_SCENARIO_BYTES = 1 << 20
+#: Largest scenario (or crane, or sweep) TOML file, bytes: 4 MiB (the examples are 1-3 kB).
+MAX_SCENARIO_BYTES = 4 << 20
 #: Largest RAO table CSV, bytes: 4 MiB (the built-in table is 40 kB).
 MAX_RAO_BYTES = 4 << 20
 #: Largest motion log CSV, bytes: 128 MiB (1 million rows of up to about 130 characters).

@@ -32,6 +32,7 @@ __all__ = [
     "check_interrupt",
     "deferred_interrupts",
     "quiet_stderr",
+    "report",
     "signals_blocked",
 ]
 
@@ -49,6 +50,7 @@ _INTERRUPTED = threading.Event()
 _RECEIVED: list[int] = []  # the signal of the pending interrupt
 _BLOCKED: list[int] = []  # one entry per signals_blocked block in progress
 _SAVED_STDERR: list[int] = []  # the real stderr's descriptor inside quiet_stderr blocks
+_CURRENT: list[Progress] = []  # the open bars, innermost last
 
 
 class Interrupted(KeyboardInterrupt):
@@ -195,23 +197,32 @@ class Progress:
         Default ``sys.stderr``; drawn only if it and stdout are terminals.
     """
 
-    def __init__(self, label: str, *, enabled: bool = True, stream: TextIO | None = None) -> None:
+    def __init__(
+        self, label: str, *, enabled: bool = True, stream: TextIO | None = None, lazy: bool = False
+    ) -> None:
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = enabled and self.stream.isatty() and sys.stdout.isatty()
         self.label = label
+        self.lazy = lazy
         self._bar: Any = None
 
-    def __enter__(self) -> Progress:
-        if self.enabled:
-            from tqdm import tqdm
+    def _draw(self) -> None:
+        from tqdm import tqdm
 
-            self._bar = tqdm(desc=self.label, file=self.stream, leave=False)
+        self._bar = tqdm(desc=self.label, file=self.stream, leave=False)
+
+    def __enter__(self) -> Progress:
+        if self.enabled and not self.lazy:
+            self._draw()
+        _CURRENT.append(self)
         return self
 
     def update(self, done: int, total: int, note: str = "") -> None:
         """Report ``done`` of ``total`` steps, with an optional ``note`` after the bar (a safe
         point for Ctrl-C)."""
         check_interrupt()
+        if self._bar is None and self.enabled and self.lazy:
+            self._draw()
         if self._bar is not None:
             self._bar.total = total
             self._bar.n = done
@@ -225,5 +236,19 @@ class Progress:
         exc: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
+        if self in _CURRENT:
+            _CURRENT.remove(self)
         if self._bar is not None:
             self._bar.close()
+
+
+def report(done: int, total: int, note: str = "") -> None:
+    """Report ``done`` of ``total`` steps of a long step deep inside a command to the innermost
+    open :class:`Progress` (none: nothing drawn), and a safe point for a signal.
+
+    The command line opens a ``lazy`` bar around every command, drawn on a terminal only once
+    something reports (the sea's motion at a million times, the closed loop)."""
+    if _CURRENT:
+        _CURRENT[-1].update(done, total, note)
+    else:
+        check_interrupt()

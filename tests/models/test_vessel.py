@@ -233,3 +233,18 @@ def test_a_motion_log_over_its_row_limit_is_refused(
 def test_harmonic_period_must_be_positive(bad: float) -> None:
     with pytest.raises(AntiswingError, match="period of heave must be > 0"):
         HarmonicMotion(AMP, np.array([1, 1, bad, 1, 1, 1.0]))
+
+
+def test_a_long_sea_record_reports_its_progress(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Issue 17 part 3 #7: an hour at 300 Hz ran a minute with no progress line (nor a safe
+    point for a signal)."""
+    calls: list[tuple[int, int, str]] = []
+    monkeypatch.setattr(vessel, "report", lambda d, t, n="": calls.append((d, t, n)))
+    sea = SeaMotion(JonswapSpectrum(2.5, 8.0), math.pi, 3, RaoTable.preset("supply"))
+    n = 3 * vessel.REPORT_EVERY + 1
+    sea.dofs(np.linspace(0.0, 3600.0, n))
+    assert [c[0] for c in calls] == [k * vessel.REPORT_EVERY for k in range(4)]
+    assert {c[1] for c in calls} == {n}
+    calls.clear()
+    sea.dofs(np.linspace(0.0, 10.0, 1001))  # a short one: no bar
+    assert calls == []

@@ -44,7 +44,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError, ScenarioError
 from antiswing.inputs import MAX_MOTION_BYTES, MAX_MOTION_ROWS, MAX_RAO_BYTES, read_text
-from antiswing.models.waves import CHUNK, N_COMPONENTS, JonswapSpectrum, WaveComponents, realise
+from antiswing.models.waves import (
+    CHUNK,
+    N_COMPONENTS,
+    REPORT_EVERY,
+    JonswapSpectrum,
+    WaveComponents,
+    realise,
+)
+from antiswing.progress import report
 
 __all__ = [
     "DOF_NAMES",
@@ -438,7 +446,10 @@ class SeaMotion(VesselMotion):
         z = self._response
         zz = np.concatenate([z, 1j * w[:, None] * z, -(w[:, None] ** 2) * z], axis=1)  # (F, 18)
         out = np.empty((ta.size, 18))
+        many = ta.size > REPORT_EVERY
         for k in range(0, ta.size, CHUNK):  # (chunk, F) at a time: bounded memory
+            if many and k % REPORT_EVERY == 0:  # a bar on a terminal, and a safe point
+                report(k, ta.size, "vessel motion")
             out[k : k + CHUNK] = (np.exp(1j * np.outer(ta[k : k + CHUNK], w)) @ zz).real
         return MotionDofs(out[:, :6], out[:, 6:12], out[:, 12:])
 

@@ -34,6 +34,8 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from antiswing.progress import report
+
 __all__ = [
     "JonswapSpectrum",
     "WaveComponents",
@@ -55,6 +57,8 @@ MIN_TP_S = 1.0
 N_COMPONENTS = 400
 #: Samples evaluated at once by a sum of waves (bounds the (samples, components) matrix).
 CHUNK = 4096
+#: Times between two progress reports of a long record (16 chunks, a fraction of a second).
+REPORT_EVERY = 16 * CHUNK
 
 
 def dnv_gamma(hs_m: float, tp_s: float) -> float:
@@ -184,7 +188,10 @@ class WaveComponents:
         """Elevation ``eta(t)`` at the reference point, m, shape (N,)."""
         ta = np.asarray(t, dtype=float).reshape(-1)
         out = np.empty(ta.size)
+        many = ta.size > REPORT_EVERY
         for k in range(0, ta.size, CHUNK):  # (chunk, F) at a time: bounded memory
+            if many and k % REPORT_EVERY == 0:  # a bar on a terminal, and a safe point
+                report(k, ta.size, "wave elevation")
             arg = np.outer(ta[k : k + CHUNK], self.omega) + self.phase
             out[k : k + CHUNK] = np.cos(arg) @ self.amplitude
         return out

@@ -66,6 +66,7 @@ from antiswing.models.vessel import Vessel
 from antiswing.planning.control import ControlSettings, LoopGains, control_settings, loop_gains
 from antiswing.planning.planner import Plan, _sample, plan
 from antiswing.planning.scenario import Scenario
+from antiswing.progress import report
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -553,6 +554,7 @@ def simulate_scenario(
     out_cmd = np.empty((n_ticks + 1, 3, 3))
     out_cmd[0] = inp.x0
     out_est = np.zeros((n_ticks + 1, 2))
+    report(0, 1, "closed loop")  # the compiled loop: a stage on the bar, a safe point
     wall = time.perf_counter()
     bad = _loop(  # type: ignore[call-arg]
         inp.dt_c, n_sub, n_ticks, *inp.args, inp.obs0,
