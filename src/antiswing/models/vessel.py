@@ -124,15 +124,16 @@ def _numeric_csv(
     """The numbers of a CSV with the given header, shape (rows, len(header)), and its notes
     (lines starting with ``#``); at most ``max_rows`` rows of numbers (``float`` syntax without
     ``_`` separators: ``1_0`` is not a number)."""
-    notes = [m.group(1).strip() for m in re.finditer(r"(?m)^#(.*)$", text)]
+    notes = [m.group(1).strip() for m in re.finditer(r"(?m)^#(.*)$", text)] if "#" in text else []
     head = re.search(r"(?m)^(?!#)(.*\S.*)$", text)
     if head is None or [c.strip() for c in next(csv.reader([head.group(1)]))] != header:
         raise ScenarioError(f"{where}: the header must be {','.join(header)}")
     body = text[head.end() :]
-    if re.search(r"(?m)^[^#\n][^\n]*#", body):  # a note is a whole line
+    if "#" in body and re.search(r"(?m)^[^#\n][^\n]*#", body):  # a note is a whole line
         raise ScenarioError(f"{where}: every value must be a number")
-    if re.search(r"(?m)^[ \t\r\f\v]+$", body):  # a blank line is skipped, as an empty one
-        body = re.sub(r"(?m)^[ \t\r\f\v]+$", "", body)
+    blank = re.compile(r"\n[ \t\r\f\v]+(?=\n|$)")  # (body starts with its newline)
+    if blank.search(body):  # a blank line is skipped, as an empty one
+        body = blank.sub("\n", body)
     data = np.empty((0, len(header)))
     try:
         if re.search(r"(?m)^(?!#).*\S", body):  # else loadtxt warns of no data
