@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import os
 import signal
 import subprocess
@@ -187,3 +188,25 @@ def test_one_sigterm_ends_a_long_command_within_2_s(
     ]
     assert took < 2.0
     assert not out.exists()
+
+
+class _Tty(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_a_lazy_bar_draws_only_once_something_reports(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The command line's bar around every command (issue 17 part 3 #7): silent until a long
+    step calls progress.report, then drawn; after it, report reaches nothing."""
+    from antiswing import progress
+
+    monkeypatch.setattr(sys.stdout, "isatty", lambda: True, raising=False)
+    tty = _Tty()
+    with progress.Progress("simulate", stream=tty, lazy=True):
+        assert tty.getvalue() == ""
+        progress.report(3, 10, "vessel motion")
+        assert "simulate" in tty.getvalue()
+        assert "3/10" in tty.getvalue()
+    drawn = tty.getvalue()
+    progress.report(4, 10)
+    assert tty.getvalue() == drawn

@@ -247,8 +247,9 @@ def report(done: int, total: int, note: str = "") -> None:
     open :class:`Progress` (none: nothing drawn), and a safe point for a signal.
 
     The command line opens a ``lazy`` bar around every command, drawn on a terminal only once
-    something reports (the sea's motion at a million times, the closed loop)."""
-    if _CURRENT:
+    something reports (the sea's motion at a million times, the closed loop). Only in the main
+    thread; elsewhere a no-op."""
+    if _CURRENT and _in_main_thread():  # a worker thread neither draws nor is interrupted
         _CURRENT[-1].update(done, total, note)
-    else:
+    elif _in_main_thread():
         check_interrupt()
