@@ -144,6 +144,28 @@ def test_a_recorded_motion_log_runs_from_its_start(exact: tuple, latency_s: floa
     assert err < 1e-4
 
 
+def test_the_report_section_of_a_recorded_motion_takes_the_log_as_long_as_it_is(
+    tmp_path: Path,
+) -> None:
+    """Issue 17 part 3 #1: `report` asked a 0..30 s log for 0..3600 s."""
+    from antiswing.outputs.vessel_section import vessel_section
+
+    t = np.arange(0.0, 30.0 + 1e-9, 0.01)
+    x = stewart().motion.dofs(t).x
+    x[:, 3:] = np.degrees(x[:, 3:])
+    log = tmp_path / "log.csv"
+    rows = "".join(
+        ",".join(f"{v:.9g}" for v in (ti, *xi)) + "\n" for ti, xi in zip(t, x, strict=True)
+    )
+    log.write_text("t,surge,sway,heave,roll,pitch,yaw\n" + rows)
+    sc = load_scenario(PAPER, ["planner.method=exact", 'vessel.motion="file"',
+                               f'vessel.file="{log}"', "control.hold_s=10"])  # fmt: skip
+    html = vessel_section(sc)
+    assert "(std over 30 s)" in html
+    heave_sd = float(html.split("heave ")[1].split(" m")[0])
+    assert heave_sd == pytest.approx(float(x[:, 2].std()), rel=2e-3)  # the log's own spread
+
+
 def test_latency_is_predicted_away(exact: tuple) -> None:
     sc, p = exact
     ves = stewart()
