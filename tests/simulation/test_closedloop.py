@@ -277,14 +277,14 @@ def test_controller_command_is_the_exact_world_to_base_transform(exact: tuple) -
     sc, p = exact
     ves = Vessel(_Quadratic(), np.array([0.4, -0.3, 0.6]))
     cs = ControlSettings(latency_s=0.05, hold_s=0.5, **QUIET)
-    inp = cl._controller_inputs(sc, p, cs, ves)
-    st = cl._ControllerState.start(inp)
+    inp = cl.controller_inputs(sc, p, cs, ves)
+    st = cl.ControllerState.start(inp)
     cmd = np.empty((3, 3))
     rho = np.array([0.0, 0.0, -sc.cable_length])
     dt = inp.dt_c
     ref_p, ref_v, ref_a = inp.args[2:5]
     for k in range(0, 40):
-        cl._control_tick(k, rho, dt, *inp.args, st.obs, st.sw, st.fbs, st.work, cmd)
+        cl.control_tick(k, rho, dt, *inp.args, st.obs, st.sw, st.fbs, st.work, cmd)
         t1 = np.array([(k + 1) * dt])
         world = WorldTrajectory(
             t1, ref_p[k + 1 : k + 2], ref_v[k + 1 : k + 2], ref_a[k + 1 : k + 2]

@@ -151,7 +151,7 @@ def _rigid(
 
 
 @kernel
-def _quintic(
+def quintic(
     p0: float, v0: float, a0: float, p1: float, v1: float, a1: float, h: float, tau: float
 ) -> tuple[float, float, float]:
     """Quintic Hermite from (p0, v0, a0) at 0 to (p1, v1, a1) at h, evaluated at tau."""
@@ -179,7 +179,7 @@ def _observe(x: FloatArray, y: float, K: FloatArray, dt: float) -> None:
 
 
 @kernel
-def _control_tick(
+def control_tick(
     k: int, rho: FloatArray, dt_c: float, ff: bool, fb: bool,
     ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
     meas_eta: FloatArray, K_m: FloatArray, latency: float,
@@ -293,7 +293,7 @@ def _loop(
     out_p: FloatArray, out_rho: FloatArray, out_x: FloatArray, out_cmd: FloatArray,
     out_est: FloatArray,
 ) -> int:  # fmt: skip
-    """The compiled closed loop (:func:`_control_tick` and the plant); fills the ``out_*``
+    """The compiled closed loop (:func:`control_tick` and the plant); fills the ``out_*``
     arrays; returns -1, or the plant step at which the state became non-finite."""
     h = dt_c / n_sub
     obs = obs0.copy()  # (6, 4) motion observer
@@ -311,7 +311,7 @@ def _loop(
     zero = 0.0
     for k in range(n_ticks):
         k1 = k + 1
-        _control_tick(
+        control_tick(
             k, st[:3], dt_c, ff, fb, ref_p, ref_v, ref_a, meas_eta, K_m, latency, swing_noise,
             K_s, sw_plan, c, l_model, alpha, beta, gamma, kp, kd, g, obs, sw, fbs, work, cmd,
         )  # fmt: skip
@@ -327,7 +327,7 @@ def _loop(
             for q in range(0 if n == 0 else 1, 3):  # half steps 2n, 2n+1, 2n+2
                 tau = (m + 0.5 * q) * h
                 for j in range(3):
-                    pj, vj, aj = _quintic(
+                    pj, vj, aj = quintic(
                         xs[0, j], xs[1, j], xs[2, j], cmd[0, j], cmd[1, j], cmd[2, j], dt_c, tau
                     )
                     xq[0, j] = pj
@@ -336,7 +336,7 @@ def _loop(
                 # the true vessel: its DOFs are quintic between the ticks (exact values, rates
                 # and accelerations at the ticks; the sea's motion is far slower than 1 / dt_c)
                 for i in range(6):
-                    pj, vj, aj = _quintic(
+                    pj, vj, aj = quintic(
                         true_x[k, i], true_xd[k, i], true_xdd[k, i],
                         true_x[k1, i], true_xd[k1, i], true_xdd[k1, i], dt_c, tau,
                     )  # fmt: skip
@@ -541,7 +541,7 @@ def simulate_scenario(
     cs = _settings(scenario) if settings is None else settings
     p = plan(scenario) if the_plan is None else the_plan
     ves = scenario.vessel if vessel is None else vessel
-    inp = _controller_inputs(scenario, p, cs, ves, plant_refine)
+    inp = controller_inputs(scenario, p, cs, ves, plant_refine)
     n_ticks, n_sub = inp.n_ticks, inp.n_sub
     n_plant = n_ticks * n_sub
     t = np.arange(n_plant + 1, dtype=float) * (inp.dt_c / n_sub)
@@ -570,7 +570,7 @@ def simulate_scenario(
 
 
 class _Inputs(NamedTuple):
-    """What the controller (and the plant) start from; ``args`` are :func:`_control_tick`'s
+    """What the controller (and the plant) start from; ``args`` are :func:`control_tick`'s
     arguments from ``ff`` to ``g``."""
 
     dt_c: float
@@ -586,8 +586,8 @@ class _Inputs(NamedTuple):
 
 
 @dataclass
-class _ControllerState:
-    """The controller's state between steps (see :func:`_control_tick`)."""
+class ControllerState:
+    """The controller's state between steps (see :func:`control_tick`)."""
 
     obs: FloatArray
     sw: FloatArray
@@ -595,11 +595,12 @@ class _ControllerState:
     work: FloatArray
 
     @classmethod
-    def start(cls, inp: _Inputs) -> _ControllerState:
+    def start(cls, inp: _Inputs) -> ControllerState:
+        """The state at t = 0: the motion observer from ``inp.obs0``, the rest zero."""
         return cls(inp.obs0.copy(), np.zeros((2, 3)), np.zeros((3, 3)), np.empty((11, 6)))
 
 
-def _controller_inputs(
+def controller_inputs(
     scenario: Scenario, p: Plan, cs: ControlSettings, ves: Vessel, plant_refine: int = 1
 ) -> _Inputs:
     """The controller's references, measurements (late, noisy, seeded), gains and start."""

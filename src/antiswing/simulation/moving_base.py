@@ -10,7 +10,7 @@ computed torque towards the vessel's motion (its DOFs, rates and accelerations),
 accelerations reach the payload through the chain, as a mocap body (moved kinematically,
 without accelerations) would not.
 
-The controller is the closed loop's (:func:`antiswing.simulation.closedloop._control_tick`), at
+The controller is the closed loop's (:func:`antiswing.simulation.closedloop.control_tick`), at
 ``control.rate_hz``: it reads the swing from MuJoCo (the cable vector from the TCP site to the
 payload site) and the measured vessel motion, and sets the base-frame TCP reference of the next
 step; the crane's joint references are its inverse kinematics, quintic in the base frame
@@ -161,7 +161,7 @@ def validate_moving_base(
     parent = int(model.body_parentid[model.body(PAYLOAD_JOINT).id])
 
     # the controller's inputs: exactly those of the 3-D run (same plan, noise, observers)
-    inp = cl._controller_inputs(sc, p, cs, ves)
+    inp = cl.controller_inputs(sc, p, cs, ves)
     K = inp.n_ticks
     t_mj = np.arange(K * n_mj + 1) * timestep
     dofs = ves.motion.dofs(t_mj)
@@ -189,7 +189,7 @@ def validate_moving_base(
     Mfull = np.zeros((nv, nv))
     ix_cc, ix_cp = np.ix_(cdof, cdof), np.ix_(cdof, pdof)
     ix_pc, ix_pp = np.ix_(pdof, cdof), np.ix_(pdof, pdof)
-    st = cl._ControllerState.start(inp)
+    st = cl.ControllerState.start(inp)
     tcp = np.empty((K + 1, 3))
     pay = np.empty((K + 1, 3))
     cmd = np.empty((3, 3))
@@ -202,16 +202,14 @@ def validate_moving_base(
         if k == K:
             break
         rho = np.asarray(pay[k] - tcp[k])
-        cl._control_tick(  # type: ignore[call-arg]
+        cl.control_tick(  # type: ignore[call-arg]
             k, rho, dt_c, *inp.args, st.obs, st.sw, st.fbs, st.work, cmd
         )
         # the joint references over the step: IK of the base-frame quintic from x to cmd
         seg = np.array(
             [
                 [
-                    cl._quintic(
-                        x[0, j], x[1, j], x[2, j], cmd[0, j], cmd[1, j], cmd[2, j], dt_c, tt
-                    )
+                    cl.quintic(x[0, j], x[1, j], x[2, j], cmd[0, j], cmd[1, j], cmd[2, j], dt_c, tt)
                     for j in range(3)
                 ]
                 for tt in tau
