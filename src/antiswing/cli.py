@@ -636,9 +636,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--format",
         nargs="+",
-        choices=("csv", "json", "ros"),
+        choices=("csv", "json", "ros", "mcap"),
         default=["csv"],
-        help="trajectory formats: csv, json, ros (ROS 2 JointTrajectory YAML); default csv",
+        help="trajectory formats: csv, json, ros (ROS 2 JointTrajectory YAML), mcap (ROS 2 "
+        "JointTrajectory, JointState and TF messages in an MCAP log, as rosbag2 and Foxglove "
+        "read it); default csv",
     )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument(

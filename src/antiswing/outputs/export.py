@@ -21,6 +21,7 @@ import tempfile
 import zlib
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -39,12 +40,17 @@ __all__ = [
     "RESULT_FILE_NAMES",
     "TRAJECTORY_COLUMNS",
     "VESSEL_COLUMNS",
+    "WINCH_JOINT_NAME",
     "ExportFormat",
+    "RosJoints",
     "atomic_write",
     "figure_png",
+    "hoists",
     "render_outputs",
     "result_dir",
     "rgba_png",
+    "ros_joints",
+    "ros_time",
     "ros_trajectory",
     "table_csv",
     "trajectory_columns",
@@ -53,7 +59,9 @@ __all__ = [
     "write_result",
 ]
 
-ExportFormat = Literal["csv", "json", "ros"]
+ExportFormat = Literal["csv", "json", "ros", "mcap"]
+#: The ROS joint name of the winch (the cable length ``l``) where a plan hoists.
+WINCH_JOINT_NAME = "winch"
 
 #: Columns of ``trajectory.csv`` (SI units, radians); the cable ``l, ld, ldd`` is the winch's
 #: reference (constant for the line methods).
@@ -82,6 +90,7 @@ RESULT_FILE_NAMES = frozenset(
         "trajectory.csv",
         "trajectory.json",
         "trajectory.ros.yaml",
+        "trajectory.mcap",
         "fig7_motion.png",
         "fig8_learning.png",
         "fig9_joints.png",
@@ -299,32 +308,102 @@ def _json_trajectory(plan: Plan, table: np.ndarray[Any, np.dtype[np.float64]]) -
     return (json.dumps(doc, indent=1, allow_nan=False) + "\n").encode()
 
 
-def ros_trajectory(plan: Plan) -> dict[str, Any]:
+@dataclass(frozen=True, eq=False)
+class RosJoints:
+    """The joint references of a plan as ROS exports them: the crane's joints, then the winch
+    where the plan hoists.
+
+    Attributes
+    ----------
+    t : ndarray, shape (K,)
+        Sample times, s.
+    names : tuple of str
+        The crane's ``joint_names``, then the winch's name where the plan hoists (n names).
+    positions, velocities, accelerations : ndarray, shape (K, n)
+        The joints' ``q`` (rad), ``qd`` (rad/s), ``qdd`` (rad/s^2); the winch's column is the
+        cable length ``l`` (m), ``ld`` (m/s), ``ldd`` (m/s^2).
+    """
+
+    t: np.ndarray[Any, np.dtype[np.float64]]
+    names: tuple[str, ...]
+    positions: np.ndarray[Any, np.dtype[np.float64]]
+    velocities: np.ndarray[Any, np.dtype[np.float64]]
+    accelerations: np.ndarray[Any, np.dtype[np.float64]]
+
+    def __post_init__(self) -> None:
+        k, n = self.t.size, len(self.names)
+        for name in ("positions", "velocities", "accelerations"):
+            if getattr(self, name).shape != (k, n):
+                raise ValueError(f"{name} must have shape ({k}, {n})")
+        if len(set(self.names)) != n:
+            raise ValueError(f"joint names must be distinct, got {self.names}")
+
+
+def hoists(plan: Plan) -> bool:
+    """True iff the plan changes the cable length (the winch moves)."""
+    l = plan.trajectory.cable_length
+    return l is not None and bool(np.ptp(l) > 0.0)
+
+
+def ros_joints(plan: Plan, winch_name: str = WINCH_JOINT_NAME) -> RosJoints:
+    """The plan's joint references with the winch (named ``winch_name``) where it hoists.
+
+    Raises
+    ------
+    AntiswingError
+        If ``winch_name`` is one of the crane's joint names or empty.
+    """
+    jt, tr = plan.joints, plan.trajectory
+    cols = [jt.q, jt.qd, jt.qdd]
+    names = tuple(jt.joint_names)
+    if hoists(plan):
+        if not winch_name or winch_name in names:
+            raise AntiswingError(
+                f"the winch's joint name must be non-empty and differ from {list(names)}, got "
+                f"{winch_name!r}"
+            )
+        names += (winch_name,)
+        winch = (tr.cable_length, tr.cable_rate, tr.cable_accel)
+        n = jt.t.size
+        cols = [
+            np.column_stack([c, np.zeros(n) if w is None else w])
+            for c, w in zip(cols, winch, strict=True)
+        ]
+    return RosJoints(jt.t, names, *cols)
+
+
+def ros_time(t: float) -> dict[str, int]:
+    """A time (s, >= 0) as ROS 2 ``builtin_interfaces/msg/Time``: ``sec`` and ``nanosec``."""
+    sec = math.floor(t)
+    nsec = round((float(t) - sec) * 1e9)
+    if nsec >= 1_000_000_000:
+        sec, nsec = sec + 1, nsec - 1_000_000_000
+    return {"sec": int(sec), "nanosec": int(nsec)}
+
+
+def ros_trajectory(plan: Plan, winch_name: str = WINCH_JOINT_NAME) -> dict[str, Any]:
     """The joint references as a ROS 2 ``trajectory_msgs/msg/JointTrajectory`` message (a dict).
 
-    Fields: ``header`` (``frame_id`` "base"), ``joint_names``, and ``points``, each with
-    ``positions`` (rad), ``velocities`` (rad/s), ``accelerations`` (rad/s^2), ``effort`` (empty)
-    and ``time_from_start`` (``sec``, ``nanosec``).
+    Fields: ``header`` (``frame_id`` "base"), ``joint_names`` (the crane's, then the winch's
+    ``winch_name`` where the plan hoists: :func:`ros_joints`), and ``points``, each with
+    ``positions`` (rad; the winch's cable length, m), ``velocities`` (rad/s; m/s),
+    ``accelerations`` (rad/s^2; m/s^2), ``effort`` (empty) and ``time_from_start`` (``sec``,
+    ``nanosec``).
     """
-    jt = plan.joints
-    points = []
-    for k in range(jt.t.size):
-        sec = math.floor(jt.t[k])
-        nsec = round((float(jt.t[k]) - sec) * 1e9)
-        if nsec >= 1_000_000_000:
-            sec, nsec = sec + 1, nsec - 1_000_000_000
-        points.append(
-            {
-                "positions": jt.q[k].tolist(),
-                "velocities": jt.qd[k].tolist(),
-                "accelerations": jt.qdd[k].tolist(),
-                "effort": [],
-                "time_from_start": {"sec": int(sec), "nanosec": int(nsec)},
-            }
-        )
+    rj = ros_joints(plan, winch_name)
+    points = [
+        {
+            "positions": rj.positions[k].tolist(),
+            "velocities": rj.velocities[k].tolist(),
+            "accelerations": rj.accelerations[k].tolist(),
+            "effort": [],
+            "time_from_start": ros_time(float(rj.t[k])),
+        }
+        for k in range(rj.t.size)
+    ]
     return {
         "header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "base"},
-        "joint_names": list(jt.joint_names),
+        "joint_names": list(rj.names),
         "points": points,
     }
 
@@ -440,8 +519,9 @@ def render_outputs(
     Parameters
     ----------
     plan : Plan
-    formats : sequence of {"csv", "json", "ros"}
-        Trajectory formats: ``trajectory.csv``, ``trajectory.json``, ``trajectory.ros.yaml``.
+    formats : sequence of {"csv", "json", "ros", "mcap"}
+        Trajectory formats: ``trajectory.csv``, ``trajectory.json``, ``trajectory.ros.yaml``,
+        ``trajectory.mcap`` (ROS 2 messages: :mod:`antiswing.outputs.mcap_log`).
     baseline : Plan, optional
         The plain quintic, drawn beside ``plan`` in the Fig. 7 plot (with and without antiswing).
     figures : bool
@@ -459,8 +539,12 @@ def render_outputs(
             out["trajectory.json"] = _json_trajectory(plan, table)
         elif fmt == "ros":
             out["trajectory.ros.yaml"] = _ros_yaml(plan)
+        elif fmt == "mcap":
+            from antiswing.outputs.mcap_log import plan_mcap
+
+            out["trajectory.mcap"] = plan_mcap(plan, table)
         else:
-            raise ValueError(f"unknown format {fmt!r}; expected csv, json or ros")
+            raise ValueError(f"unknown format {fmt!r}; expected csv, json, ros or mcap")
     if figures:
         from antiswing.outputs import plots
 
