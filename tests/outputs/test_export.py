@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
+from antiswing.errors import AntiswingError
 from antiswing.models.kinematics import tcp_position
 from antiswing.outputs.export import (
     TRAJECTORY_COLUMNS,
@@ -86,6 +87,38 @@ def test_ros_message_times_and_fields(paper_plan: Plan) -> None:
         assert pts[k]["effort"] == []
     # the last point is at the end of motion, 4.728 s: 4 s and 728 ms
     assert pts[-1]["time_from_start"] == {"sec": 4, "nanosec": 728_000_000}
+
+
+@pytest.fixture(scope="module")
+def hoisting_plan() -> Plan:
+    return plan(load_scenario(str(Path(PAPER).with_name("slew-and-lower.toml"))))
+
+
+def test_ros_message_of_a_hoisting_plan_has_the_winch(hoisting_plan: Plan) -> None:
+    files = render_outputs(hoisting_plan, formats=("csv", "ros"), figures=False)
+    msg = yaml.safe_load(files["trajectory.ros.yaml"])
+    assert msg["joint_names"] == ["slew", "boom", "jib", "winch"]
+    col = np.loadtxt(io.BytesIO(files["trajectory.csv"]), delimiter=",", skiprows=1)
+    names = files["trajectory.csv"].decode().splitlines()[0].split(",")
+    pts = msg["points"]
+    assert len(pts) == col.shape[0]
+    for key, cols in (
+        ("positions", ("q1", "q2", "q3", "l")),
+        ("velocities", ("qd1", "qd2", "qd3", "ld")),
+        ("accelerations", ("qdd1", "qdd2", "qdd3", "ldd")),
+    ):
+        got = np.array([pt[key] for pt in pts])
+        np.testing.assert_array_equal(got, col[:, [names.index(c) for c in cols]])
+    assert np.ptp(col[:, names.index("l")]) == pytest.approx(5.0, abs=1e-6)  # 5 m paid out
+    named = ros_trajectory(hoisting_plan, winch_name="hoist")
+    assert named["joint_names"] == ["slew", "boom", "jib", "hoist"]
+    with pytest.raises(AntiswingError, match="winch's joint name"):
+        ros_trajectory(hoisting_plan, winch_name="boom")
+
+
+def test_ros_message_without_hoisting_has_no_winch(exact_plan: Plan) -> None:
+    """A fixed cable is no joint: the line methods keep three."""
+    assert ros_trajectory(exact_plan)["joint_names"] == ["slew", "boom", "jib"]
 
 
 def test_render_outputs_in_memory(paper_plan: Plan) -> None:
