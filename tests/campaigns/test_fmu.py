@@ -4,24 +4,36 @@ planner's own finer resampling, and carries the winch columns where a plan hoist
 
 from __future__ import annotations
 
+import math
 import zipfile
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import fmpy
+import fmpy.fmi1
 import numpy as np
 import pytest
+from fmpy.validation import validate_fmu
 
 from antiswing.cli import main
 from antiswing.outputs.export import TRAJECTORY_COLUMNS
-from antiswing.outputs.fmu import WINCH_COLUMNS, build_fmu, fmu_table
+from antiswing.outputs.fmu import WINCH_COLUMNS, build_fmu, fmu_table, fmu_variables
 from antiswing.planning.planner import plan
 from antiswing.planning.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = str(REPO / "examples" / "paper.toml")
 RATE = 100.0
+#: trajectory.csv's column -> the FMU's output of the paper crane (slew, boom, jib)
+NAME = {
+    **{c: c for c in TRAJECTORY_COLUMNS[1:]},
+    **{
+        f"{k}{i + 1}": f"{k}_{j}"
+        for k in ("q", "qd", "qdd")
+        for i, j in enumerate(("slew", "boom", "jib"))
+    },
+}
 
 
 def _reference(path: Path) -> np.ndarray[Any, Any]:
@@ -54,7 +66,16 @@ def test_model_description(built: Any) -> None:
     assert md.coSimulation is not None
     assert md.modelExchange is None
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
-    assert outputs == list(TRAJECTORY_COLUMNS[1:])
+    assert outputs == [NAME[c] for c in TRAJECTORY_COLUMNS[1:]]
+    assert outputs[8:11] == ["q_slew", "q_boom", "q_jib"]  # the joints' names, not q1..q3
+    units = {v.name: v.unit for v in md.modelVariables}
+    assert units["q_boom"] == "rad"
+    assert units["qd_jib"] == "rad/s"
+    assert units["qdd_slew"] == "rad/s2"
+    assert units["x"] == "m"
+    assert units["ld"] == "m/s"
+    assert units["start_time"] == "s"
+    assert {u.name for u in md.unitDefinitions} == set(units.values())
     (start,) = [v for v in md.modelVariables if v.name == "start_time"]
     assert start.causality == "parameter"
     names = zipfile.ZipFile(fmu).namelist()
@@ -69,7 +90,7 @@ def test_fmpy_replay_at_100_hz_matches_trajectory_csv(built: Any) -> None:
     assert len(res) == n + 1
     assert np.allclose(res["time"], ref["t"][: n + 1], atol=1e-9)
     for name in TRAJECTORY_COLUMNS[1:]:
-        err = np.abs(res[name] - ref[name][: n + 1]).max()
+        err = np.abs(res[NAME[name]] - ref[name][: n + 1]).max()
         assert err <= 1e-6, (name, err)
 
 
@@ -80,9 +101,65 @@ def test_start_time_delays_the_move(built: Any) -> None:
     before = res["time"] < delay - 1e-9
     assert before.any()
     for name in ("q1", "q2", "q3", "x", "theta"):
-        assert np.allclose(res[name][before], ref[name][0], atol=1e-12)
+        assert np.allclose(res[NAME[name]][before], ref[name][0], atol=1e-12)
         k = np.round((res["time"][~before] - delay) * RATE).astype(int)
-        assert np.abs(res[name][~before] - ref[name][k]).max() <= 1e-6
+        assert np.abs(res[NAME[name]][~before] - ref[name][k]).max() <= 1e-6
+
+
+def test_fmpy_validates_the_fmu(built: Any) -> None:
+    """FMPy's checks of modelDescription.xml (schema, ModelStructure with its
+    InitialUnknowns, start values, units) find nothing."""
+    fmu, _ = built
+    assert validate_fmu(str(fmu)) == []
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_a_non_finite_start_time_is_refused(built: Any, value: float) -> None:
+    fmu, _ = built
+    with pytest.raises(fmpy.fmi1.FMICallException, match="fmi2SetReal"):
+        _simulate(fmu, 1.0, 0.1, start_time=value)
+
+
+def test_outside_its_window_the_fmu_holds_at_rest(tmp_path: Path) -> None:
+    """Before start_time and after the end: q held, every rate zero, even where the plan's
+    first or last row moves (a plan cut short here, mid-motion)."""
+    p = plan(load_scenario(PAPER, ["planner.method=exact"]))
+    k = p.joints.t.size // 2
+    cut = replace(
+        p,
+        samples={n: a[: k + 1] for n, a in p.samples.items()},
+        trajectory=replace(
+            p.trajectory,
+            t=p.trajectory.t[: k + 1],
+            r=p.trajectory.r[: k + 1],
+            v=p.trajectory.v[: k + 1],
+            a=p.trajectory.a[: k + 1],
+        ),
+        joints=replace(
+            p.joints,
+            **{
+                n: getattr(p.joints, n)[: k + 1]
+                for n in ("t", "q", "qd", "qdd", "r", "v", "a", "det_J")
+            },
+        ),
+    )
+    assert abs(cut.joints.qd[-1, 0]) > 0.1  # the last row moves
+    fmu = build_fmu(cut, tmp_path / "cut.fmu")
+    t_end = float(cut.joints.t[-1])
+    res = _simulate(fmu, 1.0 + t_end + 1.0, 0.01, start_time=1.0)
+    before, after = res["time"] < 1.0 - 1e-9, res["time"] > 1.0 + t_end + 1e-9
+    assert before.any()
+    assert after.any()
+    for v in fmu_variables(cut):
+        y = res[v.name]
+        if v.rate:
+            assert np.all(y[before] == 0.0), v.name
+            assert np.all(y[after] == 0.0), v.name
+        else:
+            assert np.all(y[after] == y[after][0]), v.name
+    assert res["q_slew"][after][0] == pytest.approx(cut.joints.q[-1, 0], abs=1e-12)
+    inside = ~before & ~after
+    assert np.abs(res["qd_slew"][inside]).max() > 0.1
 
 
 def test_between_samples_the_fmu_follows_the_plan(tmp_path: Path) -> None:
@@ -94,11 +171,11 @@ def test_between_samples_the_fmu_follows_the_plan(tmp_path: Path) -> None:
     stop = float(np.floor(fine.t[-1] * 1000) / 1000)
     res = _simulate(fmu, stop, 1e-3)
     k = len(res)
-    assert np.abs(res["q2"] - fine.q[:k, 1]).max() < 1e-5  # rad
-    assert np.abs(res["qd2"] - fine.qd[:k, 1]).max() < 1e-3  # rad/s
+    assert np.abs(res["q_boom"] - fine.q[:k, 1]).max() < 1e-5  # rad
+    assert np.abs(res["qd_boom"] - fine.qd[:k, 1]).max() < 1e-3  # rad/s
     # and the linear interpolation alone would be worse: the Hermite matters
     lin = np.interp(fine.t[:k], p.joints.t, p.joints.q[:, 1])
-    assert np.abs(lin - fine.q[:k, 1]).max() > 10 * np.abs(res["q2"] - fine.q[:k, 1]).max()
+    assert np.abs(lin - fine.q[:k, 1]).max() > 10 * np.abs(res["q_boom"] - fine.q[:k, 1]).max()
 
 
 def test_a_hoisting_plan_carries_the_winch(tmp_path: Path) -> None:
@@ -124,6 +201,7 @@ def test_a_hoisting_plan_carries_the_winch(tmp_path: Path) -> None:
     fmu = build_fmu(hoisting, tmp_path / "h.fmu")
     n = int(np.floor(T * RATE + 1e-9))
     res = _simulate(fmu, n / RATE, 1.0 / RATE)
+    assert validate_fmu(str(fmu)) == []
     assert np.abs(res["l"] - length[: n + 1]).max() <= 1e-6
     assert np.abs(res["ld"] - 0.4 * t[: n + 1] / T**2).max() <= 1e-6
     _, plain = fmu_table(p)  # a fixed cable: l is the cable length, l' = l'' = 0
