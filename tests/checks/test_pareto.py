@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -15,8 +16,9 @@ from antiswing.checks.pareto import CSV_COLUMNS, ParetoResult, pareto
 from antiswing.checks.robustness import replay_residual_swing
 from antiswing.cli import main as cli_main
 from antiswing.errors import AntiswingError
-from antiswing.planning.planner import plan_line
+from antiswing.planning.planner import plan, plan_line
 from antiswing.planning.scenario import load_scenario
+from antiswing.planning.shortest import shortest_line_duration
 
 PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
 
@@ -116,13 +118,44 @@ def test_the_robust_family_keeps_the_scenarios_damping_range(
 
     seen = []
 
-    def spy(problem, method, **kw):  # type: ignore[no-untyped-def]
-        seen.append((method, problem.robust))
-        return plan_line(problem, method, **kw)
+    def spy(scenario, method):  # type: ignore[no-untyped-def]
+        seen.append((method, scenario.robust))
+        return plan(scenario, method)
 
-    monkeypatch.setattr(mod, "plan_line", spy)
+    monkeypatch.setattr(mod, "plan", spy)
     sc = load_scenario(PAPER, ["planner.robust.damping=[0.0, 0.05]", "move.duration=4.0"])
     pareto(sc, tolerance=0.05, methods=["zv"], family_points=2)
     robust = [p for m, p in seen if m == "robust"]
     assert robust
     assert all(p.tolerance == 0.05 and p.damping == (0.0, 0.05) for p in robust)
+
+
+def test_every_point_of_the_front_plans() -> None:
+    """offshore: robust on the line alone would start at 5.35 s, which breaks the crane's joint
+    limits; the front starts at the shortest duration within every limit, 14.41 s, and each
+    point's duration plans with its method."""
+    sc = load_scenario(str(Path(PAPER).with_name("offshore.toml")))
+    res = pareto(sc, methods=["zv", "quintic"], family_points=2)
+    assert res.shortest_robust_s == pytest.approx(14.41, abs=0.01)
+    assert res.shortest_robust_s == shortest_line_duration(sc, "robust")[0]
+    fam = res.family()
+    assert fam[0].duration_s == res.shortest_robust_s
+    assert [p.method for p in res.points] == ["zv", "quintic"] + ["robust"] * len(fam)
+    for p in res.points:
+        at = replace(sc, duration=p.duration_s, robust=replace(sc.robust, tolerance=0.1))
+        assert plan(at, p.method).line.motion_end_s == pytest.approx(p.motion_end_s)
+    with pytest.raises(AntiswingError, match="joint"):  # the line's shortest: not plannable
+        plan(replace(sc, duration=5.35), "robust")
+
+
+def test_a_design_that_breaks_a_limit_is_not_on_the_front() -> None:
+    """paper with a slow slew: quintic at 3 s breaks its speed limit; it is reported as failed
+    and is not a point."""
+    sc = load_scenario(PAPER, ["crane.qd_max_deg_s=[50, 120, 120]"])
+    with pytest.raises(AntiswingError, match="slew"):
+        plan(sc, "quintic")
+    res = pareto(sc, methods=["quintic", "zvd"], family_points=2)
+    assert "quintic" in res.failed
+    assert "quintic" not in {p.method for p in res.points}
+    for p in res.points:
+        plan(replace(sc, duration=p.duration_s, robust=replace(sc.robust, tolerance=0.1)), p.method)

@@ -6,8 +6,11 @@ loop on cables across the band ``l (1 +- tolerance)`` by the robustness study's 
 is the largest over the band's lengths. The shapers (``zv``, ``zvd``, ``ei``), ``exact`` and
 ``quintic`` give one point each (their total move time is ``motion_end_s``); the ``robust``
 family is planned at a range of durations, from its shortest feasible one to the longest total
-time of the shapers, and at each shaper's total time. The comparison is on the line: joint
-limits are not checked here (``antiswing plan`` does).
+time of the shapers, and at each shaper's total time. Every point is planned as ``antiswing
+plan`` plans it (:func:`antiswing.planning.planner.plan`: the line's, the crane's joint and the
+workspace limits), and the family's shortest duration meets all of them
+(:func:`antiswing.planning.shortest.shortest_line_duration`): a design that breaks a limit is
+not on the front but in :attr:`ParetoResult.failed`, with the reason.
 
 Run ``python -m antiswing.checks.pareto examples/paper.toml examples/offshore.toml --markdown``
 for the tables of ``docs/methods.md``.
@@ -27,14 +30,10 @@ import numpy as np
 from antiswing.checks.robustness import replay_residual_swing
 from antiswing.errors import AntiswingError
 from antiswing.planning.minimax import MAX_TOLERANCE
-from antiswing.planning.planner import (
-    LinePlan,
-    Method,
-    plan_line,
-    shortest_feasible_duration,
-)
-from antiswing.planning.problem import SHAPER_METHODS
+from antiswing.planning.planner import LinePlan, plan
+from antiswing.planning.problem import SHAPER_METHODS, Method
 from antiswing.planning.scenario import Scenario, load_scenario
+from antiswing.planning.shortest import shortest_line_duration
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -111,9 +110,11 @@ class ParetoResult:
     points : list of ParetoPoint
         The compared methods' points, then the robust family by increasing duration.
     shortest_robust_s : float
-        Shortest duration at which ``robust`` plans this move, s.
+        Shortest duration at which ``robust`` plans this move within every limit (the line's,
+        the joints', the workspace), s.
     failed : dict of str to str
-        The methods that could not plan the move, with the reason.
+        The designs that could not plan the move (a method, or ``robust at T s``), with the
+        reason: none of them is in ``points``.
     """
 
     scenario_name: str
@@ -202,8 +203,8 @@ def pareto(
     Raises
     ------
     AntiswingError
-        A tolerance outside [0, 0.5], an unknown method, or ``robust`` unable to plan the move at
-        any duration up to the longest shaper's.
+        A tolerance outside [0, 0.5], an unknown method, or ``robust`` unable to plan the move
+        within every limit at any duration up to the longest shaper's.
     """
     if not (math.isfinite(tolerance) and 0.0 <= tolerance <= MAX_TOLERANCE):
         raise AntiswingError(
@@ -218,7 +219,6 @@ def pareto(
     if family_points < 2:
         raise AntiswingError(f"family_points must be >= 2, got {family_points}")
     sc = replace(scenario, robust=replace(scenario.robust, tolerance=tolerance))
-    problem = sc.line_problem()
     l0 = sc.cable_length
     lengths = l0 * (1.0 + np.linspace(-tolerance, tolerance, BAND_POINTS))
     nominal = BAND_POINTS // 2
@@ -233,15 +233,20 @@ def pareto(
         if progress is not None:
             progress(done, total)
 
+    def planned(method: Method, duration: float | None = None) -> LinePlan:
+        """The move as ``antiswing plan`` plans it, every limit checked."""
+        at = sc if duration is None else replace(sc, duration=duration)
+        return plan(at, method).line
+
     for m in methods:
         try:
-            points.append(_point(plan_line(problem, m, rate_hz=sc.rate_hz), lengths, nominal))
+            points.append(_point(planned(m), lengths, nominal))
         except AntiswingError as why:
             failed[m] = str(why)
         tick()
     shaped = [p.motion_end_s for p in points if p.method in SHAPER_METHODS]
-    longest = max(shaped, default=problem.duration)
-    shortest = shortest_feasible_duration(problem, method="robust")
+    longest = max(shaped, default=sc.duration)
+    shortest = shortest_line_duration(sc, "robust")[0]
     if shortest > longest:
         raise AntiswingError(
             f"the robust method cannot plan this move in {longest:.3f} s (the longest shaper's "
@@ -250,8 +255,10 @@ def pareto(
     durations = sorted({*np.linspace(shortest, longest, family_points).tolist(), *shaped})
     total = len(methods) + len(durations)
     for T in durations:
-        lp = plan_line(replace(problem, duration=float(T)), "robust", rate_hz=sc.rate_hz)
-        points.append(_point(lp, lengths, nominal))
+        try:
+            points.append(_point(planned("robust", float(T)), lengths, nominal))
+        except AntiswingError as why:  # the design is local: a longer duration may fail
+            failed[f"robust at {T:.3f} s"] = str(why)
         tick()
     return ParetoResult(
         scenario_name=sc.name,
