@@ -88,7 +88,8 @@ def test_trajectory_csv_gains_world_and_vessel_columns() -> None:
     text = render_outputs(p, figures=False)["trajectory.csv"].decode()
     assert text.splitlines()[0].split(",") == [*TRAJECTORY_COLUMNS, *VESSEL_COLUMNS]
     data = np.loadtxt(text.splitlines()[1:], delimiter=",")
-    assert data[-1, 0] == pytest.approx(p.metrics.motion_end_s)  # ends when the move ends
+    # the move and its hold (feedforward: the joints go on compensating)
+    assert data[-1, 0] == pytest.approx(p.metrics.motion_end_s + p.scenario.control.hold_s)
     k = TRAJECTORY_COLUMNS.index("x")
     w = len(TRAJECTORY_COLUMNS)  # the world TCP and the DOFs follow trajectory.csv's own columns
     # world TCP = b + R (base-frame TCP)

@@ -44,6 +44,8 @@ __all__ = [
     "ExportFormat",
     "RosJoints",
     "atomic_write",
+    "compensates",
+    "exported_plan",
     "figure_png",
     "hoists",
     "render_outputs",
@@ -262,6 +264,85 @@ def atomic_write(path: Path, data: bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def compensates(plan: Plan) -> bool:
+    """True iff the plan's joints compensate a moving vessel (``control.compensation =
+    "feedforward"``): they move at the start and go on moving in the hold after the move."""
+    sc = plan.scenario
+    return bool(sc.vessel.moves and sc.control.compensation == "feedforward")
+
+
+def exported_plan(plan: Plan) -> Plan:
+    """The plan as the trajectory exports hold it: its whole compensated window.
+
+    Where the joints compensate a moving vessel (:func:`compensates`), the move is followed by
+    its hold (``control.hold_s``, cut at the end of a motion log), in which the crane keeps the
+    TCP still in the world at the move's end: every output sample of the hold is the compensating
+    references ``IK`` of the base-frame TCP (:func:`antiswing.planning.trajectory.
+    joint_references`, on the IK branch of the move's last sample), ``s`` at its end, ``sd =
+    sdd = 0``, the swing the line model's free swing after the move (``line.theta_hold``,
+    ``thetad`` its central differences), the cable and the payload as at the end of the move.
+    Otherwise the plan itself (its joints end at rest: outside the window every export holds
+    ``q`` with zero speed).
+
+    Raises
+    ------
+    LimitViolationError
+        The crane cannot compensate the vessel in the hold within its joint limits.
+    """
+    from dataclasses import replace
+
+    from antiswing.errors import LimitViolationError
+    from antiswing.planning.trajectory import WorldTrajectory, joint_references
+
+    sc, tr, jt, lp = plan.scenario, plan.trajectory, plan.joints, plan.line
+    t_end = float(tr.t[-1])
+    span = min(sc.control.hold_s, sc.vessel.motion.t_end - t_end)
+    n = math.ceil(span * sc.rate_hz - 1e-9)
+    if not compensates(plan) or n < 1:
+        return plan
+    t = np.minimum(t_end + np.arange(1, n + 1) / sc.rate_hz, t_end + span)
+    t = t[np.concatenate(([True], np.diff(t) > 0))]
+    k = t.size
+    still = np.broadcast_to(tr.r[-1], (k, 3))
+    zero = np.zeros((k, 3))
+    held = joint_references(
+        sc.crane, WorldTrajectory(t, still, zero, zero), jt.q[-1], sc.vessel.base_state(t)
+    )
+    bad = held.limit_violations(sc.crane)
+    if bad:
+        raise LimitViolationError(
+            f"compensating the vessel motion (feedforward) in the hold after the move "
+            f"(control.hold_s = {sc.control.hold_s:g} s), {bad[0]}"
+        )
+    th = np.interp(t, lp.t_hold, lp.theta_hold) if lp.t_hold.size else np.full(k, lp.theta[-1])
+    tt = np.concatenate((tr.t[-1:], t))
+    thd = np.gradient(np.concatenate((plan.samples["theta"][-1:], th)), tt)[1:]
+    smp = {"t": t, "s": np.full(k, plan.samples["s"][-1]), "sd": np.zeros(k), "sdd": np.zeros(k)}
+    smp |= {"theta": th, "thetad": thd}
+
+    def cat(a: Any, b: Any) -> Any:
+        return None if a is None else np.concatenate((a, b))
+
+    def last(a: Any) -> Any:
+        return None if a is None else np.repeat(a[-1:], k, axis=0)
+
+    world = replace(
+        tr,
+        t=cat(tr.t, t),
+        r=cat(tr.r, still),
+        v=cat(tr.v, zero),
+        a=cat(tr.a, zero),
+        payload=cat(tr.payload, last(tr.payload)),
+        cable_length=cat(tr.cable_length, last(tr.cable_length)),
+        cable_rate=cat(tr.cable_rate, np.zeros(k)) if tr.cable_rate is not None else None,
+        cable_accel=cat(tr.cable_accel, np.zeros(k)) if tr.cable_accel is not None else None,
+    )
+    fields = ("t", "q", "qd", "qdd", "r", "v", "a", "det_J")
+    joints = replace(jt, **{f: cat(getattr(jt, f), getattr(held, f)) for f in fields})
+    samples = {key: cat(a, smp[key]) for key, a in plan.samples.items()}
+    return replace(plan, samples=samples, trajectory=world, joints=joints)
 
 
 def trajectory_table(plan: Plan) -> np.ndarray[Any, np.dtype[np.float64]]:
@@ -516,6 +597,9 @@ def render_outputs(
 ) -> dict[str, bytes]:
     """Render every output file of a plan in memory: file name -> bytes.
 
+    The trajectory files hold :func:`exported_plan` (on a moving vessel with feedforward
+    compensation, the move and its hold); the metrics and figures the plan itself.
+
     Parameters
     ----------
     plan : Plan
@@ -527,22 +611,23 @@ def render_outputs(
     figures : bool
         Render the PNG figures (Figs. 7, 8, 9).
     """
-    table = trajectory_table(plan)
+    window = exported_plan(plan)  # the move, and the hold where the joints compensate
+    table = trajectory_table(window)
     metrics = plan.metrics.to_dict()
     out: dict[str, bytes] = {
         "metrics.json": (json.dumps(metrics, indent=2, allow_nan=False) + "\n").encode()
     }
     for fmt in dict.fromkeys(formats):
         if fmt == "csv":
-            out["trajectory.csv"] = table_csv(table, trajectory_columns(plan))
+            out["trajectory.csv"] = table_csv(table, trajectory_columns(window))
         elif fmt == "json":
-            out["trajectory.json"] = _json_trajectory(plan, table)
+            out["trajectory.json"] = _json_trajectory(window, table)
         elif fmt == "ros":
-            out["trajectory.ros.yaml"] = _ros_yaml(plan)
+            out["trajectory.ros.yaml"] = _ros_yaml(window)
         elif fmt == "mcap":
             from antiswing.outputs.mcap_log import plan_mcap
 
-            out["trajectory.mcap"] = plan_mcap(plan, table)
+            out["trajectory.mcap"] = plan_mcap(window, table)
         else:
             raise ValueError(f"unknown format {fmt!r}; expected csv, json, ros or mcap")
     if figures:

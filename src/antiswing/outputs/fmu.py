@@ -49,13 +49,14 @@ WINCH_COLUMNS = ("l", "ld", "ldd")
 
 
 def fmu_table(plan: Plan) -> tuple[tuple[str, ...], np.ndarray[Any, np.dtype[np.float64]]]:
-    """The FMU's table: the columns and samples of ``trajectory.csv``, shape (K, C).
+    """The FMU's table: the columns and samples of ``trajectory.csv``, shape (K, C): the plan's
+    whole compensated window (:func:`antiswing.outputs.export.exported_plan`).
 
     Those are :func:`antiswing.outputs.export.trajectory_columns`: the joint references, the
     planned TCP and swing, the winch ``l, ld, ldd`` (m, m/s, m/s^2), the payload where the plan
     designs it, and the world TCP and the vessel's DOFs where a vessel moves.
     """
-    table = trajectory_table(plan)
+    table = trajectory_table(export.exported_plan(plan))
     cols = export.trajectory_columns(plan)
     if len(cols) != table.shape[1]:
         raise AntiswingError(f"trajectory table has {table.shape[1]} columns, {len(cols)} names")
