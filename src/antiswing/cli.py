@@ -763,7 +763,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_operability)
 
     p = sub.add_parser("fmu", help="write the plan as an FMI 2.0 co-simulation FMU")
-    _add_campaign_args(p, "FILE.fmu to write (default out/<scenario name>/planner.fmu)")
+    _add_campaign_args(
+        p,
+        "FILE.fmu to write (default out/<scenario name>/planner.fmu); an existing file is "
+        "replaced only if it is an FMU antiswing wrote",
+    )
     p.add_argument("--method", choices=METHODS, help="override planner.method")
     p.set_defaults(func=_cmd_fmu)
     return parser

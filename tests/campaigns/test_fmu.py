@@ -227,3 +227,25 @@ def test_bad_input_one_line_exit_2_nothing_written(
     assert err.count("\n") == 1
     assert needle in err
     assert not d.exists()
+
+
+def test_out_replaces_only_an_fmu_antiswing_wrote(tmp_path: Path, capsys: Any) -> None:
+    out = tmp_path / "planner.fmu"
+    out.write_bytes(b"a file of someone else's")
+    assert main(["fmu", PAPER, "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "not an FMU antiswing wrote" in err
+    assert out.read_bytes() == b"a file of someone else's"
+    other = tmp_path / "other.fmu"  # an FMU, but another model's
+    with zipfile.ZipFile(other, "w") as z:
+        z.writestr("modelDescription.xml", '<fmiModelDescription modelName="Servo"/>')
+    before = other.read_bytes()
+    assert main(["fmu", PAPER, "--out", str(other), "--quiet"]) == 2
+    assert other.read_bytes() == before
+    mine = tmp_path / "mine.fmu"
+    common = ["--quiet", "--set", "planner.method=exact"]
+    assert main(["fmu", PAPER, "--out", str(mine), *common]) == 0
+    first = fmpy.read_model_description(str(mine)).guid
+    assert main(["fmu", PAPER, "--out", str(mine), *common]) == 0  # its own: replaced
+    assert fmpy.read_model_description(str(mine)).guid != first

@@ -40,7 +40,15 @@ from antiswing.outputs.export import atomic_write, table_csv, trajectory_table
 if TYPE_CHECKING:
     from antiswing.planning.planner import Plan
 
-__all__ = ["FMU_MODEL", "WINCH_COLUMNS", "FmuVariable", "build_fmu", "fmu_table", "fmu_variables"]
+__all__ = [
+    "FMU_MODEL",
+    "WINCH_COLUMNS",
+    "FmuVariable",
+    "build_fmu",
+    "fmu_table",
+    "fmu_variables",
+    "is_antiswing_fmu",
+]
 
 #: The FMU's model identifier (its class in :mod:`antiswing.outputs.fmu_slave`).
 FMU_MODEL = "AntiswingPlanner"
@@ -151,6 +159,28 @@ def fmu_variables(plan: Plan) -> tuple[FmuVariable, ...]:
     return tuple(out)
 
 
+def is_antiswing_fmu(path: str | Path) -> bool:
+    """True iff ``path`` is a regular file holding an FMU that :func:`build_fmu` wrote (a zip
+    whose ``modelDescription.xml`` names the model :data:`FMU_MODEL`)."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    p = Path(path)
+    if p.is_symlink() or not p.is_file() or not zipfile.is_zipfile(p):
+        return False
+    try:
+        with zipfile.ZipFile(p) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+    except (KeyError, OSError, zipfile.BadZipFile, ET.ParseError):
+        return False
+    cs = root.find("CoSimulation")
+    return (
+        root.get("modelName") == FMU_MODEL
+        and cs is not None
+        and cs.get("modelIdentifier") == FMU_MODEL
+    )
+
+
 def build_fmu(plan: Plan, path: str | Path) -> Path:
     """Write the plan as an FMI 2.0 co-simulation FMU to ``path`` (atomically).
 
@@ -162,13 +192,19 @@ def build_fmu(plan: Plan, path: str | Path) -> Path:
     Raises
     ------
     AntiswingError
-        If ``path`` does not end in ``.fmu`` or is a folder.
+        If ``path`` does not end in ``.fmu``, is a folder, or is a file that is not an FMU
+        antiswing wrote (:func:`is_antiswing_fmu`): only those are replaced.
     """
     out = Path(path)
     if out.suffix != ".fmu":
         raise AntiswingError(f"--out takes a file name ending in .fmu, got {str(out)!r}")
     if out.is_dir():
         raise AntiswingError(f"--out {str(out)!r} is a folder; give a file name ending in .fmu")
+    if (out.exists() or out.is_symlink()) and not is_antiswing_fmu(out):
+        raise AntiswingError(
+            f"--out {str(out)!r} exists and is not an FMU antiswing wrote; it replaces only its "
+            "own, so give a new name or remove that file"
+        )
     builder: Any = importlib.import_module("pythonfmu.builder").FmuBuilder
     cols, table = fmu_table(plan)
     with tempfile.TemporaryDirectory(prefix="antiswing-fmu-") as tmp:
