@@ -240,6 +240,25 @@ def test_result_dir_refuses_what_is_not_a_result(tmp_path: Path) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "src"]
 
 
+def test_a_campaigns_directory_is_antiswings(tmp_path: Path) -> None:
+    """``plan --out`` a sweep's or operability's directory replaces it as antiswing's own (it
+    said the sweep's results.csv was not antiswing's)."""
+    from antiswing.cli import main
+    from antiswing.outputs.export import CAMPAIGN_FILE_NAMES, foreign_entry
+
+    out = tmp_path / "sweep"
+    out.mkdir()
+    for name in ("results.csv", "sweep.json", "sweep.png", "operability.csv", "operability.png"):
+        (out / name).write_text("x")
+    assert foreign_entry(out) is None
+    assert {p.name for p in out.iterdir()} == CAMPAIGN_FILE_NAMES
+    argv = ["plan", PAPER, "--method", "exact", "--no-figures", "--out", str(out), "--quiet"]
+    assert main(argv) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "trajectory.csv"]
+    (out / "notes.txt").write_text("mine")
+    assert foreign_entry(out) == out / "notes.txt"
+
+
 def test_figure_png_holds_the_pixels_of_matplotlibs_default_png(paper_plan: Plan) -> None:
     # the faster zlib level changes the file's compression, not one pixel of the figure
     from PIL import Image

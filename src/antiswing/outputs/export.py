@@ -36,6 +36,7 @@ if TYPE_CHECKING:
     from antiswing.planning.planner import Plan
 
 __all__ = [
+    "CAMPAIGN_FILE_NAMES",
     "PAYLOAD_COLUMNS",
     "RESULT_FILE_NAMES",
     "TRAJECTORY_COLUMNS",
@@ -47,6 +48,7 @@ __all__ = [
     "compensates",
     "exported_plan",
     "figure_png",
+    "foreign_entry",
     "hoists",
     "render_outputs",
     "result_dir",
@@ -84,9 +86,14 @@ def trajectory_columns(plan: Plan) -> tuple[str, ...]:
     return TRAJECTORY_COLUMNS + extra + (VESSEL_COLUMNS if plan.scenario.vessel.moves else ())
 
 
-#: Every file name antiswing writes into a result directory (plan, validate, robustness, report);
-#: with :data:`_RESULT_SUFFIXES` (the ``--mjcf`` and ``--video`` files), what may be replaced.
-RESULT_FILE_NAMES = frozenset(
+#: The files a campaign writes into its ``--out`` directory (``sweep``, ``operability``).
+CAMPAIGN_FILE_NAMES = frozenset(
+    {"results.csv", "sweep.json", "sweep.png", "operability.csv", "operability.png"}
+)
+#: Every file name antiswing writes into a result directory (plan, validate, robustness, report,
+#: and the campaigns' :data:`CAMPAIGN_FILE_NAMES`); with :data:`_RESULT_SUFFIXES` (the
+#: ``--mjcf`` and ``--video`` files), what may be replaced.
+RESULT_FILE_NAMES = CAMPAIGN_FILE_NAMES | frozenset(
     {
         "metrics.json",
         "trajectory.csv",
@@ -115,13 +122,15 @@ _RESULT_SUFFIXES = (".mp4", ".xml", ".mjcf")
 _RESULT_SUBDIRS = ("validation",)
 
 
-def _foreign_entry(d: Path, depth: int = 0) -> Path | None:
-    """The first entry of ``d`` that antiswing would not have written there, or None."""
+def foreign_entry(d: Path, depth: int = 0) -> Path | None:
+    """The first entry of the directory ``d`` that antiswing would not have written there, or
+    None: a symbolic link, a file not named in :data:`RESULT_FILE_NAMES` (nor ``*.mp4``,
+    ``*.xml``, ``*.mjcf``), or a folder holding one (two levels down; deeper, a folder)."""
     for entry in sorted(d.iterdir()):
         if entry.is_symlink():
             return entry
         if entry.is_dir():
-            inner = _foreign_entry(entry, depth + 1) if depth < 2 else entry
+            inner = foreign_entry(entry, depth + 1) if depth < 2 else entry
             if inner is not None:
                 return inner
         elif entry.name not in RESULT_FILE_NAMES and entry.suffix not in _RESULT_SUFFIXES:
@@ -177,7 +186,7 @@ def result_dir(out_dir: str | Path) -> Iterator[Path]:
     if final.exists() or final.is_symlink():
         if final.is_symlink() or not final.is_dir():
             raise AntiswingError(f"output directory {str(out_dir)!r} exists and is not a folder")
-        foreign = _foreign_entry(final)
+        foreign = foreign_entry(final)
         if foreign is not None:
             raise AntiswingError(
                 f"output directory {str(out_dir)!r} holds {str(foreign.relative_to(final))!r}, "
