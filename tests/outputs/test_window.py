@@ -97,3 +97,18 @@ def test_a_plan_without_compensation_is_exported_as_planned() -> None:
     p = plan(sc)
     assert exported_plan(p) is p
     assert np.abs(p.joints.qd[-1]).max() < 1e-12  # its joints end at rest
+
+
+def test_a_hold_the_crane_cannot_compensate_is_refused(vessel_plan: Plan) -> None:
+    """The hold's references are checked against the joint limits as the move's are."""
+    from dataclasses import replace
+
+    from antiswing.errors import LimitViolationError
+
+    sc = vessel_plan.scenario
+    k = vessel_plan.joints.t.size
+    held = np.abs(exported_plan(vessel_plan).joints.qd[k:]).max(axis=0)
+    slow = replace(sc.crane, qd_max=0.99 * held)
+    p = replace(vessel_plan, scenario=replace(sc, crane=slow))
+    with pytest.raises(LimitViolationError, match=r"in the hold after the move .* joint \w+"):
+        exported_plan(p)

@@ -323,7 +323,8 @@ def exported_plan(plan: Plan) -> Plan:
     if bad:
         raise LimitViolationError(
             f"compensating the vessel motion (feedforward) in the hold after the move "
-            f"(control.hold_s = {sc.control.hold_s:g} s), {bad[0]}"
+            f"(control.hold_s = {sc.control.hold_s:g} s), {bad[0]}; a shorter hold exports less "
+            "of it"
         )
     th = np.interp(t, lp.t_hold, lp.theta_hold) if lp.t_hold.size else np.full(k, lp.theta[-1])
     tt = np.concatenate((tr.t[-1:], t))
