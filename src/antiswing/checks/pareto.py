@@ -234,8 +234,11 @@ def pareto(
             progress(done, total)
 
     def planned(method: Method, duration: float | None = None) -> LinePlan:
-        """The move as ``antiswing plan`` plans it, every limit checked."""
-        at = sc if duration is None else replace(sc, duration=duration)
+        """The move as ``antiswing plan`` plans it, every limit checked (at ``duration`` s if
+        given, even where the scenario asks for its shortest)."""
+        if duration is None:
+            return plan(sc, method).line
+        at = replace(sc, duration=duration, move=replace(sc.move, shortest=False))
         return plan(at, method).line
 
     for m in methods:
