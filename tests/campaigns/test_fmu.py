@@ -17,6 +17,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from antiswing.cli import main
+from antiswing.errors import AntiswingError
 from antiswing.outputs.export import TRAJECTORY_COLUMNS
 from antiswing.outputs.fmu import WINCH_COLUMNS, build_fmu, fmu_table, fmu_variables
 from antiswing.planning.planner import plan
@@ -249,3 +250,13 @@ def test_out_replaces_only_an_fmu_antiswing_wrote(tmp_path: Path, capsys: Any) -
     first = fmpy.read_model_description(str(mine)).guid
     assert main(["fmu", PAPER, "--out", str(mine), *common]) == 0  # its own: replaced
     assert fmpy.read_model_description(str(mine)).guid != first
+
+
+def test_joint_names_become_fmi_identifiers() -> None:
+    p = plan(load_scenario(PAPER, ["planner.method=exact"]))
+    crane = replace(p.scenario.crane, joint_names=("main-slew", "boom.1", "jib"))
+    names = [v.name for v in fmu_variables(replace(p, scenario=replace(p.scenario, crane=crane)))]
+    assert names[8:11] == ["q_main_slew", "q_boom_1", "q_jib"]
+    clash = replace(p.scenario.crane, joint_names=("a-b", "a_b", "jib"))
+    with pytest.raises(AntiswingError, match="same name"):
+        fmu_variables(replace(p, scenario=replace(p.scenario, crane=clash)))
