@@ -1,4 +1,5 @@
-"""The environment `make test` built is exactly the lock's (requirements-lock.txt, README "The lock").
+"""The environment `make test` built is exactly the lock's (requirements-lock.txt; README, "The
+lock").
 
 Every distribution installed beside antiswing is pinned in the lock at the version installed,
 and the lock names nothing this environment lacks (the lock is resolved for
