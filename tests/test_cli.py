@@ -102,6 +102,25 @@ def test_fk_prints_the_papers_r_a(capsys: pytest.CaptureFixture[str]) -> None:
     np.testing.assert_allclose(doc["r"], [-1.038, -1.237, 1.66], atol=1e-3)
 
 
+def test_the_apis_fk_is_the_commands_and_ik_takes_it_back(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """``antiswing.fk`` gives r as ``antiswing fk`` does (it gave the 4x4 pose, which ``ik``
+    refused with a reshape error); the pose is ``antiswing.fk_pose``."""
+    import antiswing
+
+    crane = antiswing.paper_crane()
+    q = np.radians([-50.0, 60.0, -60.0])
+    code, out, _ = run(["fk", "--crane", "paper", "--q-deg", "-50", "60", "-60"], capsys)
+    assert code == 0
+    r = antiswing.fk(crane, q)
+    np.testing.assert_allclose(r, json.loads(out)["r"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(antiswing.ik(crane, r, q), q, rtol=0, atol=1e-9)
+    pose = antiswing.fk_pose(crane, q)
+    assert pose.shape == (4, 4)
+    np.testing.assert_allclose(pose[:3, 3], r, rtol=0, atol=1e-15)
+
+
 def test_ik_prints_the_papers_q_b(capsys: pytest.CaptureFixture[str]) -> None:
     r_a = tcp_position(paper_crane(), np.radians([-50.0, 60.0, -60.0]))
     r_b = r_a + np.array([-3.0, 6.0, 0.0]) / math.sqrt(5)

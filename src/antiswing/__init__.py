@@ -1,9 +1,13 @@
 """antiswing: swing-free trajectory planning for offshore knuckle-boom cranes.
 
 The public API: scenarios (:func:`load_scenario`, :func:`scenario_from_dict`), planning
-(:func:`plan`), the MuJoCo check (:func:`validate`), crane kinematics
-(:mod:`antiswing.models.kinematics`), crane presets (:mod:`antiswing.models.cranes`) and the
-named errors (:mod:`antiswing.errors`). See ``docs/tutorial.md``.
+(:func:`plan`), the MuJoCo check (:func:`validate`, of a line plan or a ``payload`` plan), crane
+kinematics (:mod:`antiswing.models.kinematics`), crane presets (:mod:`antiswing.models.cranes`)
+and the named errors (:mod:`antiswing.errors`). See ``docs/tutorial.md``.
+
+As on the command line, ``fk`` gives the TCP position ``r`` (m, shape (3,) or (N, 3)), which
+``ik`` takes back; ``fk_pose`` gives the tool frame's 4x4 pose (Eq. (3);
+``antiswing.models.kinematics.fk`` inside the package).
 
 Every name is imported on first use (a module ``__getattr__``), so ``import antiswing`` loads
 neither numpy nor MuJoCo: ``validate`` imports MuJoCo only when called for, and the command line
@@ -16,7 +20,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from antiswing.checks.validation import validate
+    from antiswing.checks.validation import validate_plan as validate
     from antiswing.errors import (
         AntiswingError,
         InfeasibleDurationError,
@@ -31,7 +35,6 @@ if TYPE_CHECKING:
     from antiswing.models.kinematics import (
         Crane,
         JointTrajectory,
-        fk,
         ik,
         ik_all,
         jacobian,
@@ -39,13 +42,15 @@ if TYPE_CHECKING:
         joint_trajectory,
         tcp_position,
     )
+    from antiswing.models.kinematics import fk as fk_pose
+    from antiswing.models.kinematics import tcp_position as fk
     from antiswing.planning.planner import plan
     from antiswing.planning.scenario import load_scenario, scenario_from_dict
 
 __version__ = "0.1.0"
 
 #: Public name -> the module that defines it.
-_WHERE = {
+_WHERE: dict[str, str] = {
     **dict.fromkeys(
         (
             "AntiswingError",
@@ -64,7 +69,6 @@ _WHERE = {
         (
             "Crane",
             "JointTrajectory",
-            "fk",
             "ik",
             "ik_all",
             "jacobian",
@@ -74,11 +78,15 @@ _WHERE = {
         ),
         "antiswing.models.kinematics",
     ),
+    "fk": "antiswing.models.kinematics",
+    "fk_pose": "antiswing.models.kinematics",
     "load_scenario": "antiswing.planning.scenario",
     "scenario_from_dict": "antiswing.planning.scenario",
     "plan": "antiswing.planning.planner",
     "validate": "antiswing.checks.validation",
 }
+#: Public names bound to a differently named object of their module.
+_RENAMED = {"fk": "tcp_position", "fk_pose": "fk", "validate": "validate_plan"}
 
 __all__ = [
     "AntiswingError",
@@ -93,6 +101,7 @@ __all__ = [
     "UnreachableError",
     "__version__",
     "fk",
+    "fk_pose",
     "get_crane",
     "ik",
     "ik_all",
@@ -112,7 +121,7 @@ __all__ = [
 def __getattr__(name: str) -> Any:
     """Import a public name on first use (PEP 562)."""
     if name in _WHERE:
-        value = getattr(importlib.import_module(_WHERE[name]), name)
+        value = getattr(importlib.import_module(_WHERE[name]), _RENAMED.get(name, name))
         globals()[name] = value
         return value
     raise AttributeError(f"module 'antiswing' has no attribute {name!r}")

@@ -157,3 +157,18 @@ def test_validate_refuses_a_tiny_timestep_before_allocating(
     assert len(err) == 1
     assert "2.48e+10 steps" in err[0]
     assert not out.exists()
+
+
+def test_the_apis_validate_takes_a_payload_plan() -> None:
+    """``antiswing.validate`` of a ``payload`` plan runs the winch check, as ``antiswing
+    validate`` does (it refused it and named another function)."""
+    import antiswing
+    from antiswing.checks.payload_validation import PayloadValidation
+
+    p = plan(load_scenario(Path(PAPER).with_name("waypoints.toml")))
+    res = antiswing.validate(p, timestep=2e-3)
+    assert isinstance(res, PayloadValidation)
+    doc = res.to_dict()
+    assert doc["winch"] is True
+    assert doc["timestep_s"] == pytest.approx(2e-3, rel=1e-3)  # the move in whole steps
+    assert doc["payload_rest_max_error_m"] < 1e-3

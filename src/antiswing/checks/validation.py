@@ -5,7 +5,8 @@ references, let the payload move by physics, compare with the planar model.
 :class:`~antiswing.planning.planner.Plan`
 through the motion and ``RESIDUAL_PERIODS`` pendulum periods after it, and compares the TCP with
 the planned TCP and the in-plane swing with the planar model's swing (the TCP held still after
-the motion in both).
+the motion in both). :func:`validate_plan` (``antiswing.validate``) takes a plan of any method:
+a ``payload`` plan goes to :func:`antiswing.checks.payload_validation.validate_payload`.
 """
 
 from __future__ import annotations
@@ -23,9 +24,16 @@ from antiswing.planning.planner import RESIDUAL_PERIODS, Plan
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from antiswing.checks.payload_validation import PayloadValidation
     from antiswing.simulation.mujoco import MultibodyResult
 
-__all__ = ["MAX_VALIDATION_STEPS", "PLOT_PERIODS", "ValidationResult", "validate"]
+__all__ = [
+    "MAX_VALIDATION_STEPS",
+    "PLOT_PERIODS",
+    "ValidationResult",
+    "validate",
+    "validate_plan",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -237,3 +245,32 @@ def validate(
     # the planned TCP (the world trajectory at MuJoCo's rate), held at its end after the motion
     r_plan = np.column_stack([np.interp(sim.t, jt.t, jt.r[:, i]) for i in range(3)])
     return ValidationResult(plan=plan, sim=sim, theta_model=theta_model, r_plan=r_plan)
+
+
+def validate_plan(plan: Plan, *, timestep: float = 1e-3) -> ValidationResult | PayloadValidation:
+    """The MuJoCo check of a plan of any method, as ``antiswing validate`` runs it
+    (``antiswing.validate``).
+
+    Parameters
+    ----------
+    plan : Plan
+    timestep : float
+        MuJoCo's step, s.
+
+    Returns
+    -------
+    ValidationResult or PayloadValidation
+        :func:`validate` of a line plan; of a ``payload`` plan (a 3-D path, a winch)
+        :func:`antiswing.checks.payload_validation.validate_payload`. Both give the numbers of
+        ``validation.json`` by ``to_dict()``.
+
+    Raises
+    ------
+    AntiswingError, SimulationDivergedError
+        As the check it runs.
+    """
+    if plan.payload_move is not None:
+        from antiswing.checks.payload_validation import validate_payload
+
+        return validate_payload(plan, timestep=timestep)
+    return validate(plan, timestep=timestep)
