@@ -124,3 +124,24 @@ def test_docs_vessel_tables_are_current(tool: Callable[[str], ModuleType]) -> No
     page = (REPO / "docs" / "vessel.md").read_text()
     assert mod.examples_table() in page, "docs/vessel.md is stale: run tools/vessel_table.py"
     assert mod.limits_table() in page, "docs/vessel.md is stale: run tools/vessel_table.py"
+
+
+def test_validate_says_at_its_top_level_that_the_closed_loop_saturated(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A run inside ``validate`` that saturates a joint (here noisy swing feedback on the
+    Stewart platform) is said in the summary line and at validation.json's top level, not only
+    in its nested ``model``; ``--strict`` exits 3 (it exited 0 and read as a payload error)."""
+    out = tmp_path / "v"
+    sets = ["control.hold_s=2", 'control.feedback="antiswing"', "control.noise.swing_deg=2"]
+    argv = ["validate", STEWART, "--out", str(out), *(a for s in sets for a in ("--set", s))]
+    code, text, err = _run([*argv, "--strict"], capsys)
+    assert code == 3, err
+    doc = json.loads((out / "validation.json").read_text())
+    assert doc["model"]["saturated"] is True  # the run saturated (as before)
+    assert doc["success"] is False
+    assert doc["saturated"] is True
+    assert doc["message"] == doc["model"]["message"]
+    assert doc["message"].startswith("saturated: joint")
+    assert "closed loop FAILED, saturated: joint" in text.splitlines()[0]
+    assert _run(argv, capsys)[0] == 0  # without --strict: written, exit 0

@@ -301,7 +301,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         )
         names = [*files, *([video_name] if video_name else [])]
         print(_wrote(out, names, elsewhere))
-    return 0
+    return EXIT_MISSED_OBJECTIVE if args.strict and not p.success else 0
 
 
 def _validate_payload(args: argparse.Namespace, p: Any) -> int:
@@ -335,7 +335,7 @@ def _validate_payload(args: argparse.Namespace, p: Any) -> int:
             f"{doc['residual_swing_deg']:.4g} deg"
         )
         print(_wrote(out, ["validation.json"]))
-    return 0
+    return EXIT_MISSED_OBJECTIVE if args.strict and not p.success else 0
 
 
 def _validate_moving_base(args: argparse.Namespace, sc: Scenario, p: Plan) -> int:
@@ -346,7 +346,14 @@ def _validate_moving_base(args: argparse.Namespace, sc: Scenario, p: Plan) -> in
         if getattr(args, flag):
             raise AntiswingError(f"--{flag} is not available on a moving base yet")
     res = validate_moving_base(p, timestep=args.timestep or 1e-3)
-    doc = {**res.metrics, "model": res.model.metrics}
+    loop = res.model  # the controller's run: its joint commands, saturated or not
+    doc = {
+        "success": loop.success,
+        "saturated": bool(loop.metrics["saturated"]),
+        "message": loop.message,
+        **res.metrics,
+        "model": loop.metrics,
+    }
     png = figure_png(res.plot())
     out = _out_dir(args, sc.name)
     atomic_write(out / "validation.json", (json.dumps(doc, indent=2) + "\n").encode())
@@ -357,10 +364,11 @@ def _validate_moving_base(args: argparse.Namespace, sc: Scenario, p: Plan) -> in
             f"{sc.name} on a moving base, method {p.method}: MuJoCo payload error "
             f"{m['payload_max_error_m'] * 1e3:.3g} mm, hold swing {m['hold_swing_max_deg']:.3g} "
             f"deg; against the 3-D model: payload {m['payload_vs_model_max_m'] * 1e3:.3g} mm, "
-            f"swing {m['swing_vs_model_max_deg']:.3g} deg"
+            f"swing {m['swing_vs_model_max_deg']:.3g} deg; the closed loop "
+            + ("stayed " + loop.message if loop.success else "FAILED, " + loop.message)
         )
         print(_wrote(out, ["validation.json", "fig10_validation.png"]))
-    return 0
+    return EXIT_MISSED_OBJECTIVE if args.strict and not (p.success and loop.success) else 0
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -704,6 +712,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--video",
         metavar="FILE.mp4",
         help="render the move offscreen to a video; a bare name goes into the result directory",
+    )
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit with code 3 if the plan misses the control objective or, on a moving base, "
+        "the closed loop saturates a joint (the files are written all the same)",
     )
     p.set_defaults(func=_cmd_validate)
 
