@@ -14,7 +14,8 @@ from scipy.ndimage import uniform_filter1d
 from scipy.signal import welch
 
 from antiswing.cli import main
-from antiswing.outputs.vessel_motion import MOTION_COLUMNS
+from antiswing.outputs.vessel_motion import BASE_COLUMNS, MOTION_COLUMNS
+from antiswing.planning.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = str(REPO / "examples" / "paper.toml")
@@ -39,13 +40,35 @@ def test_motion_writes_csv_and_plot_with_sea_statistics(
     lines = (out / "motion.csv").read_text().splitlines()
     assert lines[0].split(",") == list(MOTION_COLUMNS)
     data = np.loadtxt(lines[1:], delimiter=",")
+    base_lines = (out / "motion_base.csv").read_text().splitlines()
+    assert base_lines[0].split(",") == list(BASE_COLUMNS)
+    base = np.loadtxt(base_lines[1:], delimiter=",")
     assert data[-1, 0] == pytest.approx(10800.0)
-    eta = data[:, 1]
+    np.testing.assert_array_equal(base[:, 0], data[:, 0])
+    eta = base[:, 1]
     assert np.var(eta) == pytest.approx(2.5**2 / 16, rel=0.05)
     f, pxx = welch(eta, fs=2.0, nperseg=2048)
     assert 1 / f[np.argmax(uniform_filter1d(pxx, 11))] == pytest.approx(8.0, rel=0.05)
     # base = d + (R - I) c, here with yaw, pitch, roll small: b - d = (R - I) c is small
-    assert np.abs(data[:, 8:11] - data[:, 2:5]).max() < 3.0
+    assert np.abs(base[:, 2:5] - data[:, 1:4]).max() < 3.0
+
+
+def test_what_motion_writes_is_read_back_as_vessel_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """motion.csv is a ``vessel.file`` log (header and deg): the scenario on it moves as the
+    harmonic one did at every sample (it was refused: another header, radians)."""
+    out = tmp_path / "m"
+    code, _, err = _run(["motion", STEWART, "--out", str(out), "--quiet"], capsys)
+    assert code == 0, err
+    harmonic = load_scenario(STEWART)
+    logged = load_scenario(
+        STEWART, ['vessel.motion="file"', f"vessel.file={str(out / 'motion.csv')!r}"]
+    )
+    t = np.arange(0.0, harmonic.duration + harmonic.control.hold_s, 1 / harmonic.rate_hz)
+    want, got = harmonic.vessel.motion.dofs(t).x, logged.vessel.motion.dofs(t).x
+    assert np.abs(want[:, 3:]).max() > np.radians(2.0)  # a real rotation, in rad inside
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-10)
 
 
 def test_plan_with_vessel_writes_world_error(

@@ -727,7 +727,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figure")
     p.set_defaults(func=_cmd_simulate)
 
-    p = sub.add_parser("motion", help="write the vessel motion (motion.csv) and its plot")
+    p = sub.add_parser(
+        "motion",
+        help="write the vessel motion: motion.csv (a vessel.file log), motion_base.csv, a plot",
+    )
     _add_scenario_args(p, "out/<name>/motion")
     p.add_argument(
         "--duration", type=float, metavar="S", help="seconds (default move.duration + hold_s)"

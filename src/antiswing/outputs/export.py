@@ -94,6 +94,7 @@ RESULT_FILE_NAMES = frozenset(
         "pareto.csv",
         "pareto.png",
         "motion.csv",
+        "motion_base.csv",
         "motion.png",
         "simulation.json",
         "simulation.csv",

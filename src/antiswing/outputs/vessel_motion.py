@@ -1,8 +1,11 @@
-"""``antiswing motion``: the vessel motion of a scenario as ``motion.csv`` and a figure.
+"""``antiswing motion``: the vessel motion of a scenario as ``motion.csv``, ``motion_base.csv``
+and a figure, at ``output.rate_hz`` from 0 to the duration.
 
-``motion.csv`` has the columns :data:`MOTION_COLUMNS` at ``output.rate_hz`` from 0 to the
-duration: time (s), the wave elevation at the reference point (m; zero unless a sea state), the
-six DOFs (m, rad) and the crane base position ``b`` (m, world frame).
+``motion.csv`` is a motion log in the format ``vessel.file`` reads (``motion = "file"``,
+:meth:`antiswing.models.vessel.FileMotion.from_csv`): the columns :data:`MOTION_COLUMNS`, time
+(s), surge, sway, heave (m), roll, pitch, yaw (deg). ``motion_base.csv`` has the columns
+:data:`BASE_COLUMNS`: time (s), the wave elevation at the reference point (m; zero unless a sea
+state) and the crane base position ``b`` (m, world frame).
 """
 
 from __future__ import annotations
@@ -14,17 +17,28 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from antiswing.errors import AntiswingError
+from antiswing.models.vessel import DOF_NAMES
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from antiswing.planning.scenario import Scenario
 
-__all__ = ["MOTION_COLUMNS", "motion_table", "plot_vessel_motion", "render_motion"]
+__all__ = [
+    "BASE_COLUMNS",
+    "MOTION_COLUMNS",
+    "TABLE_COLUMNS",
+    "motion_table",
+    "plot_vessel_motion",
+    "render_motion",
+]
 
-MOTION_COLUMNS = (
-    "t", "eta", "surge", "sway", "heave", "roll", "pitch", "yaw", "base_x", "base_y", "base_z",
-)  # fmt: skip
+#: ``motion.csv``: the header ``vessel.file`` requires (angles in deg).
+MOTION_COLUMNS = ("t", *DOF_NAMES)
+#: ``motion_base.csv``: time, wave elevation and crane base position.
+BASE_COLUMNS = ("t", "eta", "base_x", "base_y", "base_z")
+#: The columns of :func:`motion_table` (SI units: angles in rad).
+TABLE_COLUMNS = ("t", "eta", *DOF_NAMES, "base_x", "base_y", "base_z")
 #: Longest motion record, s.
 MAX_DURATION_S = 24 * 3600.0
 #: Most rows of motion.csv.
@@ -34,7 +48,7 @@ FloatTable = np.ndarray[Any, np.dtype[np.float64]]
 
 
 def motion_table(scenario: Scenario, duration: float | None = None) -> FloatTable:
-    """The samples of ``motion.csv``, shape (K, 11), columns :data:`MOTION_COLUMNS`.
+    """The samples of the motion, shape (K, 11), columns :data:`TABLE_COLUMNS` (SI units).
 
     Parameters
     ----------
@@ -89,16 +103,27 @@ def plot_vessel_motion(table: FloatTable, title: str = "") -> Figure:
     return fig
 
 
+def _csv(columns: tuple[str, ...], table: FloatTable) -> bytes:
+    buf = io.StringIO()
+    buf.write(",".join(columns) + "\n")
+    np.savetxt(buf, table, delimiter=",", fmt="%.12g")
+    return buf.getvalue().encode()
+
+
 def render_motion(scenario: Scenario, duration: float | None = None) -> dict[str, bytes]:
-    """``motion.csv`` and ``motion.png`` in memory: file name -> bytes."""
+    """``motion.csv`` (a ``vessel.file`` log), ``motion_base.csv`` and ``motion.png`` in
+    memory: file name -> bytes."""
     from antiswing.outputs.export import figure_png
 
     table = motion_table(scenario, duration)
     if not np.all(np.isfinite(table)):
         raise AntiswingError("the vessel motion holds a non-finite value; nothing written")
-    buf = io.StringIO()
-    buf.write(",".join(MOTION_COLUMNS) + "\n")
-    np.savetxt(buf, table, delimiter=",", fmt="%.12g")
+    log = table[:, [0, *range(2, 8)]].copy()
+    log[:, 4:7] = np.degrees(log[:, 4:7])  # roll, pitch, yaw in deg, as vessel.file reads them
     kind = scenario.vessel.motion.kind
     png = figure_png(plot_vessel_motion(table, f"{scenario.name}: vessel motion ({kind})"))
-    return {"motion.csv": buf.getvalue().encode(), "motion.png": png}
+    return {
+        "motion.csv": _csv(MOTION_COLUMNS, log),
+        "motion_base.csv": _csv(BASE_COLUMNS, table[:, [0, 1, 8, 9, 10]]),
+        "motion.png": png,
+    }
