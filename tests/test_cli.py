@@ -22,6 +22,7 @@ from antiswing.cli import main
 from antiswing.models.cranes import paper_crane
 from antiswing.models.kinematics import tcp_position
 from antiswing.outputs.export import TRAJECTORY_COLUMNS
+from antiswing.planning.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = str(REPO / "examples" / "paper.toml")
@@ -287,6 +288,30 @@ def test_set_overrides_work_or_fail_cleanly(
     code, _, err = run([*argv[:6], "--set", "payload.cable_length=4.5"], capsys)
     assert code == 0, err
     assert json.loads((out / "metrics.json").read_text())["cable_length_m"] == 4.5
+
+
+def test_unset_removes_a_key_so_an_arc_becomes_waypoints(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--set`` could not remove the arc's keys; ``--unset`` does, in order with ``--set``."""
+    out = tmp_path / "o"
+    argv = ["plan", str(REPO / "examples" / "slew-and-lower.toml"), "--out", str(out)]
+    argv += ["--no-figures", "--quiet", "--set", 'move.path="waypoints"']
+    argv += ["--set", "move.waypoints=[[-12.0,3.0,8.0],[-12.0,5.0,6.0]]"]
+    code, _, err = run(argv, capsys)
+    assert code == 2
+    assert "move.slew_deg is for move.path = 'arc'" in err  # why --unset is needed
+    code, _, err = run([*argv, "--unset", "move.slew_deg", "--unset", "move.hoist_m"], capsys)
+    assert code == 0, err
+    assert json.loads((out / "metrics.json").read_text())["method"] == "payload"
+    # in order: a key set after its --unset is set, one set before it is removed
+    sc = load_scenario(PAPER, ["unset move.distance", "move.distance=2.5"])
+    assert sc.distance == 2.5
+    assert load_scenario(PAPER, ["move.distance=2.5", "unset move"]).distance == 3.0  # default
+    for bad, match in (("move.bogus", "unknown key 'move.bogus'"), ("move.distance=3", "alone")):
+        code, _, err = run(["plan", PAPER, "--out", str(tmp_path / "x"), "--unset", bad], capsys)
+        assert_clean_failure(code, err, tmp_path / "x")
+        assert match in err
 
 
 # ----------------------------------------------------------------------------------------------

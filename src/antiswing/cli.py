@@ -586,6 +586,13 @@ def _robustness_csv(res: RobustnessResult) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _unset(key: str) -> str:
+    """``--unset KEY`` as the override that removes the key (applied in order with --set)."""
+    from antiswing.planning.scenario import UNSET
+
+    return UNSET + key
+
+
 def _add_scenario_args(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("scenario", help="scenario TOML file, e.g. examples/paper.toml")
     p.add_argument(
@@ -594,6 +601,15 @@ def _add_scenario_args(p: argparse.ArgumentParser, default_out: str) -> None:
         metavar="KEY=VALUE",
         help="override a scenario key with a TOML value, e.g. payload.cable_length=4.5 or "
         "crane.qd_max_deg_s=[10,10,10]",
+    )
+    p.add_argument(
+        "--unset",
+        action="append",
+        dest="set",
+        type=_unset,
+        metavar="KEY",
+        help="remove a key (or a table) of the file, so that its default applies, e.g. "
+        "move.slew_deg when --set switches an arc to waypoints; applied in order with --set",
     )
     p.add_argument(
         "--out",

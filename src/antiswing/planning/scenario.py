@@ -53,6 +53,7 @@ from antiswing.planning.vessel_config import (
 
 __all__ = [
     "DEFAULTS",
+    "UNSET",
     "Scenario",
     "apply_override",
     "crane_from_value",
@@ -62,6 +63,8 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+#: An override ``UNSET + KEY`` removes ``KEY`` (``--unset KEY``): see :func:`apply_override`.
+UNSET = "unset "
 
 #: Every key of a scenario with its default. ``crane`` may also be a table (see docs).
 DEFAULTS: dict[str, Any] = {
@@ -269,18 +272,28 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
     ``raw`` is left as it is; the result is a new dict that shares with ``raw`` the tables and
     values the override does not touch (copy-on-write: a new table along the key's path only).
 
+    ``UNSET + KEY`` (``--unset KEY``) removes the key (a table's whole table) instead: its
+    default applies again.
+
     Raises
     ------
     ScenarioError
         If the assignment has no ``=`` or names an unknown key.
     """
-    key, sep, value = assignment.partition("=")
+    unset = assignment.startswith(UNSET)
+    key, sep, value = assignment.removeprefix(UNSET).partition("=")
     key = key.strip()
-    if not sep or not key:
+    if unset:  # a key or a table
+        if sep:
+            got = _show(assignment.removeprefix(UNSET))
+            raise ScenarioError(f"--unset takes a KEY alone, got {got}")
+        if not any(k == key or k.startswith(key + ".") for k in _SETTABLE):
+            raise _unknown(key, _SETTABLE)
+    elif not sep or not key:
         raise ScenarioError(
             f"--set takes KEY=VALUE (e.g. payload.cable_length=4.5), got {_show(assignment)}"
         )
-    if key not in _SETTABLE:
+    elif key not in _SETTABLE:
         raise _unknown(key, _SETTABLE)
     _check_nesting(raw, "the scenario")
     out = dict(raw)
@@ -294,7 +307,10 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
         nxt = dict(nxt) if isinstance(nxt, dict) else {}  # copied: raw's own table stays as is
         node[p] = nxt
         node = nxt
-    node[parts[-1]] = _parse_value(value.strip())
+    if unset:
+        node.pop(parts[-1], None)
+    else:
+        node[parts[-1]] = _parse_value(value.strip())
     return out
 
 
