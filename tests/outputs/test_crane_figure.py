@@ -65,3 +65,62 @@ def test_docs_show_the_figure_and_the_command_that_draws_it() -> None:
     assert "(crane-axes.png)" in page
     assert "python -m antiswing.outputs.crane_figure docs/crane-axes.png" in page
     assert (REPO / "docs" / "crane-axes.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("crane", [paper_crane(), offshore_crane()], ids=["paper", "offshore"])
+def test_the_joint_signs_of_docs_scenario_hold_for_both_presets(crane: Crane) -> None:
+    """docs/scenario.md, "Angles: zero and sign": q1 > 0 clockwise seen from above, q2 > 0 the
+    boom towards +x, q3 > 0 the jib's tip up; at q = 0 the boom vertical, the jib along -x."""
+    pts = crane.link_points
+    r0 = tcp_position(crane, np.zeros(3))
+    assert r0[0] < pts[1][0]  # the jib towards -x
+    assert r0[1] == pytest.approx(0.0, abs=1e-12)  # in the x-z plane
+    assert tcp_position(crane, [0.1, 0.0, 0.0])[1] > 0  # clockwise: from -x towards +y
+    boom_top = pts[2]
+    assert boom_top[0] == pytest.approx(pts[1][0])  # vertical at q2 = 0
+    assert rotation_arc(crane.Slist[:3, 1], pts[1], boom_top, 0.1, n=2)[-1][0] > boom_top[0]
+    assert tcp_position(crane, [0.0, 0.0, 0.1])[2] > r0[2]  # q3 > 0 raises the jib's tip
+
+
+def test_the_arc_slews_against_q1_and_the_swing_trails_an_acceleration() -> None:
+    """docs/scenario.md: ``move.slew_deg = 90`` takes q1 from -40 to -130 deg (the arc is
+    counter-clockwise seen from above, q1 clockwise); an accelerating line move swings the
+    payload negative (it trails)."""
+    from antiswing.planning.planner import plan
+    from antiswing.planning.scenario import load_scenario
+
+    arc = plan(load_scenario(REPO / "examples" / "slew-and-lower.toml"))
+    q1 = np.degrees(arc.joints.q[[0, -1], 0])
+    np.testing.assert_allclose(q1, [-40.0, -130.0], atol=1e-6)
+    assert arc.payload_move is not None
+    start, end = arc.payload_move.path.start, arc.payload_move.path.end
+    assert start[0] * end[1] - start[1] * end[0] > 0  # counter-clockwise about +z
+    line = plan(load_scenario(REPO / "examples" / "paper.toml"), "quintic").line
+    accelerating = (line.sdd > 0.1) & (line.t < 0.5)
+    assert accelerating.any()
+    assert np.all(line.theta[accelerating] < 0)
+
+
+def test_the_vessel_rotations_turn_as_docs_scenario_says() -> None:
+    """Roll > 0 port (+y) up, pitch > 0 bow (+x) down, yaw > 0 bow to port."""
+    from antiswing.models.vessel import rotation_zyx
+
+    a = 0.1
+    assert (rotation_zyx(a, 0.0, 0.0)[0] @ [0.0, 1.0, 0.0])[2] > 0
+    assert (rotation_zyx(0.0, a, 0.0)[0] @ [1.0, 0.0, 0.0])[2] < 0
+    assert (rotation_zyx(0.0, 0.0, a)[0] @ [1.0, 0.0, 0.0])[1] > 0
+
+
+def test_docs_scenario_lists_the_presets_lengths_and_limits() -> None:
+    """The presets' rows of docs/scenario.md, from PRESET_TABLES."""
+    from antiswing.models.cranes import PRESET_TABLES
+
+    page = (REPO / "docs" / "scenario.md").read_text()
+    for name, t in PRESET_TABLES.items():
+        lengths = "".join(f" {v:g} |" for v in t["lengths"])
+        bounds = zip(t["q_min_deg"], t["q_max_deg"], strict=True)
+        ranges = " / ".join(f"[{a:g}, {b:g}]" for a, b in bounds)
+        speed = ", ".join(f"{v:g}" for v in t["qd_max_deg_s"])
+        accel = ", ".join(f"{v:g}" for v in t["qdd_max_deg_s2"])
+        row = f"| `{name}` |{lengths} {ranges} | {speed} | {accel} |"
+        assert row in page, f"docs/scenario.md is stale: {row}"
