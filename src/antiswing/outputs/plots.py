@@ -6,10 +6,13 @@ here, at the edge, for the reader.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -21,6 +24,8 @@ if TYPE_CHECKING:
     from antiswing.simulation.moving_base import MovingBaseResult
 
 __all__ = [
+    "PlannedPath",
+    "planned_path",
     "plot_joints",
     "plot_learning",
     "plot_motion",
@@ -51,6 +56,70 @@ def _figure(rows: int, height: float = 2.6) -> tuple[Figure, list[Axes]]:
     return fig, axes
 
 
+@dataclass(frozen=True, eq=False)
+class PlannedPath:
+    """The path a plan moves along, as the figures and the report name it (m, s, deg).
+
+    Attributes
+    ----------
+    kind : {"line", "arc", "waypoints"}
+        ``move.path``.
+    subject : {"TCP", "payload"}
+        What follows the path: the payload for the ``payload`` method, else the TCP.
+    length_m : float
+        Length of the path, m (``metrics.distance_m``; the line's ``p_d``).
+    duration_s : float
+        Duration of the move, s (``metrics.duration_s``; the one found for ``"shortest"``).
+    start, end : ndarray, shape (3,)
+        The path's first and last point (A and B), m.
+    slew_deg : float or None
+        An arc's slew, deg, counter-clockwise seen from above.
+    hoist_m : float
+        Cable paid out over the move, m.
+    """
+
+    kind: str
+    subject: str
+    length_m: float
+    duration_s: float
+    start: NDArray[np.float64]
+    end: NDArray[np.float64]
+    slew_deg: float | None = None
+    hoist_m: float = 0.0
+
+    def describe(self) -> str:
+        """E.g. ``"payload arc of 90 deg, 24.5 m in 15.8 s to (9.82, -11.7, 7) m"``."""
+        what = f"arc of {self.slew_deg:.4g} deg" if self.slew_deg is not None else self.kind
+        to = ", ".join(f"{x:.3g}" for x in self.end)
+        text = f"{self.subject} {what}, {self.length_m:.4g} m in {self.duration_s:.4g} s"
+        text += f" to ({to}) m"
+        if self.hoist_m:
+            text += f", {abs(self.hoist_m):.4g} m {'lowered' if self.hoist_m > 0 else 'hoisted'}"
+        return text
+
+
+def planned_path(p: Plan) -> PlannedPath:
+    """The path ``p`` was planned along: its kind, length, duration and end points.
+
+    A ``payload`` plan's designed path (``p.payload_move``); a line method's TCP waypoint path
+    (:func:`antiswing.planning.tcp_path.tcp_path_of`) or its line from A to B.
+    """
+    sc, m = p.scenario, p.metrics
+    mv = p.payload_move
+    if mv is not None:
+        slew = getattr(mv.path, "slew", None)
+        return PlannedPath(
+            sc.move.path, "payload", m.distance_m, m.duration_s, mv.path.start, mv.path.end,
+            None if slew is None else math.degrees(slew), mv.hoist,
+        )  # fmt: skip
+    if sc.move.path == "waypoints":
+        from antiswing.planning.tcp_path import tcp_path_of
+
+        tp = tcp_path_of(sc)
+        return PlannedPath("waypoints", "TCP", m.distance_m, m.duration_s, tp.start, tp.end)
+    return PlannedPath("line", "TCP", m.distance_m, m.duration_s, sc.r_start, sc.r_end)
+
+
 def plot_motion(plans: Sequence[Plan]) -> Figure:
     """Fig. 7: TCP displacement ``s(t)`` (upper) and swing angle (lower), one line per plan."""
     fig, (ax1, ax2) = _figure(2)
@@ -62,9 +131,9 @@ def plot_motion(plans: Sequence[Plan]) -> Figure:
         style = "--" if p.method == "quintic" else "-"
         ax1.plot(t, s, style, label=p.method)
         ax2.plot(t, th, style, label=p.method)
-    pd = plans[0].scenario.distance
-    tf = plans[0].scenario.duration
-    ax1.axhline(pd, color="0.6", lw=0.8)
+    path = planned_path(plans[0])
+    tf = path.duration_s
+    ax1.axhline(path.length_m, color="0.6", lw=0.8)
     # legends at fixed places: "best" searches the lines' ~10^4 vertices at every draw
     for ax in (ax1, ax2):
         ax.axvline(tf, color="0.6", lw=0.8)
@@ -72,11 +141,11 @@ def plot_motion(plans: Sequence[Plan]) -> Figure:
         ax.grid(True, alpha=0.3)
     ax1.legend(loc="lower right", fontsize=8)
     ax2.legend(loc="upper right", fontsize=8)
-    ax1.set_ylabel("TCP displacement s [m]")
+    ax1.set_ylabel(f"{path.subject} along the {path.kind} s [m]")
     ax2.set_ylabel("swing angle [deg]")
     ax2.set_xlabel("time [s]")
     sc = plans[0].scenario
-    ax1.set_title(f"{sc.name}: {sc.distance:g} m in {sc.duration:g} s, cable {sc.cable_length:g} m")
+    ax1.set_title(f"{sc.name}: {path.describe()}, cable {sc.cable_length:g} m", fontsize=9)
     return fig
 
 

@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 from antiswing.checks.robustness import RobustnessResult
 from antiswing.models.kinematics import crane_points
+from antiswing.outputs.plots import planned_path
 from antiswing.outputs.report.tables import JointUsage, esc, shorten
 from antiswing.planning.planner import Plan
 
@@ -172,11 +173,13 @@ def fig_motion(scenario: Scenario, ok: dict[str, Plan]) -> Any:
                 row=row,
                 col=1,
             )
+    path = planned_path(next(iter(ok.values())))
     for row in (1, 2, 3):
-        fig.add_vline(x=scenario.duration, line={"color": "#aaa", "width": 1}, row=row, col=1)
-    fig.add_hline(y=scenario.distance, line={"color": "#aaa", "width": 1}, row=1, col=1)
+        fig.add_vline(x=path.duration_s, line={"color": "#aaa", "width": 1}, row=row, col=1)
+    fig.add_hline(y=path.length_m, line={"color": "#aaa", "width": 1}, row=1, col=1)
     _axis_titles(fig, "s [m]", "s' [m/s]", "s'' [m/s^2]")
-    _layout(fig, "TCP along the line (grey: T_f and p_d)", 760)
+    what = f"{path.subject} along the {path.kind}"
+    _layout(fig, f"{what} (grey: T_f = {path.duration_s:.4g} s and its {path.length_m:.4g} m)", 760)
     return fig
 
 
@@ -189,7 +192,8 @@ def fig_swing(scenario: Scenario, ok: dict[str, Plan]) -> Any:
         th = np.degrees(np.concatenate([ln.theta, ln.theta_hold[1:]]))
         idx = thin(t.size)
         fig.add_scatter(x=t[idx], y=th[idx], name=m, line=_line_style(m))
-    fig.add_vline(x=scenario.duration, line={"color": "#aaa", "width": 1})
+    tf = planned_path(next(iter(ok.values()))).duration_s
+    fig.add_vline(x=tf, line={"color": "#aaa", "width": 1})
     fig.update_xaxes(title_text="time [s]")
     fig.update_yaxes(title_text="swing angle th [deg]")
     _layout(fig, "Swing angle, during the motion and the hold after it (grey: T_f)", 420)
@@ -378,7 +382,8 @@ def fig_animation(scenario: Scenario, p: Plan) -> Any:
     ln = p.line
     th = np.interp(jt.t[idx], ln.t, ln.theta)
     load_path = np.vstack([_payload_of(scenario, p, jt.t[idx], path, th), load[t > jt.t[-1]]])
-    rA, rB = scenario.r_start, scenario.r_end
+    planned = planned_path(p)  # A and B of the path planned: the payload's for ``payload``
+    rA, rB = planned.start, planned.end
 
     def crane_trace(k: int) -> Any:
         return go.Scatter3d(
@@ -434,7 +439,7 @@ def fig_animation(scenario: Scenario, p: Plan) -> Any:
             z=[rA[2], rB[2]],
             mode="markers+text",
             text=["A", "B"],
-            name="A, B",
+            name=f"A, B ({planned.subject})",
             marker={"size": 4, "color": "#1f77b4"},
         ),
     ]

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 from antiswing.checks.robustness import RobustnessResult, robustness
 from antiswing.errors import AntiswingError
 from antiswing.outputs.export import atomic_write
+from antiswing.outputs.plots import PlannedPath, planned_path
 from antiswing.outputs.report.figures import (
     div,
     empty,
@@ -179,6 +180,16 @@ def _robustness_note(scenario: Scenario) -> str:
     )
 
 
+def _move_text(sc: Scenario, path: PlannedPath | None) -> str:
+    """The move for the page's lead: the path planned, or (no plan) the scenario's keys."""
+    if path is not None:
+        return path.describe()
+    if sc.move.path != "line":
+        return f"a {sc.move.path} move that no method could plan"
+    along = ", ".join(f"{x:.3g}" for x in sc.direction)
+    return f"{sc.distance:g} m in {sc.duration:g} s along ({along})"
+
+
 def _section(key: str, title: str, body: str, note: str = "") -> str:
     n = f'<p class="note">{note}</p>' if note else ""
     return f'<section id="{key}">\n<h2>{esc(title)}</h2>\n{n}\n{body}\n</section>'
@@ -237,8 +248,11 @@ def build_report(
     ok = {m: p for m, p in plans.items() if isinstance(p, Plan)}
     star = "the scenario's method (planner.method)" if shown == scenario.method else "shown below"
     check = " and MuJoCo check" if validation is not None else ""
+    own = plans[shown]
+    own_or_any = own if isinstance(own, Plan) else next(iter(ok.values()), None)
+    path = None if own_or_any is None else planned_path(own_or_any)
     sections = [
-        _section("scenario", "Scenario and limits", scenario_tables(scenario)),
+        _section("scenario", "Scenario and limits", scenario_tables(scenario, path)),
         _section(
             "metrics",
             "Metrics of every method",
@@ -255,7 +269,6 @@ def build_report(
     sections.append(_section("motion", "TCP motion", div(motion, PLOT_IDS["motion"])))
     sections.append(_section("swing", "Swing angle", div(swing, PLOT_IDS["swing"])))
 
-    own = plans[shown]
     if isinstance(own, Plan):
         usage = joint_usage(own)
         joints_html = div(fig_joints(own, usage), PLOT_IDS["joints"]) + joint_usage_table(usage)
@@ -332,11 +345,8 @@ def build_report(
         + (("validation",) if validation is not None else ())
     )
     sc = scenario
-    lead = (
-        f"crane <code>{esc(sc.crane.name)}</code>, {sc.distance:g} m in {sc.duration:g} s "
-        f"along ({', '.join(f'{x:.3g}' for x in sc.direction)}), cable {sc.cable_length:g} m, "
-        f"method <b>{esc(shown)}</b>"
-    )
+    lead = f"crane <code>{esc(sc.crane.name)}</code>, {esc(_move_text(sc, path))}, cable "
+    lead += f"{sc.cable_length:g} m, method <b>{esc(shown)}</b>"
     title = f"antiswing report: {sc.name}"
     return (
         "<!DOCTYPE html>\n"

@@ -18,6 +18,7 @@ from antiswing.planning.planner import Plan, PlanMetrics
 
 if TYPE_CHECKING:
     from antiswing.checks.validation import ValidationResult
+    from antiswing.outputs.plots import PlannedPath
     from antiswing.planning.scenario import Scenario
 
 __all__ = [
@@ -126,17 +127,33 @@ def shorten(text: str, n: int) -> str:
     return text if len(text) <= n else text[: n - 1] + "\u2026"
 
 
-def scenario_tables(scenario: Scenario) -> str:
+def scenario_tables(scenario: Scenario, path: PlannedPath | None = None) -> str:
+    """The resolved scenario with the derived rows, and the crane's joint limits.
+
+    ``path`` is the path planned (:func:`antiswing.outputs.plots.planned_path`): its A, B,
+    kind, length and duration; without one (no method planned) only the TCP at A is known.
+    """
     rows = [
         [td(k), td(fmt(v), "num" if not isinstance(v, str) else "")]
         for k, v in flatten(scenario.raw)
     ]
-    rA, rB = scenario.r_start, scenario.r_end
     pend = scenario.pendulum
-    derived = [
-        ("TCP at start A, m", fmt([round(float(x), 4) for x in rA])),
-        ("TCP target B, m", fmt([round(float(x), 4) for x in rB])),
-        ("line elevation, deg", fmt(math.degrees(scenario.elevation))),
+
+    def point(r: Any) -> str:
+        return fmt([round(float(x), 4) for x in r])
+
+    if path is None:
+        derived = [("TCP at start A, m", point(scenario.r_start))]
+    else:
+        who = path.subject
+        derived = [
+            ("path planned", path.describe()),
+            (f"{who} at start A, m", point(path.start)),
+            (f"{who} target B (end of the {path.kind}), m", point(path.end)),
+        ]
+        if path.kind == "line" and who == "TCP":
+            derived.append(("line elevation, deg", fmt(math.degrees(scenario.elevation))))
+    derived += [
         ("swing period, s", fmt(pend.damped_period)),
         ("acceleration limit, m/s^2", fmt(scenario.line_problem().accel_limit)),
     ]
