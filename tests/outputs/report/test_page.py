@@ -13,6 +13,7 @@ from __future__ import annotations
 import base64
 import fcntl
 import functools
+import gzip
 import json
 import os
 import re
@@ -39,6 +40,8 @@ from antiswing.outputs.report import (
     build_report,
     write_report,
 )
+from antiswing.outputs.report.figures import PLOT_SCRIPT_TYPE
+from antiswing.outputs.report.page import PLOTLY_JS_ID
 from antiswing.planning.planner import FLAT_METHODS, METHODS, plan
 from antiswing.planning.problem import LINE_METHODS
 from antiswing.planning.scenario import Scenario, load_scenario
@@ -52,10 +55,18 @@ SCREENSHOT = REPO / "out" / "report-screenshot.png"
 WIDTH = 1400
 
 
+_PACKED = re.compile(
+    rf'<script type="application/gzip;base64" id="{PLOTLY_JS_ID}">([A-Za-z0-9+/=]+)</script>'
+)
+
+
 def _without_plotlyjs(page: str) -> str:
-    js = get_plotlyjs()
-    assert page.count(js) == 1, "plotly.js must be embedded exactly once"
-    return page.replace(js, "")
+    """The page without its packed plotly.js, which must be there once and unpack to plotly's
+    own plotly.js."""
+    packed = _PACKED.findall(page)
+    assert len(packed) == 1, "plotly.js must be embedded exactly once"
+    assert gzip.decompress(base64.b64decode(packed[0])).decode() == get_plotlyjs()
+    return page.replace(packed[0], "")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -85,15 +96,16 @@ def test_report_is_offline(page: str) -> None:
     assert "https://cdn" not in rest
     assert not re.search(r"(src|href)=[\"']?(https?:)?//", rest, flags=re.IGNORECASE)
     assert "mathjax" not in rest.lower()
-    # plotly.js is inline, in a script element of its own, before the first plot
-    js = get_plotlyjs()
-    assert f'<script type="text/javascript">{js}</script>' in page
-    assert page.index(js) < page.index('id="plot-motion"')
+    # plotly.js is inline, compressed, after the plots; each plot's script waits for it
+    assert page.count(f'<script type="{PLOT_SCRIPT_TYPE}">') == len(PLOT_IDS)
+    assert page.index(f'id="{PLOTLY_JS_ID}"') > page.rindex(f'<script type="{PLOT_SCRIPT_TYPE}">')
+    assert get_plotlyjs()[:2000] not in page  # held once, packed
 
 
 def test_report_size_is_reasonable(page: str) -> None:
-    assert len(page.encode()) < 8_000_000
-    assert len(page.encode()) - len(get_plotlyjs().encode()) < 1_500_000
+    """Under 4 MB (it was 5.3 MB, 4.8 MB of it plotly.js as text; packed it is 1.96 MB)."""
+    assert len(page.encode()) < 4_000_000
+    assert len(_without_plotlyjs(page).encode()) < 1_500_000
 
 
 #: A file-like reference in the page's text: path/name.ext.

@@ -6,6 +6,7 @@ appear here, at the edge, for the reader.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -26,6 +27,7 @@ __all__ = [
     "ANIMATION_FRAMES",
     "ANIMATION_HOLD_PERIODS",
     "MAX_POINTS",
+    "PLOT_SCRIPT_TYPE",
     "div",
     "empty",
     "fig_animation",
@@ -42,6 +44,9 @@ FloatArray = NDArray[np.float64]
 
 #: Largest number of points of one trace.
 MAX_POINTS = 1000
+#: The ``type`` of each figure's script: run by the page once plotly.js is unpacked.
+PLOT_SCRIPT_TYPE = "text/x-antiswing-plot"
+_SCRIPT_TAG = re.compile(r"<script\b[^>]*>")
 #: Largest number of frames of the 3-D animation.
 ANIMATION_FRAMES = 60
 #: Swing periods of the hold after the motion shown in the animation.
@@ -571,4 +576,6 @@ def div(fig: Any, div_id: str) -> str:
         config=_CONFIG,
         auto_play=False,
     )
-    return f'<div class="plot">{body}</div>'
+    # the figure's script runs once the page has unpacked plotly.js (report.page's loader)
+    deferred = f'<script type="{PLOT_SCRIPT_TYPE}">'
+    return f'<div class="plot">{_SCRIPT_TAG.sub(deferred, body)}</div>'

@@ -2,8 +2,8 @@
 
 :func:`build_report` plans the scenario with every method of
 :data:`~antiswing.planning.planner.METHODS`
-and renders one HTML page that opens offline (plotly.js is embedded once, inline; the page
-loads nothing from the network):
+and renders one HTML page that opens offline (plotly.js is embedded once, inline, compressed:
+:func:`plotly_scripts`; the page loads nothing from the network):
 
 * the scenario (every resolved key of ``scenario.raw``) and the crane's joint limits, deg;
 * the metrics of every method in one table (a method that raises shows its error instead);
@@ -15,12 +15,15 @@ loads nothing from the network):
 * a 3-D animation of the crane and its payload along the move, with a play button.
 
 Every plot lives in a ``<div>`` with a stable id (:data:`PLOT_IDS`). Traces are thinned to at
-most :data:`MAX_POINTS` points so that the page stays small (about 5 MB, most of it plotly.js).
+most :data:`MAX_POINTS` points so that the page stays small (about 2.5 MB, 2 MB of it plotly.js).
 Degrees appear here, at the edge, for the reader.
 """
 
 from __future__ import annotations
 
+import base64
+import functools
+import gzip
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -29,6 +32,7 @@ from antiswing.errors import AntiswingError
 from antiswing.outputs.export import atomic_write
 from antiswing.outputs.plots import PlannedPath, planned_path
 from antiswing.outputs.report.figures import (
+    PLOT_SCRIPT_TYPE,
     div,
     empty,
     fig_animation,
@@ -55,7 +59,14 @@ if TYPE_CHECKING:
     from antiswing.planning.problem import Method
     from antiswing.planning.scenario import Scenario
 
-__all__ = ["PLOT_IDS", "REPORT_NAME", "build_report", "write_report"]
+__all__ = [
+    "PLOTLY_JS_ID",
+    "PLOT_IDS",
+    "REPORT_NAME",
+    "build_report",
+    "plotly_scripts",
+    "write_report",
+]
 
 #: File name written by :func:`write_report`.
 REPORT_NAME = "report.html"
@@ -180,6 +191,46 @@ def _robustness_note(scenario: Scenario) -> str:
     )
 
 
+#: The id of the ``<script>`` element holding plotly.js, gzip-compressed and base64-encoded.
+PLOTLY_JS_ID = "plotly-js-gzip"
+
+_LOADER = """
+(async () => {
+  const packed = document.getElementById("%s").textContent.trim();
+  const bytes = Uint8Array.from(atob(packed), (c) => c.charCodeAt(0));
+  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"));
+  const lib = document.createElement("script");
+  lib.textContent = await new Response(stream).text();
+  document.head.appendChild(lib);
+  for (const old of document.querySelectorAll('script[type="%s"]')) {
+    const run = document.createElement("script");
+    run.textContent = old.textContent;
+    old.replaceWith(run);
+  }
+})();
+"""
+
+
+@functools.cache
+def _packed_plotlyjs() -> str:
+    from plotly.offline import get_plotlyjs
+
+    packed = gzip.compress(get_plotlyjs().encode("utf-8"), compresslevel=9, mtime=0)
+    return base64.b64encode(packed).decode("ascii")
+
+
+def plotly_scripts() -> str:
+    """plotly.js once, inline: gzip-compressed and base64-encoded (1.96 MB, not 4.8 MB), and the
+    script that unpacks it in the browser (``DecompressionStream``: Chrome 80, Firefox 113,
+    Safari 16.4 and later) and then draws each figure (:data:`PLOT_SCRIPT_TYPE`). Nothing is
+    fetched: the page stays one self-contained file."""
+    return (
+        f'<script type="application/gzip;base64" id="{PLOTLY_JS_ID}">'
+        f"{_packed_plotlyjs()}</script>\n"
+        f'<script type="text/javascript">{_LOADER % (PLOTLY_JS_ID, PLOT_SCRIPT_TYPE)}</script>\n'
+    )
+
+
 def _move_text(sc: Scenario, path: PlannedPath | None) -> str:
     """The move for the page's lead: the path planned, or (no plan) the scenario's keys."""
     if path is not None:
@@ -233,8 +284,6 @@ def build_report(
     AntiswingError
         If ``method`` is unknown or is not the method of ``validation``.
     """
-    from plotly.offline import get_plotlyjs
-
     default = validation.plan.method if validation is not None else scenario.method
     shown: str = default if method is None else method
     if shown not in METHODS:
@@ -353,11 +402,12 @@ def build_report(
         '<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
         f"<title>{esc(title)}</title>\n<style>{_CSS}</style>\n"
-        f'<script type="text/javascript">{get_plotlyjs()}</script>\n'
         "</head>\n<body>\n<main>\n"
         f'<h1>{esc(title)}</h1>\n<p class="lead">{lead}</p>\n<nav>{nav}</nav>\n'
         + "\n".join(sections)
-        + "\n</main>\n</body>\n</html>\n"
+        + "\n</main>\n"
+        + plotly_scripts()
+        + "</body>\n</html>\n"
     )
 
 
