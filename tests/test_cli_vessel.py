@@ -168,3 +168,21 @@ def test_validate_says_at_its_top_level_that_the_closed_loop_saturated(
     assert doc["message"].startswith("saturated: joint")
     assert "closed loop FAILED, saturated: joint" in text.splitlines()[0]
     assert _run(argv, capsys)[0] == 0  # without --strict: written, exit 0
+
+
+def test_report_on_a_moving_vessel_holds_its_mujoco_check_in_under_4_mb(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``report`` ran no MuJoCo check on a moving vessel though ``--no-validation`` says there
+    is one; it runs the moving base's (as ``validate`` does). The page stays one file, < 4 MB
+    (it was 5-6 MB, most of it plotly.js as text)."""
+    out = tmp_path / "r"
+    argv = ["report", STEWART, "--set", "control.hold_s=2", "--out", str(out), "--quiet"]
+    code, _, err = _run(argv, capsys)
+    assert code == 0, err
+    assert [p.name for p in out.iterdir()] == ["report.html"]
+    page = (out / "report.html").read_text()
+    assert len(page.encode()) < 4_000_000
+    assert "<h2>MuJoCo check (exact)</h2>" in page
+    assert "MuJoCo on the moving base with the closed-loop controller" in page
+    assert page.count("moving vessel</h2>") == 1

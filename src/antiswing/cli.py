@@ -407,14 +407,18 @@ def _cmd_report(args: argparse.Namespace) -> int:
         rob: RobustnessResult | None = _robustness_study(sc, args.quiet)
     except AntiswingError:
         rob = None  # no method plans: the report says why, method by method
-    validation = None
-    # on a moving vessel the fixed-base MuJoCo check would mislead: `antiswing validate` runs the
-    # moving-base one, and the report's vessel section compares the closed loops
-    if not args.no_validation and not sc.vessel.moves:
-        from antiswing.checks.validation import validate
+    validation: Any = None
+    if not args.no_validation:  # the check `antiswing validate` runs of the method shown
+        from antiswing.checks.validation import validate_plan
 
         try:
-            validation = validate(plan_feasible(sc, args.method).plan)
+            shown = plan_feasible(sc, args.method).plan
+            if sc.vessel.moves and shown.payload_move is None:  # the closed loop in MuJoCo
+                from antiswing.simulation.moving_base import validate_moving_base
+
+                validation = validate_moving_base(shown)
+            else:  # a line plan on a still base, a payload plan (its winch) on any base
+                validation = validate_plan(shown)
         except AntiswingError:
             validation = None  # the method cannot plan: the report says why
     out = _out_dir(args, sc.name, "report")

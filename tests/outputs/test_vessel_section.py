@@ -29,6 +29,19 @@ def test_html_section_shows_the_three_cases() -> None:
     assert vessel_section(load_scenario(REPO / "examples" / "paper.toml")) == ""
 
 
+def test_html_section_runs_the_scenarios_latency_under_the_reports_one_heading() -> None:
+    """The section ran a fixed 50 ms whatever ``control.latency_s`` said, and brought its own
+    heading ("On a moving vessel") under the report's ("On the moving vessel")."""
+    sc = load_scenario(
+        REPO / "examples" / "stewart.toml", ["control.hold_s=2", "control.latency_s=0.12"]
+    )
+    out = vessel_section(sc)
+    assert out.count("<td>120 ms latency, noise 2 mm / 0.01 deg / 0.05 deg</td>") == 3
+    assert "50 ms latency" not in out
+    assert "<h2" not in out
+    assert "<section" not in out
+
+
 def test_report_of_a_payload_plan_on_a_vessel_says_where_it_is_checked() -> None:
     """The closed loop runs a straight TCP line: for a payload plan it showed 0.56 m of payload
     error and 32 deg of swing that the plan does not have; the report now says where a payload

@@ -4,7 +4,8 @@ The same move on the same vessel three ways: without compensation, with feedforw
 compensation, with feedforward compensation and the antiswing feedback, each in closed loop
 (:func:`antiswing.simulation.closedloop.simulate_scenario`, move and hold), side by side:
 world payload error, swing, joint speed usage. :func:`vessel_section` gives the HTML (with an
-embedded figure of the motion and the three runs) that the report includes;
+embedded figure of the motion and the three runs) that the report includes, for an ideal
+measurement and the scenario's own (``control.latency_s``, ``control.noise.*``);
 :func:`closed_loop_table` the Markdown table, for an ideal measurement (no latency, no noise)
 and for 50 ms latency with the default noise.
 
@@ -66,9 +67,11 @@ class VesselComparison(NamedTuple):
     runs: tuple[ClosedLoopResult, ...]
 
 
-def compare(sc: Scenario, *, ideal: bool, the_plan: Plan | None = None) -> VesselComparison:
-    """The three :data:`CASES` of ``sc``: ``ideal`` (no latency, no noise) or with
-    :data:`LATENCY_S` latency and the scenario's noise."""
+def compare(
+    sc: Scenario, *, ideal: bool, the_plan: Plan | None = None, latency_s: float | None = None
+) -> VesselComparison:
+    """The three :data:`CASES` of ``sc``: ``ideal`` (no latency, no noise) or with the
+    scenario's noise and ``latency_s`` (s; default the scenario's ``control.latency_s``)."""
     p = plan(sc) if the_plan is None else the_plan
     base = _settings(sc)
     if ideal:
@@ -76,9 +79,9 @@ def compare(sc: Scenario, *, ideal: bool, the_plan: Plan | None = None) -> Vesse
                      noise_swing_rad=0.0)  # fmt: skip
         what = "ideal (no latency, no noise)"
     else:
-        cs = replace(base, latency_s=LATENCY_S)
+        cs = base if latency_s is None else replace(base, latency_s=latency_s)
         what = (
-            f"{LATENCY_S * 1e3:.0f} ms latency, noise {cs.noise_motion_m * 1e3:g} mm / "
+            f"{cs.latency_s * 1e3:.0f} ms latency, noise {cs.noise_motion_m * 1e3:g} mm / "
             f"{math.degrees(cs.noise_motion_rad):g} deg / {math.degrees(cs.noise_swing_rad):g} deg"
         )
     runs = tuple(
@@ -134,8 +137,8 @@ def closed_loop_table(paths: list[str]) -> str:
         sc = load_scenario(path)
         p = plan(sc)
         for ideal in (True, False):
-            lines += ["| " + " | ".join(r) + " |" for r in _rows(compare(sc, ideal=ideal,
-                                                                          the_plan=p))]  # fmt: skip
+            cmp = compare(sc, ideal=ideal, the_plan=p, latency_s=LATENCY_S)
+            lines += ["| " + " | ".join(r) + " |" for r in _rows(cmp)]
     return "\n".join(lines) + "\n"
 
 
@@ -166,9 +169,10 @@ def _figure(sc: Scenario, cmp: VesselComparison) -> Figure:
 
 
 def vessel_section(sc: Scenario, the_plan: Plan | None = None) -> str:
-    """The report's vessel section of ``sc`` (HTML, self-contained; empty if the vessel does not
-    move): the sea state and motion, and the three cases side by side under both
-    measurements."""
+    """The body of the report's vessel section of ``sc`` (HTML, self-contained; empty if the
+    vessel does not move): the sea state and motion, and the three cases side by side under an
+    ideal measurement and the scenario's (its latency and noise). The report gives it its
+    heading."""
     if not sc.vessel.moves:
         return ""
     from antiswing.outputs.export import figure_png
@@ -176,7 +180,10 @@ def vessel_section(sc: Scenario, the_plan: Plan | None = None) -> str:
     p = plan(sc) if the_plan is None else the_plan
     cmps = [compare(sc, ideal=ideal, the_plan=p) for ideal in (True, False)]
     esc = html.escape
-    out = [f"<section id='vessel'><h2>On a moving vessel</h2><p>{esc(_motion(sc))}</p>"]
+    out = [
+        f"<p>{esc(_motion(sc))}. The three cases under an ideal measurement and under the "
+        "scenario's (its <code>control.latency_s</code> and <code>control.noise.*</code>).</p>"
+    ]
     out.append("<table><tr>" + "".join(f"<th>{esc(h)}</th>" for h in HEADER[1:]) + "</tr>")
     for cmp in cmps:
         for r in _rows(cmp):
@@ -184,7 +191,6 @@ def vessel_section(sc: Scenario, the_plan: Plan | None = None) -> str:
     out.append("</table>")
     png = base64.b64encode(figure_png(_figure(sc, cmps[1]))).decode()
     out.append(f"<img alt='vessel motion and the three cases' src='data:image/png;base64,{png}'>")
-    out.append("</section>")
     return "\n".join(out)
 
 

@@ -539,14 +539,52 @@ def test_report_shows_the_pareto_comparison(page: str) -> None:
 
 def test_report_on_a_moving_vessel_has_its_vessel_section() -> None:
     """examples/stewart.toml: the sea/platform motion and the same move without compensation,
-    with feedforward, and with feedforward and feedback, side by side (issue 9)."""
-    stewart = load_scenario(Path(PAPER).with_name("stewart.toml"))
-    page = build_report(stewart)
+    with feedforward, and with feedforward and feedback, side by side (issue 9); under one
+    heading, and with the moving base's MuJoCo check when given one (issue 17: there was no
+    MuJoCo section, and two headings "On the moving vessel" and "On a moving vessel")."""
+    from antiswing.simulation.moving_base import validate_moving_base
+
+    stewart = load_scenario(Path(PAPER).with_name("stewart.toml"), ["control.hold_s=2"])
+    check = validate_moving_base(plan(stewart))
+    page = build_report(stewart, validation=check)
     start = page.index('<section id="vessel">')
     sec = page[start : page.index("</section>", start)]
     for case in ("no compensation", "feedforward", "feedforward + feedback"):
         assert case in sec, case
     assert "payload error max (mm)" in sec
+    assert page.count('id="vessel"') == 1
+    assert page.count("moving vessel</h2>") == 1
+    mujoco = section(page, "validation")
+    assert "<h2>MuJoCo check (exact)</h2>" in mujoco
+    rows = {r[0]: r[1] for r in tables(page)["validation"][1:]}
+    assert float(rows["payload max error, m"]) == pytest.approx(
+        check.metrics["payload_max_error_m"], rel=1e-5
+    )
+    assert "data:image/png;base64," in mujoco
+
+
+def test_report_of_a_payload_plan_shows_its_path_its_winch_check_and_one_error() -> None:
+    """A payload plan: the lead names its path (not "3 m in 3 s"), the line methods' one
+    error fills one column, no move-time comparison of the default line, and its MuJoCo check
+    is the winch one (``antiswing.validate`` of it)."""
+    import antiswing
+    from antiswing.outputs.plots import planned_path
+
+    sc = load_scenario(Path(PAPER).with_name("waypoints.toml"))
+    p = plan(sc)
+    check = antiswing.validate(p)
+    page = build_report(sc, validation=check)
+    assert planned_path(p).describe() in page
+    assert " 3 m in 3 s" not in page
+    metrics = section(page, "metrics")
+    assert metrics.count(">error</td>") == 1
+    pareto = section(page, "pareto")
+    assert "No comparison: " in pareto
+    assert "input shapers as points" not in pareto
+    rows = {r[0]: r[1] for r in tables(page)["validation"][1:]}
+    assert float(rows["payload path max error, m"]) == pytest.approx(
+        check.to_dict()["payload_path_max_error_m"], rel=1e-5
+    )
 
 
 def test_the_robustness_note_says_which_replay(paper: Scenario) -> None:

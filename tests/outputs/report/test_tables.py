@@ -18,9 +18,10 @@ from antiswing.outputs.report.tables import (
     joint_usage,
     joint_usage_table,
     label,
+    metrics_table,
     scenario_tables,
 )
-from antiswing.planning.planner import METHODS, plan
+from antiswing.planning.planner import METHODS, Plan, plan
 from antiswing.planning.scenario import Scenario, load_scenario
 
 PAPER = Path(__file__).resolve().parents[3] / "examples" / "paper.toml"
@@ -55,6 +56,31 @@ def test_method_errors_are_shown_in_their_column() -> None:
     for key in ("motion", "swing", "joints", "learning", "robustness", "animation"):
         assert f'id="{PLOT_IDS[key]}"' in page
     assert "showing quintic" in page
+
+
+def test_methods_refused_with_one_error_share_one_column() -> None:
+    """A payload scenario: every line method is refused with the same error, shown once in a
+    column of their names (it was 7 columns of the one error)."""
+    sc = load_scenario(PAPER.with_name("slew-and-lower.toml"))
+    plans: dict[str, Plan | AntiswingError] = {}
+    for m in METHODS:
+        try:
+            plans[m] = plan(sc, m)
+        except AntiswingError as e:
+            plans[m] = e
+    refused = [m for m, p in plans.items() if isinstance(p, AntiswingError)]
+    assert refused == [m for m in METHODS if m != "payload"]
+    assert len({str(plans[m]) for m in refused}) == 1
+    html_table = metrics_table(sc, plans, "payload")
+    assert html_table.count(html.escape(str(plans[refused[0]]))) == 1
+    assert f"<th>{', '.join(refused)}</th>" in html_table
+    assert '<th class="selected">payload *</th>' in html_table
+    assert html_table.count(">error</td>") == 1
+    # the selected method keeps its own column even when it shares the error
+    alone = metrics_table(sc, plans, "exact")
+    assert '<th class="selected">exact *</th>' in alone
+    assert f"<th>{', '.join(m for m in refused if m != 'exact')}</th>" in alone
+    assert alone.count(">error</td>") == 2
 
 
 #: A snake_case key (words joined by underscores; not the paper's symbols such as p_d).

@@ -45,17 +45,28 @@ from antiswing.outputs.report.figures import (
 )
 from antiswing.outputs.report.tables import (
     esc,
+    fmt,
     joint_usage,
     joint_usage_table,
+    label,
     metrics_table,
     scenario_tables,
+    table,
+    td,
+    th,
     validation_table,
 )
 from antiswing.planning.planner import METHODS, Plan, plan_feasible
 from antiswing.progress import check_interrupt
 
 if TYPE_CHECKING:
+    from antiswing.checks.payload_validation import PayloadValidation
     from antiswing.checks.validation import ValidationResult
+    from antiswing.simulation.moving_base import MovingBaseResult
+
+    #: A MuJoCo check the report shows: of a line plan on a still base, of a ``payload`` plan
+    #: (its winch, on any base), or of a line plan on a moving base (the closed loop in MuJoCo).
+    Check = ValidationResult | PayloadValidation | MovingBaseResult
     from antiswing.planning.problem import Method
     from antiswing.planning.scenario import Scenario
 
@@ -110,6 +121,46 @@ th.selected, td.selected { background: #fff8dc; }
 """
 
 
+def checked_method(v: Check) -> str:
+    """The method of the plan a MuJoCo check ran."""
+    from antiswing.simulation.moving_base import MovingBaseResult
+
+    if isinstance(v, MovingBaseResult):
+        return str(v.model.metrics["method"])
+    return v.plan.method
+
+
+def _other_check_section(v: PayloadValidation | MovingBaseResult) -> str:
+    """A ``payload`` plan's or a moving base's MuJoCo check: its numbers (``validation.json``'s,
+    as ``antiswing validate`` writes them) and, on a moving base, its figure."""
+    from antiswing.outputs.export import figure_png
+    from antiswing.simulation.moving_base import MovingBaseResult
+
+    img = ""
+    if isinstance(v, MovingBaseResult):
+        numbers = dict(v.metrics)
+        note = (
+            "MuJoCo on the moving base with the closed-loop controller in it, compared with the "
+            "same run on the 3-D model (the vessel section's feedforward case)."
+        )
+        png = base64.b64encode(figure_png(v.plot())).decode("ascii")
+        img = '<img alt="MuJoCo on the moving base" style="max-width: 100%" src="data:image/png;'
+        img += f'base64,{png}">'
+    else:
+        numbers = v.to_dict()
+        note = (
+            "The payload plan's joint references drive the crane in MuJoCo and its winch the "
+            "cable; the payload moves by physics only, compared with the designed path."
+        )
+    rows = [
+        [td(label(k)), td(fmt(x), "num")]
+        for k, x in numbers.items()
+        if isinstance(x, (int, float)) and not isinstance(x, bool)
+    ]
+    head = [th("quantity"), th("value")]
+    return "\n".join([f'<p class="note">{note}</p>', table(head, rows, "validation"), img])
+
+
 def _validation_section(v: ValidationResult) -> str:
     note = (
         '<p class="note">The plan\'s joint references driven in a MuJoCo multibody model of the '
@@ -140,14 +191,17 @@ def _notes(notes: dict[str, str]) -> str:
     return "".join(f" {esc(m)}: {esc(n)}." for m, n in notes.items())
 
 
-def _pareto_section(scenario: Scenario) -> str:
+def _pareto_section(scenario: Scenario, plans: dict[str, Plan | AntiswingError]) -> str:
     """The shapers' and the robust family's total move time against their worst residual swing
-    over +-10 % of cable (:func:`antiswing.checks.pareto.pareto`), as an inline figure."""
-    import base64
-
-    from antiswing.checks.pareto import pareto
+    over +-10 % of cable (:func:`antiswing.checks.pareto.pareto`), as an inline figure; none
+    where the line methods cannot plan the move (an arc, a payload path: the comparison would
+    be of the scenario's default line)."""
+    from antiswing.checks.pareto import DEFAULT_METHODS, pareto
     from antiswing.outputs.export import figure_png
 
+    refused = [plans[m] for m in DEFAULT_METHODS if isinstance(plans.get(m), AntiswingError)]
+    if len(refused) == len(DEFAULT_METHODS):
+        return f'<p class="note">No comparison: {esc(str(refused[0]))}</p>'
     try:
         res = pareto(scenario, progress=_safe_point)
     except AntiswingError as e:
@@ -250,7 +304,7 @@ def build_report(
     scenario: Scenario,
     *,
     method: Method | None = None,
-    validation: ValidationResult | None = None,
+    validation: Check | None = None,
     robustness_result: RobustnessResult | None = None,
 ) -> str:
     """One self-contained HTML page comparing every planning method on a scenario.
@@ -284,13 +338,14 @@ def build_report(
     AntiswingError
         If ``method`` is unknown or is not the method of ``validation``.
     """
-    default = validation.plan.method if validation is not None else scenario.method
+    checked = None if validation is None else checked_method(validation)
+    default = scenario.method if checked is None else checked
     shown: str = default if method is None else method
     if shown not in METHODS:
         raise AntiswingError(f"unknown method {shown!r}; expected one of {', '.join(METHODS)}")
-    if validation is not None and validation.plan.method != shown:
+    if checked is not None and checked != shown:
         raise AntiswingError(
-            f"the MuJoCo check is of method {validation.plan.method}, the report shows {shown}: "
+            f"the MuJoCo check is of method {checked}, the report shows {shown}: "
             "validate the plan of the method shown"
         )
     plans, notes = _plans(scenario)
@@ -352,7 +407,8 @@ def build_report(
         )
     )
 
-    sections.append(_section("pareto", "Move time against robustness", _pareto_section(scenario)))
+    pareto_html = _pareto_section(scenario, plans)
+    sections.append(_section("pareto", "Move time against robustness", pareto_html))
     if scenario.vessel.moves and shown == "payload":
         sections.append(
             _section(
@@ -383,9 +439,14 @@ def build_report(
     sections.append(_section("animation", "3-D animation", div(afig, PLOT_IDS["animation"]), note))
 
     if validation is not None:
-        sections.append(
-            _section("validation", f"MuJoCo check ({shown})", _validation_section(validation))
+        from antiswing.checks.validation import ValidationResult
+
+        body = (
+            _validation_section(validation)
+            if isinstance(validation, ValidationResult)  # a line plan on a still base
+            else _other_check_section(validation)
         )
+        sections.append(_section("validation", f"MuJoCo check ({shown})", body))
 
     nav = " ".join(
         f'<a href="#{k}">{esc(k)}</a>'
@@ -416,7 +477,7 @@ def write_report(
     out_dir: str | Path,
     *,
     method: Method | None = None,
-    validation: ValidationResult | None = None,
+    validation: Check | None = None,
     robustness_result: RobustnessResult | None = None,
 ) -> Path:
     """Write :func:`build_report` to ``out_dir/report.html`` atomically.

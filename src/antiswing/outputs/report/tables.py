@@ -255,11 +255,23 @@ def metrics_table(
         keys = [(k, lab) for k, lab, _ in template]
     else:
         keys = [("success", "meets the objective"), ("message", "message")]
-    head = [th("metric")] + [th(f"{m} *", "selected") if m == selected else th(m) for m in plans]
+    # methods refused with one and the same error share one column (a payload scenario: every
+    # line method's), the selected method keeps its own
+    shared: dict[str, list[str]] = {}
+    for m, p in plans.items():
+        if isinstance(p, AntiswingError) and m != selected:
+            shared.setdefault(str(p), []).append(m)
+    columns: dict[str, Plan | AntiswingError] = {}
+    for m, p in plans.items():
+        if isinstance(p, AntiswingError) and m != selected:
+            columns.setdefault(", ".join(shared[str(p)]), p)
+        else:
+            columns[m] = p
+    head = [th("metric")] + [th(f"{m} *", "selected") if m == selected else th(m) for m in columns]
     rows = []
     for k, lab in keys:
         row = [td(lab)]
-        for m, p in plans.items():
+        for m, p in columns.items():
             sel = " selected" if m == selected else ""
             if isinstance(p, AntiswingError):
                 if k == "message":
