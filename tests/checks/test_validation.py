@@ -86,6 +86,35 @@ def test_validate_command_writes_json_figure_and_mjcf(tmp_path: Path) -> None:
         assert model.joint(name).id >= 0
 
 
+def test_validate_replaces_only_a_model_or_video_file_antiswing_wrote(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--mjcf existing.xml`` overwrote any file of that name (tester item 19): a file that
+    antiswing did not write is refused before any work (exit 2, one line, both untouched);
+    its own MJCF is replaced."""
+    out = tmp_path / "val"
+    mine = tmp_path / "notes.xml"
+    mine.write_text("<notes>mine</notes>\n")
+    clip = tmp_path / "holiday.mp4"
+    clip.write_bytes(b"not a video")
+    waypoints = PAPER.replace("paper.toml", "waypoints.toml")  # the payload method's branch
+    for scenario, flag, path in ((PAPER, "--mjcf", mine), (PAPER, "--video", clip),
+                                 (waypoints, "--mjcf", mine)):  # fmt: skip
+        assert main(["validate", scenario, "--out", str(out), flag, str(path), "--quiet"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1
+        assert "exists and antiswing did not write it" in err[0]
+        assert not out.exists()
+    assert mine.read_text() == "<notes>mine</notes>\n"
+    assert clip.read_bytes() == b"not a video"
+    ours = tmp_path / "crane.xml"
+    argv = ["validate", PAPER, "--method", "exact", "--out", str(out), "--mjcf", str(ours)]
+    assert main([*argv, "--quiet"]) == 0
+    first = ours.read_text()
+    assert main([*argv, "--quiet", "--set", "payload.cable_length=1.5"]) == 0  # replaced
+    assert ours.read_text() != first
+
+
 def test_validate_refuses_a_bad_timestep(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
