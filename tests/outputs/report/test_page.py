@@ -580,6 +580,14 @@ def test_report_of_a_payload_plan_shows_its_path_its_winch_check_and_one_error()
     assert metrics.count(">error</td>") == 1
     pareto = section(page, "pareto")
     assert "No comparison: " in pareto
+    # the robustness study replays line plans only: it says why, not "no method could be planned"
+    from antiswing.checks.robustness import robustness
+
+    with pytest.raises(AntiswingError) as why:
+        robustness(sc)
+    rob = section(page, "robustness")
+    assert str(why.value).split("'")[0] in rob
+    assert "no method could be planned" not in rob
     assert "input shapers as points" not in pareto
     rows = {r[0]: r[1] for r in tables(page)["validation"][1:]}
     assert float(rows["payload path max error, m"]) == pytest.approx(

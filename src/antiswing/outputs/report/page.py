@@ -397,7 +397,8 @@ def build_report(
     if rob is not None and rob.residual_swing_deg:
         rfig = fig_robustness(rob, rob_errors)
     else:
-        rfig = empty("Robustness", "no method could be planned")
+        why = next(iter(rob_errors.values()), "no method could be planned")
+        rfig = empty("Robustness", why)  # e.g. a payload path, which no line method plans
     sections.append(
         _section(
             "robustness",
