@@ -86,6 +86,35 @@ def test_validate_command_writes_json_figure_and_mjcf(tmp_path: Path) -> None:
         assert model.joint(name).id >= 0
 
 
+def test_validate_replaces_only_a_model_or_video_file_antiswing_wrote(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--mjcf existing.xml`` overwrote any file of that name (tester item 19): a file that
+    antiswing did not write is refused before any work (exit 2, one line, both untouched);
+    its own MJCF is replaced."""
+    out = tmp_path / "val"
+    mine = tmp_path / "notes.xml"
+    mine.write_text("<notes>mine</notes>\n")
+    clip = tmp_path / "holiday.mp4"
+    clip.write_bytes(b"not a video")
+    waypoints = PAPER.replace("paper.toml", "waypoints.toml")  # the payload method's branch
+    for scenario, flag, path in ((PAPER, "--mjcf", mine), (PAPER, "--video", clip),
+                                 (waypoints, "--mjcf", mine)):  # fmt: skip
+        assert main(["validate", scenario, "--out", str(out), flag, str(path), "--quiet"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1
+        assert "exists and antiswing did not write it" in err[0]
+        assert not out.exists()
+    assert mine.read_text() == "<notes>mine</notes>\n"
+    assert clip.read_bytes() == b"not a video"
+    ours = tmp_path / "crane.xml"
+    argv = ["validate", PAPER, "--method", "exact", "--out", str(out), "--mjcf", str(ours)]
+    assert main([*argv, "--quiet"]) == 0
+    first = ours.read_text()
+    assert main([*argv, "--quiet", "--set", "payload.cable_length=1.5"]) == 0  # replaced
+    assert ours.read_text() != first
+
+
 def test_validate_refuses_a_bad_timestep(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -157,3 +186,18 @@ def test_validate_refuses_a_tiny_timestep_before_allocating(
     assert len(err) == 1
     assert "2.48e+10 steps" in err[0]
     assert not out.exists()
+
+
+def test_the_apis_validate_takes_a_payload_plan() -> None:
+    """``antiswing.validate`` of a ``payload`` plan runs the winch check, as ``antiswing
+    validate`` does (it refused it and named another function)."""
+    import antiswing
+    from antiswing.checks.payload_validation import PayloadValidation
+
+    p = plan(load_scenario(Path(PAPER).with_name("waypoints.toml")))
+    res = antiswing.validate(p, timestep=2e-3)
+    assert isinstance(res, PayloadValidation)
+    doc = res.to_dict()
+    assert doc["winch"] is True
+    assert doc["timestep_s"] == pytest.approx(2e-3, rel=1e-3)  # the move in whole steps
+    assert doc["payload_rest_max_error_m"] < 1e-3

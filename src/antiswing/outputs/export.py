@@ -112,6 +112,7 @@ RESULT_FILE_NAMES = CAMPAIGN_FILE_NAMES | frozenset(
         "pareto.csv",
         "pareto.png",
         "motion.csv",
+        "motion_base.csv",
         "motion.png",
         "simulation.json",
         "simulation.csv",
