@@ -8,6 +8,10 @@ machine's load hits every command alike), and takes their wall time:
 * ``python -m antiswing plan examples/paper.toml --no-figures`` (goal: within 1.5x the
   reference);
 * the same with its figures (goal: within 2.5x the reference);
+* ``python -m antiswing simulate examples/north-sea.toml`` (the plan run in closed loop on the
+  moving vessel, with its figures) and ``python -m antiswing motion examples/north-sea.toml``
+  (the sea state and the vessel motion, with its plot), each the first command of a process
+  (goal: within 2.5x the reference, issue 17 part 2.13);
 * for the breakdown, ``python -c "import antiswing.planning.planner"`` (the import alone), and
   then, in as many fresh processes, the clock at each stage of a plan with figures (numpy,
   antiswing, the scenario, the plan, matplotlib, the figures), and whether the kernels built
@@ -40,8 +44,11 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 SCENARIO = REPO / "examples" / "paper.toml"
+VESSEL_SCENARIO = REPO / "examples" / "north-sea.toml"
 GOAL_NO_FIGURES = 1.5
 GOAL_FIGURES = 2.5
+#: The first ``simulate`` and ``motion`` of a process, against the reference.
+GOAL_VESSEL = 2.5
 
 
 #: Run in a fresh process: the clock at each stage of ``antiswing plan`` (JSON on stdout).
@@ -121,6 +128,14 @@ def main() -> int:
             ],
             "antiswing plan --no-figures": [*plan, "--no-figures", "--out", f"{tmp}/a"],
             "antiswing plan (figures)": [*plan, "--out", f"{tmp}/b"],
+            "antiswing simulate north-sea": [
+                py, "-m", "antiswing", "simulate", str(VESSEL_SCENARIO), "--quiet",
+                "--out", f"{tmp}/c",
+            ],
+            "antiswing motion north-sea": [
+                py, "-m", "antiswing", "motion", str(VESSEL_SCENARIO), "--quiet",
+                "--out", f"{tmp}/d",
+            ],
         }  # fmt: skip
         for cmd in cmds.values():  # warm the numba cache and the OS file cache
             wall_s(cmd, env)
@@ -167,11 +182,15 @@ def main() -> int:
         print(f"    {name:<52} {statistics.median(col):6.3f} s")
     ok_a = med["antiswing plan --no-figures"] / ref <= GOAL_NO_FIGURES
     ok_b = med["antiswing plan (figures)"] / ref <= GOAL_FIGURES
+    ok_c = med["antiswing simulate north-sea"] / ref <= GOAL_VESSEL
+    ok_d = med["antiswing motion north-sea"] / ref <= GOAL_VESSEL
     print(
         f"  goals: plan --no-figures <= {GOAL_NO_FIGURES:g}x: {'ok' if ok_a else 'MISSED'}; "
-        f"plan with figures <= {GOAL_FIGURES:g}x: {'ok' if ok_b else 'MISSED'}"
+        f"plan with figures <= {GOAL_FIGURES:g}x: {'ok' if ok_b else 'MISSED'}; "
+        f"simulate <= {GOAL_VESSEL:g}x: {'ok' if ok_c else 'MISSED'}; "
+        f"motion <= {GOAL_VESSEL:g}x: {'ok' if ok_d else 'MISSED'}"
     )
-    print(f"goals: {'all met' if ok_a and ok_b else 'NOT all met'}")
+    print(f"goals: {'all met' if ok_a and ok_b and ok_c and ok_d else 'NOT all met'}")
     return 0
 
 

@@ -5,6 +5,12 @@ Order, bottom up: ``errors`` and ``progress``; ``models``; ``planning``; ``simul
 ``__init__``. A module-level import may name its own layer or one below. An import inside a
 function may point upward only to draw a figure (``.plot()`` methods import
 ``antiswing.outputs.plots`` lazily, as python-control and hapsira do).
+
+And the architecture's three rules (issue 17 part 5): no module over :data:`MAX_LINES` lines;
+no private name (``_x``) imported from another module, at module level or inside a function
+(make it public in the module that owns it), nor a private module other than the built
+``antiswing._aot``; no circle among the module-level imports (those under ``if TYPE_CHECKING:``
+run only for the type checker and are left out).
 """
 
 from __future__ import annotations
@@ -31,6 +37,10 @@ ORDER = [
 RANK = {"errors": 0, "progress": 0, "compiled": 0, **{k: i for i, k in enumerate(ORDER) if i >= 2}}
 RANK.update({"__main__": RANK["cli"], "__init__": RANK["cli"]})
 LAZY_UPWARD_OK = {"antiswing.outputs.plots"}
+#: The most lines a module may have.
+MAX_LINES = 800
+#: The one private module that may be imported: the ahead-of-time kernels (built, not written).
+PRIVATE_MODULES_OK = {"antiswing._aot"}
 
 
 def _layer(module: str) -> str:
@@ -95,3 +105,140 @@ def test_imports_point_downward(name: str, path: Path) -> None:
         assert lazy_plot, (
             f"{path.name}:{line} ({_layer(name)}) imports {target} ({layer}), a layer above"
         )
+
+
+def _private(name: str) -> bool:
+    """``_x`` but not ``__x__``."""
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def _imported_names(tree: ast.AST, name: str, path: Path) -> list[tuple[str, str, int]]:
+    """(module, name or "", line) of every ``antiswing`` import anywhere in ``tree`` (relative
+    imports resolved against module ``name``, a package's ``__init__`` against itself)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found: list[tuple[str, str, int]] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            module = node.module or ""
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - (node.level - 1)]
+                module = ".".join([*base, module] if module else base)
+            if module == "antiswing" or module.startswith("antiswing."):
+                found.extend((module, a.name, node.lineno) for a in node.names)
+        elif isinstance(node, ast.Import):
+            found.extend(
+                (a.name, "", node.lineno)
+                for a in node.names
+                if a.name == "antiswing" or a.name.startswith("antiswing.")
+            )
+    return found
+
+
+@pytest.mark.parametrize(("name", "path"), _modules(), ids=[m for m, _ in _modules()])
+def test_no_module_is_over_the_line_limit(name: str, path: Path) -> None:
+    n = len(path.read_text().splitlines())
+    assert n <= MAX_LINES, f"{path.relative_to(PKG.parent)}: {n} lines > {MAX_LINES}"
+
+
+@pytest.mark.parametrize(("name", "path"), _modules(), ids=[m for m, _ in _modules()])
+def test_no_private_name_is_imported_from_another_module(name: str, path: Path) -> None:
+    bad = []
+    for module, imported, line in _imported_names(ast.parse(path.read_text()), name, path):
+        full = f"{module}.{imported}" if imported else module
+        parts = full.split(".")
+        private_module = next(
+            (".".join(parts[: i + 1]) for i, p in enumerate(parts) if _private(p)), None
+        )
+        if private_module is None or private_module in PRIVATE_MODULES_OK:
+            continue
+        if module == name:
+            continue  # (a module importing from itself crosses no boundary)
+        bad.append(f"{path.name}:{line} imports {full}")
+    assert not bad, "private names imported across modules: " + "; ".join(bad)
+
+
+def _type_checking_only(node: ast.AST) -> bool:
+    return isinstance(node, ast.If) and (
+        (isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING")
+        or (isinstance(node.test, ast.Attribute) and node.test.attr == "TYPE_CHECKING")
+    )
+
+
+def _runtime_imports(tree: ast.Module) -> set[str]:
+    """The ``antiswing`` modules that ``tree`` imports when it is imported (at module level,
+    under any statement but a function, a class body's methods or ``if TYPE_CHECKING:``)."""
+    known = {m for m, _ in _modules()}
+    found: set[str] = set()
+
+    def visit(node: ast.AST) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef | ast.Lambda):
+                continue
+            if _type_checking_only(child):
+                for orelse in child.orelse:  # (``else:`` runs)
+                    visit(orelse)
+                continue
+            if isinstance(child, ast.ImportFrom) and child.module and child.level == 0:
+                for a in child.names:
+                    sub = f"{child.module}.{a.name}"
+                    found.add(sub if sub in known else child.module)
+            elif isinstance(child, ast.Import):
+                found.update(a.name for a in child.names)
+            visit(child)
+
+    visit(tree)
+    return found & known
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Module -> the package's modules it imports at module level (itself left out)."""
+    return {
+        name: _runtime_imports(ast.parse(path.read_text())) - {name} for name, path in _modules()
+    }
+
+
+def find_circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def strong(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            strong(v)
+    return out
+
+
+def test_the_circle_finder_finds_circles() -> None:
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": set()}
+    assert find_circles(graph) == [["a", "b", "c"]]
+    assert find_circles({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_circle_among_module_level_imports() -> None:
+    circles = find_circles(import_graph())
+    assert not circles, "import circles: " + "; ".join(" <-> ".join(c) for c in circles)

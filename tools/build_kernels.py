@@ -43,16 +43,23 @@ WARM_UP = (
     ("waypoints.toml", None, ()),
     ("stewart.toml", None, ()),
 )
+#: Scenarios simulated in closed loop (``antiswing simulate``), each with its own method.
+WARM_UP_CLOSED_LOOP = ("north-sea.toml",)
 
 
 def _warm_up() -> None:
-    """Plan the :data:`WARM_UP` cases (numba compiles each kernel for the types it meets)."""
+    """Plan the :data:`WARM_UP` cases and simulate the :data:`WARM_UP_CLOSED_LOOP` ones
+    (numba compiles each kernel for the types it meets)."""
     from antiswing.planning.planner import plan
     from antiswing.planning.scenario import load_scenario
 
     for name, method, overrides in WARM_UP:
         sc = load_scenario(REPO / "examples" / name, overrides=overrides)
         plan(sc, method)
+    from antiswing.simulation.closedloop import simulate_scenario
+
+    for name in WARM_UP_CLOSED_LOOP:
+        simulate_scenario(load_scenario(REPO / "examples" / name))
 
 
 def _spec(t: Any) -> Any:
@@ -65,6 +72,8 @@ def _spec(t: Any) -> Any:
         return [_spec(x) for x in t.types]
     if isinstance(t, types.Float):
         return "float64"
+    if isinstance(t, types.Boolean):
+        return "bool"
     if isinstance(t, types.Integer):
         return "int64"
     raise SystemExit(f"an ahead-of-time kernel cannot take a {t}")
@@ -82,6 +91,8 @@ def _aot_signature(k: compiled.Kernel) -> Any:
             return types.Array(t.dtype, t.ndim, "C")
         if isinstance(t, types.BaseTuple):
             return types.Tuple(tuple(norm(x) for x in t.types))
+        if isinstance(t, types.Boolean):
+            return types.boolean
         if isinstance(t, types.Integer):
             return types.int64
         if isinstance(t, types.Float):
@@ -116,7 +127,7 @@ def build(out_dir: Path) -> list[str]:
     _warm_up()
     chosen = [k for k in compiled.kernels().values() if k.aot]
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # numba.pycc is pending deprecation (no replacement yet)
+        warnings.simplefilter("ignore")  # numba.pycc is pending deprecation (compiled.py)
         from numba.pycc import CC
     import numba
 

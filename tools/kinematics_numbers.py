@@ -16,14 +16,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antiswing.models.cranes import get_crane, preset_table
-from antiswing.models.kinematics import (
-    ik,
-    ik_all,
-    ik_path,
-    jacobian,
-    singular_threshold,
-    tcp_position,
-)
+from antiswing.models.inverse_kinematics import ik, ik_all, ik_path, singular_threshold
+from antiswing.models.kinematics import jacobian, tcp_position
 
 Arr = NDArray[np.float64]
 PAPER = get_crane("paper")

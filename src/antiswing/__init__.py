@@ -28,17 +28,9 @@ if TYPE_CHECKING:
         UnreachableError,
     )
     from antiswing.models.cranes import get_crane, offshore_crane, paper_crane
-    from antiswing.models.kinematics import (
-        Crane,
-        JointTrajectory,
-        fk,
-        ik,
-        ik_all,
-        jacobian,
-        jdot_qdot,
-        joint_trajectory,
-        tcp_position,
-    )
+    from antiswing.models.inverse_kinematics import ik, ik_all
+    from antiswing.models.joint_trajectory import JointTrajectory, joint_trajectory
+    from antiswing.models.kinematics import Crane, fk, jacobian, jdot_qdot, tcp_position
     from antiswing.planning.planner import plan
     from antiswing.planning.scenario import load_scenario, scenario_from_dict
 
@@ -61,19 +53,10 @@ _WHERE = {
     ),
     **dict.fromkeys(("get_crane", "offshore_crane", "paper_crane"), "antiswing.models.cranes"),
     **dict.fromkeys(
-        (
-            "Crane",
-            "JointTrajectory",
-            "fk",
-            "ik",
-            "ik_all",
-            "jacobian",
-            "jdot_qdot",
-            "joint_trajectory",
-            "tcp_position",
-        ),
-        "antiswing.models.kinematics",
+        ("Crane", "fk", "jacobian", "jdot_qdot", "tcp_position"), "antiswing.models.kinematics"
     ),
+    **dict.fromkeys(("ik", "ik_all"), "antiswing.models.inverse_kinematics"),
+    **dict.fromkeys(("JointTrajectory", "joint_trajectory"), "antiswing.models.joint_trajectory"),
     "load_scenario": "antiswing.planning.scenario",
     "scenario_from_dict": "antiswing.planning.scenario",
     "plan": "antiswing.planning.planner",

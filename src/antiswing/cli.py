@@ -96,7 +96,7 @@ def _cmd_fk(args: argparse.Namespace) -> int:
 def _cmd_ik(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from antiswing.models.kinematics import ik
+    from antiswing.models.inverse_kinematics import ik
     from antiswing.planning.scenario import load_crane
 
     crane = load_crane(args.crane)

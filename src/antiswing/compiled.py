@@ -63,6 +63,8 @@ KERNEL_MODULES = (
     "antiswing.models.antiswing_law",
     "antiswing.models.payload",
     "antiswing.models.kinematics",
+    "antiswing.models.inverse_kinematics",
+    "antiswing.models.joint_trajectory",
     "antiswing.models.spherical",
     "antiswing.planning.flatness",
     "antiswing.planning.minimax",
@@ -188,11 +190,13 @@ _F64 = np.dtype(np.float64)
 
 
 def _fit(x: Any, spec: Any) -> Any:
-    """``x`` as the build reads an argument of ``spec`` (``"float64"``, ``"int64"``, an
-    array's number of dimensions, or a list of specs for a tuple); raises :class:`_Unfit`.
+    """``x`` as the build reads an argument of ``spec`` (``"float64"``, ``"int64"``,
+    ``"bool"``, an array's number of dimensions, or a list of specs for a tuple); raises
+    :class:`_Unfit`.
 
     Arrays must be float64 (made C-contiguous: the build would read another layout's memory
-    as if it were one); the build checks no more than the size of their items."""
+    as if it were one; :func:`_write_back` returns what the kernel wrote into such a copy);
+    the build checks no more than the size of their items."""
     kind = type(x)
     if kind is np.ndarray:  # the common cases first: a kernel is called with arrays and floats
         if type(spec) is not int or x.ndim != spec or x.dtype != _F64:
@@ -204,6 +208,10 @@ def _fit(x: Any, spec: Any) -> Any:
         if not (isinstance(x, tuple) and len(x) == len(spec)):
             raise _Unfit
         return tuple(_fit(y, s) for y, s in zip(x, spec, strict=True))
+    if spec == "bool":
+        if not isinstance(x, bool | np.bool_):
+            raise _Unfit
+        return bool(x)
     if isinstance(x, bool | np.bool_) or not isinstance(x, int | float | np.integer | np.floating):
         raise _Unfit
     if spec == "float64":
@@ -211,6 +219,17 @@ def _fit(x: Any, spec: Any) -> Any:
     if spec == "int64" and isinstance(x, int | np.integer):
         return int(x)
     raise _Unfit
+
+
+def _write_back(given: Any, fitted: Any) -> None:
+    """Copy into each writable array of ``given`` the contiguous copy :func:`_fit` made of it
+    (what the build wrote there, as numba would have written into the array itself)."""
+    if type(given) is np.ndarray:
+        if fitted is not given and given.flags.writeable:
+            given[...] = fitted
+    elif type(given) is tuple:
+        for g, f in zip(given, fitted, strict=True):
+            _write_back(g, f)
 
 
 class Kernel:
@@ -222,8 +241,9 @@ class Kernel:
         The kernel's Python source (numba's nopython subset).
     aot : bool
         Whether ``tools/build_kernels.py`` builds it ahead of time (kernels called from Python
-        on the common paths; their arrays must be float64). Such a kernel must not write into
-        its arguments (the call may pass contiguous copies).
+        on the common paths; their arrays must be float64, their scalars float, int or bool).
+        What such a kernel writes into an array argument reaches the array, as with numba
+        (an array that is not C-contiguous is passed as a copy, then copied back).
     options : dict
         Options of ``numba.njit`` (``cache=True`` unless given).
 
@@ -281,7 +301,11 @@ class Kernel:
                     fitted = [_fit(a, s) for a, s in zip(args, specs, strict=True)]
                 except (_Unfit, ValueError):  # (a wrong count: numba says what is wrong)
                     return self.dispatcher()(*args)
-                return built(*fitted)
+                out = built(*fitted)
+                for a, f in zip(args, fitted, strict=True):
+                    if a is not f:
+                        _write_back(a, f)
+                return out
 
         self._call = call
         return call

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from antiswing.errors import ScenarioError
-from antiswing.models.kinematics import ik_all, tcp_position
+from antiswing.models.inverse_kinematics import ik_all
+from antiswing.models.kinematics import tcp_position
 from antiswing.planning.planner import plan
 from antiswing.planning.scenario import scenario_from_dict
 

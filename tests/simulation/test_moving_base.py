@@ -32,7 +32,7 @@ STEWART = str(REPO / "examples" / "stewart.toml")
 @pytest.fixture(scope="module")
 def stewart() -> tuple:
     sc = load_scenario(STEWART, ["control.hold_s=6"])
-    quiet = replace(cl._settings(sc), noise_motion_m=0.0, noise_motion_rad=0.0,
+    quiet = replace(cl.loop_settings(sc), noise_motion_m=0.0, noise_motion_rad=0.0,
                     noise_swing_rad=0.0)  # fmt: skip
     return sc, plan(sc), quiet
 

@@ -20,7 +20,8 @@ import numpy as np
 from antiswing.checks.robustness import robustness
 from antiswing.errors import AntiswingError, UnreachableError
 from antiswing.models.cranes import paper_crane
-from antiswing.models.kinematics import ik, ik_all, ik_path, tcp_position
+from antiswing.models.inverse_kinematics import ik, ik_all, ik_path
+from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import Pendulum
 from antiswing.outputs.export import atomic_write
 from antiswing.planning.minimax import RobustParams

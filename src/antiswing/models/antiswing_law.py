@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from antiswing.compiled import kernel
 
-__all__ = ["AntiswingGains", "antiswing_acceleration", "filter_sigma"]
+__all__ = ["AntiswingGains", "antiswing_acceleration", "filter_sigma", "sdd_a"]
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ class AntiswingGains:
 
 
 @kernel
-def _sdd_a(
+def sdd_a(
     th: float,
     sth: float,
     cth: float,

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from antiswing.compiled import kernel
 from antiswing.errors import AntiswingError, SimulationDivergedError
-from antiswing.models.antiswing_law import AntiswingGains, _sdd_a
+from antiswing.models.antiswing_law import AntiswingGains, sdd_a
 
 __all__ = ["G", "LineRun", "LineSimulation", "Pendulum", "averaged_free_swing", "simulate_line"]
 
@@ -208,7 +208,7 @@ def _accel(
     cth = math.cos(th)
     sdd = sddr
     if gamma != 0.0:
-        sdd += gamma * _sdd_a(th, sth, cth, thd, length, g, alpha, beta)
+        sdd += gamma * sdd_a(th, sth, cth, thd, length, g, alpha, beta)
     # cos(th - phi) = cos th cos phi + sin th sin phi
     thdd = -c * thd - (sdd * (cth * cphi + sth * sphi) + g * sth) / length
     return sdd, thdd

@@ -30,7 +30,7 @@ from antiswing.errors import AntiswingError
 from antiswing.planning.control import ControlSettings
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import Scenario, load_scenario
-from antiswing.simulation.closedloop import ClosedLoopResult, _settings, simulate_scenario
+from antiswing.simulation.closedloop import ClosedLoopResult, loop_settings, simulate_scenario
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -70,7 +70,7 @@ def compare(sc: Scenario, *, ideal: bool, the_plan: Plan | None = None) -> Vesse
     """The three :data:`CASES` of ``sc``: ``ideal`` (no latency, no noise) or with
     :data:`LATENCY_S` latency and the scenario's noise."""
     p = plan(sc) if the_plan is None else the_plan
-    base = _settings(sc)
+    base = loop_settings(sc)
     if ideal:
         cs = replace(base, latency_s=0.0, noise_motion_m=0.0, noise_motion_rad=0.0,
                      noise_swing_rad=0.0)  # fmt: skip
@@ -198,7 +198,7 @@ def limits_table(path: str) -> str:
     ]
     for hs, tp in SEA_STATES:
         sc = load_scenario(path, [f"vessel.sea.hs_m={hs}", f"vessel.sea.tp_s={tp}"])
-        cs = replace(_settings(sc), latency_s=LATENCY_S, feedback="antiswing")
+        cs = replace(loop_settings(sc), latency_s=LATENCY_S, feedback="antiswing")
         try:
             r = simulate_scenario(sc, settings=cs)
         except AntiswingError as e:  # the plan itself breaks a limit

@@ -18,7 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError, ScenarioError
-from antiswing.models.kinematics import Crane, ik_all, tcp_position
+from antiswing.models.inverse_kinematics import ik_all
+from antiswing.models.kinematics import Crane, tcp_position
 
 __all__ = ["MOVE_DEFAULTS", "MoveSpec", "PathKind", "ResolvedMove", "resolve_move_keys"]
 

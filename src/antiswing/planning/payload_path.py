@@ -55,7 +55,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError
-from antiswing.models.kinematics import Crane, JointTrajectory, tcp_motion
+from antiswing.models.joint_trajectory import JointTrajectory
+from antiswing.models.kinematics import Crane, tcp_motion
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import SphericalSimulation, simulate_spherical, swing_angles
 from antiswing.models.vessel import Vessel

@@ -55,15 +55,15 @@ from antiswing.errors import (
 )
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import paper_crane
-from antiswing.models.kinematics import (
+from antiswing.models.joint_trajectory import (
     JointTrajectory,
-    _join_passes,
-    _passes,
-    _peak_windows,
     line_joint_trajectory,
     refined_line_joint_trajectory,
-    tcp_position,
 )
+from antiswing.models.joint_trajectory import join_passes as _join_passes
+from antiswing.models.joint_trajectory import passes as _passes
+from antiswing.models.joint_trajectory import peak_windows as _peak_windows
+from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import (
     MAX_STEPS,
     LineRun,

@@ -28,7 +28,8 @@ from numpy.typing import NDArray
 from antiswing.errors import AntiswingError, ScenarioError, UnreachableError
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import PRESETS, get_crane, knuckle_boom, preset_table
-from antiswing.models.kinematics import Crane, ik_all, tcp_position
+from antiswing.models.inverse_kinematics import ik_all
+from antiswing.models.kinematics import Crane, tcp_position
 from antiswing.models.payload import G, Pendulum
 from antiswing.models.vessel import Vessel
 from antiswing.planning.control import LOOP_DEFAULTS, control_settings

@@ -33,7 +33,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError
-from antiswing.models.kinematics import JointTrajectory, ik_path, tcp_motion
+from antiswing.models.inverse_kinematics import ik_path
+from antiswing.models.joint_trajectory import JointTrajectory
+from antiswing.models.kinematics import tcp_motion
 from antiswing.models.spherical import simulate_spherical, swing_angles
 from antiswing.planning.paths import WaypointPath
 from antiswing.planning.scenario import Scenario

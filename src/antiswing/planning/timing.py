@@ -35,7 +35,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError
-from antiswing.models.kinematics import Crane, JointTrajectory
+from antiswing.models.joint_trajectory import JointTrajectory
+from antiswing.models.kinematics import Crane
 from antiswing.planning.paths import (
     ArcPath,
     LinePath,

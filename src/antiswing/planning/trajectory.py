@@ -19,7 +19,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.errors import AntiswingError
-from antiswing.models.kinematics import Crane, JointTrajectory, joint_trajectory, tcp_position
+from antiswing.models.joint_trajectory import JointTrajectory, joint_trajectory
+from antiswing.models.kinematics import Crane, tcp_position
 from antiswing.models.vessel import BaseState, Vessel
 
 __all__ = [

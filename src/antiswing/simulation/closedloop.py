@@ -59,7 +59,8 @@ from numpy.typing import NDArray
 
 from antiswing.compiled import kernel
 from antiswing.errors import AntiswingError, SimulationDivergedError
-from antiswing.models.kinematics import JointTrajectory, joint_trajectory, tcp_position
+from antiswing.models.joint_trajectory import JointTrajectory, joint_trajectory
+from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import rk4_step, swing_angles
 from antiswing.models.vessel import Vessel
@@ -72,6 +73,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ClosedLoopResult",
+    "loop_settings",
     "simulate_scenario",
 ]
 
@@ -280,7 +282,7 @@ def _predict(obs: FloatArray, h: float, pred: FloatArray) -> None:
         pred[2, i] = obs[i, 2] + h * obs[i, 3]
 
 
-@kernel
+@kernel(aot=True)
 def _loop(
     dt_c: float, n_sub: int, n_ticks: int, ff: bool, fb: bool,
     ref_p: FloatArray, ref_v: FloatArray, ref_a: FloatArray,
@@ -495,7 +497,7 @@ def _planned_swing(direction: FloatArray, grid: dict[str, FloatArray], n_sub: in
     return out
 
 
-def _settings(scenario: Scenario) -> ControlSettings:
+def loop_settings(scenario: Scenario) -> ControlSettings:
     """The scenario's closed-loop settings: ``[control]``, with the compensation and hold that
     the scenario resolved (``scenario.control``)."""
     return replace(
@@ -537,7 +539,7 @@ def simulate_scenario(
         Bad settings, a plan that breaks a constraint, a plant that leaves the crane's
         workspace, or a diverging simulation.
     """
-    cs = _settings(scenario) if settings is None else settings
+    cs = loop_settings(scenario) if settings is None else settings
     p = plan(scenario) if the_plan is None else the_plan
     ves = scenario.vessel if vessel is None else vessel
     inp = _controller_inputs(scenario, p, cs, ves, plant_refine)

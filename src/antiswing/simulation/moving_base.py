@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError, SimulationDivergedError
-from antiswing.models.kinematics import joint_trajectory
+from antiswing.models.joint_trajectory import joint_trajectory
 from antiswing.models.spherical import swing_angles
 from antiswing.models.vessel import Vessel
 from antiswing.planning.control import ControlSettings

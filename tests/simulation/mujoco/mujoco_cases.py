@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from antiswing.models.cranes import paper_crane
-from antiswing.models.kinematics import Crane, JointTrajectory, joint_trajectory, tcp_position
+from antiswing.models.joint_trajectory import JointTrajectory, joint_trajectory
+from antiswing.models.kinematics import Crane, tcp_position
 
 
 def four_joint_crane() -> Crane:
