@@ -57,14 +57,17 @@ def test_the_build_is_current(aot: None) -> None:
 #: Run with ANTISWING_JIT=1 and an empty numba cache: numba compiles every kernel from the
 #: sources as they are (numba's on-disk cache does not see a change in a kernel that another
 #: module's kernel calls). Plans of the examples with several methods, none tuned for this test,
-#: record the first calls of each ahead-of-time kernel; each is then made again through the
-#: build, and on inputs no plan made (every float scaled by random factors near 1).
+#: record the first calls of each ahead-of-time kernel (and a closed-loop simulation on the
+#: moving vessel, the loop's); each is then made again through the build, and on inputs no plan
+#: made (every float scaled by random factors near 1), from copies of its arguments: the two
+#: must return the same and leave the same in the arrays they write into.
 BIT_FOR_BIT = """
-import importlib, json, sys
+import copy, importlib, json, sys
 import numpy as np
 import antiswing.compiled as compiled
 from antiswing.planning.planner import plan
 from antiswing.planning.scenario import load_scenario
+from antiswing.simulation.closedloop import simulate_scenario
 
 record = json.loads(compiled.AOT_RECORD.read_text())
 assert compiled._why_not(record) is None, compiled._why_not(record)
@@ -74,7 +77,7 @@ original = compiled.Kernel.__call__
 
 def recording(self, *args):
     if self.aot and len(seen.setdefault(self.export_name, [])) < 3:
-        seen[self.export_name].append(args)
+        seen[self.export_name].append(copy.deepcopy(args))  # (before the call writes)
     return original(self, *args)
 
 compiled.Kernel.__call__ = recording
@@ -89,6 +92,7 @@ cases = [
 ]
 for name, method, overrides in cases:
     plan(load_scenario("examples/" + name, overrides), method)
+simulate_scenario(load_scenario("examples/north-sea.toml"))
 compiled.Kernel.__call__ = original
 
 def same(a, b):
@@ -111,10 +115,11 @@ compared, unequal = {}, []
 for name, calls in seen.items():
     k, specs = kernels[name], record["exports"][name]
     for args in calls + [perturb(calls[0])]:
-        want = k.dispatcher()(*args)
-        got = getattr(aot, name)(*[compiled._fit(a, s) for a, s in zip(args, specs)])
+        into_numba, into_build = copy.deepcopy(args), copy.deepcopy(args)
+        want = k.dispatcher()(*into_numba)
+        got = getattr(aot, name)(*[compiled._fit(a, s) for a, s in zip(into_build, specs)])
         compared[name] = compared.get(name, 0) + 1
-        if not same(got, want):
+        if not (same(got, want) and same(into_build, into_numba)):
             unequal.append(name)
 print(json.dumps({"compared": compared, "unequal": unequal,
                   "aot": sorted(n for n, k in kernels.items() if k.aot)}))
@@ -282,3 +287,58 @@ def test_a_cold_plan_imports_neither_numba_nor_scipy(tmp_path: Path) -> None:
     assert jit["startup_s"] >= jit["loading_s"] > 0
     trajectory = [(tmp_path / d / "trajectory.csv").read_bytes() for d in ("aot", "jit")]
     assert trajectory[0] == trajectory[1]
+
+
+COLD_VESSEL = """
+import json, sys
+from antiswing import cli
+try:
+    cli.main([sys.argv[1], "examples/north-sea.toml", "--no-figures", "--quiet",
+              "--out", sys.argv[2]])
+except SystemExit:
+    pass
+import antiswing.compiled as compiled
+print(json.dumps({"numba": "numba" in sys.modules, "aot": compiled.aot_status()[0]}))
+"""
+
+
+@pytest.mark.parametrize("command", ["simulate", "motion"])
+def test_a_cold_simulate_or_motion_imports_no_numba(tmp_path: Path, command: str) -> None:
+    """The closed loop and the IK along the vessel's world path are built ahead of time: the
+    first ``antiswing simulate`` (``motion``) of a process imports no numba (issue 17 part
+    2.13: it compiled the loop at its first call, 11.9 s)."""
+    out = json.loads(_run(COLD_VESSEL, {"ANTISWING_JIT": "0"}, command, str(tmp_path / command)))
+    assert out == {"numba": False, "aot": True}
+    assert (tmp_path / command).is_dir()
+
+
+def test_what_a_built_kernel_writes_reaches_the_array(aot: None) -> None:
+    """A built kernel that writes into an array argument (the IK path's unwrap, the closed
+    loop's outputs) writes into the caller's array, as numba does, also where the build is
+    given a contiguous copy of it."""
+    from antiswing.models.inverse_kinematics import unwrap_rows
+
+    rng = np.random.default_rng(3)
+    q = np.cumsum(rng.normal(0.0, 2.5, (50, 3)), axis=0)
+    want = np.unwrap(q, axis=0)
+    assert unwrap_rows.aot_function() is not None  # type: ignore[attr-defined]
+    contiguous = q.copy()
+    unwrap_rows(contiguous)
+    np.testing.assert_array_equal(contiguous, want)
+    wide = np.zeros((50, 6))
+    wide[:, ::2] = q
+    strided = wide[:, ::2]  # not C-contiguous: the build gets a copy, written back
+    assert not strided.flags.c_contiguous
+    unwrap_rows(strided)
+    np.testing.assert_array_equal(strided, want)
+    np.testing.assert_array_equal(wide[:, 1::2], 0.0)
+
+
+def test_booleans_fit_only_boolean_arguments() -> None:
+    """The closed loop takes two flags: a bool (Python's or numpy's) fits a boolean argument,
+    and nothing else does (an int goes to numba, which types it on its own)."""
+    assert compiled._fit(True, "bool") is True
+    assert compiled._fit(np.bool_(False), "bool") is False
+    for x, spec in ((1, "bool"), (1.0, "bool"), (True, "int64"), (np.bool_(True), "float64")):
+        with pytest.raises(compiled._Unfit):
+            compiled._fit(x, spec)

@@ -243,7 +243,7 @@ def ik_rows(
     return q, outside
 
 
-@kernel
+@kernel(aot=True)
 def unwrap_rows(q: FloatArray) -> None:
     """``np.unwrap(q, axis=0)`` in place (compiled; the same operations, column by column)."""
     N, n = q.shape
