@@ -141,10 +141,38 @@ def test_no_module_is_over_the_line_limit(name: str, path: Path) -> None:
     assert n <= MAX_LINES, f"{path.relative_to(PKG.parent)}: {n} lines > {MAX_LINES}"
 
 
+def _private_attributes(tree: ast.AST, name: str) -> list[tuple[str, int]]:
+    """(``module._x``, line) for every private attribute read off another ``antiswing``
+    module bound to a name (``from antiswing.simulation import closedloop as cl``; ``cl._x``)."""
+    known = {m for m, _ in _modules()}
+    bound: dict[str, str] = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for a in node.names:
+                sub = f"{node.module}.{a.name}"
+                if sub in known and sub != name:
+                    bound[a.asname or a.name] = sub
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.asname and a.name in known and a.name != name:
+                    bound[a.asname] = a.name
+    return [
+        (f"{bound[node.value.id]}.{node.attr}", node.lineno)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Attribute)
+        and isinstance(node.value, ast.Name)
+        and node.value.id in bound
+        and _private(node.attr)
+    ]
+
+
 @pytest.mark.parametrize(("name", "path"), _modules(), ids=[m for m, _ in _modules()])
 def test_no_private_name_is_imported_from_another_module(name: str, path: Path) -> None:
-    bad = []
-    for module, imported, line in _imported_names(ast.parse(path.read_text()), name, path):
+    """Neither ``from antiswing.x import _y`` (anywhere in the module) nor ``x._y`` of a module
+    imported as ``x``."""
+    tree = ast.parse(path.read_text())
+    bad = [f"{path.name}:{line} reads {full}" for full, line in _private_attributes(tree, name)]
+    for module, imported, line in _imported_names(tree, name, path):
         full = f"{module}.{imported}" if imported else module
         parts = full.split(".")
         private_module = next(

@@ -127,7 +127,7 @@ def validate_moving_base(
         If the controller's rate is not a multiple of the MuJoCo step, or the run diverges.
     """
     sc = p.scenario
-    cs = cl._settings(sc) if settings is None else settings
+    cs = cl.loop_settings(sc) if settings is None else settings
     ves = sc.vessel if vessel is None else vessel
     model_run = cl.simulate_scenario(sc, the_plan=p, settings=cs, vessel=ves)
     dt_c = 1.0 / cs.rate_hz
