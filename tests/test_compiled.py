@@ -293,23 +293,26 @@ COLD_VESSEL = """
 import json, sys
 from antiswing import cli
 try:
-    cli.main([sys.argv[1], "examples/north-sea.toml", "--no-figures", "--quiet",
-              "--out", sys.argv[2]])
-except SystemExit:
-    pass
+    code = cli.main([*sys.argv[2:], "examples/north-sea.toml", "--quiet", "--out", sys.argv[1]])
+except SystemExit as e:
+    code = e.code
 import antiswing.compiled as compiled
-print(json.dumps({"numba": "numba" in sys.modules, "aot": compiled.aot_status()[0]}))
+print(json.dumps({"code": code, "numba": "numba" in sys.modules,
+                  "aot": compiled.aot_status()[0]}))
 """
 
 
-@pytest.mark.parametrize("command", ["simulate", "motion"])
-def test_a_cold_simulate_or_motion_imports_no_numba(tmp_path: Path, command: str) -> None:
+@pytest.mark.parametrize("command", [("simulate", "--no-figures"), ("motion",)])
+def test_a_cold_simulate_or_motion_imports_no_numba(
+    tmp_path: Path, command: tuple[str, ...]
+) -> None:
     """The closed loop and the IK along the vessel's world path are built ahead of time: the
     first ``antiswing simulate`` (``motion``) of a process imports no numba (issue 17 part
     2.13: it compiled the loop at its first call, 11.9 s)."""
-    out = json.loads(_run(COLD_VESSEL, {"ANTISWING_JIT": "0"}, command, str(tmp_path / command)))
-    assert out == {"numba": False, "aot": True}
-    assert (tmp_path / command).is_dir()
+    out_dir = tmp_path / command[0]
+    out = json.loads(_run(COLD_VESSEL, {"ANTISWING_JIT": "0"}, str(out_dir), *command))
+    assert out == {"code": 0, "numba": False, "aot": True}
+    assert any(out_dir.iterdir())
 
 
 def test_what_a_built_kernel_writes_reaches_the_array(aot: None) -> None:
