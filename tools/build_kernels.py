@@ -1,15 +1,16 @@
 """Build the ahead-of-time kernels: ``src/antiswing/_aot*.so`` and its record ``_aot.json``.
 
 ``make`` runs it (``make demo`` and ``make test`` need it; it reruns when a kernel's module
-changes). It plans the example scenarios with every kernel compiled by numba
-(``ANTISWING_JIT=1``, with a fresh numba cache: numba's on-disk cache does not see a change in
-a kernel that another module's kernel calls), takes the types each kernel marked ``aot=True``
-was called with (arrays made C-contiguous, as :mod:`antiswing.compiled` passes them), compiles
-those kernels with ``numba.pycc`` for this machine's CPU model into one extension module, and
-writes the record last: the SHA-256 of the kernel sources (taken before the build and checked
-after it), of the library, of numba and of the CPU, and each export's argument kinds. A build
-that fails writes a record that says so, and the package compiles its kernels with numba.
-See :mod:`antiswing.compiled` for why (about 0.5 s of numba start-up per command).
+changes). It plans the example scenarios and simulates the closed loop on a moving vessel
+(``examples/north-sea.toml``) with every kernel compiled by numba (``ANTISWING_JIT=1``, with a
+fresh numba cache: numba's on-disk cache does not see a change in a kernel that another module's
+kernel calls), takes the types each kernel marked ``aot=True`` was called with (arrays made
+C-contiguous, as :mod:`antiswing.compiled` passes them), compiles those kernels with
+``numba.pycc`` for this machine's CPU model into one extension module, and writes the record
+last: the SHA-256 of the kernel sources (taken before the build and checked after it), of the
+library, of numba and of the CPU, and each export's argument kinds. A build that fails writes a
+record that says so, and the package compiles its kernels with numba. See
+:mod:`antiswing.compiled` for why (about 0.5 s of numba start-up per command).
 
 Run:  python tools/build_kernels.py [--out-dir DIR]
 """
