@@ -1,9 +1,10 @@
 """Compiled kernels: numba, compiled on first use, or built ahead of time.
 
 Every loop that must run at machine speed (the swing's RK4, the IK and joint rates along a line,
-the swing designs) is a plain Python function decorated with :func:`kernel`. Importing a module
-of kernels imports no numba: numba costs about 0.5 s to import and set up (it imports
-``scipy.linalg`` on its first compilation), more than the rest of a command-line plan.
+the swing designs, the closed loop) is a plain Python function decorated with :func:`kernel`.
+Importing a module of kernels imports no numba: numba costs about 0.5 s to import and set up
+(it imports ``scipy.linalg`` on its first compilation), more than the rest of a command-line
+plan.
 
 A kernel runs, at its first call, either
 
