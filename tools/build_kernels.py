@@ -1,15 +1,16 @@
 """Build the ahead-of-time kernels: ``src/antiswing/_aot*.so`` and its record ``_aot.json``.
 
 ``make`` runs it (``make demo`` and ``make test`` need it; it reruns when a kernel's module
-changes). It plans the example scenarios with every kernel compiled by numba
-(``ANTISWING_JIT=1``, with a fresh numba cache: numba's on-disk cache does not see a change in
-a kernel that another module's kernel calls), takes the types each kernel marked ``aot=True``
-was called with (arrays made C-contiguous, as :mod:`antiswing.compiled` passes them), compiles
-those kernels with ``numba.pycc`` for this machine's CPU model into one extension module, and
-writes the record last: the SHA-256 of the kernel sources (taken before the build and checked
-after it), of the library, of numba and of the CPU, and each export's argument kinds. A build
-that fails writes a record that says so, and the package compiles its kernels with numba.
-See :mod:`antiswing.compiled` for why (about 0.5 s of numba start-up per command).
+changes). It plans the example scenarios and simulates the closed loop on a moving vessel
+(``examples/north-sea.toml``) with every kernel compiled by numba (``ANTISWING_JIT=1``, with a
+fresh numba cache: numba's on-disk cache does not see a change in a kernel that another module's
+kernel calls), takes the types each kernel marked ``aot=True`` was called with (arrays made
+C-contiguous, as :mod:`antiswing.compiled` passes them), compiles those kernels with
+``numba.pycc`` for this machine's CPU model into one extension module, and writes the record
+last: the SHA-256 of the kernel sources (taken before the build and checked after it), of the
+library, of numba and of the CPU, and each export's argument kinds. A build that fails writes a
+record that says so, and the package compiles its kernels with numba. See
+:mod:`antiswing.compiled` for why (about 0.5 s of numba start-up per command).
 
 Run:  python tools/build_kernels.py [--out-dir DIR]
 """
@@ -43,16 +44,23 @@ WARM_UP = (
     ("waypoints.toml", None, ()),
     ("stewart.toml", None, ()),
 )
+#: Scenarios simulated in closed loop (``antiswing simulate``), each with its own method.
+WARM_UP_CLOSED_LOOP = ("north-sea.toml",)
 
 
 def _warm_up() -> None:
-    """Plan the :data:`WARM_UP` cases (numba compiles each kernel for the types it meets)."""
+    """Plan the :data:`WARM_UP` cases and simulate the :data:`WARM_UP_CLOSED_LOOP` ones
+    (numba compiles each kernel for the types it meets)."""
     from antiswing.planning.planner import plan
     from antiswing.planning.scenario import load_scenario
 
     for name, method, overrides in WARM_UP:
         sc = load_scenario(REPO / "examples" / name, overrides=overrides)
         plan(sc, method)
+    from antiswing.simulation.closedloop import simulate_scenario
+
+    for name in WARM_UP_CLOSED_LOOP:
+        simulate_scenario(load_scenario(REPO / "examples" / name))
 
 
 def _spec(t: Any) -> Any:
@@ -65,6 +73,8 @@ def _spec(t: Any) -> Any:
         return [_spec(x) for x in t.types]
     if isinstance(t, types.Float):
         return "float64"
+    if isinstance(t, types.Boolean):
+        return "bool"
     if isinstance(t, types.Integer):
         return "int64"
     raise SystemExit(f"an ahead-of-time kernel cannot take a {t}")
@@ -82,6 +92,8 @@ def _aot_signature(k: compiled.Kernel) -> Any:
             return types.Array(t.dtype, t.ndim, "C")
         if isinstance(t, types.BaseTuple):
             return types.Tuple(tuple(norm(x) for x in t.types))
+        if isinstance(t, types.Boolean):
+            return types.boolean
         if isinstance(t, types.Integer):
             return types.int64
         if isinstance(t, types.Float):
@@ -116,7 +128,7 @@ def build(out_dir: Path) -> list[str]:
     _warm_up()
     chosen = [k for k in compiled.kernels().values() if k.aot]
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # numba.pycc is pending deprecation (no replacement yet)
+        warnings.simplefilter("ignore")  # numba.pycc is pending deprecation (compiled.py)
         from numba.pycc import CC
     import numba
 

@@ -31,7 +31,7 @@ from antiswing.errors import AntiswingError
 from antiswing.planning.control import ControlSettings
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.scenario import Scenario, load_scenario
-from antiswing.simulation.closedloop import ClosedLoopResult, _settings, simulate_scenario
+from antiswing.simulation.closedloop import ClosedLoopResult, loop_settings, simulate_scenario
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -73,7 +73,7 @@ def compare(
     """The three :data:`CASES` of ``sc``: ``ideal`` (no latency, no noise) or with the
     scenario's noise and ``latency_s`` (s; default the scenario's ``control.latency_s``)."""
     p = plan(sc) if the_plan is None else the_plan
-    base = _settings(sc)
+    base = loop_settings(sc)
     if ideal:
         cs = replace(base, latency_s=0.0, noise_motion_m=0.0, noise_motion_rad=0.0,
                      noise_swing_rad=0.0)  # fmt: skip
@@ -204,7 +204,7 @@ def limits_table(path: str) -> str:
     ]
     for hs, tp in SEA_STATES:
         sc = load_scenario(path, [f"vessel.sea.hs_m={hs}", f"vessel.sea.tp_s={tp}"])
-        cs = replace(_settings(sc), latency_s=LATENCY_S, feedback="antiswing")
+        cs = replace(loop_settings(sc), latency_s=LATENCY_S, feedback="antiswing")
         try:
             r = simulate_scenario(sc, settings=cs)
         except AntiswingError as e:  # the plan itself breaks a limit
