@@ -42,6 +42,7 @@ from scipy.integrate import solve_ivp
 from timing import median_ms
 
 import antiswing.planning.minimax as minimax
+import antiswing.planning.minimax_slp as minimax_slp
 from antiswing.planning.planner import LineProblem, plan, plan_line
 from antiswing.planning.scenario import Scenario, load_scenario
 
@@ -60,7 +61,7 @@ def plain_band_end_states(
     dt: float,
     gradient: bool = True,
 ) -> tuple[Arr, Arr]:
-    """``minimax._band_end_states`` with solve_ivp and forward finite differences."""
+    """``minimax.band_end_states`` with solve_ivp and forward finite differences."""
     t_half = np.arange(u.size) * (dt / 2)
     T = float(t_half[-1])
     zetas = np.broadcast_to(np.asarray(zeta, dtype=float), lengths.shape)
@@ -87,7 +88,7 @@ def plain_band_end_states(
 
 
 class LinprogLP:
-    """``minimax._LinearProgram`` by ``scipy.optimize.linprog``: each solve from scratch."""
+    """``highs_lp.LinearProgram`` by ``scipy.optimize.linprog``: each solve from scratch."""
 
     def __init__(self, cost: Arr, lo: Arr, hi: Arr, M: Arr, row_lo: Arr, row_hi: Arr) -> None:
         self.cost, self.lo, self.hi = cost, lo, hi
@@ -192,7 +193,7 @@ def main() -> int:
         p = plan(s, "robust")  # warm-up (numba loads its cache)
 
         def plan_linprog(s: Scenario = s) -> object:
-            with mock.patch.object(minimax, "_LinearProgram", LinprogLP):
+            with mock.patch.object(minimax_slp, "LinearProgram", LinprogLP):
                 return plan(s, "robust")
 
         def plan_ours(s: Scenario = s) -> object:
@@ -205,7 +206,7 @@ def main() -> int:
         pb = s.line_problem()
 
         def design(pb: LineProblem = pb) -> minimax.MinimaxMove:
-            return minimax.solve_minimax_move(
+            return minimax_slp.solve_minimax_move(
                 pb.pendulum, pb.distance, pb.duration, pb.accel_limit, pb.robust
             )
 
@@ -214,7 +215,7 @@ def main() -> int:
         def design_linprog(
             design: Callable[[], minimax.MinimaxMove] = design,
         ) -> minimax.MinimaxMove:
-            with mock.patch.object(minimax, "_LinearProgram", LinprogLP):
+            with mock.patch.object(minimax_slp, "LinearProgram", LinprogLP):
                 return design()
 
         move_lp = design_linprog()
@@ -237,7 +238,7 @@ def main() -> int:
         )
         if args.skip_plain:
             continue
-        with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
+        with mock.patch.object(minimax_slp, "band_end_states", plain_band_end_states):
             t0 = time.perf_counter()
             move_plain = design()
             plain = 1e3 * (time.perf_counter() - t0)

@@ -207,12 +207,12 @@ def test_cable_length_sensitivity_matches_finite_differences() -> None:
 def test_compiled_acceleration_is_the_model_of_the_designed_swing(robust: bool) -> None:
     """FlatMove.acceleration (one compiled pass) is the pendulum model's s'' of the swing that
     FlatMove.swing samples (numpy), to the bit, on a damped inclined line and outside [0, T]."""
-    from antiswing.planning.flatness import _sdd
+    from antiswing.planning.flatness import swing_sdd
 
     p = Pendulum(2.0, damping_ratio=0.05, elevation=0.3)
     mv = solve_flat_move(p, 3.0, 8.0 if robust else 4.0, robust=robust)
     t = np.concatenate([np.linspace(-1.0, mv.duration + 1.0, 2001), [0.0, mv.duration]])
-    np.testing.assert_array_equal(mv.acceleration(t), _sdd(p, *mv.swing(t)))
+    np.testing.assert_array_equal(mv.acceleration(t), swing_sdd(p, *mv.swing(t)))
 
 
 # --- the compiled Newton iteration against a plain numpy one ----------------------------------
@@ -299,14 +299,14 @@ class PlainDesign:
 
 def _kernel_rows(pend: Pendulum, p: float, T: float, c: FloatArray) -> FloatArray:
     """The compiled conditions and Jacobian, ``[J | F]`` (2, 3), at the nodes of exact."""
-    from antiswing.planning.flatness import _COEF2, _flat_nodes, _node_basis, _terminal_rows
+    from antiswing.planning.flatness import _COEF2, _node_basis, flat_nodes, terminal_rows
 
-    x, w = _flat_nodes()
+    x, w = flat_nodes()
     t = 0.5 * T * (x + 1.0)
     l = pend.cable_length
     cd = 2 * pend.damping_ratio * pend.omega0 * l
     return np.asarray(
-        _terminal_rows(_node_basis(_COEF2, t, T), c, t, w, T, p, l, cd, pend.g, pend.elevation)
+        terminal_rows(_node_basis(_COEF2, t, T), c, t, w, T, p, l, cd, pend.g, pend.elevation)
     )
 
 
@@ -361,9 +361,9 @@ def test_compiled_conditions_and_jacobian_match_numpy_and_finite_differences(
 
 @pytest.mark.parametrize("T", [0.3, 1.0, 3.0, 4.0, 7.3, 60.0])
 def test_compiled_basis_at_the_nodes_is_numpys_to_the_bit(T: float) -> None:
-    from antiswing.planning.flatness import _COEF, _basis_values, _flat_nodes, _node_basis
+    from antiswing.planning.flatness import _COEF, _basis_values, _node_basis, flat_nodes
 
-    t = 0.5 * T * (_flat_nodes()[0] + 1.0)
+    t = 0.5 * T * (flat_nodes()[0] + 1.0)
     for nb in (2, 4):
         coef = np.ascontiguousarray(_COEF[:nb])
         np.testing.assert_array_equal(_node_basis(coef, t, T), _basis_values(nb, t / T))

@@ -27,18 +27,17 @@ from antiswing.cli import main
 from antiswing.errors import InfeasibleDurationError
 from antiswing.models.payload import Pendulum
 from antiswing.planning.flatness import solve_flat_move
+from antiswing.planning.highs_lp import LinearProgram
 from antiswing.planning.minimax import (
     RobustParams,
-    _band_end_states,
-    _cuts,
-    _Design,
     _legendre_series,
-    _LinearProgram,
-    _predict,
-    _sample,
     _sdd_and_gradient,
-    solve_minimax_move,
+    band_end_states,
+    cut_rows,
+    predict_rows,
+    sample_basis,
 )
+from antiswing.planning.minimax_slp import _Design, solve_minimax_move
 from antiswing.planning.planner import LinePlan, LineProblem, plan_line
 from antiswing.planning.scenario import load_scenario
 
@@ -199,7 +198,7 @@ def test_the_design_residuals_agree_with_the_independent_replay() -> None:
 def test_variational_gradient_matches_central_differences() -> None:
     pend = Pendulum(1.3, damping_ratio=0.05, elevation=math.radians(-15.0))
     K, n, T = 6, 300, 4.0
-    half = _sample(K, T, np.linspace(0.0, 1.0, 2 * n + 1))
+    half = sample_basis(K, T, np.linspace(0.0, 1.0, 2 * n + 1))
     rng = np.random.default_rng(1)
     c = 0.2 * rng.standard_normal(K)
     lengths = np.array([1.1, 1.5])
@@ -207,10 +206,10 @@ def test_variational_gradient_matches_central_differences() -> None:
 
     def end(c: FloatArray) -> FloatArray:
         u, du = _sdd_and_gradient(pend, c, half)
-        return np.asarray(_band_end_states(u, du, lengths, z, g, phi, T / n)[0])
+        return np.asarray(band_end_states(u, du, lengths, z, g, phi, T / n)[0])
 
     u, du = _sdd_and_gradient(pend, c, half)
-    _, jac = _band_end_states(u, du, lengths, z, g, phi, T / n)
+    _, jac = band_end_states(u, du, lengths, z, g, phi, T / n)
     h = 1e-6
     for k in range(K):
         e = np.zeros(K)
@@ -298,7 +297,7 @@ def test_the_lp_wrapper_agrees_with_scipy_linprog_through_rows_and_bounds() -> N
     M = rng.normal(size=(20, n))
     b = rng.uniform(0.5, 1.0, size=20)
     lo, hi = np.full(n, -1.0), np.full(n, 1.0)
-    lp = _LinearProgram(
+    lp = LinearProgram(
         c,
         lo,
         hi,
@@ -320,7 +319,7 @@ def test_the_lp_wrapper_agrees_with_scipy_linprog_through_rows_and_bounds() -> N
     lp.bounds(np.full(n, -0.3), np.full(n, 0.3))
     ref = _linprog_value(c, M, b, np.full(n, -0.3), np.full(n, 0.3), eq, beq)
     assert value(lp.solve()) == pytest.approx(ref, abs=1e-9)
-    again = _LinearProgram(
+    again = LinearProgram(
         c, lo, hi, np.vstack([eq, M]), np.append(beq, np.full(20, -np.inf)), np.append(beq, b)
     )
     assert not lp.current()
@@ -333,7 +332,7 @@ def test_highs_prints_nothing_on_stdout() -> None:
     stdout (``--json``, CSV)."""
     src = str(Path(__file__).resolve().parents[2] / "src")
     env = {**os.environ, "PYTHONPATH": src}
-    code = "from antiswing.planning.minimax import _highs; _highs(); print('done')"
+    code = "from antiswing.planning.highs_lp import highs; highs(); print('done')"
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
     )
@@ -347,7 +346,9 @@ def test_the_summed_series_is_the_sum_of_the_basis() -> None:
     move = solve_minimax_move(pend, 0.5, 4.0, 5.0)
     t = np.linspace(-0.5, 4.5, 2001)
     tau = np.clip(t / move.duration, 0.0, 1.0)
-    ref = np.tensordot(move.coefficients, _sample(move.coefficients.size, move.duration, tau), 1)
+    ref = np.tensordot(
+        move.coefficients, sample_basis(move.coefficients.size, move.duration, tau), 1
+    )
     got = np.array(move.swing(t))
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * float(np.abs(ref).max()))
 
@@ -367,8 +368,8 @@ def _cuts_reference(pred: FloatArray, tol: FloatArray, rows: NDArray[np.bool_]) 
 
 
 def test_the_cuts_and_predicted_rows_are_the_numpy_expressions() -> None:
-    """``_predict`` is ``g + G[:, :K] s`` (to rounding) and ``_cuts`` picks the rows the numpy
-    expressions pick, on random rows with plateaus (ties), runs of broken rows at both ends,
+    """``predict_rows`` is ``g + G[:, :K] s`` (to rounding) and ``cut_rows`` picks the rows the
+    numpy expressions pick, on random rows with plateaus (ties), runs of broken rows at both ends,
     and rows already in the LP."""
     rng = np.random.default_rng(7)
     for trial in range(40):
@@ -378,14 +379,14 @@ def test_the_cuts_and_predicted_rows_are_the_numpy_expressions() -> None:
         G[m : 2 * m] = -G[:m]  # the lower acceleration rows: the upper rows negated
         G[:, K] = 0.0
         g, s = rng.normal(size=n), rng.normal(size=K)
-        pred = _predict(g, G, s, m)
+        pred = predict_rows(g, G, s, m)
         np.testing.assert_allclose(pred, g + G[:, :K] @ s, rtol=0, atol=1e-13)
         pred = np.round(pred, 1)  # plateaus: equal neighbours
         tol = np.full(n, 0.3 * (trial % 4))
         rows = rng.random(n) < 0.3 * (trial % 3)
         if trial % 7 == 0:
             rows[:] = True  # nothing outside the LP: nothing to add
-        got = _cuts(pred, tol, rows)
+        got = cut_rows(pred, tol, rows)
         np.testing.assert_array_equal(got, _cuts_reference(pred, tol, rows))
 
 

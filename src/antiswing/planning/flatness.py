@@ -36,7 +36,16 @@ from numpy.typing import ArrayLike, NDArray
 from antiswing.compiled import kernel
 from antiswing.models.payload import Pendulum
 
-__all__ = ["FlatMove", "Swing", "solve_flat_move"]
+__all__ = [
+    "FlatMove",
+    "Swing",
+    "basis_sdd",
+    "flat_nodes",
+    "sensitivity_end",
+    "solve_flat_move",
+    "swing_sdd",
+    "terminal_rows",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -60,7 +69,7 @@ _BASIS = (
 
 
 @functools.cache
-def _flat_nodes() -> tuple[FloatArray, FloatArray]:
+def flat_nodes() -> tuple[FloatArray, FloatArray]:
     """The 96 Gauss-Legendre nodes and weights on [-1, 1] of the terminal conditions (computed
     at the first design: numpy takes about 15 ms for them)."""
     x, w = np.polynomial.legendre.leggauss(96)
@@ -117,12 +126,12 @@ class FlatMove:
     def acceleration(self, t: ArrayLike) -> FloatArray:
         """TCP acceleration ``s''`` (m/s^2) at times ``t`` (s); zero outside ``[0, T]``.
 
-        ``_sdd(pendulum, *swing(t))`` sample by sample in one compiled pass (the same
+        ``swing_sdd(pendulum, *swing(t))`` sample by sample in one compiled pass (the same
         operations in the same order; a plan samples it at every half step)."""
         ta = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)))
         p, T = self.pendulum, self.duration
         l = p.cable_length
-        return _acceleration(
+        return basis_sdd(
             _COEF[: self.coefficients.size],
             np.ascontiguousarray(self.coefficients, dtype=float),
             np.array([T**j for j in range(3)]),
@@ -173,7 +182,10 @@ def _swing(c: FloatArray, T: float, t: FloatArray) -> Swing:
     return Swing(out[0], out[1], out[2])
 
 
-def _sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> FloatArray:
+def swing_sdd(p: Pendulum, th: FloatArray, thd: FloatArray, thdd: FloatArray) -> FloatArray:
+    """The TCP acceleration ``s''`` (m/s^2) that makes the pendulum ``p`` swing by ``th`` (rad),
+    ``thd`` (rad/s), ``thdd`` (rad/s^2) (arrays of one shape; the result has it): the model
+    solved for ``s''``, ``-(l th'' + 2 zeta w0 l th' + g sin th) / cos(th - phi)``."""
     l = p.cable_length
     num = l * thdd + 2 * p.damping_ratio * p.omega0 * l * thd + p.g * np.sin(th)
     return np.asarray(-num / np.cos(th - p.elevation))
@@ -223,7 +235,7 @@ def _node_basis(coef: FloatArray, t: FloatArray, T: float) -> FloatArray:
 
 
 @kernel(aot=True)
-def _acceleration(
+def basis_sdd(
     coef: FloatArray,
     c: FloatArray,
     Tj: FloatArray,
@@ -235,7 +247,7 @@ def _acceleration(
 ) -> FloatArray:
     """``s''`` of the swing ``sum_k c_k b_k(t / T)`` at times ``t`` (compiled): per sample the
     operations of :func:`_basis_values` (Horner), :func:`_swing` (``Tj = T**j``) and
-    :func:`_sdd` (``cd = 2 zeta w0 l``)."""
+    :func:`swing_sdd` (``cd = 2 zeta w0 l``)."""
     nb, nd, _ = coef.shape
     N = t.shape[0]
     top = _tops(coef)
@@ -263,7 +275,7 @@ def _acceleration(
 
 
 @kernel(aot=True)
-def _sensitivity_end(a: FloatArray, f: FloatArray, b: FloatArray, dt: float) -> tuple[float, float]:
+def sensitivity_end(a: FloatArray, f: FloatArray, b: FloatArray, dt: float) -> tuple[float, float]:
     """RK4 of ``eta'' = f - a eta - b eta'`` from rest; ``a, f, b`` at half steps.
 
     Returns ``(eta(T), eta'(T))``.
@@ -288,7 +300,7 @@ def _sensitivity_end(a: FloatArray, f: FloatArray, b: FloatArray, dt: float) -> 
 
 
 @kernel(aot=True)
-def _terminal_rows(
+def terminal_rows(
     basis: FloatArray,
     c: FloatArray,
     t: FloatArray,
@@ -390,12 +402,12 @@ def _newton2(
     phi: float,
     tol: float,
 ) -> tuple[FloatArray, float, int]:
-    """Newton's method on the two terminal conditions of :func:`_terminal_rows` from ``c = 0``
+    """Newton's method on the two terminal conditions of :func:`terminal_rows` from ``c = 0``
     (compiled): at most 50 iterations, converged when ``max |F| <= tol`` (m/s, m), each step
     halved while ``sum |c + step| > 1.4`` (the swing stays well inside (-pi/2, pi/2)) and the
     step's largest entry exceeds 1e-12. ``coef`` (shape (2, 3, ne)) are the two basis
     polynomials (:data:`_COEF`), ``x`` and ``wq`` (N,) the Gauss-Legendre nodes and weights on
-    [-1, 1]; the rest as for :func:`_terminal_rows`.
+    [-1, 1]; the rest as for :func:`terminal_rows`.
 
     Returns
     -------
@@ -416,7 +428,7 @@ def _newton2(
         it += 1
         c[0] = c0
         c[1] = c1
-        R = _terminal_rows(basis, c, t, wq, T, p, l, cd, g, phi)
+        R = terminal_rows(basis, c, t, wq, T, p, l, cd, g, phi)
         f0, f1 = R[0, 2], R[1, 2]
         resid = math.nan if f0 != f0 or f1 != f1 else max(abs(f0), abs(f1))
         if resid <= tol or not (math.isfinite(f0) and math.isfinite(f1)):
@@ -455,11 +467,11 @@ def _length_sensitivity(p: Pendulum, c: FloatArray, T: float, grid: FloatArray) 
     l, g, phi = p.cable_length, p.g, p.elevation
     n = (grid.shape[2] - 1) // 2
     th, thd, thdd = _combine(c, grid)
-    sdd = _sdd(p, th, thd, thdd)
+    sdd = swing_sdd(p, th, thd, thdd)
     cd = 2 * p.damping_ratio * math.sqrt(g * l)
     a = (g * np.cos(th) - sdd * np.sin(th - phi)) / l
     f = -(thdd + cd / (2 * l) * thd) / l
-    e, ed = _sensitivity_end(a, f, np.full_like(a, cd / l), T / n)
+    e, ed = sensitivity_end(a, f, np.full_like(a, cd / l), T / n)
     return np.array([l * e, l * T * ed])
 
 
@@ -506,7 +518,7 @@ def solve_flat_move(
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration must be > 0 s, got {duration}")
     T, p = float(duration), float(distance)
-    gl_x, gl_w = _flat_nodes()
+    gl_x, gl_w = flat_nodes()
     l, g, phi = pendulum.cable_length, pendulum.g, pendulum.elevation
     cdamp = 2 * pendulum.damping_ratio * pendulum.omega0 * l
     tol_abs = tol * max(abs(distance), 1.0)
@@ -524,7 +536,7 @@ def solve_flat_move(
     sens_rows: FloatArray | None = None
     for _ in range(50):
         it += 1
-        rows = _terminal_rows(basis, c, t, gl_w, T, p, l, cdamp, g, phi)
+        rows = terminal_rows(basis, c, t, gl_w, T, p, l, cdamp, g, phi)
         F = np.concatenate([rows[:, nb], _length_sensitivity(pendulum, c, T, grid)])
         Fl = F.tolist()  # a few numbers: Python's arithmetic, numpy's values
         resid = _abs_max(Fl)

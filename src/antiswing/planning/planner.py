@@ -74,12 +74,13 @@ from antiswing.models.payload import (
 )
 from antiswing.planning.flatness import (
     FlatMove,
-    _sensitivity_end,
+    sensitivity_end,
     solve_flat_move,
 )
 from antiswing.planning.learning import LearningHistory, learn_displacement
 from antiswing.planning.memo import bisect_shortest, remembered
-from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
+from antiswing.planning.minimax import MinimaxMove
+from antiswing.planning.minimax_slp import solve_minimax_move
 from antiswing.planning.payload_path import (
     PayloadMove,
     design_payload_move,
@@ -637,13 +638,13 @@ def _load_kernels() -> None:
 
 def _load_flat_kernels() -> None:
     """:func:`_load_kernels` for the kernels of ``exact`` and ``robust`` alone."""
-    from antiswing.planning.flatness import _acceleration, _terminal_rows
+    from antiswing.planning.flatness import basis_sdd, terminal_rows
 
-    _sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
-    _acceleration(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
-    _terminal_rows(np.zeros((1, 3, 1)), np.zeros(1), np.ones(1), np.ones(1), 1.0, 0.0, 1.0, 0.0,
+    sensitivity_end(np.zeros(3), np.zeros(3), np.zeros(3), 1e-3)  # robust's kernel
+    basis_sdd(np.zeros((1, 3, 2)), np.zeros(1), np.ones(3), np.zeros(1), 1.0, 0.0, 1.0, 0.0)
+    terminal_rows(np.zeros((1, 3, 1)), np.zeros(1), np.ones(1), np.ones(1), 1.0, 0.0, 1.0, 0.0,
                    1.0, 0.0)  # fmt: skip
-    solve_flat_move(Pendulum(1.0), 0.0, 1.0)  # the Newton iteration's (_flat_nodes' too)
+    solve_flat_move(Pendulum(1.0), 0.0, 1.0)  # the Newton iteration's (flat_nodes' too)
 
 
 #: Kernels that only some methods use, loaded at the first plan of such a method.
