@@ -85,7 +85,7 @@ BAD = [
     (
         "zero-period",
         ['vessel.motion="harmonic"', "vessel.harmonic.period_s=[5,5,0,5,5,5]"],
-        "period_s[2] must be > 0",
+        "period_s[2] must be in 0.1..3600 s",
     ),
     ("unknown-rao", [SEA, 'vessel.raos="tanker"'], "unknown RAO preset 'tanker'"),
     ("malformed-rao", [SEA, 'vessel.raos="{rao}"'], "the header must be"),

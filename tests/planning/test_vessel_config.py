@@ -138,7 +138,21 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
             ['vessel.motion="sea"', "vessel.sea.tp_s=2e-121"],
             r"vessel.sea.tp_s must be a finite number >= 1 and <= 40 s",
         ),
-        (["vessel.harmonic.period_s=[1,1,0,1,1,1]"], r"period_s\[2\] must be > 0"),
+        (["vessel.harmonic.period_s=[1,1,0,1,1,1]"], r"period_s\[2\] must be in 0.1..3600 s"),
+        # issue 17 part 3.11: 1e-300 s overflowed A w^2 (warnings, a non-finite trajectory)
+        (
+            ["vessel.harmonic.period_s=[1e-300,1,1,1,1,1]"],
+            r"period_s\[0\] must be in 0.1..3600 s, got 1e-300$",
+        ),
+        (["vessel.harmonic.period_s=[1,1,1,1,1,1e5]"], r"period_s\[5\] must be in 0.1..3600"),
+        (
+            ["vessel.harmonic.amplitude=[0,0,1e5,0,0,0]"],
+            r"amplitude\[2\] must be at most 30 m in magnitude, got 100000$",
+        ),
+        (
+            ["vessel.harmonic.amplitude=[0,0,0,-90,0,0]"],
+            r"amplitude\[3\] must be at most 45 deg in magnitude, got -90$",
+        ),
         (['vessel.motion="sea"', 'vessel.raos="tanker"'], "unknown RAO preset 'tanker'"),
         (['vessel.motion="sea"', 'vessel.raos="nowhere.csv"'], "does not exist"),
         (['vessel.motion="wobble"'], "vessel.motion must be one of"),

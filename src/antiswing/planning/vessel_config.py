@@ -66,6 +66,13 @@ MAX_HOLD_S = 3600.0
 #: Largest wave height (m) and peak period (s) a scenario may ask for.
 MAX_HS_M = 30.0
 MAX_TP_S = 40.0
+#: Shortest and longest period (s) of a harmonic DOF: below 0.1 s (10 Hz) ``A w^2`` is no ship
+#: motion (1e-300 s overflowed it), above an hour the DOF is a drift, not a motion.
+MIN_PERIOD_S = 0.1
+MAX_PERIOD_S = 3600.0
+#: Largest harmonic amplitude of a translation (m) and of a rotation (deg).
+MAX_AMPLITUDE_M = 30.0
+MAX_AMPLITUDE_DEG = 45.0
 
 Need = Callable[..., float]
 Vec = Callable[[Any, str, int], FloatArray]
@@ -157,9 +164,21 @@ def vessel_from(d: dict[str, Any], need: Need, vec: Vec, base_dir: Path | None =
     amp = vec(h["amplitude"], "vessel.harmonic.amplitude", 6)
     per = vec(h["period_s"], "vessel.harmonic.period_s", 6)
     phase = np.radians(vec(h["phase_deg"], "vessel.harmonic.phase_deg", 6))
-    if np.any(per <= 0):
-        i = int(np.argmax(per <= 0))
-        raise ScenarioError(f"vessel.harmonic.period_s[{i}] must be > 0 s, got {per[i]:g}")
+    bad = ~((per >= MIN_PERIOD_S) & (per <= MAX_PERIOD_S))
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ScenarioError(
+            f"vessel.harmonic.period_s[{i}] must be in {MIN_PERIOD_S:g}..{MAX_PERIOD_S:g} s, "
+            f"got {per[i]:g}"
+        )
+    top = np.array([MAX_AMPLITUDE_M] * 3 + [MAX_AMPLITUDE_DEG] * 3)
+    if np.any(np.abs(amp) > top):
+        i = int(np.argmax(np.abs(amp) > top))
+        unit = "m" if i < 3 else "deg"
+        raise ScenarioError(
+            f"vessel.harmonic.amplitude[{i}] must be at most {top[i]:g} {unit} in magnitude, "
+            f"got {amp[i]:g}"
+        )
     amp[3:] = np.radians(amp[3:])
     _spectrum(d, need)  # the sea keys are checked whatever the motion
     motion: VesselMotion = StillMotion()
