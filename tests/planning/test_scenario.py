@@ -145,7 +145,7 @@ def test_crane_table_matches_the_preset() -> None:
         (["crane=crawler"], "unknown crane"),
         (["crane=3"], "crane must be a preset name or a table"),
         (["limits.deck_height=1.0"], "longer than the TCP's lowest height above the deck"),
-        (["move=3"], "unknown key 'move'"),
+        (["move=3"], "'move' is a table: set one of its keys"),
     ],
 )
 def test_bad_overrides_raise_scenario_error(overrides: list[str], match: str) -> None:
@@ -277,3 +277,41 @@ def test_remembered_crane_and_workspace_check_give_what_a_fresh_build_gives() ->
     with pytest.raises(UnreachableError, match="outside the workspace"):
         load_scenario(PAPER, ["move.distance=30"])  # refused again, not remembered as passed
     assert load_scenario(PAPER).distance == 3.0
+
+
+def test_a_table_takes_an_inline_table() -> None:
+    """Issue 17 part 3.16: ``--set 'payload={cable_length=2}'`` was "unknown key 'payload'".
+    Each key of the inline table is set as if given on its own (the others kept)."""
+    one = load_scenario(PAPER, ["payload={cable_length=2, damping=0.05}"])
+    keys = load_scenario(PAPER, ["payload.cable_length=2", "payload.damping=0.05"])
+    assert (one.cable_length, one.damping) == (keys.cable_length, keys.damping) == (2.0, 0.05)
+    assert one.payload_mass == keys.payload_mass
+    nested = load_scenario(PAPER, ["planner={robust={tolerance=0.2}, method='robust'}"])
+    assert (nested.robust.tolerance, nested.method) == (0.2, "robust")
+    with pytest.raises(ScenarioError, match=r"unknown key 'payload.cable'; did you mean"):
+        load_scenario(PAPER, ["payload={cable=2}"])
+    with pytest.raises(ScenarioError, match=r"^'payload' is a table: set one of its keys"):
+        load_scenario(PAPER, ["payload=2"])
+
+
+def test_a_byte_order_mark_starts_a_scenario_file(tmp_path: Path) -> None:
+    """Issue 17 part 3.16: a UTF-8 byte-order mark gave "Invalid statement (line 1, col 1)"."""
+    p = tmp_path / "paper.toml"
+    p.write_bytes(b"\xef\xbb\xbf" + Path(PAPER).read_bytes())
+    sc, ref = load_scenario(p), load_scenario(PAPER)
+    assert (sc.name, sc.distance, sc.duration, sc.method) == (
+        ref.name,
+        ref.distance,
+        ref.duration,
+        ref.method,
+    )
+
+
+def test_a_number_of_too_many_digits_is_refused_in_one_line(tmp_path: Path) -> None:
+    """Issue 17 part 3.16: a 5000-digit number gave Python's int_max_str_digits text."""
+    p = tmp_path / "big.toml"
+    p.write_text(f"[payload]\ncable_length = {'1' * 5000}\n")
+    with pytest.raises(ScenarioError, match=r"big.toml' holds a number of more than \d+ digits$"):
+        load_scenario(p)
+    with pytest.raises(ScenarioError, match=r"^--set value '1+\.\.\.1+' holds a number of more"):
+        load_scenario(PAPER, [f"payload.cable_length={'1' * 5000}"])

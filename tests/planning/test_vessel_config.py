@@ -160,6 +160,11 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
         (['control.compensation="maybe"'], "control.compensation must be"),
         (["control.hold_s=-1"], "control.hold_s must be"),
         (['vessel.motion="sea"', "vessel.sea.seed=-1"], "vessel.sea.seed must be"),
+        # issue 17 part 3.15: "must be an integer >= 0" hid the bound
+        (
+            ['vessel.motion="sea"', "vessel.sea.seed=100000000000000000000"],
+            r"vessel.sea.seed must be an integer in 0..9223372036854775807 \(2\^63 - 1\)",
+        ),
     ],
 )
 def test_bad_vessel_keys(overrides: list[str], match: str) -> None:

@@ -12,6 +12,7 @@ import datetime
 import difflib
 import math
 import reprlib
+import sys
 import threading
 import tomllib
 from collections.abc import Hashable
@@ -25,6 +26,7 @@ from antiswing.errors import ScenarioError
 
 __all__ = [
     "MAX_NESTING",
+    "MAX_SEED",
     "MAX_SHOWN",
     "MAX_VECTOR_ENTRY",
     "Memo",
@@ -36,6 +38,7 @@ __all__ = [
     "number",
     "read_toml",
     "show",
+    "too_many_digits",
     "unknown_key",
     "vector",
 ]
@@ -49,6 +52,8 @@ MAX_NESTING = 8
 MAX_SHOWN = 200
 #: Largest magnitude of an entry of a vector key (directions, angles, crane geometry).
 MAX_VECTOR_ENTRY = 1e6
+#: Largest seed of a random draw (63 bits: numpy's generators take any, the CSV an int64).
+MAX_SEED = 2**63 - 1
 
 _REPR = reprlib.Repr()
 _REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 3, 8, 8, 60, 60
@@ -227,11 +232,20 @@ def vector(v: Any, key: str, n: int) -> FloatArray:
     return np.array(v, dtype=float)
 
 
+def too_many_digits(what: str) -> ScenarioError:
+    """The error of a TOML number longer than Python converts (``sys.get_int_max_str_digits``;
+    tomllib raises Python's own text for it), ``what`` naming where it was."""
+    return ScenarioError(
+        f"{what} holds a number of more than {sys.get_int_max_str_digits()} digits"
+    )
+
+
 def read_toml(p: Path, what: str) -> dict[str, Any]:
-    """The TOML file ``p`` read as a tree; every failure (missing, not UTF-8, not TOML, too
-    deep, unreadable) as one ScenarioError naming ``what`` (``"scenario"``, ``"crane"``)."""
-    try:
-        return tomllib.loads(p.read_bytes().decode("utf-8"))
+    """The TOML file ``p`` (UTF-8, a byte-order mark allowed) read as a tree; every failure
+    (missing, not UTF-8, not TOML, a number of too many digits, too deep, unreadable) as one
+    ScenarioError naming ``what`` (``"scenario"``, ``"crane"``)."""
+    try:  # a byte-order mark (as some editors write) is not part of the text
+        return tomllib.loads(p.read_bytes().decode("utf-8-sig"))
     except FileNotFoundError:
         raise ScenarioError(f"{what} file {str(p)!r} does not exist") from None
     except IsADirectoryError:
@@ -240,6 +254,8 @@ def read_toml(p: Path, what: str) -> dict[str, Any]:
         raise ScenarioError(f"{what} file {str(p)!r} is not UTF-8 text ({e.reason})") from None
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{what} file {str(p)!r} is not valid TOML: {e}") from None
+    except ValueError:  # tomllib's int() of more digits than Python converts
+        raise too_many_digits(f"{what} file {str(p)!r}") from None
     except RecursionError:
         raise ScenarioError(
             f"{what} file {str(p)!r} nests tables or arrays too deeply (at most {MAX_NESTING})"

@@ -17,6 +17,7 @@ import numpy as np
 
 from antiswing.errors import ScenarioError
 from antiswing.models.antiswing_law import AntiswingGains
+from antiswing.planning.config_values import MAX_SEED, show
 
 __all__ = [
     "LOOP_DEFAULTS",
@@ -46,6 +47,8 @@ LOOP_DEFAULTS: dict[str, Any] = {
 MAX_HOLD_S = 3600.0
 MAX_CONTROL_RATE_HZ = 2000.0
 MAX_LATENCY_S = 1.0
+#: Largest standard deviation of the rotation and swing noise, rad (10 deg).
+MAX_NOISE_RAD = math.radians(10.0)
 
 
 @dataclass(frozen=True)
@@ -89,17 +92,21 @@ class ControlSettings:
     gains: AntiswingGains | None = None
 
     def __post_init__(self) -> None:
+        same, deg = float, math.degrees  # the key's unit from the settings' (the *_deg keys)
         checks = (
-            ("rate_hz", self.rate_hz, 0.0, MAX_CONTROL_RATE_HZ, True),
-            ("latency_s", self.latency_s, 0.0, MAX_LATENCY_S, False),
-            ("hold_s", self.hold_s, 0.0, MAX_HOLD_S, False),
-            ("noise.motion_m", self.noise_motion_m, 0.0, 1.0, False),
-            ("noise.motion_deg", self.noise_motion_rad, 0.0, math.radians(10.0), False),
-            ("noise.swing_deg", self.noise_swing_rad, 0.0, math.radians(10.0), False),
+            ("rate_hz", self.rate_hz, 0.0, MAX_CONTROL_RATE_HZ, True, same, "Hz"),
+            ("latency_s", self.latency_s, 0.0, MAX_LATENCY_S, False, same, "s"),
+            ("hold_s", self.hold_s, 0.0, MAX_HOLD_S, False, same, "s"),
+            ("noise.motion_m", self.noise_motion_m, 0.0, 1.0, False, same, "m"),
+            ("noise.motion_deg", self.noise_motion_rad, 0.0, MAX_NOISE_RAD, False, deg, "deg"),
+            ("noise.swing_deg", self.noise_swing_rad, 0.0, MAX_NOISE_RAD, False, deg, "deg"),
         )
-        for key, v, lo, hi, lo_open in checks:
+        for key, v, lo, hi, lo_open, to_key, unit in checks:
             if not (math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi):
-                raise ScenarioError(f"control.{key} must be in {lo:g}..{hi:g}, got {v!r}")
+                raise ScenarioError(
+                    f"control.{key} must be in {to_key(lo):g}..{to_key(hi):.15g} {unit}, "
+                    f"got {to_key(v):.15g}"
+                )
         if self.feedback not in get_args(Feedback):
             raise ScenarioError(
                 f"control.feedback must be 'none' or 'antiswing', got {self.feedback!r}"
@@ -176,8 +183,10 @@ def control_settings(raw: dict[str, Any]) -> ControlSettings:
     c = {**LOOP_DEFAULTS, **raw.get("control", {})}
     noise = {**LOOP_DEFAULTS["noise"], **c["noise"]}
     seed = noise["seed"]
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
-        raise ScenarioError(f"control.noise.seed must be a non-negative integer, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise ScenarioError(
+            f"control.noise.seed must be an integer in 0..{MAX_SEED} (2^63 - 1), got {show(seed)}"
+        )
     tl = c["true_cable_length"]
     a = {**LOOP_DEFAULTS["antiswing"], **c["antiswing"]}
     given = [a[k] is not None for k in ("alpha", "beta", "gamma")]

@@ -36,6 +36,7 @@ from antiswing.planning.config_values import (
     number,
     read_toml,
     show,
+    too_many_digits,
     unknown_key,
     vector,
 )
@@ -121,6 +122,11 @@ def _flat_keys(d: dict[str, Any], prefix: str = "") -> list[str]:
 _KNOWN = sorted(_flat_keys(DEFAULTS))
 #: Keys ``--set`` accepts: the scenario's keys and every crane table key.
 _SETTABLE = sorted({*_KNOWN, *(f"crane.{k}" for k in CRANE_TABLE_KEYS)})
+#: Tables ``--set`` takes an inline table for (``payload={cable_length=2}``): each of its keys is
+#: then set as if given on its own.
+_TABLES = frozenset(k.rsplit(".", i)[0] for k in _SETTABLE for i in range(1, k.count(".") + 1)) - {
+    "crane"
+}
 
 #: Passed workspace checks by crane, start and line.
 _WORKSPACE_OK = Memo(256)
@@ -152,6 +158,8 @@ def _parse_value(text: str) -> Any:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text  # a bare word such as a method name
+    except ValueError:  # tomllib's int() of more digits than Python converts
+        raise too_many_digits(f"--set value {show(text)}") from None
     except RecursionError:
         raise ScenarioError(
             f"--set value nests arrays or tables more than {MAX_NESTING} levels deep"
@@ -163,7 +171,8 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
 
     A ``crane.KEY`` override of a scenario that names a preset starts from the preset's table
     (:func:`antiswing.models.cranes.preset_table`), so ``--set crane.qd_max_deg_s=[5,5,5]``
-    changes one limit of ``paper`` and keeps the rest.
+    changes one limit of ``paper`` and keeps the rest. A table takes an inline table, each of
+    its keys set as if given on its own: ``--set 'payload={cable_length=2, damping=0.05}'``.
 
     ``raw`` is left as it is; the result is a new dict that shares with ``raw`` the tables and
     values the override does not touch (copy-on-write: a new table along the key's path only).
@@ -179,8 +188,35 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
         raise ScenarioError(
             f"--set takes KEY=VALUE (e.g. payload.cable_length=4.5), got {show(assignment)}"
         )
+    if key in _TABLES:
+        return _apply_table(raw, key, _parse_value(value.strip()))
     if key not in _SETTABLE:
         raise unknown_key(key, _SETTABLE)
+    return _assign(raw, key, _parse_value(value.strip()))
+
+
+def _apply_table(raw: dict[str, Any], key: str, table: Any) -> dict[str, Any]:
+    """``--set TABLE={...}``: each key of the inline table set on its own, in order."""
+    if not isinstance(table, dict):
+        raise ScenarioError(
+            f"{key!r} is a table: set one of its keys ({key}.KEY=VALUE) or give an inline table, "
+            f"e.g. {key}={{KEY=VALUE}}; got {show(table)}"
+        )
+    check_nesting(table, "--set value")
+    out = raw
+    for sub, v in table.items():
+        full = f"{key}.{sub}"
+        if full in _TABLES:
+            out = _apply_table(out, full, v)
+        elif full in _SETTABLE:
+            out = _assign(out, full, v)
+        else:
+            raise unknown_key(full, _SETTABLE)
+    return out
+
+
+def _assign(raw: dict[str, Any], key: str, value: Any) -> dict[str, Any]:
+    """``raw`` with the settable ``key`` set to the parsed ``value`` (copy-on-write)."""
     check_nesting(raw, "the scenario")
     out = dict(raw)
     if key.startswith("crane."):
@@ -193,7 +229,7 @@ def apply_override(raw: dict[str, Any], assignment: str) -> dict[str, Any]:
         nxt = dict(nxt) if isinstance(nxt, dict) else {}  # copied: raw's own table stays as is
         node[p] = nxt
         node = nxt
-    node[parts[-1]] = _parse_value(value.strip())
+    node[parts[-1]] = value
     return out
 
 

@@ -33,6 +33,7 @@ from antiswing.models.vessel import (
     VesselMotion,
 )
 from antiswing.models.waves import MIN_TP_S, JonswapSpectrum
+from antiswing.planning.config_values import MAX_SEED, show
 
 __all__ = [
     "CONTROL_DEFAULTS",
@@ -123,8 +124,10 @@ def _sea(d: dict[str, Any], need: Need, base_dir: Path | None) -> SeaMotion:
     spectrum = _spectrum(d, need)
     heading = need(d, "vessel.sea.heading_deg", lo=-360.0, lo_open=False, hi=360.0, unit="deg")
     seed = d["vessel"]["sea"]["seed"]
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
-        raise ScenarioError(f"vessel.sea.seed must be an integer >= 0, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise ScenarioError(
+            f"vessel.sea.seed must be an integer in 0..{MAX_SEED} (2^63 - 1), got {show(seed)}"
+        )
     raos = d["vessel"]["raos"]
     if not isinstance(raos, str):
         raise ScenarioError(f"vessel.raos must be a preset name or a CSV path, got {raos!r}")
