@@ -44,3 +44,14 @@ def test_path_follows_the_keys_given() -> None:
         scenario_from_dict({"move": {"path": "line", "slew_deg": 30.0}})
     with pytest.raises(ScenarioError, match=r"needs move\.slew_deg"):
         scenario_from_dict({"move": {"path": "arc"}})
+
+
+def test_a_hoist_pays_out_at_most_the_longest_cable() -> None:
+    """Issue 17 part 3.11: ``move.hoist_m = 1e5`` was accepted (a 100 km cable), refused only
+    later by the deck check; the cable after the hoist is bounded as ``payload.cable_length``."""
+    sc = scenario_from_dict({"planner": {"method": "payload"}, "payload": {"cable_length": 150.0},
+                             "move": {"hoist_m": 50.0}})  # fmt: skip
+    assert sc.move.hoist == 50.0
+    with pytest.raises(ScenarioError, match=r"of 200\.001 m; it must stay at most 200 m long$"):
+        scenario_from_dict({"planner": {"method": "payload"}, "payload": {"cable_length": 150.0},
+                            "move": {"hoist_m": 50.001}})  # fmt: skip

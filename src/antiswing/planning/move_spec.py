@@ -20,7 +20,14 @@ from numpy.typing import NDArray
 from antiswing.errors import AntiswingError, ScenarioError
 from antiswing.models.kinematics import Crane, ik_all, tcp_position
 
-__all__ = ["MOVE_DEFAULTS", "MoveSpec", "PathKind", "ResolvedMove", "resolve_move_keys"]
+__all__ = [
+    "MAX_CABLE_M",
+    "MOVE_DEFAULTS",
+    "MoveSpec",
+    "PathKind",
+    "ResolvedMove",
+    "resolve_move_keys",
+]
 
 FloatArray = NDArray[np.float64]
 PathKind = Literal["line", "arc", "waypoints"]
@@ -36,6 +43,8 @@ MOVE_DEFAULTS: dict[str, dict[str, Any]] = {
 #: The starting guess of the search when ``move.duration = "shortest"``, s.
 SHORTEST_GUESS_S = 3.0
 _BIG = 1e6
+#: Longest cable a scenario may have (m): ``payload.cable_length``, and after ``move.hoist_m``.
+MAX_CABLE_M = 200.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -235,6 +244,11 @@ def resolve_move_keys(
         raise ScenarioError(
             f"move.hoist_m = {hoist:g} m would leave a cable of {cable + hoist:.3g} m; it must "
             "stay at least 0.1 m long"
+        )
+    if hoist > 0.0 and valid_cable and cable <= MAX_CABLE_M < cable + hoist:
+        raise ScenarioError(
+            f"move.hoist_m = {hoist:g} m would pay out a cable of {cable + hoist:.6g} m; it must "
+            f"stay at most {MAX_CABLE_M:g} m long"
         )
     shortest = mv["duration"] == "shortest"
     timing = d["planner"]["timing"]

@@ -45,6 +45,7 @@ from antiswing.planning.crane_config import CRANE_TABLE_KEYS, NAME, NAME_RULE, c
 from antiswing.planning.learning import LearningParams
 from antiswing.planning.minimax import MAX_TOLERANCE, RobustParams
 from antiswing.planning.move_spec import (
+    MAX_CABLE_M,
     MOVE_DEFAULTS,
     SHORTEST_GUESS_S,
     MoveSpec,
@@ -95,9 +96,9 @@ DEFAULTS: dict[str, Any] = {
 }
 for _table, _keys in MOVE_DEFAULTS.items():  # paths, hoisting, shortest duration (move_spec)
     DEFAULTS[_table].update(_keys)
-#: Largest move duration (s), cable length (m) and output rate (Hz) a scenario may ask for.
+#: Largest move duration (s) and output rate (Hz) a scenario may ask for (its longest cable:
+#: :data:`antiswing.planning.move_spec.MAX_CABLE_M`).
 MAX_DURATION_S = 600.0
-MAX_CABLE_M = 200.0
 #: Smallest move duration (s), cable length (m) and gravity (m/s^2): below them the fixed-step
 #: swing model would need absurdly small steps (or, for gravity, absurdly long horizons).
 MIN_DURATION_S = 0.05
