@@ -144,7 +144,7 @@ def test_crane_table_matches_the_preset() -> None:
         (["output.rate_hz=0"], "output.rate_hz"),
         (["crane=crawler"], "unknown crane"),
         (["crane=3"], "crane must be a preset name or a table"),
-        (["limits.deck_height=1.0"], "longer than the TCP's lowest height above the deck"),
+        (["limits.deck_height=1.0"], "is not shorter than the TCP's lowest height above the deck"),
         (["move=3"], "'move' is a table: set one of its keys"),
     ],
 )
@@ -315,3 +315,13 @@ def test_a_number_of_too_many_digits_is_refused_in_one_line(tmp_path: Path) -> N
         load_scenario(p)
     with pytest.raises(ScenarioError, match=r"^--set value '1+\.\.\.1+' holds a number of more"):
         load_scenario(PAPER, [f"payload.cable_length={'1' * 5000}"])
+
+
+def test_a_start_just_past_its_limit_is_printed_past_it() -> None:
+    """Issue 17 part 3.15: the start's check printed -180.004 deg as "-180.00" against a range
+    "[-180.00, 180.00]" (two decimals); now with as many digits as tell them apart."""
+    with pytest.raises(
+        ScenarioError,
+        match=r"^start.q_deg\[0\] = -180.004 is outside joint slew's range \[-180, 180\] deg$",
+    ):
+        load_scenario(PAPER, ["start.q_deg=[-180.004, 60, -60]"])

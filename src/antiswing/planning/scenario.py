@@ -29,6 +29,7 @@ from antiswing.planning.config_values import (
     MAX_NESTING,
     MAX_VECTOR_ENTRY,
     Memo,
+    apart,
     array_key,
     check_nesting,
     copy_tree,
@@ -474,19 +475,20 @@ def _check_physics(sc: Scenario) -> None:
     bad = (sc.q_start < crane.q_min) | (sc.q_start > crane.q_max)
     if np.any(bad):
         i = int(np.argmax(bad))
+        q, lo, hi = apart(*np.degrees([sc.q_start[i], crane.q_min[i], crane.q_max[i]]).tolist())
         raise ScenarioError(
-            f"start.q_deg[{i}] = {math.degrees(sc.q_start[i]):.2f} is outside joint "
-            f"{crane.joint_names[i]}'s range [{math.degrees(crane.q_min[i]):.2f}, "
-            f"{math.degrees(crane.q_max[i]):.2f}] deg"
+            f"start.q_deg[{i}] = {q} is outside joint {crane.joint_names[i]}'s range "
+            f"[{lo}, {hi}] deg"
         )
     if sc.move.path == "line":  # arcs and waypoints: their path is checked as it is planned
         _check_workspace(sc)
     if sc.deck_height is not None:
         clearance = min(float(sc.r_start[2]), float(sc.r_end[2])) - sc.deck_height
         if sc.cable_length >= clearance:
+            cable, room = apart(sc.cable_length, clearance)
             raise ScenarioError(
-                f"payload.cable_length {sc.cable_length:g} m is longer than the TCP's lowest "
-                f"height above the deck on this move, {clearance:.3f} m"
+                f"payload.cable_length {cable} m is not shorter than the TCP's lowest "
+                f"height above the deck on this move, {room} m"
             )
 
 
