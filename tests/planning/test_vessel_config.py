@@ -150,6 +150,11 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
             r"amplitude\[2\] must be at most 30 m in magnitude, got 100000$",
         ),
         (
+            ["vessel.crane_position=[0,-1e5,0]"],
+            r"crane_position\[1\] must be at most 500 m in magnitude \(from the motion's "
+            r"reference point\), got -100000$",
+        ),
+        (
             ["vessel.harmonic.amplitude=[0,0,0,-90,0,0]"],
             r"amplitude\[3\] must be at most 45 deg in magnitude, got -90$",
         ),

@@ -74,6 +74,9 @@ MAX_PERIOD_S = 3600.0
 #: Largest harmonic amplitude of a translation (m) and of a rotation (deg).
 MAX_AMPLITUDE_M = 30.0
 MAX_AMPLITUDE_DEG = 45.0
+#: Farthest the crane's base may sit from the motion's reference point, per axis, m (the
+#: largest ships are about 460 m long).
+MAX_CRANE_POSITION_M = 500.0
 
 Need = Callable[..., float]
 Vec = Callable[[Any, str, int], FloatArray]
@@ -163,6 +166,12 @@ def vessel_from(d: dict[str, Any], need: Need, vec: Vec, base_dir: Path | None =
             f"vessel.motion must be one of {', '.join(get_args(MotionKind))}, got {kind!r}"
         )
     c = vec(v["crane_position"], "vessel.crane_position", 3)
+    if np.any(np.abs(c) > MAX_CRANE_POSITION_M):
+        i = int(np.argmax(np.abs(c) > MAX_CRANE_POSITION_M))
+        raise ScenarioError(
+            f"vessel.crane_position[{i}] must be at most {MAX_CRANE_POSITION_M:g} m in magnitude "
+            f"(from the motion's reference point), got {c[i]:g}"
+        )
     h = v["harmonic"]
     amp = vec(h["amplitude"], "vessel.harmonic.amplitude", 6)
     per = vec(h["period_s"], "vessel.harmonic.period_s", 6)
