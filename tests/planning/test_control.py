@@ -22,6 +22,8 @@ PAPER = str(Path(__file__).resolve().parents[2] / "examples" / "paper.toml")
         ("control.noise.swing_deg=12", r"^control.noise.swing_deg must be in 0..10 deg, got 12$"),
         ("control.noise.motion_m=2", r"^control.noise.motion_m must be in 0..1 m, got 2$"),
         ("control.latency_s=-1", r"^control.latency_s must be in 0..1 s, got -1$"),
+        # issue 17 part 3.11: 1e-300 Hz was accepted (a 300-digit number of steps)
+        ("control.rate_hz=1e-300", r"^control.rate_hz must be in 1..2000 Hz, got 1e-300$"),
         # the seed's real bound was hidden ("must be an integer >= 0" for 10^20)
         (
             "control.noise.seed=100000000000000000000",

@@ -142,6 +142,8 @@ def test_crane_table_matches_the_preset() -> None:
         (["limits.max_accel=0"], "limits.max_accel"),
         (["limits.max_accel=false"], "limits.max_accel"),
         (["output.rate_hz=0"], "output.rate_hz"),
+        # issue 17 part 3.11: 1e-300 Hz was accepted (a trajectory of two rows)
+        (["output.rate_hz=1e-300"], r"output.rate_hz must be a finite number >= 0.1 and <= 2000"),
         (["crane=crawler"], "unknown crane"),
         (["crane=3"], "crane must be a preset name or a table"),
         (["limits.deck_height=1.0"], "is not shorter than the TCP's lowest height above the deck"),

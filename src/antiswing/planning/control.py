@@ -46,6 +46,8 @@ LOOP_DEFAULTS: dict[str, Any] = {
 }
 MAX_HOLD_S = 3600.0
 MAX_CONTROL_RATE_HZ = 2000.0
+#: Slowest controller, Hz (1e-300 Hz asked for a 300-digit number of steps).
+MIN_CONTROL_RATE_HZ = 1.0
 MAX_LATENCY_S = 1.0
 #: Largest standard deviation of the rotation and swing noise, rad (10 deg).
 MAX_NOISE_RAD = math.radians(10.0)
@@ -94,7 +96,7 @@ class ControlSettings:
     def __post_init__(self) -> None:
         same, deg = float, math.degrees  # the key's unit from the settings' (the *_deg keys)
         checks = (
-            ("rate_hz", self.rate_hz, 0.0, MAX_CONTROL_RATE_HZ, True, same, "Hz"),
+            ("rate_hz", self.rate_hz, MIN_CONTROL_RATE_HZ, MAX_CONTROL_RATE_HZ, False, same, "Hz"),
             ("latency_s", self.latency_s, 0.0, MAX_LATENCY_S, False, same, "s"),
             ("hold_s", self.hold_s, 0.0, MAX_HOLD_S, False, same, "s"),
             ("noise.motion_m", self.noise_motion_m, 0.0, 1.0, False, same, "m"),

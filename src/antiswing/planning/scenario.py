@@ -106,6 +106,8 @@ MIN_DURATION_S = 0.05
 MIN_CABLE_M = 0.01
 MIN_GRAVITY = 0.5
 MAX_RATE_HZ = 2000.0
+#: Slowest output of the joint references, Hz (a sample every 10 s; 1e-300 Hz gave 2 rows).
+MIN_RATE_HZ = 0.1
 #: Steepest line the swing model accepts, deg.
 MAX_ELEVATION_DEG = 60.0
 
@@ -430,7 +432,9 @@ def scenario_from_dict(
         )
     max_accel = number(d, "limits.max_accel", lo=0.0, hi=1e3, unit="m/s^2", allow_none=True)
     deck = number(d, "limits.deck_height", unit="m", allow_none=True, **bound)
-    rate = need_number(d, "output.rate_hz", lo=0.0, hi=MAX_RATE_HZ, unit="Hz")
+    rate = need_number(
+        d, "output.rate_hz", lo=MIN_RATE_HZ, lo_open=False, hi=MAX_RATE_HZ, unit="Hz"
+    )
     vessel = vessel_from(d, need_number, vector, base_dir)
     tol = need_number(d, "planner.robust.tolerance", lo=0.0, lo_open=False, hi=MAX_TOLERANCE)
     zr = d["planner"]["robust"]["damping"]  # [zeta_min, zeta_max] to be insensitive to, or none
