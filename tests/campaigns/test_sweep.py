@@ -256,7 +256,7 @@ def test_cases_are_the_cartesian_product() -> None:
 
 
 def test_batches_keep_the_cases_that_differ_only_in_duration_together() -> None:
-    from antiswing.campaigns.sweep import _batches
+    from antiswing.campaigns.cases import batches as _batches
 
     cases = make_cases(
         [parse_vary("move.duration=2:3:5"), parse_vary("payload.cable_length=0.5,1,2")]
