@@ -25,6 +25,7 @@ from antiswing.planning.scenario import Scenario
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = str(REPO / "examples" / "paper.toml")
+NORTH_SEA = str(REPO / "examples" / "north-sea.toml")
 #: Where the double reads the sea state: Hs as the cable length, Tp as the duration, the
 #: heading as the antiswing alpha, the seed as the learning iterations.
 KEYS = SeaStateKeys(
@@ -192,19 +193,47 @@ def test_a_criterion_on_an_unknown_metric_writes_nothing(tmp_path: Path) -> None
         (["--criterion", "nope_m<=0.1"], "nope_m"),
         (["--criterion", "payload_max_error_m=0.1"], "--criterion takes METRIC<=LIMIT"),
         (["--criterion", "payload_max_error_m<=0.1", "--seeds", "0"], "--seeds must be"),
+        (
+            ["--criterion", "payload_max_error_m<=0.1", "--criterion", "payload_max_error_m<=.1"],
+            "--criterion payload_max_error_m<=0.1 is given twice",
+        ),
+        # sea states no case could take: refused before any simulation
+        (
+            ["--criterion", "payload_max_error_m<=0.1", "--hs", "0:40:3"],
+            "vessel.sea.hs_m=0 can be taken by no case: vessel.sea.hs_m must be",
+        ),
+        (
+            ["--criterion", "payload_max_error_m<=0.1", "--tp", "0.1,100"],
+            "vessel.sea.tp_s=0.1 can be taken by no case",
+        ),
+        (
+            ["--criterion", "payload_max_error_m<=0.1", "--headings", "1000"],
+            "vessel.sea.heading_deg=1000 can be taken by no case",
+        ),
+        (["--criterion", "payload_max_error_m<=0.1", "--hs", "1,1"], "the value 1 is given twice"),
+        (["--criterion", "payload_max_error_m<=0.1", "--tp", "8:9"], "'8:9' does not parse"),
     ],
 )
 def test_cli_refuses_one_line_exit_2(
     extra: list[str], needle: str, tmp_path: Path, capsys: Any
 ) -> None:
     out = tmp_path / "op"
-    code = main(
-        ["operability", PAPER, "--hs", "0.5:4:8", "--tp", "5:13:9", *extra, "--out", str(out)]
-    )
+    sea = ["--hs", "1", "--tp", "8", "--workers", "1"]  # nope_m: known after one simulation
+    code = main(["operability", NORTH_SEA, *sea, *extra, "--out", str(out)])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1
     assert needle in err
+    assert not out.exists()
+
+
+def test_a_sea_state_sweep_without_a_sea_is_refused(tmp_path: Path, capsys: Any) -> None:
+    out = tmp_path / "op"
+    argv = ["operability", PAPER, "--hs", "1", "--tp", "8", "--criterion", "payload_max_error_m<=1"]
+    assert main([*argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "paper.toml has no sea state (its vessel.motion is 'none')" in err
+    assert err.count("\n") == 1
     assert not out.exists()
 
 
@@ -232,8 +261,10 @@ def test_operability_of_the_north_sea_example(tmp_path: Path, capsys: Any) -> No
     assert code == 0, text.err
     last = text.out.strip().splitlines()[-1]  # the final line names every file, as plan's does
     assert last == f"wrote {out}/: operability.csv, operability.png, results.csv, sweep.json"
+    assert "heading 150 deg" in text.out  # the scenario's heading, said (the plot's title too)
     rows = list(csv.DictReader(io.StringIO((out / "operability.csv").read_text())))
     assert len(rows) == 2
+    assert {row["heading_deg"] for row in rows} == {"150"}
     for row in rows:
         worst = max(
             simulate_scenario(

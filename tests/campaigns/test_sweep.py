@@ -319,6 +319,24 @@ def test_a_bad_value_is_a_refused_row_not_a_crash() -> None:
             ["--vary", "payload.cable_length=1,2", "--workers", "1", "--metric", "nope"],
             "unknown metric 'nope'",
         ),
+        (  # a string metric: nothing to plot
+            ["--vary", "payload.cable_length=1,2", "--workers", "1", "--metric", "method"],
+            "--metric 'method' is not a number (it is 'paper')",
+        ),
+        # input no case could take: refused before any case runs
+        (
+            ["--vary", "move.duration=2,3", "--set", "payload.cable_length=-1"],
+            "every case would be refused (no --vary changes it): payload.cable_length must be",
+        ),
+        (
+            ["--vary", "payload.cable_length=-1,2", "--vary", "move.duration=2,3"],
+            "payload.cable_length=-1 can be taken by no case: payload.cable_length must be",
+        ),
+        (["--vary", "payload.cable_length=0.5:3:2:4"], "'0.5:3:2:4' does not parse"),
+        (["--vary", "payload.cable_length=0.5:3"], "'0.5:3' does not parse"),
+        (["--vary", "payload.cable_length=0.5;1.0"], "'0.5;1.0' does not parse"),
+        (["--vary", "payload.cable_length=1,2,1.0"], "the value 1 is given twice"),
+        (["--vary", "move.duration=3:3:2"], "the value 3 is given twice"),
     ],
 )
 def test_bad_input_one_line_exit_2_nothing_written(

@@ -45,6 +45,7 @@ __all__ = [
     "SweepRun",
     "Vary",
     "batches",
+    "check_takeable",
     "flatten_metrics",
     "load_closed_loop",
     "make_cases",
@@ -65,6 +66,8 @@ MAX_CASES = 1_000_000
 #: The key whose values a batch's cases share one shortest-duration search over.
 SEARCHED_KEY = "move.duration"
 _RANGE = re.compile(r"^\s*([^:,\[\]\"']+):([^:,\[\]\"']+):([^:,\[\]\"']*)\s*$")
+#: A value that is not TOML but a bare word (a method name, a preset, a file path): a string.
+_WORD = re.compile(r"^[A-Za-z_][A-Za-z0-9_./+-]*$")
 
 
 class SimulationLike(Protocol):
@@ -153,6 +156,24 @@ class Vary:
             )
         if len(self.items) > MAX_VALUES:
             raise AntiswingError(f"--vary {self.key}: at most {MAX_VALUES} values")
+        seen: dict[str, str] = {}
+        for it in self.items:
+            try:
+                v = tomllib.loads(f"v = {it}")["v"]
+            except tomllib.TOMLDecodeError:
+                if not _WORD.match(it):
+                    raise AntiswingError(
+                        f"--vary {self.key}: {it!r} does not parse: VALUES is a TOML list a,b,c "
+                        "(numbers, quoted strings or bare words) or a range start:stop:n"
+                    ) from None
+                v = it
+            same = repr(float(v)) if isinstance(v, int | float) and not isinstance(v, bool) else v
+            text = same if isinstance(same, str) else repr(same)
+            if text in seen:
+                raise AntiswingError(
+                    f"--vary {self.key}: the value {seen[text]} is given twice; give each once"
+                )
+            seen[text] = it
 
     @property
     def values(self) -> tuple[Any, ...]:
@@ -474,3 +495,38 @@ def batches(cases: Sequence[Case], size: int) -> list[list[Case]]:
     if batch:
         out.append(batch)
     return out
+
+
+def check_takeable(source: ScenarioSource, varies: Sequence[Vary]) -> None:
+    """Refuse input that no case could ever take, before any case runs.
+
+    The scenario of the first case (the file, ``--set``, each key's first value) must load, or
+    fail only on a varied key (another value of it may load); and no varied value may fail to
+    load on its own key (as ``payload.cable_length=-1`` does) with the other keys at their
+    first values. Planning is not tried: a case that loads but cannot be planned is a refused
+    row, as before. Costs one scenario load per varied value (about 0.5 ms each).
+
+    Raises
+    ------
+    AntiswingError
+        The ``--set`` or file value every case would be refused for, or the varied value.
+    """
+    first = [v.assignment(0) for v in varies]
+    keys = [v.key for v in varies]
+
+    def failure(assignments: Sequence[str]) -> str | None:
+        try:
+            source.load(assignments)
+        except (ValueError, OSError) as e:  # as run_case refuses a case
+            return one_line(str(e)) or type(e).__name__
+        return None
+
+    msg = failure(first)
+    if msg is not None and not any(k in msg for k in keys):
+        raise AntiswingError(f"every case would be refused (no --vary changes it): {msg}")
+    for i, v in enumerate(varies):
+        others = [k for k in keys if k != v.key]
+        for j in range(len(v.items)):
+            m = msg if j == 0 else failure([*first[:i], v.assignment(j), *first[i + 1 :]])
+            if m is not None and v.key in m and not any(k in m for k in others):
+                raise AntiswingError(f"{v.assignment(j)} can be taken by no case: {m}")

@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from antiswing.campaigns.sweep import (
     ProgressFn,
+    ScenarioSource,
     SimulateFn,
     SweepResult,
     Vary,
@@ -34,6 +35,7 @@ from antiswing.campaigns.sweep import (
     sweep,
 )
 from antiswing.errors import AntiswingError
+from antiswing.models.vessel import SeaMotion
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -113,14 +115,35 @@ class Criterion:
         return 1.0 + excess / scale if math.isfinite(value) else math.inf
 
 
+#: The scenario table of a sea state (issue 9).
+SEA_TABLE = "vessel.sea"
+
+
+def _sea_heading_deg(source: ScenarioSource, assignments: Sequence[str]) -> float | None:
+    """The wave heading of the scenario's sea, deg; refuse a sea-state sweep of a scenario whose
+    vessel moves otherwise than in a sea (its ``vessel.sea`` keys would change nothing). None
+    for a scenario that does not load: left to the sweep, which says why."""
+    try:
+        motion = source.load(assignments).vessel.motion
+    except (ValueError, OSError):
+        return None
+    if not isinstance(motion, SeaMotion):
+        raise AntiswingError(
+            f"{source.path} has no sea state (its vessel.motion is {motion.kind!r}): the sea-state "
+            f'keys change nothing; add a [{SEA_TABLE}] with vessel.motion = "sea" '
+            "(examples/north-sea.toml) or --set vessel.motion=sea"
+        )
+    return round(math.degrees(motion.heading), 9)
+
+
 @dataclass(frozen=True)
 class SeaStateKeys:
     """The scenario keys a sea state is written to (issue 9's ``[vessel.sea]`` table)."""
 
-    hs: str = "vessel.sea.hs_m"
-    tp: str = "vessel.sea.tp_s"
-    heading: str = "vessel.sea.heading_deg"
-    seed: str = "vessel.sea.seed"
+    hs: str = f"{SEA_TABLE}.hs_m"
+    tp: str = f"{SEA_TABLE}.tp_s"
+    heading: str = f"{SEA_TABLE}.heading_deg"
+    seed: str = f"{SEA_TABLE}.seed"
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,7 +157,8 @@ class OperabilityResult:
     tp : ndarray, shape (T,)
         Peak periods, s.
     headings : tuple of float or None, length K
-        Wave headings, deg (``(None,)``: the scenario's own heading).
+        Wave headings, deg (without ``headings``: the scenario's own, ``(None,)`` where the
+        sea-state keys are not a ``vessel.sea`` table's).
     seeds : int
     criteria : tuple of Criterion
     worst : dict of str to ndarray, shape (K, H, T)
@@ -336,6 +360,10 @@ def operability(
     crits = tuple(c if isinstance(c, Criterion) else Criterion.parse(c) for c in criteria)
     if not crits:
         raise AntiswingError("operability needs at least one --criterion METRIC<=LIMIT")
+    texts = [c.text for c in crits]
+    twice = [x for x in texts if texts.count(x) > 1]
+    if twice:
+        raise AntiswingError(f"--criterion {twice[0]} is given twice; give each once")
     if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 10_000:
         raise AntiswingError(f"--seeds must be a whole number 1..10000, got {seeds!r}")
     v_hs = _values(hs, keys.hs, "--hs", ">= 0")
@@ -345,8 +373,12 @@ def operability(
         v_hd = _values(headings, keys.heading, "--headings", "any")
         varies.append(v_hd)
     varies.append(Vary(keys.seed, tuple(str(s) for s in range(1, seeds + 1))))
+    source = ScenarioSource.read(scenario, overrides)
+    own_heading = None
+    if keys.hs.startswith(f"{SEA_TABLE}."):
+        own_heading = _sea_heading_deg(source, [v.assignment(0) for v in varies])
     res = sweep(
-        scenario,
+        source,
         varies,
         overrides=overrides,
         run="simulate",
@@ -384,7 +416,7 @@ def operability(
     for idx in zip(*np.nonzero(refused), strict=True):
         first_msg[idx] = msgs[idx][list(status[idx]).index("refused")]
     hd_vals: tuple[float | None, ...] = (
-        tuple(float(x) for x in varies[2].values) if headings is not None else (None,)
+        tuple(float(x) for x in varies[2].values) if headings is not None else (own_heading,)
     )
     n_go = int(go.sum())
     return OperabilityResult(

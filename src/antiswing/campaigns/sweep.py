@@ -40,6 +40,7 @@ from antiswing.campaigns.cases import (
     SweepRun,
     Vary,
     batches,
+    check_takeable,
     flatten_metrics,
     load_closed_loop,
     make_cases,
@@ -194,10 +195,16 @@ def _check_metrics(required: Collection[str], results: Iterable[CaseResult], wha
     """True once a case with metrics is seen and every required name is among them."""
     for r in results:
         if r.metrics:
+            names = ", ".join(k for k, v in r.metrics.items() if not isinstance(v, str))
             missing = [m for m in required if m not in r.metrics]
             if missing:
-                names = ", ".join(k for k, v in r.metrics.items() if not isinstance(v, str))
                 raise AntiswingError(f"{what} names unknown metric {missing[0]!r}; known: {names}")
+            words = [m for m in required if isinstance(r.metrics[m], str)]
+            if words:
+                raise AntiswingError(
+                    f"{what} {words[0]!r} is not a number (it is {r.metrics[words[0]]!r}); "
+                    f"the numeric metrics: {names}"
+                )
             return True
     return False
 
@@ -279,6 +286,7 @@ def sweep(
     if run == "simulate" and simulate is None:
         load_closed_loop()  # refuse now, with the reason, if issue 9 is not there
     _check_keys(source, vs)
+    check_takeable(source, vs)
     cases = make_cases(vs)
     out_dir = None if out is None else Path(out)
     spec = _spec(source, vs, run)
@@ -338,8 +346,7 @@ def sweep(
             per_task = math.ceil(len(todo) / (TASKS_PER_WORKER * engine.workers))
             tasks = batches(todo, batch_size or max(1, min(MAX_BATCH, per_task)))
             futures = [  # the source is a few kB: sent with each batch
-                engine.client.submit(run_batch, source, b, run, simulate, pure=False)
-                for b in tasks
+                engine.client.submit(run_batch, source, b, run, simulate, pure=False) for b in tasks
             ]
             with engine.client.as_current():
                 finished = as_completed(futures)
