@@ -455,32 +455,39 @@ def _sweep_progress(bar: Any) -> Any:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from antiswing.campaigns.store import sweep_dir
     from antiswing.campaigns.sweep import parse_vary, sweep
     from antiswing.outputs.export import atomic_write, figure_png
     from antiswing.progress import Progress
 
     varies = [parse_vary(v) for v in args.vary]
-    metrics = tuple(args.metric or _SWEEP_METRICS[args.run])
+    metrics = tuple(dict.fromkeys(args.metric or _SWEEP_METRICS[args.run]))
     out = Path(args.out) if args.out else Path("out") / Path(args.scenario).stem / "sweep"
-    with Progress("sweep", enabled=not args.quiet) as bar:
-        res = sweep(
-            args.scenario,
-            varies,
-            overrides=args.set or [],
-            run=args.run,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            out=out,
-            require_metrics=metrics,
-            progress=_sweep_progress(bar),
-        )
-    shown = [m for m in metrics if m in res.metric_names]
-    names, why = ["results.csv", "sweep.json"], ""
-    if shown and len(res.varies) <= 2:
-        atomic_write(out / "sweep.png", figure_png(res.plot(shown)))
-        names.append("sweep.png")
-    else:
-        why = f" (no plot: {len(res.varies)} keys vary)" if shown else " (no plot: no metric)"
+    try:
+        # the directory held (locked) until its last file is written
+        with sweep_dir(out), Progress("sweep", enabled=not args.quiet) as bar:
+            res = sweep(
+                args.scenario,
+                varies,
+                overrides=args.set or [],
+                run=args.run,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                out=out,
+                require_metrics=metrics,
+                progress=_sweep_progress(bar),
+            )
+            shown = [m for m in metrics if m in res.metric_names]
+            names, why = ["results.csv", "sweep.json"], ""
+            if shown and len(res.varies) <= 2:
+                atomic_write(out / "sweep.png", figure_png(res.plot(shown)))
+                names.append("sweep.png")
+            else:
+                why = (
+                    f" (no plot: {len(res.varies)} keys vary)" if shown else " (no plot: no metric)"
+                )
+    except KeyboardInterrupt as e:
+        raise _sweep_kept(e, out) from None
     if not args.quiet:
         if res.skipped:
             print(f"skipped {res.skipped} cases already done in {out}/")
@@ -489,28 +496,45 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep_kept(e: KeyboardInterrupt, out: Path) -> KeyboardInterrupt:
+    """An interrupted sweep or operability run: ``e`` told what the directory keeps (a
+    resumable sweep keeps its done cases; :func:`_interrupted` says so)."""
+    left = "no case was done, nothing was written"
+    if (out / "results.csv").exists():
+        left = (
+            f"the cases done are kept in {out}/ (results.csv, sweep.json): run it again to resume"
+        )
+    e.left = left  # type: ignore[attr-defined]
+    return e
+
+
 def _cmd_operability(args: argparse.Namespace) -> int:
     from antiswing.campaigns.operability import operability
+    from antiswing.campaigns.store import sweep_dir
     from antiswing.outputs.export import atomic_write, figure_png
     from antiswing.progress import Progress
 
     out = Path(args.out) if args.out else Path("out") / Path(args.scenario).stem / "operability"
-    with Progress("operability", enabled=not args.quiet) as bar:
-        res = operability(
-            args.scenario,
-            args.hs,
-            args.tp,
-            args.criterion,
-            headings=args.headings,
-            seeds=args.seeds,
-            overrides=args.set or [],
-            workers=args.workers,
-            scheduler=args.scheduler,
-            out=out,
-            progress=_sweep_progress(bar),
-        )
-    atomic_write(out / "operability.csv", res.to_csv().encode())
-    atomic_write(out / "operability.png", figure_png(res.plot()))
+    try:
+        # the directory held (locked) until its last file is written
+        with sweep_dir(out), Progress("operability", enabled=not args.quiet) as bar:
+            res = operability(
+                args.scenario,
+                args.hs,
+                args.tp,
+                args.criterion,
+                headings=args.headings,
+                seeds=args.seeds,
+                overrides=args.set or [],
+                workers=args.workers,
+                scheduler=args.scheduler,
+                out=out,
+                progress=_sweep_progress(bar),
+            )
+            atomic_write(out / "operability.csv", res.to_csv().encode())
+            atomic_write(out / "operability.png", figure_png(res.plot()))
+    except KeyboardInterrupt as e:
+        raise _sweep_kept(e, out) from None
     if not args.quiet:
         print(res.table())
         print(f"{res.message}; {res.sweep.summary()}")
@@ -771,7 +795,8 @@ def _interrupted(e: BaseException) -> int:
     signum = int(getattr(e, "signum", signal.SIGINT))
     name = signal.Signals(signum).name
     how = "interrupted" if signum == signal.SIGINT else f"interrupted by {name}"
-    print(f"antiswing: {how}; no partial files were left", file=sys.stderr)
+    left = getattr(e, "left", "no partial files were left")  # a sweep's: what it kept
+    print(f"antiswing: {how}; {left}", file=sys.stderr)
     return EXIT_INTERRUPTED if signum == signal.SIGINT else 128 + signum
 
 

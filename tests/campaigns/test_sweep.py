@@ -84,7 +84,8 @@ def test_sweep_matches_twelve_single_plans(local_sweep: Path, tmp_path: Path, ca
     assert summary["workers"] == 2
     statuses = [r["status"] for r in rows]
     assert summary["counts"] == {s: statuses.count(s) for s in ("ok", "missed", "refused")}
-    metric_cols = [c for c in rows[0] if c not in {"case_id", "status", "message"}]
+    assert list(rows[0])[-1] == "row_sha256"  # each row's checksum, last
+    metric_cols = [c for c in rows[0] if c not in {"case_id", "status", "message", "row_sha256"}]
     metric_cols = [c for c in metric_cols if c.split(".")[0] not in {"payload", "move", "planner"}]
     assert "residual_swing_deg" in metric_cols
     assert "joints.max_abs_qd_deg_s.3" in metric_cols
@@ -125,14 +126,17 @@ def test_sweep_matches_twelve_single_plans(local_sweep: Path, tmp_path: Path, ca
 
 
 def test_second_run_skips_every_case(local_sweep: Path, capsys: Any) -> None:
+    """A finished sweep run again computes nothing and rewrites nothing (an interrupt then
+    cannot leave it changed): results.csv and sweep.json stay byte for byte."""
     before = (local_sweep / "results.csv").read_bytes()
+    meta = (local_sweep / "sweep.json").read_bytes()
     capsys.readouterr()
     assert main(["sweep", PAPER, *VARY, "--workers", "2", "--out", str(local_sweep)]) == 0
     out = capsys.readouterr().out
     assert f"skipped 12 cases already done in {local_sweep}/" in out
     assert out.strip().splitlines()[-1].startswith(f"wrote {local_sweep}/: results.csv, sweep.json")
     assert (local_sweep / "results.csv").read_bytes() == before
-    assert json.loads((local_sweep / "sweep.json").read_text())["skipped"] == 12
+    assert (local_sweep / "sweep.json").read_bytes() == meta
 
 
 def test_interrupted_sweep_resumes(tmp_path: Path) -> None:

@@ -6,23 +6,91 @@ Dask is imported inside the functions that need it, so ``import antiswing`` stay
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import logging
 import multiprocessing
 import os
 import re
+import signal
 import sys
+import threading
+import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from antiswing.campaigns.cases import warm_worker
 from antiswing.errors import AntiswingError
+from antiswing.progress import HANDLED_SIGNALS, check_interrupt
 
-__all__ = ["CONNECT_TIMEOUT_S", "Engine", "start_engine"]
+__all__ = [
+    "CLOSE_TIMEOUT_S",
+    "CONNECT_TIMEOUT_S",
+    "POLL_S",
+    "WORKERS_TIMEOUT_S",
+    "Engine",
+    "call_bounded",
+    "local_worker_signals",
+    "start_engine",
+]
 
-#: Seconds to wait for an existing scheduler before giving up.
+#: Seconds to wait for an existing scheduler (its answer, then a worker) before giving up.
 CONNECT_TIMEOUT_S = 5.0
+#: Seconds to wait for the scheduler's first worker.
+WORKERS_TIMEOUT_S = 30.0
+#: Seconds given to closing the client and cluster (a lost scheduler does not answer).
+CLOSE_TIMEOUT_S = 5.0
+#: How often a wait on Dask looks for a signal (Ctrl-C, SIGTERM), s.
+POLL_S = 0.1
+_T = TypeVar("_T")
+
+
+def call_bounded(
+    fn: Callable[[], _T], timeout_s: float | None, what: str, *, interruptible: bool = True
+) -> _T:
+    """``fn()`` in a daemon thread, the caller waiting for it at most ``timeout_s`` seconds and
+    looking for a signal every :data:`POLL_S` (:func:`antiswing.progress.check_interrupt`).
+
+    Dask's own time-outs do not bound every wait (a client connecting to a TCP server that
+    never answers waited for minutes) and a blocked call cannot see a deferred signal; this
+    bounds both. On a time-out or a signal the thread is left behind (a daemon: it does not
+    hold the process).
+
+    ``interruptible=False`` (closing the engine after an interrupt) waits past a deferred
+    signal, still at most ``timeout_s``; a second signal interrupts it.
+
+    Raises
+    ------
+    TimeoutError
+        After ``timeout_s`` (None: no limit).
+    antiswing.progress.Interrupted
+        A signal arrived meanwhile.
+    """
+    box: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            box["value"] = fn()
+        except BaseException as e:  # handed to the caller
+            box["error"] = e
+
+    th = threading.Thread(target=target, name=f"antiswing {what}", daemon=True)
+    th.start()
+    deadline = None if timeout_s is None else time.monotonic() + timeout_s
+    while th.is_alive():
+        if interruptible:
+            check_interrupt()
+        left = POLL_S if deadline is None else min(POLL_S, deadline - time.monotonic())
+        if left <= 0:
+            raise TimeoutError(f"{what}: no answer within {timeout_s:g} s")
+        th.join(left)
+    if "error" in box:
+        raise box["error"]
+    return box["value"]  # type: ignore[no-any-return]
+
+
 _ADDRESS = re.compile(r"^(tcp|tls|inproc|ws|wss)://[^\s/]+$")
 
 
@@ -37,10 +105,16 @@ class Engine:
     workers: int
 
     def close(self) -> None:
-        """Close the client and the local cluster."""
-        self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        """Close the client and the local cluster, waiting at most :data:`CLOSE_TIMEOUT_S`
+        (a lost scheduler never answers) and never past a signal."""
+
+        def close() -> None:
+            self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+
+        with contextlib.suppress(Exception):
+            call_bounded(close, CLOSE_TIMEOUT_S, "closing the Dask client", interruptible=False)
 
 
 #: A local cluster's housekeeping, made rarer: each of its processes otherwise wakes every 20 ms
@@ -76,20 +150,32 @@ def start_engine(workers: int | None, scheduler: str | None) -> Engine:
                 f"--scheduler takes an address such as tcp://HOST:PORT, got {scheduler!r}"
             )
         try:
-            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
+            client = call_bounded(
+                lambda: Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False),
+                CONNECT_TIMEOUT_S,
+                "connecting to the Dask scheduler",
+            )
         except (OSError, TimeoutError) as e:
             raise AntiswingError(
                 f"cannot reach the Dask scheduler at {scheduler} within {CONNECT_TIMEOUT_S:g} s "
                 f"({type(e).__name__}); start one with `dask scheduler` (docs/campaigns.md)"
             ) from None
+        engine = Engine(client, None, f"dask.distributed {scheduler}", 0)
         try:
-            client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S * 6)
+            call_bounded(
+                lambda: client.wait_for_workers(1, timeout=WORKERS_TIMEOUT_S),
+                WORKERS_TIMEOUT_S + 1.0,
+                "waiting for a Dask worker",
+            )
         except (OSError, TimeoutError):
-            client.close()
+            engine.close()
             raise AntiswingError(
-                f"the Dask scheduler at {scheduler} has no workers; start some with "
-                f"`dask worker {scheduler}`"
+                f"the Dask scheduler at {scheduler} has no workers within {WORKERS_TIMEOUT_S:g} s;"
+                f" start some with `dask worker {scheduler}`"
             ) from None
+        except BaseException:
+            engine.close()
+            raise
         n = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
         return Engine(client, None, f"dask.distributed {scheduler}", n)
     n = (os.cpu_count() or 1) if workers is None else workers
@@ -113,4 +199,17 @@ def start_engine(workers: int | None, scheduler: str | None) -> Engine:
             silence_logs=logging.ERROR,
         )
     client = Client(cluster, set_as_default=False)
+    if fork:
+        client.run(local_worker_signals)
     return Engine(client, cluster, "dask.distributed LocalCluster", n)
+
+
+def local_worker_signals() -> None:
+    """In a local worker forked from the command: its signal handlers back to a plain
+    process's (a forked worker inherits the command's deferred interrupts, and a Ctrl-C sent to
+    the terminal's process group then failed its task as ``Interrupted``): SIGINT ignored (the
+    command stops the cluster), SIGTERM and SIGHUP as by default (how the cluster stops it)."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for s in HANDLED_SIGNALS:
+        signal.signal(s, signal.SIG_IGN if s == signal.SIGINT else signal.SIG_DFL)

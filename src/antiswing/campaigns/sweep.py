@@ -16,12 +16,12 @@ skips the cases already done.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
-import json
 import math
 import time
 import tomllib
-from collections.abc import Callable, Collection, Iterable, Sequence
+from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, get_args
@@ -50,11 +50,18 @@ from antiswing.campaigns.cases import (
     run_case,
     warm_worker,
 )
-from antiswing.campaigns.engine import start_engine
-from antiswing.campaigns.store import count_statuses, metric_columns, read_results, results_csv
+from antiswing.campaigns.engine import POLL_S, Engine, call_bounded, start_engine
+from antiswing.campaigns.store import (
+    ResultStore,
+    StoredRows,
+    count_statuses,
+    metric_columns,
+    results_csv,
+    sweep_dir,
+)
 from antiswing.errors import AntiswingError
-from antiswing.outputs.export import atomic_write
 from antiswing.planning.scenario import apply_override
+from antiswing.progress import check_interrupt
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -113,6 +120,9 @@ class SweepResult:
     success : bool
         True iff every case was done (whatever its status).
     message : str
+    untrusted : int
+        Rows of an earlier run's results.csv that were cut short or edited (their checksum
+        does not match): their cases ran again.
     """
 
     varies: tuple[Vary, ...]
@@ -127,6 +137,7 @@ class SweepResult:
     out_dir: Path | None
     success: bool
     message: str
+    untrusted: int = 0
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -158,9 +169,10 @@ class SweepResult:
     def summary(self) -> str:
         """One line: counts, skipped, wall time, engine."""
         c = self.counts
+        again = f"; {self.untrusted} damaged rows run again" if self.untrusted else ""
         return (
             f"{len(self.results)} of {len(self.cases)} cases: {c['ok']} ok, {c['missed']} missed, "
-            f"{c['refused']} refused; {self.skipped} skipped (already done); "
+            f"{c['refused']} refused; {self.skipped} skipped (already done{again}); "
             f"{self.wall_time_s:.1f} s on {self.engine} with {self.workers} workers"
         )
 
@@ -286,83 +298,84 @@ def sweep(
     if run == "simulate" and simulate is None:
         load_closed_loop()  # refuse now, with the reason, if issue 9 is not there
     _check_keys(source, vs)
-    check_takeable(source, vs)
+    # (a scenario load per value: it may read a file that blocks, as a FIFO does)
+    call_bounded(lambda: check_takeable(source, vs), None, "checking the values")
     cases = make_cases(vs)
     out_dir = None if out is None else Path(out)
-    spec = _spec(source, vs, run)
-    done: dict[int, CaseResult] = {}
-    if out_dir is not None:
-        if out_dir.exists() and not out_dir.is_dir():
-            raise AntiswingError(f"--out {str(out_dir)!r} is a file, not a folder")
-        meta = out_dir / "sweep.json"
-        if meta.exists():
-            try:
-                old = json.loads(meta.read_text(encoding="utf-8"))
-            except (ValueError, OSError):
-                old = {}
-            if old.get("spec") != spec:
-                raise AntiswingError(
-                    f"{str(out_dir)!r} holds another sweep (other scenario, values or --run); "
-                    "choose another --out, or remove it to start again"
-                )
-            done = read_results(out_dir / "results.csv", vs, len(cases))
+    with contextlib.ExitStack() as held:
+        store = None
+        stored = StoredRows({})
+        if out_dir is not None:
+            held.enter_context(sweep_dir(out_dir))
+            store = ResultStore(out_dir, vs, cases, _spec(source, vs, run))
+            stored = store.resume()
+        return _run(
+            source, vs, cases, stored, store, run, workers, scheduler, batch_size,
+            require_metrics, require_what, progress, simulate, t0,
+        )  # fmt: skip
+
+
+def _run(
+    source: ScenarioSource,
+    vs: tuple[Vary, ...],
+    cases: list[Case],
+    stored: StoredRows,
+    store: ResultStore | None,
+    run: SweepRun,
+    workers: int | None,
+    scheduler: str | None,
+    batch_size: int | None,
+    require_metrics: Collection[str],
+    require_what: str,
+    progress: ProgressFn | None,
+    simulate: SimulateFn | None,
+    t0: float,
+) -> SweepResult:
+    """:func:`sweep` once its input is checked and its directory held."""
+    done = stored.results
     skipped = len(done)
     todo = [c for c in cases if c.case_id not in done]
     checked = not require_metrics or _check_metrics(require_metrics, done.values(), require_what)
-
     engine = start_engine(workers, scheduler) if todo else None
     results = dict(done)
     n_workers = engine.workers if engine else (workers or 0)
     name = engine.name if engine else "none (every case already done)"
+    fresh: dict[str, int] = dict.fromkeys(STATUSES, 0)  # this run's cases by status
+    unwritten: list[CaseResult] = []  # results not yet in results.csv
 
-    def write(complete: bool) -> None:
-        if out_dir is None or not checked:
-            return
-        counts = count_statuses(results)
-        doc = {
-            "spec": spec,
+    def meta(complete: bool) -> dict[str, Any]:
+        return {
             "cases": len(cases),
             "done": len(results),
             "complete": complete,
-            "counts": counts,
+            "counts": count_statuses(results) if complete else _add(stored_counts, fresh),
             "skipped": skipped,
+            "untrusted_rows_rerun": stored.untrusted,
             "wall_time_s": time.perf_counter() - t0,
             "engine": name,
             "workers": n_workers,
         }
-        atomic_write(out_dir / "results.csv", results_csv(vs, cases, results).encode())
-        atomic_write(out_dir / "sweep.json", (json.dumps(doc, indent=2) + "\n").encode())
 
+    stored_counts = count_statuses(done)
     try:
         if engine is not None:
-            as_completed: Any = importlib.import_module("dask.distributed").as_completed
-            try:
-                engine.client.run(warm_worker)
-            except Exception as e:  # a remote worker without (this) antiswing
-                raise AntiswingError(
-                    f"the Dask workers cannot run antiswing's planner ({type(e).__name__}: "
-                    f"{one_line(str(e))}); install the same antiswing on every worker"
-                ) from None
-            per_task = math.ceil(len(todo) / (TASKS_PER_WORKER * engine.workers))
-            tasks = batches(todo, batch_size or max(1, min(MAX_BATCH, per_task)))
-            futures = [  # the source is a few kB: sent with each batch
-                engine.client.submit(run_batch, source, b, run, simulate, pure=False) for b in tasks
-            ]
-            with engine.client.as_current():
-                finished = as_completed(futures)
-            for fut in finished:
-                batch = fut.result()
+            for batch in _batches_done(engine, source, todo, run, simulate, batch_size):
                 results.update((r.case_id, r) for r in batch)
+                for r in batch:
+                    fresh[r.status] += 1
+                unwritten += batch
                 if not checked:
                     checked = _check_metrics(require_metrics, batch, require_what)
-                write(complete=False)
+                if store is not None and checked:
+                    store.add(unwritten, meta(complete=False))
+                    unwritten = []
                 if progress is not None:
-                    fresh = {k: r for k, r in results.items() if k not in done}
-                    c = count_statuses(fresh)
-                    progress(len(fresh), len(todo), c["missed"], c["refused"])
-        if not checked and require_metrics and results:
-            checked = True  # every case refused: no metric to check against
-        write(complete=True)
+                    progress(sum(fresh.values()), len(todo), fresh["missed"], fresh["refused"])
+            if not checked and require_metrics and results:
+                checked = True  # every case refused: no metric to check against
+            if store is not None and checked:
+                store.results.update((r.case_id, r) for r in unwritten)
+                store.finish(meta(complete=True))
     finally:
         if engine is not None:
             engine.close()
@@ -377,14 +390,71 @@ def sweep(
         wall_time_s=time.perf_counter() - t0,
         engine=name,
         workers=n_workers,
-        out_dir=out_dir,
+        out_dir=None if store is None else store.out_dir,
         success=len(results) == len(cases),
         message=f"{counts['ok']} ok, {counts['missed']} missed, {counts['refused']} refused",
+        untrusted=stored.untrusted,
     )
 
 
-# ----------------------------------------------------------------------------------------------
-# The figure
+def _add(a: dict[str, int], b: dict[str, int]) -> dict[str, int]:
+    return {k: a[k] + b[k] for k in a}
+
+
+def _batches_done(
+    engine: Engine,
+    source: ScenarioSource,
+    todo: Sequence[Case],
+    run: SweepRun,
+    simulate: SimulateFn | None,
+    batch_size: int | None,
+) -> Iterator[list[CaseResult]]:
+    """Each batch's results as it finishes, the wait never past a signal (it looks every
+    :data:`~antiswing.campaigns.engine.POLL_S`).
+
+    Raises
+    ------
+    AntiswingError
+        The workers cannot run antiswing, or the engine failed under the sweep (the scheduler
+        lost, a worker killed): the results already recorded are kept, to resume.
+    """
+    dist: Any = importlib.import_module("dask.distributed")
+    try:
+        call_bounded(lambda: engine.client.run(warm_worker), None, "warming the Dask workers")
+    except Exception as e:  # a remote worker without (this) antiswing
+        raise AntiswingError(
+            f"the Dask workers cannot run antiswing's planner ({type(e).__name__}: "
+            f"{one_line(str(e))}); install the same antiswing on every worker"
+        ) from None
+    per_task = math.ceil(len(todo) / (TASKS_PER_WORKER * engine.workers))
+    tasks = batches(todo, batch_size or max(1, min(MAX_BATCH, per_task)))
+    pending = {  # the source is a few kB: sent with each batch
+        engine.client.submit(run_batch, source, b, run, simulate, pure=False) for b in tasks
+    }
+    while pending:
+        check_interrupt()
+        try:
+            with engine.client.as_current():
+                finished, pending = dist.wait(
+                    pending, timeout=POLL_S, return_when="FIRST_COMPLETED"
+                )
+        except TimeoutError:
+            continue
+        except Exception as e:  # the scheduler lost, the client closed
+            raise _engine_failed(engine, e) from None
+        for fut in finished:
+            try:
+                batch = fut.result()
+            except Exception as e:  # FutureCancelledError (the scheduler lost), KilledWorker
+                raise _engine_failed(engine, e) from None
+            yield batch
+
+
+def _engine_failed(engine: Engine, e: BaseException) -> AntiswingError:
+    return AntiswingError(
+        f"the sweep's engine ({engine.name}) failed under it ({type(e).__name__}: "
+        f"{one_line(str(e))[:200]}); the cases done are kept: run the same command to resume"
+    )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -402,6 +472,7 @@ def _axis(v: Vary) -> tuple[NDArray[np.float64], list[str], bool]:
 
 
 def _plot_sweep(res: SweepResult, metrics: Sequence[str]) -> Figure:
+    from matplotlib import colormaps
     from matplotlib.figure import Figure
 
     if not metrics:
@@ -423,8 +494,8 @@ def _plot_sweep(res: SweepResult, metrics: Sequence[str]) -> Figure:
             ax.grid(True, alpha=0.3)
         else:
             _, yl, _ = _axis(res.varies[1])
-            im = ax.imshow(np.ma.masked_invalid(g.T), origin="lower", aspect="auto", cmap="viridis")
-            im.cmap.set_bad("0.85")
+            cmap = colormaps["viridis"].with_extremes(bad="0.85")  # grey: no value
+            im = ax.imshow(np.ma.masked_invalid(g.T), origin="lower", aspect="auto", cmap=cmap)
             ax.set_xticks(np.arange(len(xl)), xl)
             ax.set_yticks(np.arange(len(yl)), yl)
             ax.set_xlabel(res.varies[0].key)
