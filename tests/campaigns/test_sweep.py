@@ -42,8 +42,8 @@ VARY = [
     "--vary",
     "planner.method=exact,zv",
 ]
-#: Metrics that differ between two runs of the same plan.
-WALL_CLOCK = {"plan_time_s", "startup_s"}  # wall-clock times, different in every run
+#: Metrics that differ between two runs of the same plan, and the row checksum over them.
+WALL_CLOCK = {"plan_time_s", "startup_s", "row_sha256"}  # wall-clock times, every run its own
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
@@ -368,6 +368,83 @@ def test_unreachable_scheduler(tmp_path: Path, capsys: Any) -> None:
     assert f"cannot reach the Dask scheduler at {addr}" in err
     assert time.monotonic() - t0 < 30
     assert not out.exists()
+
+
+@contextlib.contextmanager
+def _silent_server() -> Iterator[str]:
+    """A TCP server on the loopback that takes connections and never answers."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen(16)  # the kernel completes the connections; nobody reads or writes
+        yield f"tcp://127.0.0.1:{s.getsockname()[1]}"
+
+
+def test_a_silent_scheduler_times_out_at_the_time_out(
+    tmp_path: Path, capsys: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A server that accepts and never answers (Dask's own time-out waited for minutes):
+    refused after the connect time-out, not long after."""
+    from antiswing.campaigns import engine
+
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT_S", 1.0)
+    out = tmp_path / "out"
+    with _silent_server() as addr:
+        t0 = time.monotonic()
+        code = main(["sweep", PAPER, "--vary", "payload.cable_length=1,2", "--scheduler", addr,
+                     "--out", str(out)])  # fmt: skip
+        took = time.monotonic() - t0
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err == (
+        f"antiswing: error: cannot reach the Dask scheduler at {addr} within 1 s (TimeoutError); "
+        "start one with `dask scheduler` (docs/campaigns.md)\n"
+    )
+    assert 1.0 <= took < 3.0
+    assert not out.exists()
+
+
+def test_a_signal_ends_a_sweep_waiting_for_a_silent_scheduler(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": SRC}
+    with _silent_server() as addr:
+        argv = ["sweep", PAPER, "--vary", "payload.cable_length=1,2", "--scheduler", addr]
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "antiswing", *argv, "--out", str(out)],
+            env=env,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        time.sleep(2.0)  # started (about 0.6 s) and connecting (5 s)
+        assert proc.poll() is None
+        proc.terminate()
+        t0 = time.monotonic()
+        _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 1.5
+    assert proc.returncode == 143
+    assert err == "antiswing: interrupted by SIGTERM; no case was done, nothing was written\n"
+    assert not out.exists()
+
+
+def test_a_batch_failing_on_the_engine_is_one_line_and_keeps_the_done_cases(
+    tmp_path: Path,
+) -> None:
+    """A batch's task fails under the engine (as when the scheduler is lost:
+    FutureCancelledError; here a simulation that raises what no case refusal is): one line,
+    no traceback, saying the cases done are kept."""
+    out = tmp_path / "s"
+    with pytest.raises(AntiswingError) as info:
+        sweep(
+            PAPER, ["payload.cable_length=1,2"], run="simulate", simulate=_crash, workers=1,
+            out=out, batch_size=1,
+        )  # fmt: skip
+    msg = str(info.value)
+    assert msg.startswith("the sweep's engine (dask.distributed LocalCluster) failed under it ")
+    assert "(RuntimeError: the engine broke)" in msg
+    assert msg.endswith("the cases done are kept: run the same command to resume")
+
+
+def _crash(sc: Any) -> Any:
+    raise RuntimeError("the engine broke")
 
 
 def test_a_folder_holding_another_sweep_is_refused(local_sweep: Path, capsys: Any) -> None:

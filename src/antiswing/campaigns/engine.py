@@ -149,6 +149,8 @@ def start_engine(workers: int | None, scheduler: str | None) -> Engine:
             raise AntiswingError(
                 f"--scheduler takes an address such as tcp://HOST:PORT, got {scheduler!r}"
             )
+        # its reconnect attempts are logged as errors: the sweep says what failed, in one line
+        logging.getLogger("distributed.client").setLevel(logging.CRITICAL)
         try:
             client = call_bounded(
                 lambda: Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False),

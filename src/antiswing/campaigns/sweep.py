@@ -450,10 +450,14 @@ def _batches_done(
             yield batch
 
 
+def _short(text: str, n: int = 160) -> str:
+    return text if len(text) <= n else text[: n - 3].rsplit(" ", 1)[0] + "..."
+
+
 def _engine_failed(engine: Engine, e: BaseException) -> AntiswingError:
     return AntiswingError(
         f"the sweep's engine ({engine.name}) failed under it ({type(e).__name__}: "
-        f"{one_line(str(e))[:200]}); the cases done are kept: run the same command to resume"
+        f"{_short(one_line(str(e)))}); the cases done are kept: run the same command to resume"
     )
 
 
