@@ -20,6 +20,12 @@ machine and its load (on a machine shared with other jobs, the 2-worker speedup 
 the cores actually free).
 
 Run:  PYTHONPATH=src python benchmarks/bench_sweep.py [--method M] [--cases N] [--repeats R]
+
+``--store N`` times the result directory instead (no planning): N made-up rows of 40 metrics
+recorded in batches of 200 as a sweep records them (rows appended to results.csv, sweep.json
+rewritten), the time per batch at the start and at the end (flat: the cost per case does not
+grow with the cases done), the one rewrite in case order at the end, and what rewriting the
+whole file after a batch (as the sweep did before) costs at the end.
 """
 
 from __future__ import annotations
@@ -51,12 +57,52 @@ def _cpu(who: int) -> float:
     return r.ru_utime + r.ru_stime
 
 
+def store_cost(n: int, batch: int = 200) -> None:
+    """Print what recording ``n`` rows costs per batch, at the start and at the end."""
+    import tempfile
+
+    from antiswing.campaigns.cases import CaseResult
+    from antiswing.campaigns.store import ResultStore, results_csv
+    from antiswing.outputs.export import atomic_write
+
+    varies = [parse_vary(f"payload.cable_length=1:2:{n}")]
+    cases = make_cases(varies)
+    metrics = {f"m{i}": 1.2345 * i for i in range(40)}
+    rows = [CaseResult(i, "ok", "fine", metrics) for i in range(n)]
+    with tempfile.TemporaryDirectory() as d:
+        store = ResultStore(Path(d), varies, cases, {"bench": n})
+        times = []
+        for k in range(0, n, batch):
+            t0 = time.perf_counter()
+            store.add(rows[k : k + batch], {"done": k + batch})
+            times.append(time.perf_counter() - t0)
+        size = (Path(d) / "results.csv").stat().st_size / 1e6
+        t0 = time.perf_counter()
+        store.finish({"done": n})
+        t_finish = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        done = {r.case_id: r for r in rows}
+        atomic_write(Path(d) / "whole.csv", results_csv(varies, cases, done).encode())
+        t_whole = time.perf_counter() - t0
+    first, last = (statistics.median(x) * 1e3 for x in (times[:10], times[-10:]))
+    print(
+        f"{n} rows of 40 metrics in batches of {batch} ({size:.0f} MB): a batch recorded in "
+        f"{first:.1f} ms at the start, {last:.1f} ms at the end; the rewrite in case order at "
+        f"the end {t_finish:.2f} s; rewriting the whole file after the last batch instead: "
+        f"{t_whole:.2f} s"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--method", default="exact", help="planning method (default exact)")
     ap.add_argument("--cases", type=int, default=2000, help="about this many cases (40 x n)")
     ap.add_argument("--repeats", type=int, default=3, help="repeats for the medians")
+    ap.add_argument("--store", type=int, metavar="N", help="time the result store with N rows")
     args = ap.parse_args()
+    if args.store:
+        store_cost(args.store)
+        return
     n_len = 40
     n_dur = max(1, math.ceil(args.cases / n_len))
     varies = [
