@@ -240,6 +240,7 @@ def test_sweep_through_a_real_scheduler_and_two_workers(local_sweep: Path, tmp_p
         ('planner.method="exact"', ('"exact"',)),
         ("start.q_deg=[-50, 60, -60],[-40, 60, -60]", ("[-50, 60, -60]", "[-40, 60, -60]")),
         ("move.duration=3:3:1", ("3",)),
+        ("vessel.raos=supply,/data/raos.csv,./r.csv", ("supply", "/data/raos.csv", "./r.csv")),
     ],
 )
 def test_parse_vary(text: str, items: tuple[str, ...]) -> None:
@@ -421,6 +422,31 @@ def test_a_signal_ends_a_sweep_waiting_for_a_silent_scheduler(tmp_path: Path) ->
         _, err = proc.communicate(timeout=30)
     assert time.monotonic() - t0 < 1.5
     assert proc.returncode == 143
+    assert err == "antiswing: interrupted by SIGTERM; no case was done, nothing was written\n"
+    assert not out.exists()
+
+
+def test_a_signal_ends_a_sweep_whose_values_name_a_fifo(tmp_path: Path) -> None:
+    """Checking the values loads each one: a FIFO as the RAO file blocks that read; the sweep's
+    wait on it still ends at a signal (it waited 608 s past one)."""
+    fifo = tmp_path / "raos.csv"
+    os.mkfifo(fifo)
+    out = tmp_path / "out"
+    north = str(REPO / "examples" / "north-sea.toml")
+    argv = ["sweep", north, "--vary", f"vessel.raos=supply,{fifo}", "--workers", "1"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "antiswing", *argv, "--out", str(out)],
+        env={**os.environ, "PYTHONPATH": SRC},
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(2.5)  # started, blocked on the FIFO
+    assert proc.poll() is None
+    proc.terminate()
+    t0 = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 1.5
+    assert proc.returncode == 143, err
     assert err == "antiswing: interrupted by SIGTERM; no case was done, nothing was written\n"
     assert not out.exists()
 

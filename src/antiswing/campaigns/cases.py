@@ -67,7 +67,7 @@ MAX_CASES = 1_000_000
 SEARCHED_KEY = "move.duration"
 _RANGE = re.compile(r"^\s*([^:,\[\]\"']+):([^:,\[\]\"']+):([^:,\[\]\"']*)\s*$")
 #: A value that is not TOML but a bare word (a method name, a preset, a file path): a string.
-_WORD = re.compile(r"^[A-Za-z_][A-Za-z0-9_./+-]*$")
+_WORD = re.compile(r"^(?:[A-Za-z_/]|\.{1,2}/)[A-Za-z0-9_./+-]*$")
 
 
 class SimulationLike(Protocol):
@@ -500,11 +500,13 @@ def batches(cases: Sequence[Case], size: int) -> list[list[Case]]:
 def check_takeable(source: ScenarioSource, varies: Sequence[Vary]) -> None:
     """Refuse input that no case could ever take, before any case runs.
 
-    The scenario of the first case (the file, ``--set``, each key's first value) must load, or
-    fail only on a varied key (another value of it may load); and no varied value may fail to
-    load on its own key (as ``payload.cable_length=-1`` does) with the other keys at their
-    first values. Planning is not tried: a case that loads but cannot be planned is a refused
-    row, as before. Costs one scenario load per varied value (about 0.5 ms each).
+    Each varied value is loaded with the other keys at their first values (the file, then
+    ``--set``, then the values). If every one of these fails with the same error, no --vary
+    changes it: every case would be refused (``--set payload.cable_length=-1``). A value
+    that fails where the first case loads (``--vary payload.cable_length=-1,2``), or whose
+    error names its key and no other varied one, can be taken by no case. Planning is not
+    tried: a case that loads but cannot be planned is a refused row, as before. Costs one
+    scenario load per varied value (about 0.5 ms each).
 
     Raises
     ------
@@ -522,11 +524,21 @@ def check_takeable(source: ScenarioSource, varies: Sequence[Vary]) -> None:
         return None
 
     msg = failure(first)
-    if msg is not None and not any(k in msg for k in keys):
+    tries = [
+        (v, j, failure([*first[:i], v.assignment(j), *first[i + 1 :]]) if j else msg)
+        for i, v in enumerate(varies)
+        for j in range(len(v.items))
+    ]
+    if msg is not None and all(m == msg for _, _, m in tries):
+        named = [v for v in varies if v.key in msg]
+        if len(named) == 1:  # a key whose every value is refused (--headings 1000)
+            raise AntiswingError(f"{named[0].assignment(0)} can be taken by no case: {msg}")
         raise AntiswingError(f"every case would be refused (no --vary changes it): {msg}")
-    for i, v in enumerate(varies):
-        others = [k for k in keys if k != v.key]
-        for j in range(len(v.items)):
-            m = msg if j == 0 else failure([*first[:i], v.assignment(j), *first[i + 1 :]])
-            if m is not None and v.key in m and not any(k in m for k in others):
-                raise AntiswingError(f"{v.assignment(j)} can be taken by no case: {m}")
+    for v, j, m in tries:
+        if m is None:
+            continue
+        # the value broke a case that loads with the key's first value, or its error names
+        # the key and no other varied one
+        alone = msg is None or (v.key in m and not any(k in m for k in keys if k != v.key))
+        if alone:
+            raise AntiswingError(f"{v.assignment(j)} can be taken by no case: {m}")
