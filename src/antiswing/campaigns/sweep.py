@@ -9,9 +9,10 @@ The engine is ``dask.distributed`` (:mod:`antiswing.campaigns.engine`): a ``Loca
 worker processes, or an existing cluster by its address. Cases travel in batches, so the
 per-case overhead of the scheduler stays small; each worker is warmed (numba, imports) once.
 
-Results go to ``DIR/results.csv`` and ``DIR/sweep.json`` (:mod:`antiswing.campaigns.store`),
-rewritten atomically after every batch; a second run with the same arguments reads them and
-skips the cases already done.
+Results go to ``DIR/results.csv`` (each batch's rows appended, each with a checksum) and
+``DIR/sweep.json`` (rewritten atomically), in a folder of their own locked while written
+(:mod:`antiswing.campaigns.store`); a second run with the same arguments reads them and skips
+the cases already done.
 """
 
 from __future__ import annotations
@@ -252,8 +253,9 @@ def sweep(
     scheduler : str, optional
         Address of an existing scheduler, ``tcp://HOST:PORT``; then ``workers`` is ignored.
     out : str or Path, optional
-        Folder for ``results.csv`` and ``sweep.json`` (rewritten after each batch); with an
-        earlier run of the same sweep in it, its done cases are skipped.
+        Folder for ``results.csv`` and ``sweep.json`` (recorded after each batch), holding
+        nothing else, locked while the sweep runs; with an earlier run of the same sweep in
+        it, its done cases are skipped (and its damaged rows run again).
     batch_size : int, optional
         Cases per task (default: about ``TASKS_PER_WORKER`` tasks per worker, at most
         ``MAX_BATCH`` cases each). The cases that differ only in ``move.duration`` go to one
@@ -278,7 +280,9 @@ def sweep(
     ------
     AntiswingError
         Bad input (an unknown key, an empty range, a bad address, an unreachable scheduler, a
-        required metric no case has, a folder holding another sweep); nothing is written then.
+        required metric no case has or that is not a number, a value no case could take, a
+        folder holding other files, another sweep or its lock); nothing is written then. The
+        engine failing under the sweep (the scheduler lost); the results recorded are kept.
     """
     t0 = time.perf_counter()
     if run not in get_args(SweepRun):
