@@ -92,7 +92,7 @@ def test_a_second_writer_is_refused_with_one_line(tmp_path: Path, capsys: Any) -
         assert holder.stdout is not None
         holder.stdout.close()
     assert main(_argv(d)) == 0  # the lock released: the sweep runs
-    assert (d / "results.csv").exists()
+    assert sorted(p.name for p in d.iterdir()) == ["results.csv", "sweep.json", "sweep.png"]
 
 
 def test_the_lock_nests_in_one_process_and_leaves_nothing_when_nothing_was_written(

@@ -89,10 +89,11 @@ _HELD: dict[Path, int] = {}  # directories this process holds the lock of: how m
 @contextlib.contextmanager
 def sweep_dir(out_dir: str | Path) -> Iterator[Path]:
     """Hold a sweep's result directory: check it holds only a sweep's files, create it, lock it
-    against other processes (``flock`` on :data:`LOCK_NAME`; the same process may nest).
+    against other processes (``flock`` on :data:`LOCK_NAME`, removed again when the block
+    ends; the same process may nest).
 
-    A directory this call created and that holds nothing but the lock when the block ends (bad
-    input found, an interrupt before the first result) is removed again: nothing is left.
+    A directory this call created and that holds nothing when the block ends (bad input found,
+    an interrupt before the first result) is removed again: nothing is left.
 
     Raises
     ------
@@ -122,18 +123,22 @@ def sweep_dir(out_dir: str | Path) -> Iterator[Path]:
     d.mkdir(parents=True, exist_ok=True)
     lock = d / LOCK_NAME
     fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+    owned = False
     try:
         try:
             import fcntl
 
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
+            if os.fstat(fd).st_ino != os.stat(lock).st_ino:  # removed by a sweep as it ended
+                raise BlockingIOError
+        except (BlockingIOError, FileNotFoundError):
             raise AntiswingError(
                 f"{str(out_dir)!r} is being written by another sweep (it holds {LOCK_NAME}); "
                 "wait for it to end, or choose another --out"
             ) from None
         except ImportError:  # pragma: no cover (no flock: Windows)
             pass
+        owned = True
         _HELD[d] = 1
         try:
             yield d
@@ -141,9 +146,10 @@ def sweep_dir(out_dir: str | Path) -> Iterator[Path]:
             del _HELD[d]
     finally:
         with signals_blocked():
-            if created and [e.name for e in d.iterdir()] == [LOCK_NAME]:
-                lock.unlink()
-                d.rmdir()
+            if owned:  # removed while still held: a process that opened it sees it gone
+                lock.unlink(missing_ok=True)
+                if created and not any(d.iterdir()):
+                    d.rmdir()
             os.close(fd)
 
 
