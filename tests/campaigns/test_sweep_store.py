@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -170,29 +171,40 @@ def test_a_damaged_results_csv_or_sweep_json_is_named(done_sweep: Path) -> None:
     assert path.read_bytes() == good
 
 
-def test_an_interrupted_sweep_says_its_results_are_kept(tmp_path: Path) -> None:
-    """SIGTERM while the cases run: exit 143, one line that says the done cases are kept (not
-    "no partial files were left"), and the same command resumes."""
+@pytest.mark.parametrize("group", [False, True])
+def test_an_interrupted_sweep_says_its_results_are_kept(group: bool, tmp_path: Path) -> None:
+    """SIGTERM to the command, or Ctrl-C's SIGINT to its whole process group (the forked
+    workers too), while the cases run: one line that says the done cases are kept (not "no
+    partial files were left"; no worker's traceback), exit 143 or 130, the rows kept."""
     out = tmp_path / "s"
     vary = ["--vary", "payload.cable_length=0.5:3:400", "--vary", "planner.method=exact"]
     env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
-    argv = [sys.executable, "-m", "antiswing", "sweep", PAPER, *vary, "--workers", "1"]
+    argv = [sys.executable, "-m", "antiswing", "sweep", PAPER, *vary, "--workers", "2"]
     proc = subprocess.Popen(
-        [*argv, "--out", str(out), "--quiet"], env=env, stderr=subprocess.PIPE, text=True
+        [*argv, "--out", str(out), "--quiet"],
+        env=env,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
     deadline = time.monotonic() + 60
     while not (out / "results.csv").exists():  # a batch done
         assert proc.poll() is None, proc.communicate()[1]
         assert time.monotonic() < deadline
         time.sleep(0.05)
-    proc.terminate()
+    time.sleep(0.3)  # the workers busy
+    if group:
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        proc.terminate()
     t0 = time.monotonic()
     _, err = proc.communicate(timeout=30)
-    assert time.monotonic() - t0 < 5
-    assert proc.returncode == 143, err
-    assert err.strip().splitlines()[-1] == (
-        f"antiswing: interrupted by SIGTERM; the cases done are kept in {out}/ "
-        "(results.csv, sweep.json): run it again to resume"
+    assert time.monotonic() - t0 < 2
+    assert proc.returncode == (130 if group else 143), err
+    how = "interrupted" if group else "interrupted by SIGTERM"
+    assert err == (
+        f"antiswing: {how}; the cases done are kept in {out}/ "
+        "(results.csv, sweep.json): run it again to resume\n"
     )
     kept = list(csv.DictReader(io.StringIO((out / "results.csv").read_text())))
     assert 0 < len(kept) < 400

@@ -198,7 +198,9 @@ def start_engine(workers: int | None, scheduler: str | None) -> Engine:
             threads_per_worker=1,
             processes=True,
             dashboard_address=":0",  # a free port: never the default 8787 another cluster holds
-            silence_logs=logging.ERROR,
+            # the workers log a lost heartbeat as the cluster closes (a traceback); what fails
+            # under the sweep it says itself, in one line
+            silence_logs=logging.CRITICAL,
         )
     client = Client(cluster, set_as_default=False)
     if fork:
