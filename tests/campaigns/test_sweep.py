@@ -357,7 +357,12 @@ def test_bad_input_one_line_exit_2_nothing_written(
     assert not out.exists()
 
 
-def test_unreachable_scheduler(tmp_path: Path, capsys: Any) -> None:
+def test_unreachable_scheduler(
+    tmp_path: Path, capsys: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from antiswing.campaigns import engine
+
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT_S", 1.0)  # the test's time: 1 s, not 5
     out = tmp_path / "out"
     addr = f"tcp://127.0.0.1:{_free_port()}"  # nobody listens there
     t0 = time.monotonic()
@@ -366,8 +371,8 @@ def test_unreachable_scheduler(tmp_path: Path, capsys: Any) -> None:
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1
-    assert f"cannot reach the Dask scheduler at {addr}" in err
-    assert time.monotonic() - t0 < 30
+    assert f"cannot reach the Dask scheduler at {addr} within 1 s" in err
+    assert time.monotonic() - t0 < 3
     assert not out.exists()
 
 
