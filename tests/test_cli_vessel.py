@@ -14,7 +14,8 @@ from scipy.ndimage import uniform_filter1d
 from scipy.signal import welch
 
 from antiswing.cli import main
-from antiswing.outputs.vessel_motion import MOTION_COLUMNS
+from antiswing.outputs.vessel_motion import BASE_COLUMNS, MOTION_COLUMNS
+from antiswing.planning.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = str(REPO / "examples" / "paper.toml")
@@ -39,13 +40,35 @@ def test_motion_writes_csv_and_plot_with_sea_statistics(
     lines = (out / "motion.csv").read_text().splitlines()
     assert lines[0].split(",") == list(MOTION_COLUMNS)
     data = np.loadtxt(lines[1:], delimiter=",")
+    base_lines = (out / "motion_base.csv").read_text().splitlines()
+    assert base_lines[0].split(",") == list(BASE_COLUMNS)
+    base = np.loadtxt(base_lines[1:], delimiter=",")
     assert data[-1, 0] == pytest.approx(10800.0)
-    eta = data[:, 1]
+    np.testing.assert_array_equal(base[:, 0], data[:, 0])
+    eta = base[:, 1]
     assert np.var(eta) == pytest.approx(2.5**2 / 16, rel=0.05)
     f, pxx = welch(eta, fs=2.0, nperseg=2048)
     assert 1 / f[np.argmax(uniform_filter1d(pxx, 11))] == pytest.approx(8.0, rel=0.05)
     # base = d + (R - I) c, here with yaw, pitch, roll small: b - d = (R - I) c is small
-    assert np.abs(data[:, 8:11] - data[:, 2:5]).max() < 3.0
+    assert np.abs(base[:, 2:5] - data[:, 1:4]).max() < 3.0
+
+
+def test_what_motion_writes_is_read_back_as_vessel_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """motion.csv is a ``vessel.file`` log (header and deg): the scenario on it moves as the
+    harmonic one did at every sample (it was refused: another header, radians)."""
+    out = tmp_path / "m"
+    code, _, err = _run(["motion", STEWART, "--out", str(out), "--quiet"], capsys)
+    assert code == 0, err
+    harmonic = load_scenario(STEWART)
+    logged = load_scenario(
+        STEWART, ['vessel.motion="file"', f"vessel.file={str(out / 'motion.csv')!r}"]
+    )
+    t = np.arange(0.0, harmonic.duration + harmonic.control.hold_s, 1 / harmonic.rate_hz)
+    want, got = harmonic.vessel.motion.dofs(t).x, logged.vessel.motion.dofs(t).x
+    assert np.abs(want[:, 3:]).max() > np.radians(2.0)  # a real rotation, in rad inside
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-10)
 
 
 def test_plan_with_vessel_writes_world_error(
@@ -124,3 +147,42 @@ def test_docs_vessel_tables_are_current(tool: Callable[[str], ModuleType]) -> No
     page = (REPO / "docs" / "vessel.md").read_text()
     assert mod.examples_table() in page, "docs/vessel.md is stale: run tools/vessel_table.py"
     assert mod.limits_table() in page, "docs/vessel.md is stale: run tools/vessel_table.py"
+
+
+def test_validate_says_at_its_top_level_that_the_closed_loop_saturated(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A run inside ``validate`` that saturates a joint (here noisy swing feedback on the
+    Stewart platform) is said in the summary line and at validation.json's top level, not only
+    in its nested ``model``; ``--strict`` exits 3 (it exited 0 and read as a payload error)."""
+    out = tmp_path / "v"
+    sets = ["control.hold_s=2", 'control.feedback="antiswing"', "control.noise.swing_deg=2"]
+    argv = ["validate", STEWART, "--out", str(out), *(a for s in sets for a in ("--set", s))]
+    code, text, err = _run([*argv, "--strict"], capsys)
+    assert code == 3, err
+    doc = json.loads((out / "validation.json").read_text())
+    assert doc["model"]["saturated"] is True  # the run saturated (as before)
+    assert doc["success"] is False
+    assert doc["saturated"] is True
+    assert doc["message"] == doc["model"]["message"]
+    assert doc["message"].startswith("saturated: joint")
+    assert "closed loop FAILED, saturated: joint" in text.splitlines()[0]
+    assert _run(argv, capsys)[0] == 0  # without --strict: written, exit 0
+
+
+def test_report_on_a_moving_vessel_holds_its_mujoco_check_in_under_4_mb(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``report`` ran no MuJoCo check on a moving vessel though ``--no-validation`` says there
+    is one; it runs the moving base's (as ``validate`` does). The page stays one file, < 4 MB
+    (it was 5-6 MB, most of it plotly.js as text)."""
+    out = tmp_path / "r"
+    argv = ["report", STEWART, "--set", "control.hold_s=2", "--out", str(out), "--quiet"]
+    code, _, err = _run(argv, capsys)
+    assert code == 0, err
+    assert [p.name for p in out.iterdir()] == ["report.html"]
+    page = (out / "report.html").read_text()
+    assert len(page.encode()) < 4_000_000
+    assert "<h2>MuJoCo check (exact)</h2>" in page
+    assert "MuJoCo on the moving base with the closed-loop controller" in page
+    assert page.count("moving vessel</h2>") == 1

@@ -21,6 +21,7 @@ import tempfile
 import zlib
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -35,16 +36,25 @@ if TYPE_CHECKING:
     from antiswing.planning.planner import Plan
 
 __all__ = [
+    "CAMPAIGN_FILE_NAMES",
     "PAYLOAD_COLUMNS",
     "RESULT_FILE_NAMES",
     "TRAJECTORY_COLUMNS",
     "VESSEL_COLUMNS",
+    "WINCH_JOINT_NAME",
     "ExportFormat",
+    "RosJoints",
     "atomic_write",
+    "compensates",
+    "exported_plan",
     "figure_png",
+    "foreign_entry",
+    "hoists",
     "render_outputs",
     "result_dir",
     "rgba_png",
+    "ros_joints",
+    "ros_time",
     "ros_trajectory",
     "table_csv",
     "trajectory_columns",
@@ -53,7 +63,9 @@ __all__ = [
     "write_result",
 ]
 
-ExportFormat = Literal["csv", "json", "ros"]
+ExportFormat = Literal["csv", "json", "ros", "mcap"]
+#: The ROS joint name of the winch (the cable length ``l``) where a plan hoists.
+WINCH_JOINT_NAME = "winch"
 
 #: Columns of ``trajectory.csv`` (SI units, radians); the cable ``l, ld, ldd`` is the winch's
 #: reference (constant for the line methods).
@@ -74,14 +86,20 @@ def trajectory_columns(plan: Plan) -> tuple[str, ...]:
     return TRAJECTORY_COLUMNS + extra + (VESSEL_COLUMNS if plan.scenario.vessel.moves else ())
 
 
-#: Every file name antiswing writes into a result directory (plan, validate, robustness, report);
-#: with :data:`_RESULT_SUFFIXES` (the ``--mjcf`` and ``--video`` files), what may be replaced.
-RESULT_FILE_NAMES = frozenset(
+#: The files a campaign writes into its ``--out`` directory (``sweep``, ``operability``).
+CAMPAIGN_FILE_NAMES = frozenset(
+    {"results.csv", "sweep.json", "sweep.png", "operability.csv", "operability.png"}
+)
+#: Every file name antiswing writes into a result directory (plan, validate, robustness, report,
+#: and the campaigns' :data:`CAMPAIGN_FILE_NAMES`); with :data:`_RESULT_SUFFIXES` (the
+#: ``--mjcf`` and ``--video`` files), what may be replaced.
+RESULT_FILE_NAMES = CAMPAIGN_FILE_NAMES | frozenset(
     {
         "metrics.json",
         "trajectory.csv",
         "trajectory.json",
         "trajectory.ros.yaml",
+        "trajectory.mcap",
         "fig7_motion.png",
         "fig8_learning.png",
         "fig9_joints.png",
@@ -94,6 +112,7 @@ RESULT_FILE_NAMES = frozenset(
         "pareto.csv",
         "pareto.png",
         "motion.csv",
+        "motion_base.csv",
         "motion.png",
         "simulation.json",
         "simulation.csv",
@@ -104,13 +123,15 @@ _RESULT_SUFFIXES = (".mp4", ".xml", ".mjcf")
 _RESULT_SUBDIRS = ("validation",)
 
 
-def _foreign_entry(d: Path, depth: int = 0) -> Path | None:
-    """The first entry of ``d`` that antiswing would not have written there, or None."""
+def foreign_entry(d: Path, depth: int = 0) -> Path | None:
+    """The first entry of the directory ``d`` that antiswing would not have written there, or
+    None: a symbolic link, a file not named in :data:`RESULT_FILE_NAMES` (nor ``*.mp4``,
+    ``*.xml``, ``*.mjcf``), or a folder holding one (two levels down; deeper, a folder)."""
     for entry in sorted(d.iterdir()):
         if entry.is_symlink():
             return entry
         if entry.is_dir():
-            inner = _foreign_entry(entry, depth + 1) if depth < 2 else entry
+            inner = foreign_entry(entry, depth + 1) if depth < 2 else entry
             if inner is not None:
                 return inner
         elif entry.name not in RESULT_FILE_NAMES and entry.suffix not in _RESULT_SUFFIXES:
@@ -166,7 +187,7 @@ def result_dir(out_dir: str | Path) -> Iterator[Path]:
     if final.exists() or final.is_symlink():
         if final.is_symlink() or not final.is_dir():
             raise AntiswingError(f"output directory {str(out_dir)!r} exists and is not a folder")
-        foreign = _foreign_entry(final)
+        foreign = foreign_entry(final)
         if foreign is not None:
             raise AntiswingError(
                 f"output directory {str(out_dir)!r} holds {str(foreign.relative_to(final))!r}, "
@@ -255,6 +276,86 @@ def atomic_write(path: Path, data: bytes) -> None:
         raise
 
 
+def compensates(plan: Plan) -> bool:
+    """True iff the plan's joints compensate a moving vessel (``control.compensation =
+    "feedforward"``): they move at the start and go on moving in the hold after the move."""
+    sc = plan.scenario
+    return bool(sc.vessel.moves and sc.control.compensation == "feedforward")
+
+
+def exported_plan(plan: Plan) -> Plan:
+    """The plan as the trajectory exports hold it: its whole compensated window.
+
+    Where the joints compensate a moving vessel (:func:`compensates`), the move is followed by
+    its hold (``control.hold_s``, cut at the end of a motion log), in which the crane keeps the
+    TCP still in the world at the move's end: every output sample of the hold is the compensating
+    references ``IK`` of the base-frame TCP (:func:`antiswing.planning.trajectory.
+    joint_references`, on the IK branch of the move's last sample), ``s`` at its end, ``sd =
+    sdd = 0``, the swing the line model's free swing after the move (``line.theta_hold``,
+    ``thetad`` its central differences), the cable and the payload as at the end of the move.
+    Otherwise the plan itself (its joints end at rest: outside the window every export holds
+    ``q`` with zero speed).
+
+    Raises
+    ------
+    LimitViolationError
+        The crane cannot compensate the vessel in the hold within its joint limits.
+    """
+    from dataclasses import replace
+
+    from antiswing.errors import LimitViolationError
+    from antiswing.planning.trajectory import WorldTrajectory, joint_references
+
+    sc, tr, jt, lp = plan.scenario, plan.trajectory, plan.joints, plan.line
+    t_end = float(tr.t[-1])
+    span = min(sc.control.hold_s, sc.vessel.motion.t_end - t_end)
+    n = math.ceil(span * sc.rate_hz - 1e-9)
+    if not compensates(plan) or n < 1:
+        return plan
+    t = np.minimum(t_end + np.arange(1, n + 1) / sc.rate_hz, t_end + span)
+    t = t[np.concatenate(([True], np.diff(t) > 0))]
+    k = t.size
+    still = np.broadcast_to(tr.r[-1], (k, 3))
+    zero = np.zeros((k, 3))
+    held = joint_references(
+        sc.crane, WorldTrajectory(t, still, zero, zero), jt.q[-1], sc.vessel.base_state(t)
+    )
+    bad = held.limit_violations(sc.crane)
+    if bad:
+        raise LimitViolationError(
+            f"compensating the vessel motion (feedforward) in the hold after the move "
+            f"(control.hold_s = {sc.control.hold_s:g} s), {bad[0]}; a shorter hold exports less "
+            "of it"
+        )
+    th = np.interp(t, lp.t_hold, lp.theta_hold) if lp.t_hold.size else np.full(k, lp.theta[-1])
+    tt = np.concatenate((tr.t[-1:], t))
+    thd = np.gradient(np.concatenate((plan.samples["theta"][-1:], th)), tt)[1:]
+    smp = {"t": t, "s": np.full(k, plan.samples["s"][-1]), "sd": np.zeros(k), "sdd": np.zeros(k)}
+    smp |= {"theta": th, "thetad": thd}
+
+    def cat(a: Any, b: Any) -> Any:
+        return None if a is None else np.concatenate((a, b))
+
+    def last(a: Any) -> Any:
+        return None if a is None else np.repeat(a[-1:], k, axis=0)
+
+    world = replace(
+        tr,
+        t=cat(tr.t, t),
+        r=cat(tr.r, still),
+        v=cat(tr.v, zero),
+        a=cat(tr.a, zero),
+        payload=cat(tr.payload, last(tr.payload)),
+        cable_length=cat(tr.cable_length, last(tr.cable_length)),
+        cable_rate=cat(tr.cable_rate, np.zeros(k)) if tr.cable_rate is not None else None,
+        cable_accel=cat(tr.cable_accel, np.zeros(k)) if tr.cable_accel is not None else None,
+    )
+    fields = ("t", "q", "qd", "qdd", "r", "v", "a", "det_J")
+    joints = replace(jt, **{f: cat(getattr(jt, f), getattr(held, f)) for f in fields})
+    samples = {key: cat(a, smp[key]) for key, a in plan.samples.items()}
+    return replace(plan, samples=samples, trajectory=world, joints=joints)
+
+
 def trajectory_table(plan: Plan) -> np.ndarray[Any, np.dtype[np.float64]]:
     """The samples of ``trajectory.csv``, shape (K, C), columns :func:`trajectory_columns`."""
     s, jt, tr = plan.samples, plan.joints, plan.trajectory
@@ -299,32 +400,102 @@ def _json_trajectory(plan: Plan, table: np.ndarray[Any, np.dtype[np.float64]]) -
     return (json.dumps(doc, indent=1, allow_nan=False) + "\n").encode()
 
 
-def ros_trajectory(plan: Plan) -> dict[str, Any]:
+@dataclass(frozen=True, eq=False)
+class RosJoints:
+    """The joint references of a plan as ROS exports them: the crane's joints, then the winch
+    where the plan hoists.
+
+    Attributes
+    ----------
+    t : ndarray, shape (K,)
+        Sample times, s.
+    names : tuple of str
+        The crane's ``joint_names``, then the winch's name where the plan hoists (n names).
+    positions, velocities, accelerations : ndarray, shape (K, n)
+        The joints' ``q`` (rad), ``qd`` (rad/s), ``qdd`` (rad/s^2); the winch's column is the
+        cable length ``l`` (m), ``ld`` (m/s), ``ldd`` (m/s^2).
+    """
+
+    t: np.ndarray[Any, np.dtype[np.float64]]
+    names: tuple[str, ...]
+    positions: np.ndarray[Any, np.dtype[np.float64]]
+    velocities: np.ndarray[Any, np.dtype[np.float64]]
+    accelerations: np.ndarray[Any, np.dtype[np.float64]]
+
+    def __post_init__(self) -> None:
+        k, n = self.t.size, len(self.names)
+        for name in ("positions", "velocities", "accelerations"):
+            if getattr(self, name).shape != (k, n):
+                raise ValueError(f"{name} must have shape ({k}, {n})")
+        if len(set(self.names)) != n:
+            raise ValueError(f"joint names must be distinct, got {self.names}")
+
+
+def hoists(plan: Plan) -> bool:
+    """True iff the plan changes the cable length (the winch moves)."""
+    l = plan.trajectory.cable_length
+    return l is not None and bool(np.ptp(l) > 0.0)
+
+
+def ros_joints(plan: Plan, winch_name: str = WINCH_JOINT_NAME) -> RosJoints:
+    """The plan's joint references with the winch (named ``winch_name``) where it hoists.
+
+    Raises
+    ------
+    AntiswingError
+        If ``winch_name`` is one of the crane's joint names or empty.
+    """
+    jt, tr = plan.joints, plan.trajectory
+    cols = [jt.q, jt.qd, jt.qdd]
+    names = tuple(jt.joint_names)
+    if hoists(plan):
+        if not winch_name or winch_name in names:
+            raise AntiswingError(
+                f"the winch's joint name must be non-empty and differ from {list(names)}, got "
+                f"{winch_name!r}"
+            )
+        names += (winch_name,)
+        winch = (tr.cable_length, tr.cable_rate, tr.cable_accel)
+        n = jt.t.size
+        cols = [
+            np.column_stack([c, np.zeros(n) if w is None else w])
+            for c, w in zip(cols, winch, strict=True)
+        ]
+    return RosJoints(jt.t, names, *cols)
+
+
+def ros_time(t: float) -> dict[str, int]:
+    """A time (s, >= 0) as ROS 2 ``builtin_interfaces/msg/Time``: ``sec`` and ``nanosec``."""
+    sec = math.floor(t)
+    nsec = round((float(t) - sec) * 1e9)
+    if nsec >= 1_000_000_000:
+        sec, nsec = sec + 1, nsec - 1_000_000_000
+    return {"sec": int(sec), "nanosec": int(nsec)}
+
+
+def ros_trajectory(plan: Plan, winch_name: str = WINCH_JOINT_NAME) -> dict[str, Any]:
     """The joint references as a ROS 2 ``trajectory_msgs/msg/JointTrajectory`` message (a dict).
 
-    Fields: ``header`` (``frame_id`` "base"), ``joint_names``, and ``points``, each with
-    ``positions`` (rad), ``velocities`` (rad/s), ``accelerations`` (rad/s^2), ``effort`` (empty)
-    and ``time_from_start`` (``sec``, ``nanosec``).
+    Fields: ``header`` (``frame_id`` "base"), ``joint_names`` (the crane's, then the winch's
+    ``winch_name`` where the plan hoists: :func:`ros_joints`), and ``points``, each with
+    ``positions`` (rad; the winch's cable length, m), ``velocities`` (rad/s; m/s),
+    ``accelerations`` (rad/s^2; m/s^2), ``effort`` (empty) and ``time_from_start`` (``sec``,
+    ``nanosec``).
     """
-    jt = plan.joints
-    points = []
-    for k in range(jt.t.size):
-        sec = math.floor(jt.t[k])
-        nsec = round((float(jt.t[k]) - sec) * 1e9)
-        if nsec >= 1_000_000_000:
-            sec, nsec = sec + 1, nsec - 1_000_000_000
-        points.append(
-            {
-                "positions": jt.q[k].tolist(),
-                "velocities": jt.qd[k].tolist(),
-                "accelerations": jt.qdd[k].tolist(),
-                "effort": [],
-                "time_from_start": {"sec": int(sec), "nanosec": int(nsec)},
-            }
-        )
+    rj = ros_joints(plan, winch_name)
+    points = [
+        {
+            "positions": rj.positions[k].tolist(),
+            "velocities": rj.velocities[k].tolist(),
+            "accelerations": rj.accelerations[k].tolist(),
+            "effort": [],
+            "time_from_start": ros_time(float(rj.t[k])),
+        }
+        for k in range(rj.t.size)
+    ]
     return {
         "header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "base"},
-        "joint_names": list(jt.joint_names),
+        "joint_names": list(rj.names),
         "points": points,
     }
 
@@ -437,30 +608,39 @@ def render_outputs(
 ) -> dict[str, bytes]:
     """Render every output file of a plan in memory: file name -> bytes.
 
+    The trajectory files hold :func:`exported_plan` (on a moving vessel with feedforward
+    compensation, the move and its hold); the metrics and figures the plan itself.
+
     Parameters
     ----------
     plan : Plan
-    formats : sequence of {"csv", "json", "ros"}
-        Trajectory formats: ``trajectory.csv``, ``trajectory.json``, ``trajectory.ros.yaml``.
+    formats : sequence of {"csv", "json", "ros", "mcap"}
+        Trajectory formats: ``trajectory.csv``, ``trajectory.json``, ``trajectory.ros.yaml``,
+        ``trajectory.mcap`` (ROS 2 messages: :mod:`antiswing.outputs.mcap_log`).
     baseline : Plan, optional
         The plain quintic, drawn beside ``plan`` in the Fig. 7 plot (with and without antiswing).
     figures : bool
         Render the PNG figures (Figs. 7, 8, 9).
     """
-    table = trajectory_table(plan)
+    window = exported_plan(plan)  # the move, and the hold where the joints compensate
+    table = trajectory_table(window)
     metrics = plan.metrics.to_dict()
     out: dict[str, bytes] = {
         "metrics.json": (json.dumps(metrics, indent=2, allow_nan=False) + "\n").encode()
     }
     for fmt in dict.fromkeys(formats):
         if fmt == "csv":
-            out["trajectory.csv"] = table_csv(table, trajectory_columns(plan))
+            out["trajectory.csv"] = table_csv(table, trajectory_columns(window))
         elif fmt == "json":
-            out["trajectory.json"] = _json_trajectory(plan, table)
+            out["trajectory.json"] = _json_trajectory(window, table)
         elif fmt == "ros":
-            out["trajectory.ros.yaml"] = _ros_yaml(plan)
+            out["trajectory.ros.yaml"] = _ros_yaml(window)
+        elif fmt == "mcap":
+            from antiswing.outputs.mcap_log import plan_mcap
+
+            out["trajectory.mcap"] = plan_mcap(window, table)
         else:
-            raise ValueError(f"unknown format {fmt!r}; expected csv, json or ros")
+            raise ValueError(f"unknown format {fmt!r}; expected csv, json, ros or mcap")
     if figures:
         from antiswing.outputs import plots
 
