@@ -208,3 +208,19 @@ def test_an_interrupted_sweep_says_its_results_are_kept(group: bool, tmp_path: P
     )
     kept = list(csv.DictReader(io.StringIO((out / "results.csv").read_text())))
     assert 0 < len(kept) < 400
+
+
+def test_a_sweep_cut_off_as_it_finished_is_finished_by_the_next_run(done_sweep: Path) -> None:
+    """Every row recorded (in the order the batches came) but not yet the end: the next run
+    computes nothing, puts the rows in case order and records the sweep complete."""
+    import json
+
+    path, meta = done_sweep / "results.csv", done_sweep / "sweep.json"
+    head, *rows = path.read_text().splitlines(keepends=True)
+    path.write_text(head + "".join(reversed(rows)))
+    doc = json.loads(meta.read_text())
+    meta.write_text(json.dumps({**doc, "complete": False}))
+    again = sweep(PAPER, VARY, workers=1, out=done_sweep)
+    assert again.skipped == 2
+    assert path.read_text() == head + "".join(rows)
+    assert json.loads(meta.read_text())["complete"] is True

@@ -319,6 +319,8 @@ class ResultStore:
         self.cases = tuple(cases)
         self.spec = spec
         self.results: dict[int, CaseResult] = {}
+        #: Whether an earlier run recorded the sweep as complete (rows in case order).
+        self.was_complete = False
         self._metrics: list[str] | None = None  # the columns of the file on disk (None: none)
 
     @property
@@ -359,6 +361,7 @@ class ResultStore:
             )
         stored = read_results(self.csv_path, self.varies, len(self.cases))
         self.results = dict(stored.results)
+        self.was_complete = old.get("complete") is True and not stored.untrusted
         if self.csv_path.exists():
             self._metrics = list(stored.metrics)
             with open(self.csv_path, "rb") as f:

@@ -380,6 +380,8 @@ def _run(
             if store is not None and checked:
                 store.results.update((r.case_id, r) for r in unwritten)
                 store.finish(meta(complete=True))
+        elif store is not None and not store.was_complete:  # cut off as it finished
+            store.finish(meta(complete=True))
     finally:
         if engine is not None:
             engine.close()
