@@ -42,8 +42,8 @@ VARY = [
     "--vary",
     "planner.method=exact,zv",
 ]
-#: Metrics that differ between two runs of the same plan.
-WALL_CLOCK = {"plan_time_s", "startup_s"}  # wall-clock times, different in every run
+#: Metrics that differ between two runs of the same plan, and the row checksum over them.
+WALL_CLOCK = {"plan_time_s", "startup_s", "row_sha256"}  # wall-clock times, every run its own
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
@@ -84,7 +84,8 @@ def test_sweep_matches_twelve_single_plans(local_sweep: Path, tmp_path: Path, ca
     assert summary["workers"] == 2
     statuses = [r["status"] for r in rows]
     assert summary["counts"] == {s: statuses.count(s) for s in ("ok", "missed", "refused")}
-    metric_cols = [c for c in rows[0] if c not in {"case_id", "status", "message"}]
+    assert list(rows[0])[-1] == "row_sha256"  # each row's checksum, last
+    metric_cols = [c for c in rows[0] if c not in {"case_id", "status", "message", "row_sha256"}]
     metric_cols = [c for c in metric_cols if c.split(".")[0] not in {"payload", "move", "planner"}]
     assert "residual_swing_deg" in metric_cols
     assert "joints.max_abs_qd_deg_s.3" in metric_cols
@@ -125,14 +126,17 @@ def test_sweep_matches_twelve_single_plans(local_sweep: Path, tmp_path: Path, ca
 
 
 def test_second_run_skips_every_case(local_sweep: Path, capsys: Any) -> None:
+    """A finished sweep run again computes nothing and rewrites nothing (an interrupt then
+    cannot leave it changed): results.csv and sweep.json stay byte for byte."""
     before = (local_sweep / "results.csv").read_bytes()
+    meta = (local_sweep / "sweep.json").read_bytes()
     capsys.readouterr()
     assert main(["sweep", PAPER, *VARY, "--workers", "2", "--out", str(local_sweep)]) == 0
     out = capsys.readouterr().out
     assert f"skipped 12 cases already done in {local_sweep}/" in out
     assert out.strip().splitlines()[-1].startswith(f"wrote {local_sweep}/: results.csv, sweep.json")
     assert (local_sweep / "results.csv").read_bytes() == before
-    assert json.loads((local_sweep / "sweep.json").read_text())["skipped"] == 12
+    assert (local_sweep / "sweep.json").read_bytes() == meta
 
 
 def test_interrupted_sweep_resumes(tmp_path: Path) -> None:
@@ -236,6 +240,7 @@ def test_sweep_through_a_real_scheduler_and_two_workers(local_sweep: Path, tmp_p
         ('planner.method="exact"', ('"exact"',)),
         ("start.q_deg=[-50, 60, -60],[-40, 60, -60]", ("[-50, 60, -60]", "[-40, 60, -60]")),
         ("move.duration=3:3:1", ("3",)),
+        ("vessel.raos=supply,/data/raos.csv,./r.csv", ("supply", "/data/raos.csv", "./r.csv")),
     ],
 )
 def test_parse_vary(text: str, items: tuple[str, ...]) -> None:
@@ -256,7 +261,7 @@ def test_cases_are_the_cartesian_product() -> None:
 
 
 def test_batches_keep_the_cases_that_differ_only_in_duration_together() -> None:
-    from antiswing.campaigns.sweep import _batches
+    from antiswing.campaigns.cases import batches as _batches
 
     cases = make_cases(
         [parse_vary("move.duration=2:3:5"), parse_vary("payload.cable_length=0.5,1,2")]
@@ -319,6 +324,24 @@ def test_a_bad_value_is_a_refused_row_not_a_crash() -> None:
             ["--vary", "payload.cable_length=1,2", "--workers", "1", "--metric", "nope"],
             "unknown metric 'nope'",
         ),
+        (  # a string metric: nothing to plot
+            ["--vary", "payload.cable_length=1,2", "--workers", "1", "--metric", "method"],
+            "--metric 'method' is not a number (it is 'paper')",
+        ),
+        # input no case could take: refused before any case runs
+        (
+            ["--vary", "move.duration=2,3", "--set", "payload.cable_length=-1"],
+            "every case would be refused (no --vary changes it): payload.cable_length must be",
+        ),
+        (
+            ["--vary", "payload.cable_length=-1,2", "--vary", "move.duration=2,3"],
+            "payload.cable_length=-1 can be taken by no case: payload.cable_length must be",
+        ),
+        (["--vary", "payload.cable_length=0.5:3:2:4"], "'0.5:3:2:4' does not parse"),
+        (["--vary", "payload.cable_length=0.5:3"], "'0.5:3' does not parse"),
+        (["--vary", "payload.cable_length=0.5;1.0"], "'0.5;1.0' does not parse"),
+        (["--vary", "payload.cable_length=1,2,1.0"], "the value 1 is given twice"),
+        (["--vary", "move.duration=3:3:2"], "the value 3 is given twice"),
     ],
 )
 def test_bad_input_one_line_exit_2_nothing_written(
@@ -334,7 +357,12 @@ def test_bad_input_one_line_exit_2_nothing_written(
     assert not out.exists()
 
 
-def test_unreachable_scheduler(tmp_path: Path, capsys: Any) -> None:
+def test_unreachable_scheduler(
+    tmp_path: Path, capsys: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from antiswing.campaigns import engine
+
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT_S", 1.0)  # the test's time: 1 s, not 5
     out = tmp_path / "out"
     addr = f"tcp://127.0.0.1:{_free_port()}"  # nobody listens there
     t0 = time.monotonic()
@@ -343,9 +371,111 @@ def test_unreachable_scheduler(tmp_path: Path, capsys: Any) -> None:
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1
-    assert f"cannot reach the Dask scheduler at {addr}" in err
-    assert time.monotonic() - t0 < 30
+    assert f"cannot reach the Dask scheduler at {addr} within 1 s" in err
+    assert time.monotonic() - t0 < 3
     assert not out.exists()
+
+
+@contextlib.contextmanager
+def _silent_server() -> Iterator[str]:
+    """A TCP server on the loopback that takes connections and never answers."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen(16)  # the kernel completes the connections; nobody reads or writes
+        yield f"tcp://127.0.0.1:{s.getsockname()[1]}"
+
+
+def test_a_silent_scheduler_times_out_at_the_time_out(
+    tmp_path: Path, capsys: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A server that accepts and never answers (Dask's own time-out waited for minutes):
+    refused after the connect time-out, not long after."""
+    from antiswing.campaigns import engine
+
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT_S", 1.0)
+    out = tmp_path / "out"
+    with _silent_server() as addr:
+        t0 = time.monotonic()
+        code = main(["sweep", PAPER, "--vary", "payload.cable_length=1,2", "--scheduler", addr,
+                     "--out", str(out)])  # fmt: skip
+        took = time.monotonic() - t0
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err == (
+        f"antiswing: error: cannot reach the Dask scheduler at {addr} within 1 s (TimeoutError); "
+        "start one with `dask scheduler` (docs/campaigns.md)\n"
+    )
+    assert 1.0 <= took < 3.0
+    assert not out.exists()
+
+
+def test_a_signal_ends_a_sweep_waiting_for_a_silent_scheduler(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": SRC}
+    with _silent_server() as addr:
+        argv = ["sweep", PAPER, "--vary", "payload.cable_length=1,2", "--scheduler", addr]
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "antiswing", *argv, "--out", str(out)],
+            env=env,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        time.sleep(2.0)  # started (about 0.6 s) and connecting (5 s)
+        assert proc.poll() is None
+        proc.terminate()
+        t0 = time.monotonic()
+        _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 1.5
+    assert proc.returncode == 143
+    assert err == "antiswing: interrupted by SIGTERM; no case was done, nothing was written\n"
+    assert not out.exists()
+
+
+def test_a_signal_ends_a_sweep_whose_values_name_a_fifo(tmp_path: Path) -> None:
+    """Checking the values loads each one: a FIFO as the RAO file blocks that read; the sweep's
+    wait on it still ends at a signal (it waited 608 s past one)."""
+    fifo = tmp_path / "raos.csv"
+    os.mkfifo(fifo)
+    out = tmp_path / "out"
+    north = str(REPO / "examples" / "north-sea.toml")
+    argv = ["sweep", north, "--vary", f"vessel.raos=supply,{fifo}", "--workers", "1"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "antiswing", *argv, "--out", str(out)],
+        env={**os.environ, "PYTHONPATH": SRC},
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(2.5)  # started, blocked on the FIFO
+    assert proc.poll() is None
+    proc.terminate()
+    t0 = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 1.5
+    assert proc.returncode == 143, err
+    assert err == "antiswing: interrupted by SIGTERM; no case was done, nothing was written\n"
+    assert not out.exists()
+
+
+def test_a_batch_failing_on_the_engine_is_one_line_and_keeps_the_done_cases(
+    tmp_path: Path,
+) -> None:
+    """A batch's task fails under the engine (as when the scheduler is lost:
+    FutureCancelledError; here a simulation that raises what no case refusal is): one line,
+    no traceback, saying the cases done are kept."""
+    out = tmp_path / "s"
+    with pytest.raises(AntiswingError) as info:
+        sweep(
+            PAPER, ["payload.cable_length=1,2"], run="simulate", simulate=_crash, workers=1,
+            out=out, batch_size=1,
+        )  # fmt: skip
+    msg = str(info.value)
+    assert msg.startswith("the sweep's engine (dask.distributed LocalCluster) failed under it ")
+    assert "(RuntimeError: the engine broke)" in msg
+    assert msg.endswith("the cases done are kept: run the same command to resume")
+
+
+def _crash(sc: Any) -> Any:
+    raise RuntimeError("the engine broke")
 
 
 def test_a_folder_holding_another_sweep_is_refused(local_sweep: Path, capsys: Any) -> None:
