@@ -22,7 +22,7 @@ from typing import Any
 
 from antiswing.campaigns.cases import STATUSES, Case, CaseResult, Vary, toml_value
 from antiswing.errors import AntiswingError
-from antiswing.outputs.export import atomic_write
+from antiswing.outputs.export import CAMPAIGN_FILE_NAMES, atomic_write
 from antiswing.progress import check_interrupt, signals_blocked
 
 __all__ = [
@@ -47,16 +47,7 @@ CHECK_COLUMN = "row_sha256"
 #: The lock file a sweep holds (``flock``) while it writes its directory.
 LOCK_NAME = ".sweep.lock"
 #: Every file a sweep or an operability run writes in its directory.
-SWEEP_FILE_NAMES = frozenset(
-    {
-        "results.csv",
-        "sweep.json",
-        "sweep.png",
-        "operability.csv",
-        "operability.png",
-        LOCK_NAME,
-    }
-)
+SWEEP_FILE_NAMES = CAMPAIGN_FILE_NAMES | {LOCK_NAME}
 
 
 def _row_check(cells: Sequence[str]) -> str:
