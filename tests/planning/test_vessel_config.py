@@ -88,7 +88,8 @@ def test_trajectory_csv_gains_world_and_vessel_columns() -> None:
     text = render_outputs(p, figures=False)["trajectory.csv"].decode()
     assert text.splitlines()[0].split(",") == [*TRAJECTORY_COLUMNS, *VESSEL_COLUMNS]
     data = np.loadtxt(text.splitlines()[1:], delimiter=",")
-    assert data[-1, 0] == pytest.approx(p.metrics.motion_end_s)  # ends when the move ends
+    # the move and its hold (feedforward: the joints go on compensating)
+    assert data[-1, 0] == pytest.approx(p.metrics.motion_end_s + p.scenario.control.hold_s)
     k = TRAJECTORY_COLUMNS.index("x")
     w = len(TRAJECTORY_COLUMNS)  # the world TCP and the DOFs follow trajectory.csv's own columns
     # world TCP = b + R (base-frame TCP)
@@ -138,7 +139,26 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
             ['vessel.motion="sea"', "vessel.sea.tp_s=2e-121"],
             r"vessel.sea.tp_s must be a finite number >= 1 and <= 40 s",
         ),
-        (["vessel.harmonic.period_s=[1,1,0,1,1,1]"], r"period_s\[2\] must be > 0"),
+        (["vessel.harmonic.period_s=[1,1,0,1,1,1]"], r"period_s\[2\] must be in 0.1..3600 s"),
+        # issue 17 part 3.11: 1e-300 s overflowed A w^2 (warnings, a non-finite trajectory)
+        (
+            ["vessel.harmonic.period_s=[1e-300,1,1,1,1,1]"],
+            r"period_s\[0\] must be in 0.1..3600 s, got 1e-300$",
+        ),
+        (["vessel.harmonic.period_s=[1,1,1,1,1,1e5]"], r"period_s\[5\] must be in 0.1..3600"),
+        (
+            ["vessel.harmonic.amplitude=[0,0,1e5,0,0,0]"],
+            r"amplitude\[2\] must be at most 30 m in magnitude, got 100000$",
+        ),
+        (
+            ["vessel.crane_position=[0,-1e5,0]"],
+            r"crane_position\[1\] must be at most 500 m in magnitude \(from the motion's "
+            r"reference point\), got -100000$",
+        ),
+        (
+            ["vessel.harmonic.amplitude=[0,0,0,-90,0,0]"],
+            r"amplitude\[3\] must be at most 45 deg in magnitude, got -90$",
+        ),
         (['vessel.motion="sea"', 'vessel.raos="tanker"'], "unknown RAO preset 'tanker'"),
         (['vessel.motion="sea"', 'vessel.raos="nowhere.csv"'], "does not exist"),
         (['vessel.motion="wobble"'], "vessel.motion must be one of"),
@@ -146,6 +166,11 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
         (['control.compensation="maybe"'], "control.compensation must be"),
         (["control.hold_s=-1"], "control.hold_s must be"),
         (['vessel.motion="sea"', "vessel.sea.seed=-1"], "vessel.sea.seed must be"),
+        # issue 17 part 3.15: "must be an integer >= 0" hid the bound
+        (
+            ['vessel.motion="sea"', "vessel.sea.seed=100000000000000000000"],
+            r"vessel.sea.seed must be an integer in 0..9223372036854775807 \(2\^63 - 1\)",
+        ),
     ],
 )
 def test_bad_vessel_keys(overrides: list[str], match: str) -> None:

@@ -2,8 +2,8 @@
 
 :func:`build_report` plans the scenario with every method of
 :data:`~antiswing.planning.planner.METHODS`
-and renders one HTML page that opens offline (plotly.js is embedded once, inline; the page
-loads nothing from the network):
+and renders one HTML page that opens offline (plotly.js is embedded once, inline, compressed:
+:func:`plotly_scripts`; the page loads nothing from the network):
 
 * the scenario (every resolved key of ``scenario.raw``) and the crane's joint limits, deg;
 * the metrics of every method in one table (a method that raises shows its error instead);
@@ -15,19 +15,24 @@ loads nothing from the network):
 * a 3-D animation of the crane and its payload along the move, with a play button.
 
 Every plot lives in a ``<div>`` with a stable id (:data:`PLOT_IDS`). Traces are thinned to at
-most :data:`MAX_POINTS` points so that the page stays small (about 5 MB, most of it plotly.js).
+most :data:`MAX_POINTS` points so that the page stays small (about 2.5 MB, 2 MB of it plotly.js).
 Degrees appear here, at the edge, for the reader.
 """
 
 from __future__ import annotations
 
+import base64
+import functools
+import gzip
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from antiswing.checks.robustness import RobustnessResult, robustness
 from antiswing.errors import AntiswingError
 from antiswing.outputs.export import atomic_write
+from antiswing.outputs.plots import PlannedPath, planned_path
 from antiswing.outputs.report.figures import (
+    PLOT_SCRIPT_TYPE,
     div,
     empty,
     fig_animation,
@@ -40,21 +45,39 @@ from antiswing.outputs.report.figures import (
 )
 from antiswing.outputs.report.tables import (
     esc,
+    fmt,
     joint_usage,
     joint_usage_table,
+    label,
     metrics_table,
     scenario_tables,
+    table,
+    td,
+    th,
     validation_table,
 )
 from antiswing.planning.planner import METHODS, Plan, plan_feasible
 from antiswing.progress import check_interrupt
 
 if TYPE_CHECKING:
+    from antiswing.checks.payload_validation import PayloadValidation
     from antiswing.checks.validation import ValidationResult
+    from antiswing.simulation.moving_base import MovingBaseResult
+
+    #: A MuJoCo check the report shows: of a line plan on a still base, of a ``payload`` plan
+    #: (its winch, on any base), or of a line plan on a moving base (the closed loop in MuJoCo).
+    Check = ValidationResult | PayloadValidation | MovingBaseResult
     from antiswing.planning.problem import Method
     from antiswing.planning.scenario import Scenario
 
-__all__ = ["PLOT_IDS", "REPORT_NAME", "build_report", "write_report"]
+__all__ = [
+    "PLOTLY_JS_ID",
+    "PLOT_IDS",
+    "REPORT_NAME",
+    "build_report",
+    "plotly_scripts",
+    "write_report",
+]
 
 #: File name written by :func:`write_report`.
 REPORT_NAME = "report.html"
@@ -98,6 +121,46 @@ th.selected, td.selected { background: #fff8dc; }
 """
 
 
+def checked_method(v: Check) -> str:
+    """The method of the plan a MuJoCo check ran."""
+    from antiswing.simulation.moving_base import MovingBaseResult
+
+    if isinstance(v, MovingBaseResult):
+        return str(v.model.metrics["method"])
+    return v.plan.method
+
+
+def _other_check_section(v: PayloadValidation | MovingBaseResult) -> str:
+    """A ``payload`` plan's or a moving base's MuJoCo check: its numbers (``validation.json``'s,
+    as ``antiswing validate`` writes them) and, on a moving base, its figure."""
+    from antiswing.outputs.export import figure_png
+    from antiswing.simulation.moving_base import MovingBaseResult
+
+    img = ""
+    if isinstance(v, MovingBaseResult):
+        numbers = dict(v.metrics)
+        note = (
+            "MuJoCo on the moving base with the closed-loop controller in it, compared with the "
+            "same run on the 3-D model (the vessel section's feedforward case)."
+        )
+        png = base64.b64encode(figure_png(v.plot())).decode("ascii")
+        img = '<img alt="MuJoCo on the moving base" style="max-width: 100%" src="data:image/png;'
+        img += f'base64,{png}">'
+    else:
+        numbers = v.to_dict()
+        note = (
+            "The payload plan's joint references drive the crane in MuJoCo and its winch the "
+            "cable; the payload moves by physics only, compared with the designed path."
+        )
+    rows = [
+        [td(label(k)), td(fmt(x), "num")]
+        for k, x in numbers.items()
+        if isinstance(x, (int, float)) and not isinstance(x, bool)
+    ]
+    head = [th("quantity"), th("value")]
+    return "\n".join([f'<p class="note">{note}</p>', table(head, rows, "validation"), img])
+
+
 def _validation_section(v: ValidationResult) -> str:
     note = (
         '<p class="note">The plan\'s joint references driven in a MuJoCo multibody model of the '
@@ -128,14 +191,17 @@ def _notes(notes: dict[str, str]) -> str:
     return "".join(f" {esc(m)}: {esc(n)}." for m, n in notes.items())
 
 
-def _pareto_section(scenario: Scenario) -> str:
+def _pareto_section(scenario: Scenario, plans: dict[str, Plan | AntiswingError]) -> str:
     """The shapers' and the robust family's total move time against their worst residual swing
-    over +-10 % of cable (:func:`antiswing.checks.pareto.pareto`), as an inline figure."""
-    import base64
-
-    from antiswing.checks.pareto import pareto
+    over +-10 % of cable (:func:`antiswing.checks.pareto.pareto`), as an inline figure; none
+    where the line methods cannot plan the move (an arc, a payload path: the comparison would
+    be of the scenario's default line)."""
+    from antiswing.checks.pareto import DEFAULT_METHODS, pareto
     from antiswing.outputs.export import figure_png
 
+    refused = [plans[m] for m in DEFAULT_METHODS if isinstance(plans.get(m), AntiswingError)]
+    if len(refused) == len(DEFAULT_METHODS):
+        return f'<p class="note">No comparison: {esc(str(refused[0]))}</p>'
     try:
         res = pareto(scenario, progress=_safe_point)
     except AntiswingError as e:
@@ -179,6 +245,56 @@ def _robustness_note(scenario: Scenario) -> str:
     )
 
 
+#: The id of the ``<script>`` element holding plotly.js, gzip-compressed and base64-encoded.
+PLOTLY_JS_ID = "plotly-js-gzip"
+
+_LOADER = """
+(async () => {
+  const packed = document.getElementById("%s").textContent.trim();
+  const bytes = Uint8Array.from(atob(packed), (c) => c.charCodeAt(0));
+  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"));
+  const lib = document.createElement("script");
+  lib.textContent = await new Response(stream).text();
+  document.head.appendChild(lib);
+  for (const old of document.querySelectorAll('script[type="%s"]')) {
+    const run = document.createElement("script");
+    run.textContent = old.textContent;
+    old.replaceWith(run);
+  }
+})();
+"""
+
+
+@functools.cache
+def _packed_plotlyjs() -> str:
+    from plotly.offline import get_plotlyjs
+
+    packed = gzip.compress(get_plotlyjs().encode("utf-8"), compresslevel=9, mtime=0)
+    return base64.b64encode(packed).decode("ascii")
+
+
+def plotly_scripts() -> str:
+    """plotly.js once, inline: gzip-compressed and base64-encoded (1.96 MB, not 4.8 MB), and the
+    script that unpacks it in the browser (``DecompressionStream``: Chrome 80, Firefox 113,
+    Safari 16.4 and later) and then draws each figure (:data:`PLOT_SCRIPT_TYPE`). Nothing is
+    fetched: the page stays one self-contained file."""
+    return (
+        f'<script type="application/gzip;base64" id="{PLOTLY_JS_ID}">'
+        f"{_packed_plotlyjs()}</script>\n"
+        f'<script type="text/javascript">{_LOADER % (PLOTLY_JS_ID, PLOT_SCRIPT_TYPE)}</script>\n'
+    )
+
+
+def _move_text(sc: Scenario, path: PlannedPath | None) -> str:
+    """The move for the page's lead: the path planned, or (no plan) the scenario's keys."""
+    if path is not None:
+        return path.describe()
+    if sc.move.path != "line":
+        return f"a {sc.move.path} move that no method could plan"
+    along = ", ".join(f"{x:.3g}" for x in sc.direction)
+    return f"{sc.distance:g} m in {sc.duration:g} s along ({along})"
+
+
 def _section(key: str, title: str, body: str, note: str = "") -> str:
     n = f'<p class="note">{note}</p>' if note else ""
     return f'<section id="{key}">\n<h2>{esc(title)}</h2>\n{n}\n{body}\n</section>'
@@ -188,7 +304,7 @@ def build_report(
     scenario: Scenario,
     *,
     method: Method | None = None,
-    validation: ValidationResult | None = None,
+    validation: Check | None = None,
     robustness_result: RobustnessResult | None = None,
 ) -> str:
     """One self-contained HTML page comparing every planning method on a scenario.
@@ -222,23 +338,25 @@ def build_report(
     AntiswingError
         If ``method`` is unknown or is not the method of ``validation``.
     """
-    from plotly.offline import get_plotlyjs
-
-    default = validation.plan.method if validation is not None else scenario.method
+    checked = None if validation is None else checked_method(validation)
+    default = scenario.method if checked is None else checked
     shown: str = default if method is None else method
     if shown not in METHODS:
         raise AntiswingError(f"unknown method {shown!r}; expected one of {', '.join(METHODS)}")
-    if validation is not None and validation.plan.method != shown:
+    if checked is not None and checked != shown:
         raise AntiswingError(
-            f"the MuJoCo check is of method {validation.plan.method}, the report shows {shown}: "
+            f"the MuJoCo check is of method {checked}, the report shows {shown}: "
             "validate the plan of the method shown"
         )
     plans, notes = _plans(scenario)
     ok = {m: p for m, p in plans.items() if isinstance(p, Plan)}
     star = "the scenario's method (planner.method)" if shown == scenario.method else "shown below"
     check = " and MuJoCo check" if validation is not None else ""
+    own = plans[shown]
+    own_or_any = own if isinstance(own, Plan) else next(iter(ok.values()), None)
+    path = None if own_or_any is None else planned_path(own_or_any)
     sections = [
-        _section("scenario", "Scenario and limits", scenario_tables(scenario)),
+        _section("scenario", "Scenario and limits", scenario_tables(scenario, path)),
         _section(
             "metrics",
             "Metrics of every method",
@@ -255,7 +373,6 @@ def build_report(
     sections.append(_section("motion", "TCP motion", div(motion, PLOT_IDS["motion"])))
     sections.append(_section("swing", "Swing angle", div(swing, PLOT_IDS["swing"])))
 
-    own = plans[shown]
     if isinstance(own, Plan):
         usage = joint_usage(own)
         joints_html = div(fig_joints(own, usage), PLOT_IDS["joints"]) + joint_usage_table(usage)
@@ -280,7 +397,8 @@ def build_report(
     if rob is not None and rob.residual_swing_deg:
         rfig = fig_robustness(rob, rob_errors)
     else:
-        rfig = empty("Robustness", "no method could be planned")
+        why = next(iter(rob_errors.values()), "no method could be planned")
+        rfig = empty("Robustness", why)  # e.g. a payload path, which no line method plans
     sections.append(
         _section(
             "robustness",
@@ -290,7 +408,8 @@ def build_report(
         )
     )
 
-    sections.append(_section("pareto", "Move time against robustness", _pareto_section(scenario)))
+    pareto_html = _pareto_section(scenario, plans)
+    sections.append(_section("pareto", "Move time against robustness", pareto_html))
     if scenario.vessel.moves and shown == "payload":
         sections.append(
             _section(
@@ -321,9 +440,14 @@ def build_report(
     sections.append(_section("animation", "3-D animation", div(afig, PLOT_IDS["animation"]), note))
 
     if validation is not None:
-        sections.append(
-            _section("validation", f"MuJoCo check ({shown})", _validation_section(validation))
+        from antiswing.checks.validation import ValidationResult
+
+        body = (
+            _validation_section(validation)
+            if isinstance(validation, ValidationResult)  # a line plan on a still base
+            else _other_check_section(validation)
         )
+        sections.append(_section("validation", f"MuJoCo check ({shown})", body))
 
     nav = " ".join(
         f'<a href="#{k}">{esc(k)}</a>'
@@ -332,22 +456,20 @@ def build_report(
         + (("validation",) if validation is not None else ())
     )
     sc = scenario
-    lead = (
-        f"crane <code>{esc(sc.crane.name)}</code>, {sc.distance:g} m in {sc.duration:g} s "
-        f"along ({', '.join(f'{x:.3g}' for x in sc.direction)}), cable {sc.cable_length:g} m, "
-        f"method <b>{esc(shown)}</b>"
-    )
+    lead = f"crane <code>{esc(sc.crane.name)}</code>, {esc(_move_text(sc, path))}, cable "
+    lead += f"{sc.cable_length:g} m, method <b>{esc(shown)}</b>"
     title = f"antiswing report: {sc.name}"
     return (
         "<!DOCTYPE html>\n"
         '<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
         f"<title>{esc(title)}</title>\n<style>{_CSS}</style>\n"
-        f'<script type="text/javascript">{get_plotlyjs()}</script>\n'
         "</head>\n<body>\n<main>\n"
         f'<h1>{esc(title)}</h1>\n<p class="lead">{lead}</p>\n<nav>{nav}</nav>\n'
         + "\n".join(sections)
-        + "\n</main>\n</body>\n</html>\n"
+        + "\n</main>\n"
+        + plotly_scripts()
+        + "</body>\n</html>\n"
     )
 
 
@@ -356,7 +478,7 @@ def write_report(
     out_dir: str | Path,
     *,
     method: Method | None = None,
-    validation: ValidationResult | None = None,
+    validation: Check | None = None,
     robustness_result: RobustnessResult | None = None,
 ) -> Path:
     """Write :func:`build_report` to ``out_dir/report.html`` atomically.
