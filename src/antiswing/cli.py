@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
 from antiswing.errors import AntiswingError
+from antiswing.inputs import check_out_name, output_path
 
 if TYPE_CHECKING:
     from antiswing.checks.robustness import RobustnessResult
@@ -106,34 +107,9 @@ def _cmd_ik(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_out(out: str | None) -> None:
-    """Refuse an ``--out`` that is empty or holds a control character (a newline would split
-    the final "wrote" line)."""
-    if out is None:
-        return
-    if not out.strip():
-        raise AntiswingError("--out must name a folder or file, got an empty name")
-    if any(ord(c) < 32 or ord(c) == 127 for c in out):
-        raise AntiswingError(f"--out must not hold a newline or control character, got {out!r}")
-
-
 def _out_dir(args: argparse.Namespace, *default: str) -> Path:
-    """``--out``, or ``out/<default...>``; a symlink to a folder is that folder.
-
-    Raises
-    ------
-    AntiswingError
-        The folder it would be made in exists but cannot be written to.
-    """
-    out = Path(args.out) if args.out else Path("out").joinpath(*default)
-    if out.is_symlink() and out.is_dir():
-        out = out.resolve()
-    parent = Path(os.path.abspath(out)).parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if parent.is_dir() and not os.access(parent, os.W_OK | os.X_OK):
-        raise AntiswingError(f"cannot write the output {str(out)!r}: {str(parent)!r} is read-only")
-    return out
+    """``--out``, or ``out/<default...>`` (:func:`antiswing.inputs.output_path`)."""
+    return output_path(Path(args.out) if args.out else Path("out").joinpath(*default))
 
 
 def _wrote(out: Path, names: Sequence[str], elsewhere: Sequence[Path] = ()) -> str:
@@ -934,7 +910,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         with deferred_interrupts(lambda signum: _interrupted(Interrupted(signum))):
             parser = build_parser()
             args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
-            _check_out(getattr(args, "out", None))
+            check_out_name(getattr(args, "out", None))
             check_interrupt()
             # a bar drawn (on a terminal) only if a long step reports: progress.report
             with Progress(args.command, enabled=not getattr(args, "quiet", False), lazy=True):

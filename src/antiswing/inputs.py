@@ -1,5 +1,5 @@
 """Bounded reading of input files: a regular file of at most a documented size, or a one-line
-:class:`~antiswing.errors.ScenarioError`.
+:class:`~antiswing.errors.ScenarioError`; and the checks of an output path (``--out``).
 
 Every file a command reads on the user's behalf (the scenario TOML, a motion log, an RAO table)
 goes through :func:`read_bytes`: a FIFO, a device (``/dev/zero``), a socket is refused before it
@@ -16,13 +16,15 @@ import os
 import stat
 from pathlib import Path
 
-from antiswing.errors import ScenarioError
+from antiswing.errors import AntiswingError, ScenarioError
 
 __all__ = [
     "MAX_MOTION_BYTES",
     "MAX_MOTION_ROWS",
     "MAX_RAO_BYTES",
     "MAX_SCENARIO_BYTES",
+    "check_out_name",
+    "output_path",
     "read_bytes",
     "read_text",
 ]
@@ -106,3 +108,38 @@ def read_text(path: str | Path, what: str, limit: int) -> str:
         raise ScenarioError(f"{what} {str(path)!r} does not exist") from None
     except (OSError, UnicodeDecodeError) as e:
         raise ScenarioError(f"cannot read {what} {str(path)!r}: {e}") from None
+
+
+def check_out_name(out: str | None) -> None:
+    """Refuse an ``--out`` that is empty or holds a control character (a newline would split
+    the final "wrote" line); ``None`` (not given) passes.
+
+    Raises
+    ------
+    AntiswingError
+    """
+    if out is None:
+        return
+    if not out.strip():
+        raise AntiswingError("--out must name a folder or file, got an empty name")
+    if any(ord(c) < 32 or ord(c) == 127 for c in out):
+        raise AntiswingError(f"--out must not hold a newline or control character, got {out!r}")
+
+
+def output_path(out: Path) -> Path:
+    """The output folder ``out``; a symlink to a folder is that folder.
+
+    Raises
+    ------
+    AntiswingError
+        The folder it would be made in exists but cannot be written to (named, not the
+        temporary made beside it).
+    """
+    if out.is_symlink() and out.is_dir():
+        out = out.resolve()
+    parent = Path(os.path.abspath(out)).parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if parent.is_dir() and not os.access(parent, os.W_OK | os.X_OK):
+        raise AntiswingError(f"cannot write the output {str(out)!r}: {str(parent)!r} is read-only")
+    return out

@@ -260,6 +260,8 @@ def read_toml(p: Path, what: str) -> dict[str, Any]:
     ScenarioError naming ``what`` (``"scenario"``, ``"crane"``)."""
     try:  # a byte-order mark (as some editors write) is not part of the text
         return tomllib.loads(read_bytes(p, f"{what} file", MAX_SCENARIO_BYTES).decode("utf-8-sig"))
+    except ScenarioError:  # not a regular file, or too large (antiswing.inputs)
+        raise
     except FileNotFoundError:
         raise ScenarioError(f"{what} file {str(p)!r} does not exist") from None
     except IsADirectoryError:
