@@ -186,3 +186,19 @@ def test_report_on_a_moving_vessel_holds_its_mujoco_check_in_under_4_mb(
     assert "<h2>MuJoCo check (exact)</h2>" in page
     assert "MuJoCo on the moving base with the closed-loop controller" in page
     assert page.count("moving vessel</h2>") == 1
+
+
+def test_plan_of_an_arc_on_a_moving_vessel_says_the_arc(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The world TCP's line names the path planned (it said "the planned line" for an arc)."""
+    argv = [
+        "plan", str(Path(STEWART).parent / "slew-and-lower.toml"), "--no-figures",
+        "--out", str(tmp_path / "arc"), "--set", 'vessel.motion="harmonic"',
+        "--set", "vessel.harmonic.amplitude=[0.05,0.05,0.1,0.5,0.5,0.2]",
+        "--set", "vessel.harmonic.period_s=[7,9,6,8,6,10]",
+    ]  # fmt: skip
+    code, text, err = _run(argv, capsys)
+    assert code == 0, err
+    assert "the world TCP leaves the planned arc by up to" in text
+    assert "planned line" not in text

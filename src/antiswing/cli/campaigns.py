@@ -1,0 +1,140 @@
+"""The ``antiswing`` commands of many runs: sweep and operability (on Dask)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from antiswing.cli.common import wrote
+
+if TYPE_CHECKING:
+    pass
+
+
+#: Metrics drawn by `antiswing sweep` unless --metric says otherwise.
+_SWEEP_METRICS = {
+    "plan": ("residual_swing_deg", "max_swing_deg", "peak_tcp_accel_m_s2"),
+    "simulate": ("payload_max_error_m", "hold_swing_max_deg"),
+}
+
+
+def _sweep_progress(bar: Any) -> Any:
+    """A sweep progress callback drawing cases done, missed, refused and the rate on ``bar``."""
+    import time
+
+    t0 = time.perf_counter()
+
+    def report(done: int, total: int, missed: int, refused: int) -> None:
+        rate = done / max(time.perf_counter() - t0, 1e-9)
+        bar.update(done, total, f"missed {missed}, refused {refused}, {rate:.3g} cases/s")
+
+    return report
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``antiswing sweep`` on the parsed ``args``; the exit code."""
+    from antiswing.campaigns.store import sweep_dir
+    from antiswing.campaigns.sweep import parse_vary, sweep
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.progress import Progress
+
+    varies = [parse_vary(v) for v in args.vary]
+    metrics = tuple(dict.fromkeys(args.metric or _SWEEP_METRICS[args.run]))
+    out = Path(args.out) if args.out else Path("out") / Path(args.scenario).stem / "sweep"
+    try:
+        # the directory held (locked) until its last file is written
+        with sweep_dir(out), Progress("sweep", enabled=not args.quiet) as bar:
+            res = sweep(
+                args.scenario,
+                varies,
+                overrides=args.set or [],
+                run=args.run,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                out=out,
+                require_metrics=metrics,
+                progress=_sweep_progress(bar),
+            )
+            shown = [m for m in metrics if m in res.metric_names]
+            names, why = ["results.csv", "sweep.json"], ""
+            if shown and len(res.varies) <= 2:
+                atomic_write(out / "sweep.png", figure_png(res.plot(shown)))
+                names.append("sweep.png")
+            else:
+                why = (
+                    f" (no plot: {len(res.varies)} keys vary)" if shown else " (no plot: no metric)"
+                )
+    except KeyboardInterrupt as e:
+        raise _sweep_kept(e, out) from None
+    if not args.quiet:
+        if res.skipped:
+            print(f"skipped {res.skipped} cases already done in {out}/")
+        print(res.summary())
+        print(wrote(out, names) + why)
+    return 0
+
+
+def _sweep_kept(e: KeyboardInterrupt, out: Path) -> KeyboardInterrupt:
+    """An interrupted sweep or operability run: ``e`` told what the directory keeps (a
+    resumable sweep keeps its done cases; :func:`interrupted` says so)."""
+    left = "no case was done, nothing was written"
+    if (out / "results.csv").exists():
+        left = (
+            f"the cases done are kept in {out}/ (results.csv, sweep.json): run it again to resume"
+        )
+    e.left = left  # type: ignore[attr-defined]
+    return e
+
+
+def cmd_operability(args: argparse.Namespace) -> int:
+    """``antiswing operability`` on the parsed ``args``; the exit code."""
+    from antiswing.campaigns.operability import operability
+    from antiswing.campaigns.store import sweep_dir
+    from antiswing.outputs.export import atomic_write, figure_png
+    from antiswing.progress import Progress
+
+    out = Path(args.out) if args.out else Path("out") / Path(args.scenario).stem / "operability"
+    try:
+        # the directory held (locked) until its last file is written
+        with sweep_dir(out), Progress("operability", enabled=not args.quiet) as bar:
+            res = operability(
+                args.scenario,
+                args.hs,
+                args.tp,
+                args.criterion,
+                headings=args.headings,
+                seeds=args.seeds,
+                overrides=args.set or [],
+                workers=args.workers,
+                scheduler=args.scheduler,
+                out=out,
+                progress=_sweep_progress(bar),
+            )
+            atomic_write(out / "operability.csv", res.to_csv().encode())
+            atomic_write(out / "operability.png", figure_png(res.plot()))
+    except KeyboardInterrupt as e:
+        raise _sweep_kept(e, out) from None
+    if not args.quiet:
+        print(res.table())
+        print(f"{res.message}; {res.sweep.summary()}")
+        print(wrote(out, ["operability.csv", "operability.png", "results.csv", "sweep.json"]))
+    return 0
+
+
+def add_campaign_args(p: argparse.ArgumentParser, out: str) -> None:
+    """The scenario, --set, --out and --quiet of sweep, operability and fmu (whose --out is
+    written into, or resumed, rather than replaced as a whole)."""
+    p.add_argument("scenario", help="scenario TOML file, e.g. examples/paper.toml")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    p.add_argument("--out", metavar=out.split()[0], help=out)
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def add_engine_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers", type=int, metavar="N", help="local worker processes (default: the cores)"
+    )
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, tcp://HOST:PORT"
+    )
