@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -154,7 +155,7 @@ def test_the_shortest_duration_holds_where_feasibility_is_not_monotone_at_its_ed
     the bisection's result rounded up, so `move.duration = "shortest"` was refused as too short;
     the result is now checked and stepped up to the next duration that holds."""
     import antiswing.planning.shortest as sh
-    from antiswing.planning.payload_path import Violation
+    from antiswing.planning.memo import Violation
 
     def fake(sc: Any, method: str) -> list[Violation]:
         T = sc.duration
@@ -211,3 +212,80 @@ def test_a_too_short_plan_searches_once(monkeypatch: pytest.MonkeyPatch) -> None
     with pytest.raises(InfeasibleDurationError, match=r"the shortest feasible duration is 2\.259"):
         planner.plan_line(sc.line_problem(), "exact", rate_hz=sc.rate_hz)
     assert len(line_searches) == 1
+
+
+NORTH_SEA = str(Path(__file__).resolve().parents[2] / "examples" / "north-sea.toml")
+
+
+def north_sea_lift(hs_m: float, duration: str) -> Any:
+    """The newcomer's lift: ``examples/north-sea.toml``'s 15 m move as a ``payload`` plan,
+    compensated (feedforward), in a sea of ``hs_m`` (20 Hz output, to keep the test short)."""
+    return load_scenario(
+        NORTH_SEA,
+        [f"vessel.sea.hs_m={hs_m}", "planner.method='payload'", "output.rate_hz=20",
+         f"move.duration={duration}"],
+    )  # fmt: skip
+
+
+def test_the_shortest_move_at_sea_plans_and_097_of_it_is_refused_naming_it() -> None:
+    """In a sea of Hs 3.5 m the 600 s try meets a wave peak that drives the jib above its speed
+    limit, and the search that began there refused a move that 15, 20 and 30 s plan ("no
+    duration up to 600 s meets the limits: joint jib reaches speed 14.72 deg/s"). It searches
+    up from the lower bound now: the shortest move plans, and 0.97 of it is refused as too short
+    with its own numbers."""
+    from antiswing.planning.payload_path import limit_violations, payload_limits_of, references_of
+
+    best = plan(north_sea_lift(3.5, "'shortest'"))
+    T, limit = best.metrics.duration_s, best.metrics.binding_limit
+    assert limit is not None
+    assert limit.startswith("joint_")
+    assert best.success
+    short = north_sea_lift(3.5, f"{0.97 * T}")
+    with pytest.raises(InfeasibleDurationError) as e:
+        plan(short)
+    assert e.value.shortest_feasible_s == pytest.approx(T)
+    assert f"duration {0.97 * T:g} s is too short for the payload method (" in str(e.value)
+    assert f"the shortest feasible duration is {T:.3f} s, bound by {limit}" in str(e.value)
+    assert best.payload_move is not None
+    there = limit_violations(
+        short.crane, best.payload_move.with_duration(short.duration), short.q_start,
+        payload_limits_of(short), short.rate_hz, references_of(short),
+    )[0]  # fmt: skip
+    assert limit in [v.limit for v in there]
+    assert there[0].message in str(e.value)  # the numbers of 0.97 T*, not of another try
+
+
+def test_a_refusal_names_the_numbers_of_the_duration_asked_for() -> None:
+    """In a sea of Hs 4.5 m the 20 s lift breaks the slew's speed limit (the vessel's motion
+    sets it); it was refused quoting the 600 s try's boom acceleration ("no duration up to 600 s
+    meets the limits: joint boom reaches acceleration 10.07 deg/s^2")."""
+    from antiswing.errors import LimitViolationError
+    from antiswing.planning.payload_path import (
+        PayloadMove,
+        limit_violations,
+        payload_limits_of,
+        payload_path_of,
+        references_of,
+    )
+
+    sc = north_sea_lift(4.5, "20.0")
+    move = PayloadMove(payload_path_of(sc), sc.duration, sc.cable_length, 0.0, sc.gravity)
+    lim, refs = payload_limits_of(sc), references_of(sc)
+    there = limit_violations(sc.crane, move, sc.q_start, lim, sc.rate_hz, refs)[0]
+    assert there  # the 20 s move breaks a limit
+    with pytest.raises(LimitViolationError) as e:
+        plan(sc)
+    assert str(e.value).startswith(there[0].message)
+    assert "600 s" not in str(e.value)
+
+
+@pytest.mark.parametrize("method", ["exact", "payload"])
+def test_the_line_methods_and_payload_word_a_too_short_move_alike(method: str) -> None:
+    sc = load_scenario(PAPER, [f"planner.method='{method}'", "move.duration=1.0"])
+    with pytest.raises(InfeasibleDurationError) as e:
+        plan(sc)
+    assert re.fullmatch(
+        rf"duration 1 s is too short for the {method} method \(.+\); the shortest feasible "
+        r"duration is \d+\.\d{3} s, bound by [a-z_]+",
+        str(e.value),
+    ), str(e.value)

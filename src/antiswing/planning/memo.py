@@ -1,10 +1,14 @@
-"""Shortest-duration searches: the bisection every search ends with, and searches done once
-inside a block (a sweep's batch shares its shortest-duration searches).
+"""Shortest-duration searches: the one search the line methods and ``payload`` share, the
+bisection it ends with, the wording of a refused duration, and searches done once inside a block
+(a sweep's batch shares its shortest-duration searches).
 
-:func:`bisect_shortest` bisects between an infeasible and a feasible duration and checks its
-rounded result. :func:`remembered` computes a value, or inside :func:`remembered_searches`
-returns the one found before for an equal key (dataclasses compared field by field, arrays by
-their bytes). Used by :mod:`antiswing.planning.planner`, :mod:`antiswing.planning.shortest` and
+:func:`search_shortest` searches up from a lower bound for the first duration that meets every
+limit (a :class:`Violation` list per try) and ends in :func:`bisect_shortest`, which bisects
+between an infeasible and a feasible duration and checks its rounded result; :func:`refusal` words
+a duration's broken limits, as too short where a longer one meets them. :func:`remembered`
+computes a value, or inside :func:`remembered_searches` returns the one found before for an equal
+key (dataclasses compared field by field, arrays by their bytes). Used by
+:mod:`antiswing.planning.planner`, :mod:`antiswing.planning.shortest` and
 :mod:`antiswing.planning.payload_path`, below all three.
 """
 
@@ -19,12 +23,19 @@ from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 
+from antiswing.errors import InfeasibleDurationError, LimitViolationError
+from antiswing.progress import check_interrupt
+
 __all__ = [
     "MAX_EDGE_STEPS",
+    "MAX_SEARCH_S",
     "Bisection",
+    "Violation",
     "bisect_shortest",
+    "refusal",
     "remembered",
     "remembered_searches",
+    "search_shortest",
     "value_key",
 ]
 
@@ -34,6 +45,10 @@ _MEMO: contextvars.ContextVar[dict[Hashable, Any] | None] = contextvars.ContextV
 )
 
 
+#: Longest duration a search tries, s.
+MAX_SEARCH_S = 600.0
+#: Shortest duration a search tries, s.
+MIN_SEARCH_S = 0.05
 #: Steps of ``resolution`` a search may take up from its bisection's result to one that holds.
 MAX_EDGE_STEPS = 50
 
@@ -76,6 +91,101 @@ def bisect_shortest(
         lo = k * resolution
         k += 1
     return Bisection(k * resolution, lo)
+
+
+class Violation(NamedTuple):
+    """One broken limit: its name (``binding_limit`` in metrics.json) and a sentence."""
+
+    limit: str
+    message: str
+
+
+def search_shortest(
+    violations: Callable[[float], list[Violation]],
+    start: float,
+    resolution: float,
+    floor: float | None = None,
+) -> tuple[float, str]:
+    """The shortest duration (s) whose ``violations`` are none, and the limit that binds.
+
+    The search goes up from ``start`` (doubling, up to :data:`MAX_SEARCH_S`) to the first
+    duration that meets every limit: it never needs a longer try to hold (on a moving vessel a
+    longer move meets more wave peaks, and 600 s may break a joint limit that 20 s meets).
+    Where ``start`` holds already, it goes down (halving, to :data:`MIN_SEARCH_S`) from
+    ``floor`` (a lower bound, not tried yet) or from ``start``, while that holds. Then it bisects
+    (:func:`bisect_shortest`). Each duration is tried once; each try is a safe point
+    (:func:`~antiswing.progress.check_interrupt`). The binding limit is the first one broken
+    just below the result (``"none"`` if none is).
+
+    Parameters
+    ----------
+    violations : callable
+        The limits a duration (s) breaks, empty where it meets every one.
+    start : float
+        The first duration tried, s (> 0).
+    resolution : float
+        The result is a multiple of this, s.
+    floor : float, optional
+        A lower bound of the result, s (``<= start``), tried where ``start`` holds.
+
+    Raises
+    ------
+    InfeasibleDurationError
+        No duration from ``start`` up to :data:`MAX_SEARCH_S` meets the limits (the message
+        names the longest try's).
+    """
+    seen: dict[float, list[Violation]] = {}
+
+    def bad(T: float) -> list[Violation]:
+        if T not in seen:
+            check_interrupt()  # a safe point: each try can take long (robust: 0.05-0.5 s)
+            seen[T] = violations(T)
+        return seen[T]
+
+    lo, hi = floor, start
+    while slowest := bad(hi):
+        if hi >= MAX_SEARCH_S:
+            raise InfeasibleDurationError(
+                f"no duration from {start:g} s up to {MAX_SEARCH_S:g} s meets the limits "
+                f"(at {hi:g} s, {slowest[0].message})",
+                math.inf,
+            )
+        lo, hi = hi, min(2.0 * hi, MAX_SEARCH_S)
+    if lo is None or not bad(lo):  # the first try holds: down from the lower bound
+        lo = 0.5 * (hi if lo is None else lo)
+        while lo > MIN_SEARCH_S and not bad(lo):
+            hi, lo = lo, 0.5 * lo
+    shortest, infeasible = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
+    below = bad(shortest - resolution) or bad(infeasible)
+    return shortest, below[0].limit if below else "none"
+
+
+def refusal(
+    what: str,
+    duration: float,
+    broken: list[Violation],
+    shortest: Callable[[], tuple[float, str]],
+) -> LimitViolationError:
+    """The error of a move refused at the ``duration`` (s) asked for, naming its numbers.
+
+    ``broken`` are the limits it breaks there (not empty); ``shortest()`` the search for the
+    shortest feasible duration and its binding limit. Where that is longer, the move is too
+    short: ``duration {T} s is too short for {what} ({the first broken limit}); the shortest
+    feasible duration is ... s, bound by ...`` (an :class:`InfeasibleDurationError`). Where it
+    is not (time is not what it lacks) or no duration meets the limits, the broken limit alone,
+    as the duration's own numbers say it (a :class:`LimitViolationError`)."""
+    reason = broken[0].message + (f" (and {len(broken) - 1} more)" if len(broken) > 1 else "")
+    try:
+        best, why = shortest()
+    except InfeasibleDurationError:  # no duration meets them: what this one breaks
+        return LimitViolationError(reason)
+    if best <= duration:  # not for lack of time
+        return LimitViolationError(reason)
+    return InfeasibleDurationError(
+        f"duration {duration:g} s is too short for {what} ({reason}); the shortest feasible "
+        f"duration is {best:.3f} s, bound by {why}",
+        best,
+    )
 
 
 class _NoKey(Exception):

@@ -59,7 +59,7 @@ from antiswing.models.kinematics import Crane, JointTrajectory, tcp_motion
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import SphericalSimulation, simulate_spherical, swing_angles
 from antiswing.models.vessel import Vessel
-from antiswing.planning.memo import bisect_shortest
+from antiswing.planning.memo import Violation, refusal, search_shortest
 from antiswing.planning.paths import (
     PathDerivatives,
     PathGeometry,
@@ -76,7 +76,6 @@ from antiswing.planning.trajectory import (
     to_world_frame,
 )
 from antiswing.planning.vessel_config import Compensation
-from antiswing.progress import check_interrupt
 
 __all__ = [
     "MAX_DESIGN_SWING_DEG",
@@ -112,8 +111,6 @@ MAX_DESIGN_SWING_DEG = 60.0
 MIN_CABLE_M = 0.1
 #: The blends ``planner.timing = "cruise"`` tries, smoothest first.
 CRUISE_BLENDS = (1.0, 0.8, 0.6, 0.5, 0.45, 0.4, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1)
-#: Longest duration the shortest-duration search tries, s.
-MAX_SEARCH_S = 600.0
 #: Swing periods simulated after the move, the TCP held still, for the residual swing.
 RESIDUAL_PERIODS = 10
 #: RK4 steps per swing period of that hold.
@@ -369,13 +366,6 @@ class PayloadLimits:
                 raise ValueError(f"{k} must be finite and > 0, got {x}")
 
 
-class Violation(NamedTuple):
-    """One broken limit: its name (``binding_limit`` in metrics.json) and a sentence."""
-
-    limit: str
-    message: str
-
-
 def sample_times(duration: float, rate_hz: float) -> FloatArray:
     k = np.arange(math.floor(duration * rate_hz + 1e-9) + 1)
     t = k / rate_hz
@@ -452,10 +442,10 @@ def shortest_payload_duration(
     """The shortest duration (s) at which the move meets every limit, and the binding limit.
 
     The winch bounds give a lower bound in closed form (``|h| max phi' / v``,
-    ``sqrt(|h| max |phi''| / a)``); from there the duration is doubled until every limit holds,
-    then bisected to ``resolution`` (rounded up to a multiple of it, and stepped up where that
-    does not hold: :func:`~antiswing.planning.memo.bisect_shortest`). The binding limit is the
-    one broken just below the result (the first of them, if several).
+    ``sqrt(|h| max |phi''| / a)``); from there (or 1 s) the search goes up to the first duration
+    that meets every limit, then bisects to ``resolution``
+    (:func:`~antiswing.planning.memo.search_shortest`, the line methods' search). The binding
+    limit is the one broken just below the result (the first of them, if several).
 
     Raises
     ------
@@ -470,25 +460,9 @@ def shortest_payload_duration(
     )
 
     def bad(T: float) -> list[Violation]:
-        check_interrupt()  # a safe point of a long search
         return limit_violations(crane, move.with_duration(T), q_start, limits, rate_hz, joints)[0]
 
-    slowest = bad(MAX_SEARCH_S)  # what time cannot fix (a joint range, the workspace)
-    if slowest:
-        raise InfeasibleDurationError(
-            f"no duration up to {MAX_SEARCH_S:g} s meets the limits: {slowest[0].message}",
-            math.inf,
-        )
-    hi = max(lo, 1.0)
-    while bad(hi):
-        lo, hi = hi, min(2.0 * hi, MAX_SEARCH_S)
-    if not bad(lo):
-        lo = 0.5 * lo  # the winch bound is a lower bound; search below it too
-        while not bad(lo) and lo > 0.05:
-            hi, lo = lo, 0.5 * lo
-    shortest, infeasible = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
-    below = bad(shortest - resolution) or bad(infeasible)
-    return shortest, below[0].limit if below else "none"
+    return search_shortest(bad, max(lo, 1.0), resolution, floor=lo)
 
 
 class PayloadReplay(NamedTuple):
@@ -774,8 +748,6 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
     LimitViolationError, AntiswingError
         A limit no duration can meet (a joint range, the deck, the workspace), swing damping.
     """
-    from antiswing.errors import LimitViolationError
-
     if sc.damping > 0:
         raise AntiswingError(
             "planner.method = 'payload' needs payload.damping = 0 (its cable-rate damping makes "
@@ -816,19 +788,9 @@ def plan_payload(sc: Scenario) -> PayloadPlanned:
         assert first is not None
         move, (bad, d, jt) = first
     if bad:
-        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
-        try:
-            T, b, _ = shortest_of(move)
-        except InfeasibleDurationError as e:  # a limit that no duration meets
-            raise LimitViolationError(str(e)) from None
-        if move.duration >= T:
-            raise LimitViolationError(bad[0].message + more)
-        raise InfeasibleDurationError(
-            f"duration {move.duration:g} s is too short for this payload move "
-            f"({bad[0].message}{more}); the shortest feasible duration is {T:.3f} s, bound by "
-            f"{b}",
-            T,
-        )
+        raise refusal(
+            "the payload method", move.duration, bad, lambda: shortest_of(move)[:2]
+        ) from None
     assert d is not None
     assert jt is not None
     rp = replay_payload(

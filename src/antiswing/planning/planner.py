@@ -78,7 +78,7 @@ from antiswing.planning.flatness import (
     solve_flat_move,
 )
 from antiswing.planning.learning import LearningHistory, learn_displacement
-from antiswing.planning.memo import bisect_shortest, remembered
+from antiswing.planning.memo import Violation, bisect_shortest, refusal, remembered
 from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
 from antiswing.planning.payload_path import (
     PayloadMove,
@@ -1199,11 +1199,11 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
 
         check_reachable(scenario)
         scenario = line_scenario(scenario)
-    refusal = scenario.move.line_method_refusal()
-    if refusal is None and abs(scenario.elevation) > math.radians(MAX_ELEVATION_DEG):
-        refusal = f"the line methods take lines up to {MAX_ELEVATION_DEG:g} deg from horizontal"
-    if refusal is not None:
-        raise AntiswingError(refusal)
+    why_not = scenario.move.line_method_refusal()
+    if why_not is None and abs(scenario.elevation) > math.radians(MAX_ELEVATION_DEG):
+        why_not = f"the line methods take lines up to {MAX_ELEVATION_DEG:g} deg from horizontal"
+    if why_not is not None:
+        raise AntiswingError(why_not)
     from antiswing.planning.shortest import (
         line_violations,
         shortest_line_duration,
@@ -1218,15 +1218,9 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     except LimitViolationError as e:
         if not _searches(scenario, m):
             raise  # (compensating: the vessel sets the joint speeds, not the move's duration)
-        best, why = shortest_line_duration(scenario, m)
-        if best <= scenario.duration:  # not for lack of time
-            raise
-        now = line_violations(scenario, m)
-        reason = now[0].message if now else str(e)
-        raise InfeasibleDurationError(
-            f"duration {scenario.duration:g} s is too short for the {m} method ({reason}); the "
-            f"shortest feasible duration is {best:.3f} s, bound by {why}",
-            best,
+        now = line_violations(scenario, m) or [Violation("", str(e))]
+        raise refusal(
+            f"the {m} method", scenario.duration, now, lambda: shortest_line_duration(scenario, m)
         ) from None
     if binding is None:
         return p

@@ -1,12 +1,13 @@
 """The shortest duration of a line method's move under every limit, and the limit that binds.
 
 For ``quintic``, ``zv``, ``zvd``, ``exact`` and ``robust`` (the ``paper`` method's learning and
-closed loop decide its motion, so it has no such duration; ``payload`` has its own search in
+closed loop decide its motion, so it has no such duration; ``payload`` searches its own limits,
 :mod:`antiswing.planning.payload_path`). The limits: the line's (``limits.max_accel`` on
 ``|s''|``; for ``exact`` and ``robust`` also no reversal and a designed swing below 60 deg), the
 crane's joint ranges, speeds and accelerations, the workspace, and ``limits.max_swing_deg`` on the
-planned swing. All are checked at every duration the bisection tries, so the duration found
-meets all of them at once (not one limit at a time).
+planned swing. All are checked at every duration the search tries, so the duration found
+meets all of them at once (not one limit at a time). The search is the one ``payload`` uses
+(:func:`antiswing.planning.memo.search_shortest`), up from 1 s.
 
 Inside :func:`remembered_searches` (a sweep's batch) a search is done once per method,
 resolution and everything of the scenario but its duration: the cases of a sweep over
@@ -21,8 +22,7 @@ from dataclasses import replace
 import numpy as np
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
-from antiswing.planning.memo import bisect_shortest, remembered, remembered_searches
-from antiswing.planning.payload_path import Violation
+from antiswing.planning.memo import Violation, remembered, remembered_searches, search_shortest
 from antiswing.planning.planner import (
     CHECK_STEP,
     _checked_joints,
@@ -33,7 +33,6 @@ from antiswing.planning.planner import (
 )
 from antiswing.planning.problem import FLAT_METHODS, Method
 from antiswing.planning.scenario import Scenario
-from antiswing.progress import check_interrupt
 
 __all__ = [
     "SHORTEST_METHODS",
@@ -45,8 +44,6 @@ __all__ = [
 
 #: The line methods for which ``move.duration = "shortest"`` is defined.
 SHORTEST_METHODS: tuple[Method, ...] = ("quintic", "zv", "zvd", "exact", "robust")
-#: Longest duration tried, s.
-MAX_SEARCH_S = 600.0
 
 
 def _line_limit(msg: str) -> str:
@@ -121,27 +118,8 @@ def shortest_line_duration(
 
 
 def _search(scenario: Scenario, method: Method, resolution: float) -> tuple[float, str]:
-    seen: dict[float, list[Violation]] = {}  # (halving starts where doubling stopped)
-
-    def bad(T: float) -> list[Violation]:
-        if T not in seen:
-            check_interrupt()  # a safe point: each try can take long (robust: 0.05-0.5 s)
-            seen[T] = line_violations(replace(scenario, duration=T), method)
-        return seen[T]
-
-    # doubling from 1 s up to MAX_SEARCH_S (a design may fail numerically at absurdly long
-    # durations, such as the minimax robust design at 600 s: searched from below, that is moot)
-    hi = 1.0
-    while slowest := bad(hi):
-        if hi >= MAX_SEARCH_S:
-            raise InfeasibleDurationError(
-                f"no duration up to {MAX_SEARCH_S:g} s meets the limits: {slowest[0].message}",
-                math.inf,
-            )
-        hi = min(2.0 * hi, MAX_SEARCH_S)
-    lo = 0.5 * hi
-    while lo > 0.05 and not bad(lo):
-        hi, lo = lo, 0.5 * lo
-    shortest, infeasible = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
-    below = bad(shortest - resolution) or bad(infeasible)
-    return shortest, below[0].limit if below else "none"
+    # up from 1 s (a design may fail numerically at absurdly long durations, such as the
+    # minimax robust design at 600 s: searched from below, that is moot)
+    return search_shortest(
+        lambda T: line_violations(replace(scenario, duration=T), method), 1.0, resolution
+    )
