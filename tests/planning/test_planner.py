@@ -662,3 +662,19 @@ def test_resampling_is_bounded_before_allocating() -> None:
     with pytest.raises(AntiswingError, match="finite rate"):
         p.joints_at(math.inf)
     assert p.joints_at(1e4, max_samples=40_000).t.size == 30_001
+
+
+def test_plan_dispatches_by_its_table_of_planners() -> None:
+    """plan() takes the method's planner from ``PLANNERS`` (one per method, a scenario in, a plan
+    with its world trajectory out), and refuses a name without one in one line."""
+    from antiswing.planning.planner import PLANNERS
+
+    assert set(PLANNERS) == set(METHODS)
+    sc = load_scenario(PAPER)
+    direct = PLANNERS["quintic"](sc)
+    p = plan(sc, "quintic")
+    assert isinstance(direct.trajectory, WorldTrajectory)
+    assert np.array_equal(direct.trajectory.r, p.trajectory.r)
+    assert direct.metrics.method == p.metrics.method == "quintic"
+    with pytest.raises(AntiswingError, match=r"unknown method 'spline'; expected one of quintic"):
+        plan(sc, "spline")  # type: ignore[arg-type]

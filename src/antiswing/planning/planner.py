@@ -39,9 +39,10 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields, replace
-from typing import TYPE_CHECKING, Any, Literal, NamedTuple, TypeVar
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -88,7 +89,14 @@ from antiswing.planning.payload_path import (
     references_of,
     sample_times,
 )
-from antiswing.planning.problem import FLAT_METHODS, METHODS, SHAPER_METHODS, LineProblem, Method
+from antiswing.planning.problem import (
+    FLAT_METHODS,
+    LINE_METHODS,
+    METHODS,
+    SHAPER_METHODS,
+    LineProblem,
+    Method,
+)
 from antiswing.planning.profiles import make_profile
 from antiswing.planning.scenario import MAX_ELEVATION_DEG, Scenario
 from antiswing.planning.shaping import ShapedProfile, make_shaper
@@ -104,7 +112,9 @@ _IMPORTED = time.perf_counter()
 __all__ = [
     "FLAT_METHODS",
     "METHODS",
+    "PLANNERS",
     "HeldSwing",
+    "LineMethod",
     "LinePlan",
     "LineProblem",
     "LineState",
@@ -112,6 +122,7 @@ __all__ = [
     "Plan",
     "PlanMetrics",
     "PlanSize",
+    "Planner",
     "free_swing",
     "held_swing",
     "paper_learning",
@@ -1170,8 +1181,45 @@ def _joint_metrics(
     }
 
 
+class Planner(Protocol):
+    """One method's planner (an entry of :data:`PLANNERS`): a scenario in, a checked
+    :class:`Plan` with its world trajectory (``Plan.trajectory``) out; a hard constraint broken
+    raises an :class:`~antiswing.errors.AntiswingError`."""
+
+    def __call__(self, scenario: Scenario, /) -> Plan: ...
+
+
+@dataclass(frozen=True)
+class LineMethod:
+    """The planner of a line method (``quintic``, ``paper``, ``zv``, ``zvd``, ``ei``,
+    ``exact``, ``robust``): the line, or the arc of TCP waypoints, planned with
+    :func:`plan_line`, turned into joint references and checked. A move too short for the
+    joint limits is refused naming its numbers and the shortest feasible duration
+    (:func:`antiswing.planning.memo.refusal`); ``move.duration = "shortest"`` searches it
+    first (:func:`antiswing.planning.shortest.shortest_line_duration`)."""
+
+    method: Method
+
+    def __call__(self, scenario: Scenario, /) -> Plan:
+        return _plan_line_scenario(scenario, self.method)
+
+
+def _plan_payload_scenario(scenario: Scenario, /) -> Plan:
+    """The planner of the ``payload`` method."""
+    return _plan_payload(scenario, time.perf_counter())
+
+
+#: The planner of each method by name, as ``scipy.integrate.solve_ivp``'s ``METHODS``: a new
+#: method is a new entry (``docs/architecture.md``), not a branch of :func:`plan`.
+PLANNERS: Mapping[str, Planner] = MappingProxyType(
+    {**{m: LineMethod(m) for m in LINE_METHODS}, "payload": _plan_payload_scenario}
+)
+
+
 def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     """Plan the scenario's move with its method (or ``method``) and check it.
+
+    The method's planner is ``PLANNERS[method]`` (:data:`PLANNERS`).
 
     Parameters
     ----------
@@ -1186,14 +1234,23 @@ def plan(scenario: Scenario, method: Method | None = None) -> Plan:
     Raises
     ------
     AntiswingError
-        Any hard constraint broken: unreachable or singular path, a joint limit, the
-        acceleration limit, an infeasible duration, diverging learning.
+        An unknown method, or any hard constraint broken: unreachable or singular path, a joint
+        limit, the acceleration limit, an infeasible duration, diverging learning.
     """
     m: Method = method or scenario.method
+    planner = PLANNERS.get(m)
+    if planner is None:
+        raise AntiswingError(f"unknown method {m!r}; expected one of {', '.join(PLANNERS)}")
     startup_time(m)  # once per process (and method), not part of the plan's own time
     t0 = time.perf_counter()
-    if m == "payload":
-        return _plan_payload(scenario, t0)
+    p = planner(scenario)
+    return replace(p, metrics=replace(p.metrics, plan_time_s=time.perf_counter() - t0))
+
+
+def _plan_line_scenario(scenario: Scenario, m: Method) -> Plan:
+    """:class:`LineMethod`'s plan: TCP waypoints as the line of their arc, the refusals of the
+    line methods, the shortest duration searched or a too-short one refused."""
+    t0 = time.perf_counter()
     if scenario.move.path == "waypoints":  # TCP waypoints: the profile along the path's arc
         from antiswing.planning.tcp_path import check_reachable, line_scenario
 
