@@ -45,11 +45,11 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from antiswing.errors import InfeasibleDurationError
+from antiswing.planning.line_plan import line_grid
 from antiswing.planning.planner import (
     LEARNING_MAX_STEP,
     METHODS,
     Method,
-    _grid,
     free_swing,
     paper_learning,
     plan,
@@ -200,7 +200,7 @@ def main() -> int:
     runs = functools.partial(paper_learning, problem)
     learning = median_time(runs, args.repeats)
     rk4 = learning.wall_ms
-    _, n_learn = _grid(problem, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
+    _, n_learn = line_grid(problem, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
     n_plan = round(sc.duration / ours_paper.line.dt)
     ln = ours_paper.line  # its hold again, from the plan's last sample
     small = free_swing(

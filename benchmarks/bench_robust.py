@@ -28,8 +28,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
-import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -39,7 +37,7 @@ from unittest import mock
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
-from timing import median_ms
+from timing import median_ms, median_times
 
 import antiswing.planning.minimax as minimax
 from antiswing.planning.planner import LineProblem, plan, plan_line
@@ -142,16 +140,8 @@ def alternate_ms(
     """Medians (ms) of ``fn`` and ``ref`` timed in turn, ``repeats`` times each: wall-clock
     (``fn``, ``ref``), then CPU time of the process (``fn``, ``ref``; on a shared machine the
     steadier of the two, as waiting for a core does not count)."""
-    wall: tuple[list[float], list[float]] = ([], [])
-    cpu: tuple[list[float], list[float]] = ([], [])
-    for _ in range(repeats):
-        for i, f in enumerate((fn, ref)):
-            c0, t0 = time.process_time(), time.perf_counter()
-            f()
-            wall[i].append(time.perf_counter() - t0)
-            cpu[i].append(time.process_time() - c0)
-    med = [1e3 * statistics.median(x) for x in (*wall, *cpu)]
-    return med[0], med[1], med[2], med[3]
+    a, b = median_times([fn, ref], repeats, cpu="process")
+    return a.wall_ms, b.wall_ms, a.cpu_ms, b.cpu_ms
 
 
 def profile(sc: Scenario, repeats: int) -> None:
@@ -237,10 +227,17 @@ def main() -> int:
         )
         if args.skip_plain:
             continue
+        designed: list[minimax.MinimaxMove] = []
+
+        def design_plain(
+            out: list[minimax.MinimaxMove] = designed,
+            design: Callable[[], minimax.MinimaxMove] = design,
+        ) -> None:
+            out.append(design())
+
         with mock.patch.object(minimax, "_band_end_states", plain_band_end_states):
-            t0 = time.perf_counter()
-            move_plain = design()
-            plain = 1e3 * (time.perf_counter() - t0)
+            plain = median_ms(design_plain, 1)  # one run
+        move_plain = designed[0]
         print(
             f"  the minimax design alone: ours {ours_design:7.2f} ms; plain (solve_ivp + finite "
             f"differences) {plain:9.1f} ms (one run), worst residual "

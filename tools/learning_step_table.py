@@ -17,7 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from antiswing.planning.planner import LEARNING_MAX_STEP, LineProblem, _grid, paper_learning
+from antiswing.planning.line_plan import line_grid
+from antiswing.planning.planner import LEARNING_MAX_STEP, LineProblem, paper_learning
 from antiswing.planning.scenario import load_scenario
 
 PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
@@ -62,7 +63,7 @@ def learning_step_table(scenario: str | Path = PAPER) -> str:
         hist = paper_learning(pb, max_step=ms * 1e-3)
         de = float(np.abs(hist.errors_m - errors).max())
         dp = float(np.abs(hist.p_r_m - prs).max())
-        _, n = _grid(pb, None, closed_loop=True, max_step=ms * 1e-3)
+        _, n = line_grid(pb, None, closed_loop=True, max_step=ms * 1e-3)
         mark = " (the learning's)" if ms * 1e-3 == LEARNING_MAX_STEP else ""
         rows.append(f"| {ms:g} ms{mark} | {n} | {de:.1e} | {dp:.1e} |")
     return "\n".join(rows)

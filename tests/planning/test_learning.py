@@ -31,12 +31,11 @@ from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.payload import LineRun, Pendulum
 from antiswing.planning import planner
 from antiswing.planning.learning import LearningParams, learn_displacement
+from antiswing.planning.line_plan import half_times, line_grid
 from antiswing.planning.planner import (
     LEARNING_MAX_STEP,
     LinePlan,
     LineProblem,
-    _grid,
-    _half_times,
     paper_learning,
     plan_line,
 )
@@ -201,8 +200,8 @@ RUN_ERROR_PER_M = 2e-8
 
 def _learning_run(pb: LineProblem) -> Callable[[float], float]:
     """``p_r -> s(T_f)`` of one learning run on the learning's own grid (planner.paper_learning)."""
-    dt, n = _grid(pb, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
-    unit = make_profile(pb.profile, 1.0, pb.duration).acceleration(_half_times(dt, n))
+    dt, n = line_grid(pb, None, closed_loop=True, max_step=LEARNING_MAX_STEP)
+    unit = make_profile(pb.profile, 1.0, pb.duration).acceleration(half_times(dt, n))
     run = LineRun(pb.pendulum, dt, pb.gains)
     return lambda p_r: float(run.states(p_r * unit)[0, -1])
 

@@ -33,7 +33,7 @@ from antiswing.errors import (
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import AVERAGED_MAX_AMPLITUDE, LineRun, Pendulum
-from antiswing.planning import planner
+from antiswing.planning import line_plan, metrics, planner, sampling
 from antiswing.planning.planner import (
     METHODS,
     LinePlan,
@@ -459,7 +459,7 @@ def test_too_much_memory_is_refused_before_planning() -> None:
     sc = replace(load_scenario(PAPER), duration=600.0, gains=AntiswingGains(2000.0, 2000.0, 1.0))
     size = planner.plan_size(sc, "paper")
     assert size.grid_steps > 4_000_000
-    assert size.bytes > planner.MAX_PLAN_BYTES
+    assert size.bytes > metrics.MAX_PLAN_BYTES
     with pytest.raises(AntiswingError, match=r"GiB .* more than 1 GiB"):
         plan(sc, "paper")
 
@@ -491,14 +491,14 @@ def test_the_hold_is_the_integrated_model_within_1e_7_of_its_amplitude(
     is the swing that RK4 integrates from the same state (after the stop), within 1e-7 of the
     amplitude (where RK4 is the hold, this checks the state it starts from)."""
     closed: list[bool] = []
-    averaged = planner.averaged_free_swing
+    averaged = line_plan.averaged_free_swing
 
     def spy(*args: Any) -> FloatArray | None:
         out = averaged(*args)
         closed.append(out is not None)
         return out
 
-    monkeypatch.setattr(planner, "averaged_free_swing", spy)
+    monkeypatch.setattr(line_plan, "averaged_free_swing", spy)
     lp = plan(load_scenario(PAPER), method).line
     assert closed  # the hold was computed, by the path the plan took:
     assert set(closed) == {closed_form}
@@ -611,7 +611,7 @@ def test_the_joint_check_finds_the_whole_planning_grids_extremes(method: str, ca
 
 def _general_path(monkeypatch: pytest.MonkeyPatch) -> None:
     """Turn off the shortcuts taken where the output times are planning-grid times."""
-    monkeypatch.setattr(planner, "_on_grid", lambda lp, t: None)
+    monkeypatch.setattr(sampling, "on_grid", lambda lp, t: None)
 
 
 @pytest.mark.parametrize("method", ["exact", "paper", "zvd", "quintic"])
@@ -620,13 +620,13 @@ def test_output_times_on_the_grid_take_the_general_paths_values(
     method: str, rate_hz: float, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # Where every output time is a grid time (100 Hz on the 1 ms grid: every 10th sample),
-    # _sample takes the grid samples (the cubic Hermite's values there, to its rounding), and
-    # the limit check's merge of output samples and grid knows the grid samples that are
-    # output samples by their index: the same samples checked, the same limits found.
+    # sample_line_plan takes the grid samples (the cubic Hermite's values there, to its
+    # rounding), and the limit check's merge of output samples and grid knows the grid samples
+    # that are output samples by their index: the same samples checked, the same limits found.
     sc = replace(load_scenario(PAPER), rate_hz=rate_hz)
     lp = plan_line(sc.line_problem(), method, rate_hz=rate_hz)  # type: ignore[arg-type]
-    fast = planner._sample(lp, rate_hz)
-    on = planner._on_grid(lp, fast["t"])
+    fast = sampling.sample_line_plan(lp, rate_hz)
+    on = sampling.on_grid(lp, fast["t"])
     # off the grid: 37 Hz, and zvd's last sample (the motion ends a period after T_f, between
     # grid times); on it at 0.5 Hz too (t = 0, 2 s and the end of the motion)
     if rate_hz == 37.0 or method == "zvd":
@@ -634,14 +634,14 @@ def test_output_times_on_the_grid_take_the_general_paths_values(
     else:
         assert on is not None
         np.testing.assert_array_equal(fast["s"], lp.s[on])
-    fast_check = planner._checked_joints(sc, lp, fast)
+    fast_check = sampling.checked_joints(sc, lp, fast)
     _general_path(monkeypatch)
-    hermite = planner._sample(lp, rate_hz)
+    hermite = sampling.sample_line_plan(lp, rate_hz)
     np.testing.assert_array_equal(fast["t"], hermite["t"])
     for key in ("s", "sd", "sdd", "theta", "thetad"):
         scale = float(np.abs(lp.sdd if key == "sdd" else getattr(lp, key)).max())
         np.testing.assert_allclose(fast[key], hermite[key], rtol=0, atol=1e-13 * scale)
-    general = planner._checked_joints(sc, lp, hermite)
+    general = sampling.checked_joints(sc, lp, hermite)
     np.testing.assert_array_equal(fast_check.checked.t, general.checked.t)
     np.testing.assert_array_equal(fast_check.joints.t, general.joints.t)
     for got, want in zip(fast_check.checked.extremes, general.checked.extremes, strict=True):

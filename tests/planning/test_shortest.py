@@ -194,16 +194,17 @@ def test_a_too_short_plan_searches_once(monkeypatch: pytest.MonkeyPatch) -> None
     """plan() answers a too-short ``exact`` or ``robust`` plan with one search, with every
     limit; the line's own search (without the joint limits), whose result it did not use, is
     not run as well."""
+    import antiswing.planning.line_plan as line_plan
     import antiswing.planning.planner as planner
 
     line_searches = []
-    original = planner.shortest_feasible_duration
+    original = line_plan.shortest_feasible_duration
 
     def counted(*args: Any, **kwargs: Any) -> float:
         line_searches.append(args)
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(planner, "shortest_feasible_duration", counted)
+    monkeypatch.setattr(line_plan, "shortest_feasible_duration", counted)
     sc = load_scenario(PAPER, ["move.duration=2"])
     with pytest.raises(InfeasibleDurationError, match=r"shortest feasible duration is 2\.259 s"):
         planner.plan(sc, "exact")

@@ -18,7 +18,8 @@ import pytest
 
 from antiswing.errors import AntiswingError
 from antiswing.planning.paths import WaypointPath
-from antiswing.planning.planner import Plan, _sample, plan
+from antiswing.planning.planner import Plan, plan
+from antiswing.planning.sampling import sample_line_plan
 from antiswing.planning.scenario import scenario_from_dict
 from antiswing.planning.tcp_path import TcpPath, along_path
 
@@ -63,7 +64,7 @@ def test_the_tcp_motion_is_the_time_derivative_of_its_path() -> None:
     np.testing.assert_allclose((tr.r[2:] - tr.r[:-2]) / (2 * h), tr.v[1:-1], atol=1e-5)
     np.testing.assert_allclose((tr.v[2:] - tr.v[:-2]) / (2 * h), tr.a[1:-1], atol=1e-3)
     # the speed along the path is the planned s' (its arc length's rate)
-    sd = _sample(p.line, 2000.0)["sd"]
+    sd = sample_line_plan(p.line, 2000.0)["sd"]
     np.testing.assert_allclose(np.linalg.norm(tr.v, axis=1), np.abs(sd), atol=1e-12)
     path = TcpPath(WaypointPath(p.scenario.r_start, TCP_WAYPOINTS))
     w = along_path(path, [0.0, 1.0], [0.3, 0.3], [0.5, 0.5], [0.0, 1.0])

@@ -8,8 +8,9 @@ between an infeasible and a feasible duration and checks its rounded result; :fu
 a duration's broken limits, as too short where a longer one meets them. :func:`remembered`
 computes a value, or inside :func:`remembered_searches` returns the one found before for an equal
 key (dataclasses compared field by field, arrays by their bytes). Used by
-:mod:`antiswing.planning.planner`, :mod:`antiswing.planning.shortest` and
-:mod:`antiswing.planning.payload_path`, below all three.
+:mod:`antiswing.planning.line_plan`, :mod:`antiswing.planning.shortest`,
+:mod:`antiswing.planning.payload_path`, :mod:`antiswing.planning.payload_plan` and
+:mod:`antiswing.planning.planner`, below them all.
 """
 
 from __future__ import annotations

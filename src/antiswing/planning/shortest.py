@@ -22,16 +22,10 @@ from dataclasses import replace
 import numpy as np
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError, LimitViolationError
+from antiswing.planning.line_plan import exact_violations, plan_exact_unchecked, plan_line
 from antiswing.planning.memo import Violation, remembered, remembered_searches, search_shortest
-from antiswing.planning.planner import (
-    CHECK_STEP,
-    _checked_joints,
-    _exact_violations,
-    _plan_exact_unchecked,
-    _sample,
-    plan_line,
-)
 from antiswing.planning.problem import FLAT_METHODS, Method
+from antiswing.planning.sampling import CHECK_STEP, checked_joints, sample_line_plan
 from antiswing.planning.scenario import Scenario
 
 __all__ = [
@@ -60,8 +54,8 @@ def line_violations(sc: Scenario, method: Method) -> list[Violation]:
     """Every limit the scenario's move breaks with ``method`` (empty: feasible)."""
     try:
         if method in FLAT_METHODS:
-            lp = _plan_exact_unchecked(sc.line_problem(), sc.rate_hz, method)
-            bad = [Violation(_line_limit(m), m) for m in _exact_violations(lp)]
+            lp = plan_exact_unchecked(sc.line_problem(), sc.rate_hz, method)
+            bad = [Violation(_line_limit(m), m) for m in exact_violations(lp)]
             if bad:
                 return bad
         else:
@@ -81,7 +75,7 @@ def line_violations(sc: Scenario, method: Method) -> list[Violation]:
     try:
         # on the planning grid, whatever the output rate (as plan() checks them)
         rate = min(sc.rate_hz, 1.0 / CHECK_STEP)
-        jt = _checked_joints(sc, lp, _sample(lp, rate)).checked
+        jt = checked_joints(sc, lp, sample_line_plan(lp, rate)).checked
     except AntiswingError as e:
         return [*out, Violation("workspace", str(e))]
     for msg in jt.limit_violations(sc.crane):

@@ -36,6 +36,7 @@ from antiswing.errors import AntiswingError
 from antiswing.models.kinematics import JointTrajectory, ik_path, tcp_motion
 from antiswing.models.spherical import simulate_spherical, swing_angles
 from antiswing.planning.paths import WaypointPath
+from antiswing.planning.payload_path import feedforward
 from antiswing.planning.scenario import Scenario
 from antiswing.planning.trajectory import (
     BaseFramePath,
@@ -138,10 +139,6 @@ def along_path(
 _CACHE: dict[bytes, TcpPath] = {}
 
 
-def _feedforward(sc: Scenario) -> bool:
-    return sc.vessel.moves and sc.control.compensation == "feedforward"
-
-
 def tcp_path_of(sc: Scenario) -> TcpPath:
     """The scenario's TCP waypoint path: from A through ``move.waypoints``; in the world from
     ``b(0) + R(0) FK(q_A)`` on a vessel with feedforward compensation, else from ``FK(q_A)``
@@ -149,7 +146,7 @@ def tcp_path_of(sc: Scenario) -> TcpPath:
     wps = sc.move.waypoints
     if sc.move.path != "waypoints" or wps is None:
         raise AntiswingError("tcp_path_of needs move.path = 'waypoints'")
-    start = sc.r_start_world if _feedforward(sc) else sc.r_start
+    start = sc.r_start_world if feedforward(sc) else sc.r_start
     key = np.concatenate([start, np.asarray(wps, dtype=float).reshape(-1)]).tobytes()
     path = _CACHE.get(key)
     if path is None:
@@ -180,7 +177,7 @@ def check_reachable(sc: Scenario) -> None:
     UnreachableError
         A point of the path is outside the workspace (the message says by how much).
     """
-    if _feedforward(sc):
+    if feedforward(sc):
         return
     path = tcp_path_of(sc)
     pts, _, _ = path.evaluate(np.linspace(0.0, path.length, REACH_POINTS))
@@ -202,7 +199,7 @@ def line_scenario(sc: Scenario) -> Scenario:
 def path_references(sc: Scenario, traj: WorldTrajectory, q_start: ArrayLike) -> JointTrajectory:
     """Joint references of a TCP trajectory along the path (with the base state at its times
     on a vessel with feedforward compensation)."""
-    base = sc.vessel.base_state(traj.t) if _feedforward(sc) else None
+    base = sc.vessel.base_state(traj.t) if feedforward(sc) else None
     return joint_references(sc.crane, traj, q_start, base)
 
 
@@ -275,7 +272,7 @@ def replay_tcp_path(
     rhod = rhod - rho * float(rho @ rhod) / float(rho @ rho)
     hold_a = np.zeros((2 * m + 1, 3))
     t_end = float(traj.t[-1])
-    if moving and not _feedforward(sc):
+    if moving and not feedforward(sc):
         span, hold_a = carried_hold(sc.vessel, fk.r[-1], t_end, span, m)
     hold = simulate_spherical(hold_a, span / m, l, damping_ratio=zeta, gravity=g, rho0=rho,
                               rhod0=rhod, t0=t_end)  # fmt: skip

@@ -64,7 +64,8 @@ from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import rk4_step, swing_angles
 from antiswing.models.vessel import Vessel
 from antiswing.planning.control import ControlSettings, LoopGains, control_settings, loop_gains
-from antiswing.planning.planner import Plan, _sample, plan
+from antiswing.planning.planner import Plan, plan
+from antiswing.planning.sampling import sample_line_plan
 from antiswing.planning.scenario import Scenario
 
 if TYPE_CHECKING:
@@ -463,7 +464,7 @@ class ClosedLoopResult:
 
 def _plan_on_grid(p: Plan, rate: float, n: int) -> dict[str, FloatArray]:
     """The plan's ``s, sd, sdd, theta, thetad`` at ``k / rate``, k = 0..n-1, held after the move."""
-    smp = _sample(p.line, rate)  # k / rate up to the end of the move, then the end itself
+    smp = sample_line_plan(p.line, rate)  # k / rate up to the end of the move, then the end itself
     m = min(math.floor(p.line.motion_end_s * rate + 1e-9) + 1, n)
     out = {}
     for key in ("s", "sd", "sdd", "theta", "thetad"):
