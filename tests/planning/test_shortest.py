@@ -290,3 +290,24 @@ def test_the_line_methods_and_payload_word_a_too_short_move_alike(method: str) -
         r"duration is \d+\.\d{3} s, bound by [a-z_]+",
         str(e.value),
     ), str(e.value)
+
+
+def test_the_payload_search_is_the_line_methods_search(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``payload`` searches as the line methods do (memo.search_shortest): up from its lower
+    bound, each duration tried once; it no longer starts with a 600 s try, nor tries the
+    durations next to its result twice."""
+    import antiswing.planning.payload_path as pp
+
+    tried: list[float] = []
+    real = pp.limit_violations
+
+    def counted(crane: Any, move: Any, *args: Any) -> Any:
+        tried.append(move.duration)
+        return real(crane, move, *args)
+
+    monkeypatch.setattr(pp, "limit_violations", counted)
+    p = plan(load_scenario(PAPER, ["planner.method='payload'", "move.duration='shortest'"]))
+    assert tried
+    assert len(tried) == len(set(tried))
+    assert max(tried) < 600.0
+    assert p.metrics.duration_s in tried

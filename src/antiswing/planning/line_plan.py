@@ -45,7 +45,7 @@ from antiswing.models.payload import (
 )
 from antiswing.planning.flatness import FlatMove, solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
-from antiswing.planning.memo import bisect_shortest, remembered
+from antiswing.planning.memo import Violation, remembered, search_shortest
 from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
 from antiswing.planning.problem import FLAT_METHODS, METHODS, SHAPER_METHODS, LineProblem, Method
 from antiswing.planning.profiles import make_profile
@@ -434,12 +434,13 @@ def plan_exact_unchecked(
     return _open_loop(method, problem, sdd, dt, problem.duration)
 
 
-def _exact_feasible(problem: LineProblem, duration: float, method: Method) -> bool:
+def _line_violations(problem: LineProblem, duration: float, method: Method) -> list[Violation]:
+    """The line limits ``exact`` or ``robust`` breaks at ``duration`` (s)."""
     try:
         lp = plan_exact_unchecked(replace(problem, duration=duration), 200.0, method)
-    except (InfeasibleDurationError, ArithmeticError, ValueError):
-        return False
-    return not exact_violations(lp)
+    except (InfeasibleDurationError, ArithmeticError, ValueError) as e:
+        return [Violation("swing_design", str(e))]
+    return [Violation("line", m) for m in exact_violations(lp)]
 
 
 def shortest_feasible_duration(
@@ -447,29 +448,30 @@ def shortest_feasible_duration(
 ) -> float:
     """Shortest duration (s) for which ``exact`` (or ``robust``) meets the line limits.
 
-    Found by bisection.
+    Found by the search every shortest duration takes
+    (:func:`~antiswing.planning.memo.search_shortest`), up from ``problem.duration`` (at least
+    0.1 s) to 1e5 s, down to 1 ms.
 
     Raises
     ------
     ValueError
         If ``method`` is not one of :data:`FLAT_METHODS` (the others take any duration).
+    InfeasibleDurationError
+        No duration up to 1e5 s meets the line limits.
 
     Feasible means: no reversal (``s' >= 0``), ``|s''|`` within the limit, swing below 60 deg.
     Joint limits are checked by :func:`~antiswing.planning.planner.plan` on top of this.
     """
     if method not in FLAT_METHODS:
         raise ValueError(f"shortest_feasible_duration is for {FLAT_METHODS}, not {method!r}")
-    hi = max(problem.duration, 0.1)
-    while not _exact_feasible(problem, hi, method):
-        hi *= 2.0
-        if hi > 1e5:
-            raise InfeasibleDurationError("no feasible duration below 1e5 s", math.inf)
-    lo = hi / 2.0
-    while lo > 1e-3 and _exact_feasible(problem, lo, method):
-        hi, lo = lo, lo / 2.0
-    return bisect_shortest(
-        lambda T: _exact_feasible(problem, T, method), lo, hi, resolution
-    ).shortest
+    return search_shortest(
+        lambda T: _line_violations(problem, T, method),
+        max(problem.duration, 0.1),
+        resolution,
+        max_s=1e5,
+        min_s=1e-3,
+        binding=False,
+    )[0]
 
 
 def plan_line(

@@ -106,17 +106,21 @@ def search_shortest(
     start: float,
     resolution: float,
     floor: float | None = None,
+    *,
+    max_s: float = MAX_SEARCH_S,
+    min_s: float = MIN_SEARCH_S,
+    binding: bool = True,
 ) -> tuple[float, str]:
     """The shortest duration (s) whose ``violations`` are none, and the limit that binds.
 
-    The search goes up from ``start`` (doubling, up to :data:`MAX_SEARCH_S`) to the first
-    duration that meets every limit: it never needs a longer try to hold (on a moving vessel a
-    longer move meets more wave peaks, and 600 s may break a joint limit that 20 s meets).
-    Where ``start`` holds already, it goes down (halving, to :data:`MIN_SEARCH_S`) from
-    ``floor`` (a lower bound, not tried yet) or from ``start``, while that holds. Then it bisects
-    (:func:`bisect_shortest`). Each duration is tried once; each try is a safe point
+    The search goes up from ``start`` (doubling, up to ``max_s``) to the first duration that
+    meets every limit: it never needs a longer try to hold (on a moving vessel a longer move
+    meets more wave peaks, and 600 s may break a joint limit that 20 s meets). Where ``start``
+    holds already, it goes down (halving, while above ``min_s``) from ``floor`` (a lower bound,
+    not tried yet) or from ``start``, while that holds. Then it bisects (:func:`bisect_shortest`).
+    Each duration is tried once; each try is a safe point
     (:func:`~antiswing.progress.check_interrupt`). The binding limit is the first one broken
-    just below the result (``"none"`` if none is).
+    just below the result (``"none"`` if none is; ``""`` untried, without ``binding``).
 
     Parameters
     ----------
@@ -128,12 +132,17 @@ def search_shortest(
         The result is a multiple of this, s.
     floor : float, optional
         A lower bound of the result, s (``<= start``), tried where ``start`` holds.
+    max_s, min_s : float
+        The longest duration tried, and the one the search down stops at, s (defaults
+        :data:`MAX_SEARCH_S`, :data:`MIN_SEARCH_S`).
+    binding : bool
+        Find the binding limit (one or two more tries).
 
     Raises
     ------
     InfeasibleDurationError
-        No duration from ``start`` up to :data:`MAX_SEARCH_S` meets the limits (the message
-        names the longest try's).
+        No duration from ``start`` up to ``max_s`` meets the limits (the message names the
+        longest try's).
     """
     seen: dict[float, list[Violation]] = {}
 
@@ -145,18 +154,20 @@ def search_shortest(
 
     lo, hi = floor, start
     while slowest := bad(hi):
-        if hi >= MAX_SEARCH_S:
+        if hi >= max_s:
             raise InfeasibleDurationError(
-                f"no duration from {start:g} s up to {MAX_SEARCH_S:g} s meets the limits "
+                f"no duration from {start:g} s up to {max_s:g} s meets the limits "
                 f"(at {hi:g} s, {slowest[0].message})",
                 math.inf,
             )
-        lo, hi = hi, min(2.0 * hi, MAX_SEARCH_S)
+        lo, hi = hi, min(2.0 * hi, max_s)
     if lo is None or not bad(lo):  # the first try holds: down from the lower bound
         lo = 0.5 * (hi if lo is None else lo)
-        while lo > MIN_SEARCH_S and not bad(lo):
+        while lo > min_s and not bad(lo):
             hi, lo = lo, 0.5 * lo
     shortest, infeasible = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
+    if not binding:
+        return shortest, ""
     below = bad(shortest - resolution) or bad(infeasible)
     return shortest, below[0].limit if below else "none"
 
