@@ -311,3 +311,31 @@ def test_the_payload_search_is_the_line_methods_search(monkeypatch: pytest.Monke
     assert len(tried) == len(set(tried))
     assert max(tried) < 600.0
     assert p.metrics.duration_s in tried
+
+
+def test_a_geometry_error_says_what_it_is_without_a_duration_prefix() -> None:
+    """A 170 deg payload slew from -50 deg takes the slew joint out of its range at any
+    duration: it was refused as "no duration up to 600 s meets the limits: joint slew moves
+    over ..."; it is the joint's range, said as the asked duration's check says it."""
+    from antiswing.errors import LimitViolationError
+    from antiswing.planning.payload_path import (
+        PayloadMove,
+        limit_violations,
+        payload_limits_of,
+        payload_path_of,
+        references_of,
+    )
+
+    sc = load_scenario(
+        PAPER,
+        ["planner.method='payload'", "move.path='arc'", "move.slew_deg=170", "move.duration=6"],
+    )
+    move = PayloadMove(payload_path_of(sc), sc.duration, sc.cable_length, 0.0, sc.gravity)
+    there = limit_violations(
+        sc.crane, move, sc.q_start, payload_limits_of(sc), sc.rate_hz, references_of(sc)
+    )[0]
+    assert [v.limit for v in there] == ["joint_slew_range"]
+    with pytest.raises(LimitViolationError) as e:
+        plan(sc)
+    assert str(e.value) == there[0].message
+    assert "outside its range" in str(e.value)
