@@ -74,7 +74,6 @@ FloatArray = NDArray[np.float64]
 
 #: The TCP counts as at rest when |s'| <= REST_SPEED (m/s) and |s''| <= REST_ACCEL (m/s^2).
 REST_SPEED = 1e-4
-
 REST_ACCEL = 1e-3
 
 #: The swing counts as settled (for the end of the paper's closed-loop motion) below this, rad.
@@ -85,7 +84,6 @@ RESIDUAL_PERIODS = 10
 
 #: Longest the paper's method may take to come to rest after T_f: max(20 s, 20 periods).
 PAPER_SETTLE_PERIODS = 20
-
 PAPER_SETTLE_MIN_S = 20.0
 
 #: Largest internal step, s.

@@ -53,9 +53,7 @@ __all__ = [
 
 #: Tolerances of the control objective used for ``success``.
 OBJECTIVE_POSITION_M = 1e-3
-
 OBJECTIVE_SPEED_M_S = 1e-3
-
 OBJECTIVE_SWING_DEG = 0.01
 
 #: Most output samples one plan may hold (600 s at 333 Hz, 100 s at 2000 Hz): each becomes a
@@ -66,9 +64,7 @@ MAX_OUTPUT_SAMPLES = 200_000
 #: ``PLAN_BYTES_PER_STEP`` per planning-grid step and ``PLAN_BYTES_PER_SAMPLE`` per output
 #: sample (the peak measured with tracemalloc: about 460 and 140 bytes; ``docs/metrics.md``).
 MAX_PLAN_BYTES = 2**30
-
 PLAN_BYTES_PER_STEP = 600
-
 PLAN_BYTES_PER_SAMPLE = 200
 
 

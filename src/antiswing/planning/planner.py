@@ -143,7 +143,6 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 _startup_s: float | None = None
-
 #: :func:`antiswing.compiled.loading_time` when the start-up was last added up, s.
 _counted_s = 0.0
 
