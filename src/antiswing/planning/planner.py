@@ -81,6 +81,7 @@ from antiswing.planning.metrics import (
 from antiswing.planning.payload_path import (
     PayloadMove,
     design_payload_move,
+    feedforward,
     references_of,
     sample_times,
 )
@@ -394,8 +395,7 @@ def _searches(scenario: Scenario, method: Method) -> bool:
     """Whether :func:`plan` answers a refused line plan with a search for the shortest feasible
     duration with every limit (not where the vessel's compensation sets the joint speeds, or
     the duration is the shortest already)."""
-    compensating = scenario.vessel.moves and scenario.control.compensation == "feedforward"
-    return method in SHORTEST_METHODS and not scenario.move.shortest and not compensating
+    return method in SHORTEST_METHODS and not scenario.move.shortest and not feedforward(scenario)
 
 
 def _check_moving_deck(scenario: Scenario, jt: JointTrajectory) -> None:
@@ -404,9 +404,7 @@ def _check_moving_deck(scenario: Scenario, jt: JointTrajectory) -> None:
     it, must clear ``limits.deck_height`` at every sample ``jt`` (base frame), not only at A
     and B, which the scenario checks."""
     deck = scenario.deck_height
-    if deck is None or not (
-        scenario.vessel.moves and scenario.control.compensation == "feedforward"
-    ):
+    if deck is None or not feedforward(scenario):
         return
     zmin = float(jt.r[:, 2].min())
     if zmin - scenario.cable_length <= deck:
@@ -428,7 +426,7 @@ def _plan_line_method(scenario: Scenario, m: Method, t0: float) -> Plan:
     jt, checked = checked_joints(scenario, lp, smp, r0)
     traj = world_trajectory(scenario, smp, r0, jt)
     bad = checked.limit_violations(scenario.crane)
-    if bad and scenario.vessel.moves and scenario.control.compensation == "feedforward":
+    if bad and feedforward(scenario):
         raise LimitViolationError(  # a longer move does not help: the vessel sets the speed
             f"compensating the vessel motion (feedforward), {bad[0]}"
             + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")

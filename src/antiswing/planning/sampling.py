@@ -26,6 +26,7 @@ from antiswing.models.kinematics import (
     refined_line_joint_trajectory,
 )
 from antiswing.planning.line_plan import LinePlan
+from antiswing.planning.payload_path import feedforward
 from antiswing.planning.scenario import Scenario
 from antiswing.planning.trajectory import WorldTrajectory, joint_references
 
@@ -200,8 +201,7 @@ def _line_joints(
 def _base_line(scenario: Scenario) -> bool:
     """Whether the joint references follow the line in the base frame: a line move (not TCP
     waypoints) without feedforward compensation of a moving vessel."""
-    ff = scenario.vessel.moves and scenario.control.compensation == "feedforward"
-    return scenario.move.path != "waypoints" and not ff
+    return scenario.move.path != "waypoints" and not feedforward(scenario)
 
 
 def _merged_columns(
