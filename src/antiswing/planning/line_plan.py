@@ -46,7 +46,8 @@ from antiswing.models.payload import (
 from antiswing.planning.flatness import FlatMove, solve_flat_move
 from antiswing.planning.learning import LearningHistory, learn_displacement
 from antiswing.planning.memo import Violation, remembered, search_shortest
-from antiswing.planning.minimax import MinimaxMove, solve_minimax_move
+from antiswing.planning.minimax import MinimaxMove
+from antiswing.planning.minimax_slp import solve_minimax_move
 from antiswing.planning.problem import FLAT_METHODS, METHODS, SHAPER_METHODS, LineProblem, Method
 from antiswing.planning.profiles import make_profile
 from antiswing.planning.shaping import ShapedProfile, make_shaper

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from antiswing.errors import AntiswingError
-from antiswing.models.kinematics import JointTrajectory
+from antiswing.models.joint_trajectory import JointTrajectory
 from antiswing.planning.line_plan import (
     HOLD_STEPS_PER_PERIOD,
     PAPER_SETTLE_MIN_S,

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antiswing.errors import AntiswingError, InfeasibleDurationError
-from antiswing.models.kinematics import JointTrajectory
+from antiswing.models.joint_trajectory import JointTrajectory
 from antiswing.models.spherical import swing_angles
 from antiswing.planning.memo import refusal
 from antiswing.planning.payload_path import (

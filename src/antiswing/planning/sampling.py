@@ -17,12 +17,12 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from antiswing.models.kinematics import (
+from antiswing.models.joint_trajectory import (
     JointTrajectory,
-    _join_passes,
-    _passes,
-    _peak_windows,
+    join_passes,
     line_joint_trajectory,
+    passes,
+    peak_windows,
     refined_line_joint_trajectory,
 )
 from antiswing.planning.line_plan import LinePlan
@@ -267,11 +267,11 @@ def checked_joints(
         )
     else:
         first = both = _line_joints(scenario, cols, scenario.q_start, r0)
-        fine = _peak_windows(first.t, first.q, first.qd, first.qdd, grid[0], stride, half)
+        fine = peak_windows(first.t, first.q, first.qd, first.qdd, grid[0], stride, half)
         if fine.size:  # each window from the first pass's branch at its next sample
             near = min(int(np.searchsorted(first.t, grid[0][fine[0]])), first.t.size - 1)
             second = _line_joints(scenario, tuple(y[fine] for y in grid), first.q[near], r0)
-            joined = _join_passes(_passes(first), _passes(second))
+            joined = join_passes(passes(first), passes(second))
             both = JointTrajectory(*joined, joint_names=first.joint_names)
     # the output samples: all of the first pass where no grid sample was merged in
     return CheckedJoints(first if out is None else _take(first, out), both)

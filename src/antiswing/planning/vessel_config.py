@@ -33,6 +33,7 @@ from antiswing.models.vessel import (
     VesselMotion,
 )
 from antiswing.models.waves import MIN_TP_S, JonswapSpectrum
+from antiswing.planning.config_values import MAX_SEED, show
 
 __all__ = [
     "CONTROL_DEFAULTS",
@@ -66,6 +67,16 @@ MAX_HOLD_S = 3600.0
 #: Largest wave height (m) and peak period (s) a scenario may ask for.
 MAX_HS_M = 30.0
 MAX_TP_S = 40.0
+#: Shortest and longest period (s) of a harmonic DOF: below 0.1 s (10 Hz) ``A w^2`` is no ship
+#: motion (1e-300 s overflowed it), above an hour the DOF is a drift, not a motion.
+MIN_PERIOD_S = 0.1
+MAX_PERIOD_S = 3600.0
+#: Largest harmonic amplitude of a translation (m) and of a rotation (deg).
+MAX_AMPLITUDE_M = 30.0
+MAX_AMPLITUDE_DEG = 45.0
+#: Farthest the crane's base may sit from the motion's reference point, per axis, m (the
+#: largest ships are about 460 m long).
+MAX_CRANE_POSITION_M = 500.0
 
 Need = Callable[..., float]
 Vec = Callable[[Any, str, int], FloatArray]
@@ -116,8 +127,10 @@ def _sea(d: dict[str, Any], need: Need, base_dir: Path | None) -> SeaMotion:
     spectrum = _spectrum(d, need)
     heading = need(d, "vessel.sea.heading_deg", lo=-360.0, lo_open=False, hi=360.0, unit="deg")
     seed = d["vessel"]["sea"]["seed"]
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
-        raise ScenarioError(f"vessel.sea.seed must be an integer >= 0, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise ScenarioError(
+            f"vessel.sea.seed must be an integer in 0..{MAX_SEED} (2^63 - 1), got {show(seed)}"
+        )
     raos = d["vessel"]["raos"]
     if not isinstance(raos, str):
         raise ScenarioError(f"vessel.raos must be a preset name or a CSV path, got {raos!r}")
@@ -153,13 +166,31 @@ def vessel_from(d: dict[str, Any], need: Need, vec: Vec, base_dir: Path | None =
             f"vessel.motion must be one of {', '.join(get_args(MotionKind))}, got {kind!r}"
         )
     c = vec(v["crane_position"], "vessel.crane_position", 3)
+    if np.any(np.abs(c) > MAX_CRANE_POSITION_M):
+        i = int(np.argmax(np.abs(c) > MAX_CRANE_POSITION_M))
+        raise ScenarioError(
+            f"vessel.crane_position[{i}] must be at most {MAX_CRANE_POSITION_M:g} m in magnitude "
+            f"(from the motion's reference point), got {c[i]:g}"
+        )
     h = v["harmonic"]
     amp = vec(h["amplitude"], "vessel.harmonic.amplitude", 6)
     per = vec(h["period_s"], "vessel.harmonic.period_s", 6)
     phase = np.radians(vec(h["phase_deg"], "vessel.harmonic.phase_deg", 6))
-    if np.any(per <= 0):
-        i = int(np.argmax(per <= 0))
-        raise ScenarioError(f"vessel.harmonic.period_s[{i}] must be > 0 s, got {per[i]:g}")
+    bad = ~((per >= MIN_PERIOD_S) & (per <= MAX_PERIOD_S))
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ScenarioError(
+            f"vessel.harmonic.period_s[{i}] must be in {MIN_PERIOD_S:g}..{MAX_PERIOD_S:g} s, "
+            f"got {per[i]:g}"
+        )
+    top = np.array([MAX_AMPLITUDE_M] * 3 + [MAX_AMPLITUDE_DEG] * 3)
+    if np.any(np.abs(amp) > top):
+        i = int(np.argmax(np.abs(amp) > top))
+        unit = "m" if i < 3 else "deg"
+        raise ScenarioError(
+            f"vessel.harmonic.amplitude[{i}] must be at most {top[i]:g} {unit} in magnitude, "
+            f"got {amp[i]:g}"
+        )
     amp[3:] = np.radians(amp[3:])
     _spectrum(d, need)  # the sea keys are checked whatever the motion
     motion: VesselMotion = StillMotion()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import base64
 import fcntl
 import functools
+import gzip
 import json
 import os
 import re
@@ -39,6 +40,8 @@ from antiswing.outputs.report import (
     build_report,
     write_report,
 )
+from antiswing.outputs.report.figures import PLOT_SCRIPT_TYPE
+from antiswing.outputs.report.page import PLOTLY_JS_ID
 from antiswing.planning.planner import FLAT_METHODS, METHODS, plan
 from antiswing.planning.problem import LINE_METHODS
 from antiswing.planning.scenario import Scenario, load_scenario
@@ -52,10 +55,18 @@ SCREENSHOT = REPO / "out" / "report-screenshot.png"
 WIDTH = 1400
 
 
+_PACKED = re.compile(
+    rf'<script type="application/gzip;base64" id="{PLOTLY_JS_ID}">([A-Za-z0-9+/=]+)</script>'
+)
+
+
 def _without_plotlyjs(page: str) -> str:
-    js = get_plotlyjs()
-    assert page.count(js) == 1, "plotly.js must be embedded exactly once"
-    return page.replace(js, "")
+    """The page without its packed plotly.js, which must be there once and unpack to plotly's
+    own plotly.js."""
+    packed = _PACKED.findall(page)
+    assert len(packed) == 1, "plotly.js must be embedded exactly once"
+    assert gzip.decompress(base64.b64decode(packed[0])).decode() == get_plotlyjs()
+    return page.replace(packed[0], "")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -85,15 +96,16 @@ def test_report_is_offline(page: str) -> None:
     assert "https://cdn" not in rest
     assert not re.search(r"(src|href)=[\"']?(https?:)?//", rest, flags=re.IGNORECASE)
     assert "mathjax" not in rest.lower()
-    # plotly.js is inline, in a script element of its own, before the first plot
-    js = get_plotlyjs()
-    assert f'<script type="text/javascript">{js}</script>' in page
-    assert page.index(js) < page.index('id="plot-motion"')
+    # plotly.js is inline, compressed, after the plots; each plot's script waits for it
+    assert page.count(f'<script type="{PLOT_SCRIPT_TYPE}">') == len(PLOT_IDS)
+    assert page.index(f'id="{PLOTLY_JS_ID}"') > page.rindex(f'<script type="{PLOT_SCRIPT_TYPE}">')
+    assert get_plotlyjs()[:2000] not in page  # held once, packed
 
 
 def test_report_size_is_reasonable(page: str) -> None:
-    assert len(page.encode()) < 8_000_000
-    assert len(page.encode()) - len(get_plotlyjs().encode()) < 1_500_000
+    """Under 4 MB (it was 5.3 MB, 4.8 MB of it plotly.js as text; packed it is 1.96 MB)."""
+    assert len(page.encode()) < 4_000_000
+    assert len(_without_plotlyjs(page).encode()) < 1_500_000
 
 
 #: A file-like reference in the page's text: path/name.ext.
@@ -527,14 +539,60 @@ def test_report_shows_the_pareto_comparison(page: str) -> None:
 
 def test_report_on_a_moving_vessel_has_its_vessel_section() -> None:
     """examples/stewart.toml: the sea/platform motion and the same move without compensation,
-    with feedforward, and with feedforward and feedback, side by side (issue 9)."""
-    stewart = load_scenario(Path(PAPER).with_name("stewart.toml"))
-    page = build_report(stewart)
+    with feedforward, and with feedforward and feedback, side by side (issue 9); under one
+    heading, and with the moving base's MuJoCo check when given one (issue 17: there was no
+    MuJoCo section, and two headings "On the moving vessel" and "On a moving vessel")."""
+    from antiswing.simulation.moving_base import validate_moving_base
+
+    stewart = load_scenario(Path(PAPER).with_name("stewart.toml"), ["control.hold_s=2"])
+    check = validate_moving_base(plan(stewart))
+    page = build_report(stewart, validation=check)
     start = page.index('<section id="vessel">')
     sec = page[start : page.index("</section>", start)]
     for case in ("no compensation", "feedforward", "feedforward + feedback"):
         assert case in sec, case
     assert "payload error max (mm)" in sec
+    assert page.count('id="vessel"') == 1
+    assert page.count("moving vessel</h2>") == 1
+    mujoco = section(page, "validation")
+    assert "<h2>MuJoCo check (exact)</h2>" in mujoco
+    rows = {r[0]: r[1] for r in tables(page)["validation"][1:]}
+    assert float(rows["payload max error, m"]) == pytest.approx(
+        check.metrics["payload_max_error_m"], rel=1e-5
+    )
+    assert "data:image/png;base64," in mujoco
+
+
+def test_report_of_a_payload_plan_shows_its_path_its_winch_check_and_one_error() -> None:
+    """A payload plan: the lead names its path (not "3 m in 3 s"), the line methods' one
+    error fills one column, no move-time comparison of the default line, and its MuJoCo check
+    is the winch one (``antiswing.validate`` of it)."""
+    import antiswing
+    from antiswing.outputs.plots import planned_path
+
+    sc = load_scenario(Path(PAPER).with_name("waypoints.toml"))
+    p = plan(sc)
+    check = antiswing.validate(p)
+    page = build_report(sc, validation=check)
+    assert planned_path(p).describe() in page
+    assert " 3 m in 3 s" not in page
+    metrics = section(page, "metrics")
+    assert metrics.count(">error</td>") == 1
+    pareto = section(page, "pareto")
+    assert "No comparison: " in pareto
+    # the robustness study replays line plans only: it says why, not "no method could be planned"
+    from antiswing.checks.robustness import robustness
+
+    with pytest.raises(AntiswingError) as why:
+        robustness(sc)
+    rob = section(page, "robustness")
+    assert str(why.value).split("'")[0] in rob
+    assert "no method could be planned" not in rob
+    assert "input shapers as points" not in pareto
+    rows = {r[0]: r[1] for r in tables(page)["validation"][1:]}
+    assert float(rows["payload path max error, m"]) == pytest.approx(
+        check.to_dict()["payload_path_max_error_m"], rel=1e-5
+    )
 
 
 def test_the_robustness_note_says_which_replay(paper: Scenario) -> None:
