@@ -54,13 +54,13 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from antiswing.errors import AntiswingError, InfeasibleDurationError
+from antiswing.errors import AntiswingError
 from antiswing.models.joint_trajectory import JointTrajectory
 from antiswing.models.kinematics import Crane, tcp_motion
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import SphericalSimulation, simulate_spherical, swing_angles
 from antiswing.models.vessel import Vessel
-from antiswing.planning.memo import bisect_shortest
+from antiswing.planning.memo import Violation, search_shortest
 from antiswing.planning.paths import (
     PathDerivatives,
     PathGeometry,
@@ -77,25 +77,22 @@ from antiswing.planning.trajectory import (
     to_world_frame,
 )
 from antiswing.planning.vessel_config import Compensation
-from antiswing.progress import check_interrupt
 
 __all__ = [
+    "CRUISE_BLENDS",
     "MAX_DESIGN_SWING_DEG",
     "PayloadDesign",
     "PayloadLimits",
-    "PayloadMetrics",
     "PayloadMove",
-    "PayloadPlanned",
     "PayloadReplay",
     "References",
     "TcpMotion",
     "Violation",
     "design_payload_move",
+    "feedforward",
     "limit_violations",
     "payload_limits_of",
-    "payload_metrics",
     "payload_path_of",
-    "plan_payload",
     "references_of",
     "replay_payload",
     "shortest_payload_duration",
@@ -113,8 +110,6 @@ MAX_DESIGN_SWING_DEG = 60.0
 MIN_CABLE_M = 0.1
 #: The blends ``planner.timing = "cruise"`` tries, smoothest first.
 CRUISE_BLENDS = (1.0, 0.8, 0.6, 0.5, 0.45, 0.4, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1)
-#: Longest duration the shortest-duration search tries, s.
-MAX_SEARCH_S = 600.0
 #: Swing periods simulated after the move, the TCP held still, for the residual swing.
 RESIDUAL_PERIODS = 10
 #: RK4 steps per swing period of that hold.
@@ -370,13 +365,6 @@ class PayloadLimits:
                 raise ValueError(f"{k} must be finite and > 0, got {x}")
 
 
-class Violation(NamedTuple):
-    """One broken limit: its name (``binding_limit`` in metrics.json) and a sentence."""
-
-    limit: str
-    message: str
-
-
 def sample_times(duration: float, rate_hz: float) -> FloatArray:
     k = np.arange(math.floor(duration * rate_hz + 1e-9) + 1)
     t = k / rate_hz
@@ -453,10 +441,10 @@ def shortest_payload_duration(
     """The shortest duration (s) at which the move meets every limit, and the binding limit.
 
     The winch bounds give a lower bound in closed form (``|h| max phi' / v``,
-    ``sqrt(|h| max |phi''| / a)``); from there the duration is doubled until every limit holds,
-    then bisected to ``resolution`` (rounded up to a multiple of it, and stepped up where that
-    does not hold: :func:`~antiswing.planning.memo.bisect_shortest`). The binding limit is the
-    one broken just below the result (the first of them, if several).
+    ``sqrt(|h| max |phi''| / a)``); from there (or 1 s) the search goes up to the first duration
+    that meets every limit, then bisects to ``resolution``
+    (:func:`~antiswing.planning.memo.search_shortest`, the line methods' search). The binding
+    limit is the one broken just below the result (the first of them, if several).
 
     Raises
     ------
@@ -471,25 +459,9 @@ def shortest_payload_duration(
     )
 
     def bad(T: float) -> list[Violation]:
-        check_interrupt()  # a safe point of a long search
         return limit_violations(crane, move.with_duration(T), q_start, limits, rate_hz, joints)[0]
 
-    slowest = bad(MAX_SEARCH_S)  # what time cannot fix (a joint range, the workspace)
-    if slowest:
-        raise InfeasibleDurationError(
-            f"no duration up to {MAX_SEARCH_S:g} s meets the limits: {slowest[0].message}",
-            math.inf,
-        )
-    hi = max(lo, 1.0)
-    while bad(hi):
-        lo, hi = hi, min(2.0 * hi, MAX_SEARCH_S)
-    if not bad(lo):
-        lo = 0.5 * lo  # the winch bound is a lower bound; search below it too
-        while not bad(lo) and lo > 0.05:
-            hi, lo = lo, 0.5 * lo
-    shortest, infeasible = bisect_shortest(lambda T: not bad(T), lo, hi, resolution)
-    below = bad(shortest - resolution) or bad(infeasible)
-    return shortest, below[0].limit if below else "none"
+    return search_shortest(bad, max(lo, 1.0), resolution, floor=lo)
 
 
 class PayloadReplay(NamedTuple):
@@ -694,7 +666,7 @@ def payload_path_of(sc: Scenario) -> PathGeometry:
     base frame's at rest."""
     from antiswing.planning.paths import ArcPath, LinePath, WaypointPath
 
-    ff = _feedforward(sc)
+    ff = feedforward(sc)
     p0 = (sc.r_start_world if ff else sc.r_start) - np.array([0.0, 0.0, sc.cable_length])
     spec = sc.move
     try:
@@ -727,11 +699,11 @@ def payload_limits_of(sc: Scenario) -> PayloadLimits:
         max_accel=sc.gravity if sc.max_accel is None else sc.max_accel,
         max_swing=math.radians(MAX_DESIGN_SWING_DEG) if ms is None else ms,
         deck_height=sc.deck_height,
-        deck_vessel=sc.vessel if _feedforward(sc) and sc.deck_height is not None else None,
+        deck_vessel=sc.vessel if feedforward(sc) and sc.deck_height is not None else None,
     )
 
 
-def _feedforward(sc: Scenario) -> bool:
+def feedforward(sc: Scenario) -> bool:
     """True where the vessel moves and the references compensate it."""
     return sc.vessel.moves and sc.control.compensation == "feedforward"
 
@@ -743,221 +715,10 @@ def references_of(sc: Scenario) -> References:
     live in the world frame. With feedforward compensation on a moving vessel the base state at
     the trajectory's times takes them to the base frame before IK; otherwise (``"none"``, or a
     still base) they are the references of the same move on a still base."""
-    ff = _feedforward(sc)
+    ff = feedforward(sc)
 
     def refs(traj: WorldTrajectory) -> JointTrajectory:
         base = sc.vessel.base_state(traj.t) if ff else None
         return joint_references(sc.crane, traj, sc.q_start, base)
 
     return refs
-
-
-class PayloadPlanned(NamedTuple):
-    """A planned payload move: the move (at its final duration), its design and joint
-    references at the output rate, its independent replay, and the limit that binds (for
-    ``move.duration = "shortest"``; else None)."""
-
-    move: PayloadMove
-    design: PayloadDesign
-    joints: JointTrajectory
-    replay: PayloadReplay
-    binding_limit: str | None
-
-
-def plan_payload(sc: Scenario) -> PayloadPlanned:
-    """Plan the scenario's move with the ``payload`` method and replay it.
-
-    Raises
-    ------
-    InfeasibleDurationError
-        The duration is too short: the message gives the shortest feasible duration and the
-        limit that binds there.
-    LimitViolationError, AntiswingError
-        A limit no duration can meet (a joint range, the deck, the workspace), swing damping.
-    """
-    from antiswing.errors import LimitViolationError
-
-    if sc.damping > 0:
-        raise AntiswingError(
-            "planner.method = 'payload' needs payload.damping = 0 (its cable-rate damping makes "
-            "the TCP a solution of a differential equation, not a function of the payload path)"
-        )
-    path = payload_path_of(sc)
-    lim = payload_limits_of(sc)
-    if lim.deck_height is not None and lim.deck_vessel is None:  # (a moving deck: per sample)
-        zmin = float(path.evaluate(np.linspace(0.0, path.length, 401)).p[:, 2].min())
-        if zmin <= lim.deck_height:
-            raise AntiswingError(
-                f"the payload's path goes down to z = {zmin:.3f} m, not above the deck at "
-                f"limits.deck_height = {lim.deck_height:g} m (a shorter cable or a smaller "
-                "move.hoist_m would clear it)"
-            )
-    refs = references_of(sc)
-    move = PayloadMove(path, sc.duration, sc.cable_length, sc.move.hoist, sc.gravity)
-    if sc.move.timing == "optimal":
-        return _plan_optimal(sc, move, lim, refs)
-    blends = CRUISE_BLENDS if sc.move.timing == "cruise" else (1.0,)
-
-    def shortest_of(mv: PayloadMove) -> tuple[float, str, PayloadMove]:
-        return _shortest_over_blends(sc, mv, lim, refs, blends)
-
-    binding = None
-    if sc.move.shortest:
-        _, binding, move = shortest_of(move)
-        bad, d, jt = limit_violations(sc.crane, move, sc.q_start, lim, sc.rate_hz, refs)
-    else:  # the smoothest timing that meets every limit, else the smoothest
-        first = None
-        for blend in blends:
-            tried = move.with_blend(blend)
-            found = limit_violations(sc.crane, tried, sc.q_start, lim, sc.rate_hz, refs)
-            first = first or (tried, found)
-            if not found[0]:
-                first = (tried, found)
-                break
-        assert first is not None
-        move, (bad, d, jt) = first
-    if bad:
-        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
-        try:
-            T, b, _ = shortest_of(move)
-        except InfeasibleDurationError as e:  # a limit that no duration meets
-            raise LimitViolationError(str(e)) from None
-        if move.duration >= T:
-            raise LimitViolationError(bad[0].message + more)
-        raise InfeasibleDurationError(
-            f"duration {move.duration:g} s is too short for this payload move "
-            f"({bad[0].message}{more}); the shortest feasible duration is {T:.3f} s, bound by "
-            f"{b}",
-            T,
-        )
-    assert d is not None
-    assert jt is not None
-    rp = replay_payload(
-        sc.crane, move, sc.q_start, joints=refs, vessel=sc.vessel,
-        compensation=sc.control.compensation,
-    )  # fmt: skip
-    return PayloadPlanned(move, d, jt, rp, binding)
-
-
-def _shortest_over_blends(
-    sc: Scenario, mv: PayloadMove, lim: PayloadLimits, refs: References, blends: tuple[float, ...]
-) -> tuple[float, str, PayloadMove]:
-    """The shortest duration over the timing blends (ties: the smoothest), its binding limit
-    and its move."""
-    best: tuple[float, str, PayloadMove] | None = None
-    last: InfeasibleDurationError | None = None
-    for b in blends:
-        m = mv.with_blend(b)
-        try:
-            t_b, lim_b = shortest_payload_duration(
-                sc.crane, m, sc.q_start, lim, sc.rate_hz, joints=refs
-            )
-        except InfeasibleDurationError as e:
-            last = e
-            continue
-        if best is None or t_b < best[0] - 1e-9:
-            best = (t_b, lim_b, m.with_duration(t_b))
-    if best is None:
-        assert last is not None
-        raise last
-    return best
-
-
-def _plan_optimal(
-    sc: Scenario, move: PayloadMove, lim: PayloadLimits, refs: References
-) -> PayloadPlanned:
-    """``planner.timing = "optimal"``: the ``cruise`` timing's shortest move (over its blends,
-    the smooth law among them), then the minimum-time timing along the same path from there
-    (:mod:`antiswing.planning.timing`)."""
-    from antiswing.planning.timing import check_path_size, optimal_timing
-
-    check_path_size(move.path)
-    if not sc.move.shortest:
-        raise AntiswingError(
-            f"planner.timing = 'optimal' finds the duration itself: set move.duration = "
-            f"'shortest' (got {sc.duration:g} s; or use planner.timing = 'smooth' or 'cruise')"
-        )
-    if _feedforward(sc):
-        raise AntiswingError(
-            "planner.timing = 'optimal' plans on a still base; on a moving vessel with "
-            "control.compensation = 'feedforward' use planner.timing = 'smooth' or 'cruise'"
-        )
-    _, _, guess = _shortest_over_blends(sc, move, lim, refs, CRUISE_BLENDS)
-    opt = optimal_timing(sc.crane, guess, sc.q_start, lim, sc.rate_hz, joints=refs)
-    rp = replay_payload(
-        sc.crane, opt.move, sc.q_start, joints=refs, vessel=sc.vessel,
-        compensation=sc.control.compensation,
-    )  # fmt: skip
-    return PayloadPlanned(opt.move, opt.design, opt.joints, rp, opt.binding_limit)
-
-
-#: The control objective of a payload move (as the line methods' in the planner).
-OBJECTIVE_POSITION_M = 1e-3
-OBJECTIVE_SWING_DEG = 0.01
-
-
-def _in_plane(
-    rho: FloatArray, rhod: FloatArray, direction: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """Cable angle in the vertical plane through ``direction`` (rad) and its rate (rad/s)."""
-    ang = swing_angles(rho, direction).in_plane
-    u = np.array([direction[0], direction[1], 0.0])
-    nu = float(np.linalg.norm(u))
-    u = np.array([1.0, 0.0, 0.0]) if nu < 1e-12 else u / nu
-    a, b = rho @ u, -rho[:, 2]
-    ad, bd = rhod @ u, -rhod[:, 2]
-    return np.asarray(ang), np.asarray((ad * b - a * bd) / (a * a + b * b))
-
-
-class PayloadMetrics(NamedTuple):
-    """Metrics of a payload plan (``values``: the numeric keyword arguments of
-    ``PlanMetrics``; ``success`` and ``message`` of the control objective), and
-    the swing in the vertical plane through the path's chord (rad, rad/s), designed at the
-    output samples and replayed on the replay's grid."""
-
-    values: dict[str, float]
-    success: bool
-    message: str
-    theta: FloatArray
-    thetad: FloatArray
-    replay_theta: FloatArray
-    replay_thetad: FloatArray
-
-
-def payload_metrics(res: PayloadPlanned) -> PayloadMetrics:
-    """The metrics of ``docs/metrics.md`` for a payload plan, from its independent replay."""
-    mv, d, rp = res.move, res.design, res.replay
-    chord = mv.path.end - np.asarray(d.y.p[0])
-    rho_d = -d.l[:, None] * d.tcp.e
-    rhod_d = -d.ld[:, None] * d.tcp.e - d.l[:, None] * d.tcp.ed
-    th, thd = _in_plane(rho_d, rhod_d, chord)
-    rth, rthd = _in_plane(rp.rho, rp.rhod, chord)
-    total = swing_angles(rp.rho).total
-    values: dict[str, float] = {
-        "motion_end_s": mv.duration,
-        "final_position_error_m": rp.end_error,
-        "rest_position_error_m": rp.end_error,
-        "tcp_speed_at_tf_m_s": float(np.linalg.norm(rp.tcp_v[-1])),
-        "swing_at_tf_deg": math.degrees(float(total[-1])),
-        "max_swing_deg": math.degrees(float(total.max())),
-        "residual_swing_deg": math.degrees(rp.residual_swing),
-        "peak_tcp_accel_m_s2": float(np.linalg.norm(d.tcp.a, axis=1).max()),
-        "overshoot_m": max(0.0, float(d.u.max()) - mv.path.length),
-        "min_tcp_speed_m_s": float(d.ud.min()),
-        "payload_path_max_error_m": rp.max_error,
-    }
-    if rp.tcp_world_max_error is not None:  # a moving vessel (docs/vessel.md)
-        values["tcp_world_max_error_m"] = rp.tcp_world_max_error
-    misses = []
-    if rp.end_error > OBJECTIVE_POSITION_M:
-        misses.append(f"the payload ends {rp.end_error:.4g} m from the target")
-    if rp.max_error > OBJECTIVE_POSITION_M:
-        misses.append(f"the payload leaves its path by up to {rp.max_error:.4g} m")
-    if values["residual_swing_deg"] > OBJECTIVE_SWING_DEG:
-        misses.append(f"residual swing {values['residual_swing_deg']:.4g} deg")
-    message = (
-        "meets the control objective"
-        if not misses
-        else "misses the control objective: " + "; ".join(misses)
-    )
-    return PayloadMetrics(values, not misses, message, th, thd, rth, rthd)
