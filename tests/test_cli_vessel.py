@@ -15,7 +15,7 @@ from scipy.signal import welch
 
 from antiswing.cli import main
 from antiswing.outputs.vessel_motion import BASE_COLUMNS, MOTION_COLUMNS
-from antiswing.planning.scenario import load_scenario
+from antiswing.planning.scenario import UNSET, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = str(REPO / "examples" / "paper.toml")
@@ -63,7 +63,12 @@ def test_what_motion_writes_is_read_back_as_vessel_file(
     assert code == 0, err
     harmonic = load_scenario(STEWART)
     logged = load_scenario(
-        STEWART, ['vessel.motion="file"', f"vessel.file={str(out / 'motion.csv')!r}"]
+        STEWART,
+        [
+            'vessel.motion="file"',
+            f"vessel.file={str(out / 'motion.csv')!r}",
+            UNSET + "vessel.harmonic",
+        ],
     )
     t = np.arange(0.0, harmonic.duration + harmonic.control.hold_s, 1 / harmonic.rate_hz)
     want, got = harmonic.vessel.motion.dofs(t).x, logged.vessel.motion.dofs(t).x

@@ -88,3 +88,34 @@ def test_the_shortest_peak_period_has_a_finite_spectrum() -> None:
     w = np.linspace(0.1, 5 * sp.omega_p, 200)
     assert np.all(np.isfinite(sp.density(w)))
     assert sp.moment(0) == pytest.approx(2.5**2 / 16, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    ("hs", "tp", "gamma"), [(2.5, 8.0, None), (1.0, 5.0, 1.0), (4.0, 12.0, 3.3), (6.0, 9.0, 7.0)]
+)
+def test_normalisation_and_moments_are_scipys_quadratures(
+    hs: float, tp: float, gamma: float | None
+) -> None:
+    """The numpy Gauss-Legendre normalisation against scipy's adaptive quad, and the numpy
+    Simpson moments against scipy's simpson on the same grid (both computed here)."""
+    from scipy.integrate import quad, simpson
+
+    sp = JonswapSpectrum(hs, tp, gamma)
+    g = sp.peak_enhancement
+
+    def shape(x: float) -> float:
+        sigma = 0.07 if x <= 1.0 else 0.09
+        return float(5.0 * x**-5.0 * math.exp(-1.25 * x**-4.0) * g ** math.exp(
+            -0.5 * ((x - 1.0) / sigma) ** 2))  # fmt: skip
+
+    m0 = quad(shape, 0.05, 1.0, epsabs=0, epsrel=1e-12)[0]
+    m0 += quad(shape, 1.0, np.inf, epsabs=0, epsrel=1e-12)[0]
+    assert sp.normalisation == pytest.approx(1.0 / m0, rel=1e-13)
+    wp = sp.omega_p
+    w = np.linspace(1e-6 * wp, 20.0 * wp, 20001)
+    for n in range(4):
+        tail = sp.normalisation * 5 / 16 * hs**2 * wp**4 * (20 * wp) ** (n - 4) / (4 - n)
+        want = float(simpson(w**n * sp.density(w), x=w)) + tail
+        assert sp.moment(n) == pytest.approx(want, rel=1e-13)
+    with pytest.raises(ValueError, match="odd"):
+        sp.moment(0, n_points=20000)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from antiswing.errors import ScenarioError
@@ -44,3 +45,30 @@ def test_the_largest_noise_and_seed_are_accepted() -> None:
     assert cs.noise_motion_rad == cs.noise_swing_rad
     raw = load_scenario(PAPER, [f"control.noise.seed={2**63 - 1}"]).raw
     assert control_settings(raw).seed == 2**63 - 1
+
+
+@pytest.mark.parametrize("cable_length", [0.5, 1.0, 8.0, 60.0])
+def test_the_loop_gain_is_scipys_pole_placement(cable_length: float) -> None:
+    """Ackermann's formula (control.single_input_gain) against scipy.signal.place_poles on the
+    loop's own system, and the closed loop's eigenvalues at the poles asked for."""
+    from scipy.signal import place_poles
+
+    from antiswing.planning.control import LOOP_POLES, single_input_gain
+
+    g, l = 9.81, cable_length
+    A = np.array([[0, 1, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1], [0, 0, -g / l, 0]], dtype=float)
+    B = np.array([[0.0], [1.0], [0.0], [-1.0 / l]])
+    poles = -np.sqrt(g / l) * np.array(LOOP_POLES)
+    K = single_input_gain(A, B, poles)
+    want = place_poles(A, B, poles).gain_matrix[0]
+    np.testing.assert_allclose(K, want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
+    eig = np.sort(np.linalg.eigvals(A - B @ K[None, :]).real)
+    np.testing.assert_allclose(eig, np.sort(poles), rtol=1e-7)
+
+
+def test_an_uncontrollable_pair_has_no_gain() -> None:
+    from antiswing.planning.control import single_input_gain
+
+    A = np.diag([1.0, 2.0])
+    with pytest.raises(ValueError, match="not controllable"):
+        single_input_gain(A, np.array([[1.0], [0.0]]), np.array([-1.0, -2.0]))

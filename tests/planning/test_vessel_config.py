@@ -15,7 +15,7 @@ from antiswing.errors import LimitViolationError, ScenarioError
 from antiswing.models.vessel import FileMotion, HarmonicMotion, SeaMotion, StillMotion
 from antiswing.outputs.export import TRAJECTORY_COLUMNS, VESSEL_COLUMNS, render_outputs
 from antiswing.planning.planner import plan
-from antiswing.planning.scenario import load_scenario, scenario_from_dict
+from antiswing.planning.scenario import UNSET, load_scenario, scenario_from_dict
 from antiswing.planning.trajectory import world_tcp
 
 REPO = Path(__file__).resolve().parents[2]
@@ -118,7 +118,9 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
     _log(tmp_path / "log.csv", t, st.vessel.motion.dofs(t).x)
     scen = tmp_path / "s.toml"
     scen.write_text(
-        STEWART.read_text().replace('motion = "harmonic"', 'motion = "file"\nfile = "log.csv"')
+        STEWART.read_text()
+        .replace('motion = "harmonic"', 'motion = "file"\nfile = "log.csv"')
+        .split("[vessel.harmonic]")[0]  # the last table: a file motion reads none of it
     )
     sf = load_scenario(scen)
     assert isinstance(sf.vessel.motion, FileMotion)
@@ -127,6 +129,9 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
     assert pf.metrics.tcp_world_max_error_m < 1e-3
     np.testing.assert_allclose(pf.joints.q, ph.joints.q, atol=1e-6)
     np.testing.assert_allclose(pf.joints.qd, ph.joints.qd, atol=1e-4)
+
+
+HARMONIC = 'vessel.motion="harmonic"'
 
 
 @pytest.mark.parametrize(
@@ -139,15 +144,21 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
             ['vessel.motion="sea"', "vessel.sea.tp_s=2e-121"],
             r"vessel.sea.tp_s must be a finite number >= 1 and <= 40 s",
         ),
-        (["vessel.harmonic.period_s=[1,1,0,1,1,1]"], r"period_s\[2\] must be in 0.1..3600 s"),
+        (
+            [HARMONIC, "vessel.harmonic.period_s=[1,1,0,1,1,1]"],
+            r"period_s\[2\] must be in 0.1..3600 s",
+        ),
         # issue 17 part 3.11: 1e-300 s overflowed A w^2 (warnings, a non-finite trajectory)
         (
-            ["vessel.harmonic.period_s=[1e-300,1,1,1,1,1]"],
+            [HARMONIC, "vessel.harmonic.period_s=[1e-300,1,1,1,1,1]"],
             r"period_s\[0\] must be in 0.1..3600 s, got 1e-300$",
         ),
-        (["vessel.harmonic.period_s=[1,1,1,1,1,1e5]"], r"period_s\[5\] must be in 0.1..3600"),
         (
-            ["vessel.harmonic.amplitude=[0,0,1e5,0,0,0]"],
+            [HARMONIC, "vessel.harmonic.period_s=[1,1,1,1,1,1e5]"],
+            r"period_s\[5\] must be in 0.1..3600",
+        ),
+        (
+            [HARMONIC, "vessel.harmonic.amplitude=[0,0,1e5,0,0,0]"],
             r"amplitude\[2\] must be at most 30 m in magnitude, got 100000$",
         ),
         (
@@ -156,7 +167,7 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
             r"reference point\), got -100000$",
         ),
         (
-            ["vessel.harmonic.amplitude=[0,0,0,-90,0,0]"],
+            [HARMONIC, "vessel.harmonic.amplitude=[0,0,0,-90,0,0]"],
             r"amplitude\[3\] must be at most 45 deg in magnitude, got -90$",
         ),
         (['vessel.motion="sea"', 'vessel.raos="tanker"'], "unknown RAO preset 'tanker'"),
@@ -176,6 +187,30 @@ def test_file_motion_relative_to_scenario_reproduces_harmonic(tmp_path: Path) ->
 def test_bad_vessel_keys(overrides: list[str], match: str) -> None:
     with pytest.raises(ScenarioError, match=match):
         load_scenario(PAPER, overrides)
+
+
+@pytest.mark.parametrize(
+    ("scenario", "overrides", "match"),
+    [
+        # issue 17 part 3.13: keys of a motion kind the scenario does not use did nothing
+        ("north-sea", ["vessel.harmonic.period_s=[5,5,5,5,5,5]"], r"^vessel.harmonic is read only "
+         r"with vessel.motion = 'harmonic', and the motion is 'sea': remove it \(--unset "
+         r"vessel.harmonic\)"),
+        ("paper", ['vessel.file="log.csv"'], r"^vessel.file is read only with vessel.motion = "
+         r"'file', and the motion is 'none'"),
+        ("stewart", ['vessel.motion="sea"'], r"^vessel.harmonic is read only"),
+        ("north-sea", ['vessel.motion="harmonic"'], r"^vessel.sea is read only"),
+    ],
+)  # fmt: skip
+def test_keys_of_another_motion_kind_are_refused(
+    scenario: str, overrides: list[str], match: str
+) -> None:
+    path = PAPER.parent / f"{scenario}.toml"
+    with pytest.raises(ScenarioError, match=match):
+        load_scenario(path, overrides)
+    if scenario == "stewart":  # switched with --unset, the same scenario loads
+        sc = load_scenario(path, [*overrides, UNSET + "vessel.harmonic"])
+        assert isinstance(sc.vessel.motion, SeaMotion)
 
 
 def test_short_motion_file_is_refused(tmp_path: Path) -> None:

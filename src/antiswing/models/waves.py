@@ -135,19 +135,31 @@ class JonswapSpectrum:
 
     @cached_property
     def normalisation(self) -> float:
-        """``A_gamma``, making ``m_0 = H_s^2 / 16`` (DNV: ``1 - 0.287 ln(gamma)``)."""
-        from scipy.integrate import quad
+        """``A_gamma``, making ``m_0 = H_s^2 / 16`` (DNV: ``1 - 0.287 ln(gamma)``).
 
+        ``m_0`` of the shape for ``H_s = 4`` by Gauss-Legendre quadrature (numpy's nodes, 64
+        panels of 20 nodes a side of the peak, where the peak width's kink is): on ``[0.05, 1]``
+        in ``x = omega / omega_p``, above it in ``u = 1 / x`` on ``(0, 1]``, where the tail is
+        smooth (``5 u^3 exp(-1.25 u^4)`` times the peak factor). Within 1e-13 of scipy's
+        ``quad`` at ``epsrel = 1e-12`` (the tests), without importing scipy.integrate's 0.5 s
+        at a command's first sea.
+        """
         g = self.peak_enhancement
+        nodes, weights = np.polynomial.legendre.leggauss(20)
+        edges = np.linspace(0.0, 1.0, 65)
+        half = 0.5 * np.diff(edges)
+        y = ((edges[:-1] + half)[:, None] + half[:, None] * nodes).ravel()  # on (0, 1)
+        w = (half[:, None] * weights).ravel()
 
-        def shape(x: float) -> float:  # S_PM * peak factor for H_s = 4 (m_0 = 1), x = w / wp
-            sigma = 0.07 if x <= 1.0 else 0.09
-            pm = 5.0 * x**-5.0 * math.exp(-1.25 * x**-4.0)
-            return float(pm * g ** math.exp(-0.5 * ((x - 1.0) / sigma) ** 2))
+        def peak(x: NDArray[np.float64]) -> NDArray[np.float64]:
+            sigma = np.where(x <= 1.0, 0.07, 0.09)
+            factor: NDArray[np.float64] = g ** np.exp(-0.5 * ((x - 1.0) / sigma) ** 2)
+            return factor
 
-        m0 = quad(shape, 0.05, 1.0, epsabs=0, epsrel=1e-12)[0]
-        m0 += quad(shape, 1.0, np.inf, epsabs=0, epsrel=1e-12)[0]
-        return float(1.0 / m0)
+        x = 0.05 + 0.95 * y  # [0.05, 1]
+        below = 0.95 * w @ (5.0 * x**-5.0 * np.exp(-1.25 * x**-4.0) * peak(x))
+        above = w @ (5.0 * y**3 * np.exp(-1.25 * y**4) * peak(1.0 / y))  # x = 1 / y, [1, inf)
+        return float(1.0 / (below + above))
 
     def moment(self, n: int, n_points: int = 20001) -> float:
         """Spectral moment ``m_n = int omega^n S(omega) d omega``, m^2 (rad/s)^n.
@@ -156,14 +168,17 @@ class JonswapSpectrum:
         peak factor is 1 to 1e-80 and the exponential 1 to 1e-5: ``S = A (5/16) H_s^2 omega_p^4
         omega^-5``), for ``n < 4``.
         """
-        from scipy.integrate import simpson
-
         if not 0 <= n < 4:
             raise ValueError(f"the JONSWAP spectrum has moments of order 0..3, not {n}")
+        if n_points < 3 or n_points % 2 == 0:
+            raise ValueError(f"Simpson's rule takes an odd n_points >= 3, got {n_points}")
         wp = self.omega_p
         w = np.linspace(1e-6 * wp, 20.0 * wp, n_points)
         tail = self.normalisation * 5 / 16 * self.hs_m**2 * wp**4 * (20 * wp) ** (n - 4) / (4 - n)
-        return float(simpson(w**n * self.density(w), x=w)) + tail
+        f = w**n * self.density(w)  # composite Simpson (n_points odd), as scipy's simpson
+        h = (w[-1] - w[0]) / (n_points - 1)
+        simpson = h / 3.0 * (f[0] + f[-1] + 4.0 * f[1:-1:2].sum() + 2.0 * f[2:-1:2].sum())
+        return float(simpson) + tail
 
 
 @dataclass(frozen=True, eq=False)

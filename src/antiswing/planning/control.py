@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any, Literal, NamedTuple, get_args
 
 import numpy as np
+from numpy.typing import NDArray
 
 from antiswing.errors import ScenarioError
 from antiswing.models.antiswing_law import AntiswingGains
@@ -137,6 +138,40 @@ class LoopGains(NamedTuple):
 LOOP_POLES = (1.2, 1.4, 1.6, 1.8)
 
 
+def single_input_gain(
+    A: NDArray[np.float64], B: NDArray[np.float64], poles: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The state feedback ``K`` (shape (n,)) that puts the poles of ``A - B K`` at ``poles``.
+
+    Single input: ``K`` is unique, and Ackermann's formula gives it, ``K = e_n^T C^-1 p(A)``
+    with ``C = [B, AB, ..., A^(n-1) B]`` the controllability matrix and ``p`` the polynomial
+    whose roots are ``poles`` (what scipy.signal.place_poles computes, without importing
+    scipy.signal's 0.5 s at the first closed loop of a command; the tests hold the two equal).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+    B : ndarray, shape (n, 1)
+    poles : ndarray, shape (n,)
+        Real poles, or complex ones in conjugate pairs.
+
+    Raises
+    ------
+    ValueError
+        If the pair (A, B) is not controllable.
+    """
+    n = A.shape[0]
+    C = np.hstack([np.linalg.matrix_power(A, k) @ B for k in range(n)])
+    if np.linalg.matrix_rank(C) < n:
+        raise ValueError("(A, B) is not controllable: no gain places its poles")
+    coeffs = np.real(np.poly(poles))  # p(s) = s^n + c1 s^(n-1) + ... + cn
+    pA = sum(c * np.linalg.matrix_power(A, n - k) for k, c in enumerate(coeffs))
+    last = np.zeros(n)
+    last[-1] = 1.0
+    K: NDArray[np.float64] = np.linalg.solve(C.T, last) @ pA
+    return K
+
+
 def loop_gains(cable_length: float, gravity: float) -> LoopGains:
     """The feedback's default gains, by pole placement on the linearised loop.
 
@@ -144,19 +179,17 @@ def loop_gains(cable_length: float, gravity: float) -> LoopGains:
     ``th`` from the planned swing: ``e'' = u``, ``l th'' + g th + u = 0`` (Eq. 17 linearised).
     The law ``u = gamma s_a''(th, th') - kp e - kd e'`` with Eq. (19) linearised, ``s_a'' =
     (alpha beta - g) th + (alpha l + beta) th'``, is the state feedback ``u = -K (e, e', th,
-    th')``; ``K`` puts the four poles at ``-w0 LOOP_POLES`` (scipy's ``place_poles``), and
+    th')``; ``K`` puts the four poles at ``-w0 LOOP_POLES`` (:func:`single_input_gain`), and
     ``alpha, beta`` follow from ``gamma (alpha beta - g) = -K_3``, ``gamma (alpha l + beta) =
     -K_4`` (the roots of a quadratic; ``gamma`` is halved until they are real). The payload
     then returns to the plan at about the pendulum's own frequency: faster poles would multiply
     the swing sensor's noise into TCP accelerations the offshore crane does not have.
     """
-    from scipy.signal import place_poles
-
     l, g = cable_length, gravity
     w0 = math.sqrt(g / l)
     A = np.array([[0, 1, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1], [0, 0, -g / l, 0]], dtype=float)
     B = np.array([[0.0], [1.0], [0.0], [-1.0 / l]])
-    K = place_poles(A, B, -w0 * np.array(LOOP_POLES)).gain_matrix[0]
+    K = single_input_gain(A, B, -w0 * np.array(LOOP_POLES))
     gamma = 1.0
     while True:
         S, P = -K[3] / gamma, g - K[2] / gamma  # alpha l + beta, alpha beta

@@ -454,7 +454,7 @@ def scenario_from_dict(
     rate = need_number(
         d, "output.rate_hz", lo=MIN_RATE_HZ, lo_open=False, hi=MAX_RATE_HZ, unit="Hz"
     )
-    vessel = vessel_from(d, need_number, vector, base_dir)
+    vessel = vessel_from(d, need_number, vector, base_dir, given=data.get("vessel"))
     tol = need_number(d, "planner.robust.tolerance", lo=0.0, lo_open=False, hi=MAX_TOLERANCE)
     zr = d["planner"]["robust"]["damping"]  # [zeta_min, zeta_max] to be insensitive to, or none
     try:

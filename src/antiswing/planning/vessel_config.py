@@ -37,9 +37,11 @@ from antiswing.planning.config_values import MAX_SEED, show
 
 __all__ = [
     "CONTROL_DEFAULTS",
+    "KIND_KEYS",
     "VESSEL_DEFAULTS",
     "Compensation",
     "ControlConfig",
+    "check_motion_keys",
     "control_from",
     "vessel_from",
 ]
@@ -141,7 +143,43 @@ def _sea(d: dict[str, Any], need: Need, base_dir: Path | None) -> SeaMotion:
     return SeaMotion(spectrum, math.radians(heading), seed, table)
 
 
-def vessel_from(d: dict[str, Any], need: Need, vec: Vec, base_dir: Path | None = None) -> Vessel:
+#: The keys of ``[vessel]`` that only one kind of ``vessel.motion`` reads.
+KIND_KEYS: dict[str, tuple[str, ...]] = {
+    "harmonic": ("harmonic",),
+    "sea": ("sea", "raos"),
+    "file": ("file",),
+}
+
+
+def check_motion_keys(given: Any, kind: str) -> None:
+    """Refuse keys of ``[vessel]`` (as the user gave them) that the motion ``kind`` does not
+    read: ``vessel.harmonic`` on a sea, ``vessel.file`` with motion ``"none"``, ...
+
+    Raises
+    ------
+    ScenarioError
+        Naming the first such key, the motion that reads it and how to remove it.
+    """
+    if not isinstance(given, dict):
+        return
+    for other, keys in KIND_KEYS.items():
+        if other == kind:
+            continue
+        for key in keys:
+            if key in given:
+                raise ScenarioError(
+                    f"vessel.{key} is read only with vessel.motion = {other!r}, and the motion is "
+                    f"{kind!r}: remove it (--unset vessel.{key}) or set vessel.motion = {other!r}"
+                )
+
+
+def vessel_from(
+    d: dict[str, Any],
+    need: Need,
+    vec: Vec,
+    base_dir: Path | None = None,
+    given: Any = None,
+) -> Vessel:
     """The scenario's vessel from its resolved keys.
 
     Parameters
@@ -153,6 +191,9 @@ def vessel_from(d: dict[str, Any], need: Need, vec: Vec, base_dir: Path | None =
     base_dir : Path, optional
         Folder of the scenario file: relative ``vessel.file`` and ``vessel.raos`` paths start
         there.
+    given : dict, optional
+        The ``[vessel]`` table as the user gave it (no defaults): its keys of another motion
+        kind are refused (:func:`check_motion_keys`).
 
     Raises
     ------
@@ -165,6 +206,7 @@ def vessel_from(d: dict[str, Any], need: Need, vec: Vec, base_dir: Path | None =
         raise ScenarioError(
             f"vessel.motion must be one of {', '.join(get_args(MotionKind))}, got {kind!r}"
         )
+    check_motion_keys(given, kind)
     c = vec(v["crane_position"], "vessel.crane_position", 3)
     if np.any(np.abs(c) > MAX_CRANE_POSITION_M):
         i = int(np.argmax(np.abs(c) > MAX_CRANE_POSITION_M))
