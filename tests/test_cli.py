@@ -795,10 +795,12 @@ def test_robustness_methods_and_error_range(
     assert any(line.startswith("* robust: planned at its shortest feasible") for line in lines)
     code, _, _ = run([*argv, "--errors-pct", "-10,0,10"], capsys)
     assert code == 0
-    for bad in ("-10:10", "20:-20:3", "-10:10:0", "-150:0:3", "a,b", "-10:10:100000"):
+    for bad in ("-10:10", "20:-20:3", "-10:10:0", "-150:0:3", "a,b", "-10:10:100000", "1e6"):
         code, _, err = run([*argv, "--errors-pct", bad], capsys)
         assert code == 2, bad
         assert "--errors-pct takes LO:HI:N" in err
+        # issue 17 part 3.15: the bound said "each > -100 %" and hid the upper one
+        assert "each in (-100, 1000] %" in err
 
 
 # ----------------------------------------------------------------------------------------------

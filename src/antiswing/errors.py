@@ -22,7 +22,29 @@ __all__ = [
     "SimulationDivergedError",
     "SingularPoseError",
     "UnreachableError",
+    "fixed_apart",
 ]
+
+
+def fixed_apart(*values: float, decimals: int = 2) -> list[str]:
+    """``values`` printed with ``decimals`` decimals, or with as many more as tell apart the
+    values that differ and show every nonzero value as nonzero (a limit of 0.001 is not
+    printed as 0.00, a value just past its limit not as the limit).
+
+    Examples
+    --------
+    >>> fixed_apart(12.37, 12.0)
+    ['12.37', '12.00']
+    >>> fixed_apart(12.0004, 12.0)
+    ['12.0004', '12.0000']
+    """
+    distinct = len(set(values))
+    for n in range(decimals, 18):
+        out = [f"{v:.{n}f}" for v in values]
+        shows_zero = any(v != 0 and float(o) == 0 for v, o in zip(values, out, strict=True))
+        if len(set(out)) == distinct and not shows_zero:
+            return out
+    return [repr(v) for v in values]
 
 
 class AntiswingError(ValueError):

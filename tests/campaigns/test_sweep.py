@@ -431,28 +431,29 @@ def test_a_signal_ends_a_sweep_waiting_for_a_silent_scheduler(tmp_path: Path) ->
     assert not out.exists()
 
 
-def test_a_signal_ends_a_sweep_whose_values_name_a_fifo(tmp_path: Path) -> None:
-    """Checking the values loads each one: a FIFO as the RAO file blocks that read; the sweep's
-    wait on it still ends at a signal (it waited 608 s past one)."""
+def test_a_sweep_whose_values_name_a_fifo_is_refused_at_once(tmp_path: Path) -> None:
+    """Checking the values loads each one: a FIFO as the RAO file blocked that read (the sweep
+    waited 608 s past a signal); the bounded reader (antiswing.inputs) refuses a file that is
+    not a regular one before opening it, so the sweep says so at once, exit 2, nothing written."""
     fifo = tmp_path / "raos.csv"
     os.mkfifo(fifo)
     out = tmp_path / "out"
     north = str(REPO / "examples" / "north-sea.toml")
     argv = ["sweep", north, "--vary", f"vessel.raos=supply,{fifo}", "--workers", "1"]
-    proc = subprocess.Popen(
+    t0 = time.monotonic()
+    proc = subprocess.run(
         [sys.executable, "-m", "antiswing", *argv, "--out", str(out)],
         env={**os.environ, "PYTHONPATH": SRC},
-        stderr=subprocess.PIPE,
+        capture_output=True,
         text=True,
+        timeout=60,
+        check=False,
     )
-    time.sleep(2.5)  # started, blocked on the FIFO
-    assert proc.poll() is None
-    proc.terminate()
-    t0 = time.monotonic()
-    _, err = proc.communicate(timeout=30)
-    assert time.monotonic() - t0 < 1.5
-    assert proc.returncode == 143, err
-    assert err == "antiswing: interrupted by SIGTERM; no case was done, nothing was written\n"
+    assert time.monotonic() - t0 < 30
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1
+    assert f"vessel.raos={fifo} can be taken by no case" in proc.stderr
+    assert "is not a regular file" in proc.stderr
     assert not out.exists()
 
 

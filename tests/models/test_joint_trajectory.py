@@ -6,6 +6,8 @@ Shared cases: ``kinematics_cases.py``.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import assume, given
@@ -406,3 +408,21 @@ def test_the_refined_line_refuses_a_grid_it_cannot_read() -> None:
         refined_line_joint_trajectory(*args, line, 0, 0.5)
     with pytest.raises(ValueError, match="half > 0"):
         refined_line_joint_trajectory(*args, line, 1, 0.0)
+
+
+def test_limit_violations_print_numbers_that_differ() -> None:
+    """Issue 17 part 3.15: a limit of 0.001 deg/s was printed "0.00 deg/s", and a peak just past
+    its limit as the limit itself."""
+    import dataclasses
+
+    r_a = tcp_position(PAPER, Q_A)
+    jt = joint_trajectory(PAPER, *quintic_line(r_a, r_a + MOVE_CORRECTED, 5.0, 501), Q_A)
+    peak = float(np.abs(jt.qd[:, 0]).max())
+    tiny = dataclasses.replace(PAPER, qd_max=np.array([np.radians(0.001), 10.0, 10.0]))
+    assert "above its limit 0.001 deg/s" in jt.limit_violations(tiny)[0]
+    near = dataclasses.replace(PAPER, qd_max=np.array([peak * (1 - 1e-6), 10.0, 10.0]))
+    got, limit = re.findall(
+        r"speed (\S+) deg/s, above its limit (\S+) deg/s", jt.limit_violations(near)[0]
+    )[0]
+    assert got != limit
+    assert float(got) > float(limit)

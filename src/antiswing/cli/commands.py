@@ -115,7 +115,7 @@ def _errors_pct(text: str) -> list[float]:
     """``--errors-pct``: ``LO:HI:N`` (N evenly spaced values) or a comma-separated list, %."""
     bad = AntiswingError(
         f"--errors-pct takes LO:HI:N (e.g. -20:20:9, N from 1 to {MAX_ERRORS}) or a list "
-        f"such as -10,0,10, each > -100 %, got {text!r}"
+        f"such as -10,0,10, each in (-100, 1000] %, got {text!r}"
     )
     parts = text.split(":")
     try:

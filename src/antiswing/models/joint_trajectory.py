@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from antiswing.compiled import kernel
-from antiswing.errors import LimitViolationError, SingularPoseError
+from antiswing.errors import LimitViolationError, SingularPoseError, fixed_apart
 from antiswing.models.inverse_kinematics import (
     ELBOW,
     REACH,
@@ -111,19 +111,20 @@ class JointTrajectory:
         out: list[str] = []
         for i, name in enumerate(self.joint_names):
             if lo[i] < crane.q_min[i] or hi[i] > crane.q_max[i]:
+                a, b, c, d = fixed_apart(
+                    *(float(np.degrees(x)) for x in (lo[i], hi[i], crane.q_min[i], crane.q_max[i]))
+                )
                 out.append(
-                    f"joint {name} moves over [{np.degrees(lo[i]):.2f}, "
-                    f"{np.degrees(hi[i]):.2f}] deg, outside its range "
-                    f"[{np.degrees(crane.q_min[i]):.2f}, {np.degrees(crane.q_max[i]):.2f}] deg"
+                    f"joint {name} moves over [{a}, {b}] deg, outside its range [{c}, {d}] deg"
                 )
             for peak, lim, what, unit in (
                 (peaks[0][i], crane.qd_max, "speed", "deg/s"),
                 (peaks[1][i], crane.qdd_max, "acceleration", "deg/s^2"),
             ):
                 if peak > lim[i]:
+                    got, top = fixed_apart(float(np.degrees(peak)), float(np.degrees(lim[i])))
                     out.append(
-                        f"joint {name} reaches {what} {np.degrees(peak):.2f} {unit}, "
-                        f"above its limit {np.degrees(lim[i]):.2f} {unit}"
+                        f"joint {name} reaches {what} {got} {unit}, above its limit {top} {unit}"
                     )
         return out
 

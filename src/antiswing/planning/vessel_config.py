@@ -151,9 +151,17 @@ KIND_KEYS: dict[str, tuple[str, ...]] = {
 }
 
 
+def _is_default(value: Any, default: Any) -> bool:
+    """Whether ``value`` (as given) says no more than the ``default`` (a table: each key)."""
+    if isinstance(value, dict) and isinstance(default, dict):
+        return all(k in default and _is_default(v, default[k]) for k, v in value.items())
+    return bool(value == default)
+
+
 def check_motion_keys(given: Any, kind: str) -> None:
     """Refuse keys of ``[vessel]`` (as the user gave them) that the motion ``kind`` does not
-    read: ``vessel.harmonic`` on a sea, ``vessel.file`` with motion ``"none"``, ...
+    read: ``vessel.harmonic`` on a sea, ``vessel.file`` with motion ``"none"``, ... A key at
+    its default says nothing and passes (a resolved ``Scenario.raw`` loads again).
 
     Raises
     ------
@@ -166,7 +174,7 @@ def check_motion_keys(given: Any, kind: str) -> None:
         if other == kind:
             continue
         for key in keys:
-            if key in given:
+            if key in given and not _is_default(given[key], VESSEL_DEFAULTS[key]):
                 raise ScenarioError(
                     f"vessel.{key} is read only with vessel.motion = {other!r}, and the motion is "
                     f"{kind!r}: remove it (--unset vessel.{key}) or set vessel.motion = {other!r}"

@@ -64,6 +64,7 @@ from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import rk4_step, swing_angles
 from antiswing.models.vessel import Vessel
+from antiswing.planning.config_values import apart
 from antiswing.planning.control import ControlSettings, LoopGains, control_settings, loop_gains
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.sampling import sample_line_plan
@@ -728,10 +729,15 @@ def _result(
     crane = scenario.crane
     usage = np.abs(ref.qd).max(axis=0) / crane.qd_max
     acc_usage = np.abs(ref.qdd).max(axis=0) / crane.qdd_max
+
+    def needs(arr: FloatArray, lim: FloatArray, i: int, unit: str) -> str:
+        got, top = apart(
+            math.degrees(float(np.abs(arr[:, i]).max())), math.degrees(lim[i]), digits=3
+        )
+        return f"joint {crane.joint_names[i]} would need {got} {unit}, above its limit {top} {unit}"
+
     over = [
-        f"joint {crane.joint_names[i]} would need "
-        f"{math.degrees(float(np.abs(arr[:, i]).max())):.3g} {unit}, above its limit "
-        f"{math.degrees(float(lim[i])):.3g} {unit}"
+        needs(arr, lim, i, unit)
         for arr, lim, use, unit in ((ref.qd, crane.qd_max, usage, "deg/s"),
                                     (ref.qdd, crane.qdd_max, acc_usage, "deg/s^2"))
         for i in range(3) if use[i] > 1.0

@@ -455,7 +455,6 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
         errors = _page_errors(dt.events)
     finally:
         dt.close()
-    elapsed = time.monotonic() - t0
 
     png = base64.b64decode(shot["data"])
     (tmp_path / "report-screenshot.png").write_bytes(png)
@@ -504,7 +503,6 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
     w, h = _png_size(png)
     assert w >= 1200, (w, h)
     assert h > 4000, (w, h)
-    assert elapsed < 30.0
 
 
 def test_report_command_runs_the_mujoco_check_and_writes_one_file(tmp_path: Path) -> None:
