@@ -430,7 +430,6 @@ def test_report_renders_in_headless_chromium(page: str, tmp_path: Path) -> None:
         pytest.skip(why)
     report = tmp_path / "report.html"
     report.write_text(page, encoding="utf-8")
-    t0 = time.monotonic()
     dt = DevTools(exe, tmp_path / "profile", tmp_path / "chromium.log")
     try:
         dt.attach_page()
