@@ -2,7 +2,8 @@
 
 Every error caused by the input (a bad file, an unknown key, an unreachable target, a broken
 limit, a diverging learning) prints one line on stderr and exits with code 2; nothing is written.
-``plan --strict`` exits with code 3 when the plan misses the control objective. An interrupt
+``plan --strict`` exits with code 3 when the plan misses the control objective (``validate
+--strict`` also when the run inside it saturated). An interrupt
 (Ctrl-C, SIGTERM, SIGHUP) prints one line and exits with 128 + the signal number (130 for
 Ctrl-C); the result directory is then as it was before the command.
 
@@ -59,7 +60,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="antiswing",
         description="Swing-free TCP moves for knuckle-boom cranes: plan, export, validate.",
         epilog="Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), "
-        "3 plan --strict missed the control objective, 130 interrupted (143 SIGTERM, 129 SIGHUP).",
+        "3 plan --strict missed the control objective (validate --strict: or the run saturated), "
+        "130 interrupted (143 SIGTERM, 129 SIGHUP).",
     )
     parser.add_argument("--version", action="version", version=f"antiswing {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
