@@ -37,6 +37,11 @@ MAX_RAO_BYTES = 4 << 20
 MAX_MOTION_BYTES = 128 << 20
 #: Most data rows of a motion log: 1 million (2.8 h at 100 Hz).
 MAX_MOTION_ROWS = 1_000_000
+#: Largest results.csv a sweep resumes from, bytes: 2 GiB (a sweep's million cases at most, of
+#: up to about 2 kB a row).
+MAX_RESULTS_BYTES = 2 << 30
+#: Largest sweep.json a sweep resumes from, bytes: 64 MiB (its spec names every varied value).
+MAX_SWEEP_META_BYTES = 64 << 20
 
 _CHUNK = 1 << 20
 

@@ -171,6 +171,37 @@ def test_a_damaged_results_csv_or_sweep_json_is_named(done_sweep: Path) -> None:
     assert path.read_bytes() == good
 
 
+def test_the_files_a_sweep_resumes_from_are_bounded(
+    done_sweep: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """results.csv and sweep.json are input files too: read with the bounded reader (2 GiB and
+    64 MiB, antiswing.inputs), a larger one refused in one line before it is read."""
+    import antiswing.campaigns.store as store
+
+    monkeypatch.setattr(store, "MAX_RESULTS_BYTES", 100)
+    with pytest.raises(AntiswingError, match=r"results file .*results.csv' is larger than"):
+        sweep(PAPER, VARY, workers=1, out=done_sweep)
+    monkeypatch.setattr(store, "MAX_RESULTS_BYTES", 2 << 30)
+    monkeypatch.setattr(store, "MAX_SWEEP_META_BYTES", 10)
+    with pytest.raises(AntiswingError, match=r"record .*sweep.json' is larger than"):
+        sweep(PAPER, VARY, workers=1, out=done_sweep)
+
+
+def test_a_sweep_of_a_device_as_scenario_is_refused_at_once(tmp_path: Path) -> None:
+    """The scenario read again after a refused load (to tell a bad file from a bad value) read
+    /dev/zero without end; now one line, exit 2."""
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    argv = [sys.executable, "-m", "antiswing", "sweep", "/dev/zero", "--vary", *VARY[:1]]
+    proc = subprocess.run(
+        [*argv, "--out", str(tmp_path / "s")],
+        env=env, capture_output=True, text=True, timeout=60, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1
+    assert "is not a regular file" in proc.stderr
+    assert not (tmp_path / "s").exists()
+
+
 @pytest.mark.parametrize("group", [False, True])
 def test_an_interrupted_sweep_says_its_results_are_kept(group: bool, tmp_path: Path) -> None:
     """SIGTERM to the command, or Ctrl-C's SIGINT to its whole process group (the forked

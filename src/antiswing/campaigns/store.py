@@ -22,6 +22,7 @@ from typing import Any
 
 from antiswing.campaigns.cases import STATUSES, Case, CaseResult, Vary, toml_value
 from antiswing.errors import AntiswingError
+from antiswing.inputs import MAX_RESULTS_BYTES, MAX_SWEEP_META_BYTES, read_bytes
 from antiswing.outputs.export import CAMPAIGN_FILE_NAMES, atomic_write
 from antiswing.progress import check_interrupt, signals_blocked
 
@@ -243,7 +244,7 @@ def read_results(path: Path, varies: Sequence[Vary], n_cases: int) -> StoredRows
     if not path.exists():
         return StoredRows({})
     try:
-        text = path.read_bytes().decode("utf-8")
+        text = read_bytes(path, "the sweep's results file", MAX_RESULTS_BYTES).decode("utf-8")
     except UnicodeDecodeError as e:
         raise AntiswingError(
             f"{path} is not a sweep's results.csv (not UTF-8 text at byte {e.start}); "
@@ -336,8 +337,9 @@ class ResultStore:
         """
         if not self.meta_path.exists():
             return StoredRows({})
+        meta = read_bytes(self.meta_path, "the sweep's record", MAX_SWEEP_META_BYTES)
         try:
-            old = json.loads(self.meta_path.read_bytes().decode("utf-8"))
+            old = json.loads(meta.decode("utf-8"))
             if not isinstance(old, dict):
                 raise ValueError("not a JSON object")
         except (ValueError, UnicodeDecodeError) as e:
