@@ -123,8 +123,10 @@ def _sea_heading_deg(source: ScenarioSource, assignments: Sequence[str]) -> floa
     """The wave heading of the scenario's sea, deg; refuse a sea-state sweep of a scenario whose
     vessel moves otherwise than in a sea (its ``vessel.sea`` keys would change nothing). None
     for a scenario that does not load: left to the sweep, which says why."""
-    try:
-        motion = source.load(assignments).vessel.motion
+    try:  # the scenario's own motion first: a sea key on another motion is refused on load
+        motion = source.load([]).vessel.motion
+        if isinstance(motion, SeaMotion):
+            motion = source.load(assignments).vessel.motion
     except (ValueError, OSError):
         return None
     if not isinstance(motion, SeaMotion):
