@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
-from antiswing.errors import AntiswingError
+from antiswing.errors import AntiswingError, ScenarioError
 from antiswing.models.kinematics import tcp_position
 from antiswing.outputs.export import (
     TRAJECTORY_COLUMNS,
@@ -114,6 +114,18 @@ def test_ros_message_of_a_hoisting_plan_has_the_winch(hoisting_plan: Plan) -> No
     assert named["joint_names"] == ["slew", "boom", "jib", "hoist"]
     with pytest.raises(AntiswingError, match="winch's joint name"):
         ros_trajectory(hoisting_plan, winch_name="boom")
+
+
+def test_the_winch_is_named_in_the_crane_table_as_the_joints_are() -> None:
+    """Issue 17 part 2.5: the winch's name settable as the other joints' (crane.winch_name),
+    for the ROS and MCAP exports; a name of a joint refused in one line."""
+    path = str(Path(PAPER).with_name("slew-and-lower.toml"))
+    p = plan(load_scenario(path, ['crane.winch_name="hoist"']))
+    assert p.scenario.crane.winch_name == "hoist"
+    assert ros_trajectory(p)["joint_names"] == ["slew", "boom", "jib", "hoist"]
+    for bad in ('"boom"', '""', "3"):
+        with pytest.raises(ScenarioError, match=r"crane\.winch_name must be a name"):
+            load_scenario(path, [f"crane.winch_name={bad}"])
 
 
 def test_ros_message_without_hoisting_has_no_winch(exact_plan: Plan) -> None:

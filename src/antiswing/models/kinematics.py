@@ -136,6 +136,9 @@ class Crane:
         build its multibody model). Defaults to the points closest to the base origin.
     joint_names : tuple of str, optional
         Names of the joints, default ``("slew", "boom", "jib")`` for three joints.
+    winch_name : str
+        Name of the winch where a plan hoists (the ROS and MCAP exports' fourth joint), default
+        ``"winch"``; it must differ from the joint names.
     description : str
         Free text: where the numbers come from.
     """
@@ -150,6 +153,7 @@ class Crane:
     link_points: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     joint_names: tuple[str, ...] = ()
     description: str = ""
+    winch_name: str = "winch"
 
     def __post_init__(self) -> None:
         S = np.array(self.Slist, dtype=float)
@@ -192,6 +196,11 @@ class Crane:
         )
         if len(names) != n or len(set(names)) != n:
             raise ValueError(f"joint_names must be {n} distinct names, got {names}")
+        if not self.winch_name or self.winch_name in names:
+            raise ValueError(
+                f"winch_name must be a name other than the joints' {list(names)}, got "
+                f"{self.winch_name!r}"
+            )
         for key, val in (("Slist", S), ("M", M), ("link_points", lp), *arrays.items()):
             val.setflags(write=False)
             object.__setattr__(self, key, val)

@@ -437,8 +437,9 @@ def hoists(plan: Plan) -> bool:
     return l is not None and bool(np.ptp(l) > 0.0)
 
 
-def ros_joints(plan: Plan, winch_name: str = WINCH_JOINT_NAME) -> RosJoints:
-    """The plan's joint references with the winch (named ``winch_name``) where it hoists.
+def ros_joints(plan: Plan, winch_name: str | None = None) -> RosJoints:
+    """The plan's joint references with the winch (named ``winch_name``; by default the crane's
+    ``crane.winch_name``) where it hoists.
 
     Raises
     ------
@@ -446,6 +447,8 @@ def ros_joints(plan: Plan, winch_name: str = WINCH_JOINT_NAME) -> RosJoints:
         If ``winch_name`` is one of the crane's joint names or empty.
     """
     jt, tr = plan.joints, plan.trajectory
+    if winch_name is None:
+        winch_name = plan.scenario.crane.winch_name
     cols = [jt.q, jt.qd, jt.qdd]
     names = tuple(jt.joint_names)
     if hoists(plan):
@@ -473,7 +476,7 @@ def ros_time(t: float) -> dict[str, int]:
     return {"sec": int(sec), "nanosec": int(nsec)}
 
 
-def ros_trajectory(plan: Plan, winch_name: str = WINCH_JOINT_NAME) -> dict[str, Any]:
+def ros_trajectory(plan: Plan, winch_name: str | None = None) -> dict[str, Any]:
     """The joint references as a ROS 2 ``trajectory_msgs/msg/JointTrajectory`` message (a dict).
 
     Fields: ``header`` (``frame_id`` "base"), ``joint_names`` (the crane's, then the winch's

@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from antiswing.outputs.export import (
-    WINCH_JOINT_NAME,
     ros_joints,
     ros_time,
     ros_trajectory,
@@ -92,9 +91,7 @@ def _transform(stamp: dict[str, int], parent: str, child: str, p: Any, q: Any) -
     }
 
 
-def plan_mcap(
-    plan: Plan, table: FloatArray | None = None, winch_name: str = WINCH_JOINT_NAME
-) -> bytes:
+def plan_mcap(plan: Plan, table: FloatArray | None = None, winch_name: str | None = None) -> bytes:
     """The plan as MCAP bytes (ROS 2 profile, zstd chunks): see the module's docstring.
 
     Parameters
@@ -102,8 +99,8 @@ def plan_mcap(
     plan : Plan
     table : ndarray, shape (K, C), optional
         The plan's :func:`antiswing.outputs.export.trajectory_table`, if already computed.
-    winch_name : str
-        The winch's joint name where the plan hoists.
+    winch_name : str, optional
+        The winch's joint name where the plan hoists; by default the crane's ``winch_name``.
     """
     from mcap_ros2.writer import Writer
     from rosbags.typesys import Stores, get_typestore

@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -31,7 +32,9 @@ _CRANE_LIMIT_KEYS = ("q_min_deg", "q_max_deg", "qd_max_deg_s", "qdd_max_deg_s2")
 _CRANE_SCREW_KEYS = ("w", "p", "tcp")
 #: Keys of a crane table: the lengths form (``lengths``, as :func:`knuckle_boom`) or the screw
 #: form (``w``, ``p``, ``tcp``), the four limits, and optionally ``name`` and ``joint_names``.
-CRANE_TABLE_KEYS = {"name", "joint_names", "lengths", *_CRANE_SCREW_KEYS, *_CRANE_LIMIT_KEYS}
+CRANE_TABLE_KEYS = {
+    "name", "joint_names", "winch_name", "lengths", *_CRANE_SCREW_KEYS, *_CRANE_LIMIT_KEYS,
+}  # fmt: skip
 #: A name (of a scenario, crane or joint) and the rule it follows, for messages.
 NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}")
 NAME_RULE = "1-64 letters, digits, '_', '-' or '.', not starting with '.'"
@@ -103,11 +106,19 @@ def _crane_from_value(v: Any) -> Crane:
             f"crane.joint_names must be {n} distinct names of {NAME_RULE}, got {show(names)}"
         )
     joint_names = tuple(names) if names is not None else ()
+    winch = v.get("winch_name", "winch")
+    if not isinstance(winch, str) or not NAME.fullmatch(winch) or winch in (names or ()):
+        raise ScenarioError(
+            f"crane.winch_name must be a name of {NAME_RULE} other than the joints', got "
+            f"{show(winch)}"
+        )
     try:
         with np.errstate(all="raise"):
             if "lengths" in v:
-                return _knuckle_from_lengths(name, v, joint_names)
-            return _crane_from_screws(name, v, joint_names)
+                crane = _knuckle_from_lengths(name, v, joint_names)
+            else:
+                crane = _crane_from_screws(name, v, joint_names)
+            return crane if winch == crane.winch_name else replace(crane, winch_name=winch)
     except ScenarioError:
         raise
     except (ValueError, FloatingPointError) as e:
