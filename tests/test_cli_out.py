@@ -47,6 +47,22 @@ def test_out_a_symlink_to_an_empty_folder_writes_there(
     assert sorted(p.name for p in target.iterdir()) == ["metrics.json", "trajectory.json"]
 
 
+def test_a_sweeps_out_a_symlink_to_an_empty_folder_writes_there(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The campaigns take --out as the other commands do (a sweep said "exists and is not a
+    folder")."""
+    target = tmp_path / "target"
+    target.mkdir()
+    link = tmp_path / "link"
+    link.symlink_to(target)
+    paper = str(Path(__file__).resolve().parents[1] / "examples" / "paper.toml")
+    argv = ["sweep", paper, "--vary", "payload.cable_length=1,2", "--workers", "1"]
+    assert main([*argv, "--out", str(link), "--quiet"]) == 0
+    assert "results.csv" in {p.name for p in target.iterdir()}
+    assert link.is_symlink()
+
+
 def test_a_read_only_parent_is_named_not_the_temporary(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:

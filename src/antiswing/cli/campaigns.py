@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from antiswing.cli.common import wrote
+from antiswing.cli.common import out_dir, wrote
 
 if TYPE_CHECKING:
     pass
@@ -41,7 +41,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     varies = [parse_vary(v) for v in args.vary]
     metrics = tuple(dict.fromkeys(args.metric or _SWEEP_METRICS[args.run]))
-    out = Path(args.out) if args.out else Path("out") / Path(args.scenario).stem / "sweep"
+    out = out_dir(args, Path(args.scenario).stem, "sweep")
     try:
         # the directory held (locked) until its last file is written
         with sweep_dir(out), Progress("sweep", enabled=not args.quiet) as bar:
@@ -94,7 +94,7 @@ def cmd_operability(args: argparse.Namespace) -> int:
     from antiswing.outputs.export import atomic_write, figure_png
     from antiswing.progress import Progress
 
-    out = Path(args.out) if args.out else Path("out") / Path(args.scenario).stem / "operability"
+    out = out_dir(args, Path(args.scenario).stem, "operability")
     try:
         # the directory held (locked) until its last file is written
         with sweep_dir(out), Progress("operability", enabled=not args.quiet) as bar:
