@@ -62,9 +62,10 @@ system:
 	-@bash .ci/install-browser
 	-@bash .ci/install-gl
 
+# the suite on both cores (pytest-xdist); serially: .venv/bin/python -m pytest
 test: check system
 	$(MAKE) --no-print-directory kernels
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2
 
 $(VENV)/.installed-bench: $(VENV_MADE) pyproject.toml
 	$(PIP_INSTALL) -e '.[test,bench]'
