@@ -409,6 +409,53 @@ def test_a_silent_scheduler_times_out_at_the_time_out(
     assert not out.exists()
 
 
+@contextlib.contextmanager
+def _garbage_server() -> Iterator[str]:
+    """A loopback server that answers every connection with 64 kB of (seeded) random bytes."""
+    import random
+    import threading
+
+    junk = random.Random(17).randbytes(1 << 16)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen(8)
+        s.settimeout(0.2)
+        stop = threading.Event()
+
+        def serve() -> None:
+            while not stop.is_set():
+                try:
+                    c, _ = s.accept()
+                except OSError:
+                    continue
+                with c, contextlib.suppress(OSError):
+                    c.sendall(junk)
+
+        th = threading.Thread(target=serve, daemon=True)
+        th.start()
+        try:
+            yield f"tcp://127.0.0.1:{s.getsockname()[1]}"
+        finally:
+            stop.set()
+            th.join(5)
+
+
+def test_a_scheduler_address_that_answers_garbage_is_one_true_line(
+    tmp_path: Path, capsys: Any
+) -> None:
+    """Issue 17 part 3.16: a server that answers, but not in Dask's protocol, gave "Maximum
+    allowed dimension exceeded" or a MemoryError traceback."""
+    out = tmp_path / "out"
+    with _garbage_server() as addr:
+        code = main(["sweep", PAPER, "--vary", "payload.cable_length=1,2", "--scheduler", addr,
+                     "--out", str(out)])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.startswith(f"antiswing: error: {addr} answered, but not as a Dask scheduler (")
+    assert err.count("\n") == 1
+    assert not out.exists()
+
+
 def test_a_signal_ends_a_sweep_waiting_for_a_silent_scheduler(tmp_path: Path) -> None:
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": SRC}

@@ -162,6 +162,12 @@ def start_engine(workers: int | None, scheduler: str | None) -> Engine:
                 f"cannot reach the Dask scheduler at {scheduler} within {CONNECT_TIMEOUT_S:g} s "
                 f"({type(e).__name__}); start one with `dask scheduler` (docs/campaigns.md)"
             ) from None
+        except Exception as e:  # a peer that answers, but not in Dask's protocol (its
+            # deserializer then fails in any way: ValueError, MemoryError for a huge frame)
+            raise AntiswingError(
+                f"{scheduler} answered, but not as a Dask scheduler ({type(e).__name__}); give "
+                "the address of one, started with `dask scheduler` (docs/campaigns.md)"
+            ) from None
         engine = Engine(client, None, f"dask.distributed {scheduler}", 0)
         try:
             call_bounded(
