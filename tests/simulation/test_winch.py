@@ -158,7 +158,9 @@ def test_the_winch_model_is_the_crane_model_with_a_winch() -> None:
 
 def test_a_crane_joint_named_like_the_winch_is_refused() -> None:
     c = scenario_from_dict({}).crane
-    renamed = replace(c, joint_names=("slew", "boom", WINCH_JOINT))
+    # (the crane's own winch, for the exports, named otherwise: a crane refuses a joint named
+    # as its winch_name)
+    renamed = replace(c, joint_names=("slew", "boom", WINCH_JOINT), winch_name="hoist")
     with pytest.raises(ValueError, match="taken by the payload"):
         build_mjcf(renamed, cable_length=1.0, winch=True)
 
