@@ -264,3 +264,17 @@ def test_tcp_motion_is_fk_jacobian_and_jdot_qdot() -> None:
         h = 1e-6
         fd = (tcp_position(crane, q + h * qd) - tcp_position(crane, q - h * qd)) / (2 * h)
         np.testing.assert_allclose(m.v, fd, atol=1e-7)
+
+
+def test_a_crane_refuses_a_winch_named_as_a_joint() -> None:
+    """The winch (the exports' fourth joint where a plan hoists) is named apart from the joints."""
+    from dataclasses import replace
+
+    from antiswing.models.cranes import paper_crane
+
+    crane = paper_crane()
+    assert crane.winch_name == "winch"
+    assert replace(crane, winch_name="hoist").winch_name == "hoist"
+    for bad in ("boom", ""):
+        with pytest.raises(ValueError, match="winch_name must be a name other than the joints'"):
+            replace(crane, winch_name=bad)
