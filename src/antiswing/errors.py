@@ -22,8 +22,28 @@ __all__ = [
     "SimulationDivergedError",
     "SingularPoseError",
     "UnreachableError",
+    "apart",
     "fixed_apart",
 ]
+
+
+def _apart(values: tuple[float, ...], kind: str, start: int) -> list[str]:
+    """``values`` in format ``kind`` (``"g"`` or ``"f"``) with ``start`` digits or as many
+    more as tell apart the values that differ and show every nonzero value as nonzero."""
+    distinct = len(set(values))
+    for n in range(start, 18):
+        out = [format(v, f".{n}{kind}") for v in values]
+        shows_zero = any(v != 0 and float(o) == 0 for v, o in zip(values, out, strict=True))
+        if len(set(out)) == distinct and not shows_zero:
+            return out
+    return [repr(v) for v in values]
+
+
+def apart(*values: float, digits: int = 4) -> list[str]:
+    """``values`` printed with ``digits`` significant digits, or with as many more as make the
+    values that differ print differently (a value just past its limit is not printed as the
+    limit: ``-180.004`` against ``-180``, not ``-180.00`` against ``-180.00``)."""
+    return _apart(values, "g", digits)
 
 
 def fixed_apart(*values: float, decimals: int = 2) -> list[str]:
@@ -38,13 +58,7 @@ def fixed_apart(*values: float, decimals: int = 2) -> list[str]:
     >>> fixed_apart(12.0004, 12.0)
     ['12.0004', '12.0000']
     """
-    distinct = len(set(values))
-    for n in range(decimals, 18):
-        out = [f"{v:.{n}f}" for v in values]
-        shows_zero = any(v != 0 and float(o) == 0 for v, o in zip(values, out, strict=True))
-        if len(set(out)) == distinct and not shows_zero:
-            return out
-    return [repr(v) for v in values]
+    return _apart(values, "f", decimals)
 
 
 class AntiswingError(ValueError):

@@ -3,7 +3,7 @@ scenario's tests)."""
 
 from __future__ import annotations
 
-from antiswing.planning.config_values import apart
+from antiswing.errors import apart
 
 
 def test_apart_prints_values_that_differ_differently() -> None:

@@ -31,7 +31,6 @@ __all__ = [
     "MAX_SHOWN",
     "MAX_VECTOR_ENTRY",
     "Memo",
-    "apart",
     "array_key",
     "check_nesting",
     "copy_tree",
@@ -86,18 +85,6 @@ class Memo:
             if key not in self._data and len(self._data) >= self._size:
                 del self._data[next(iter(self._data))]
             self._data[key] = value
-
-
-def apart(*values: float, digits: int = 4) -> list[str]:
-    """``values`` printed with ``digits`` significant digits, or with as many more as make the
-    values that differ print differently (a value just past its limit is not printed as the
-    limit: ``-180.004`` against ``-180``, not ``-180.00`` against ``-180.00``)."""
-    distinct = len(set(values))
-    for n in range(digits, 18):
-        out = [f"{v:.{n}g}" for v in values]
-        if len(set(out)) == distinct:
-            return out
-    return [repr(v) for v in values]
 
 
 def frozen_key(v: Any) -> Hashable | None:

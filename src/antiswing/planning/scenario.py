@@ -19,7 +19,7 @@ from typing import Any, get_args
 import numpy as np
 from numpy.typing import NDArray
 
-from antiswing.errors import AntiswingError, ScenarioError, UnreachableError
+from antiswing.errors import AntiswingError, ScenarioError, UnreachableError, apart
 from antiswing.models.antiswing_law import AntiswingGains
 from antiswing.models.cranes import PRESETS, get_crane, preset_table
 from antiswing.models.inverse_kinematics import ik_all
@@ -30,7 +30,6 @@ from antiswing.planning.config_values import (
     MAX_NESTING,
     MAX_VECTOR_ENTRY,
     Memo,
-    apart,
     array_key,
     check_nesting,
     copy_tree,

@@ -58,13 +58,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antiswing.compiled import kernel
-from antiswing.errors import AntiswingError, SimulationDivergedError
+from antiswing.errors import AntiswingError, SimulationDivergedError, apart
 from antiswing.models.joint_trajectory import JointTrajectory, joint_trajectory
 from antiswing.models.kinematics import tcp_position
 from antiswing.models.payload import MAX_STEPS
 from antiswing.models.spherical import rk4_step, swing_angles
 from antiswing.models.vessel import Vessel
-from antiswing.planning.config_values import apart
 from antiswing.planning.control import ControlSettings, LoopGains, control_settings, loop_gains
 from antiswing.planning.planner import Plan, plan
 from antiswing.planning.sampling import sample_line_plan
