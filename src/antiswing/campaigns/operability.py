@@ -119,14 +119,13 @@ class Criterion:
 SEA_TABLE = "vessel.sea"
 
 
-def _sea_heading_deg(source: ScenarioSource, assignments: Sequence[str]) -> float | None:
-    """The wave heading of the scenario's sea, deg; refuse a sea-state sweep of a scenario whose
-    vessel moves otherwise than in a sea (its ``vessel.sea`` keys would change nothing). None
-    for a scenario that does not load: left to the sweep, which says why."""
-    try:  # the scenario's own motion first: a sea key on another motion is refused on load
+def _sea_heading_deg(source: ScenarioSource) -> float | None:
+    """The wave heading of the scenario's sea, deg (the swept sea-state keys do not move it);
+    refuse a sea-state sweep of a scenario whose vessel moves otherwise than in a sea (its
+    ``vessel.sea`` keys would change nothing). None for a scenario that does not load: left to
+    the sweep, which says why."""
+    try:  # as the scenario is: a sea key on another motion is refused on load
         motion = source.load([]).vessel.motion
-        if isinstance(motion, SeaMotion):
-            motion = source.load(assignments).vessel.motion
     except (ValueError, OSError):
         return None
     if not isinstance(motion, SeaMotion):
@@ -378,7 +377,7 @@ def operability(
     source = ScenarioSource.read(scenario, overrides)
     own_heading = None
     if keys.hs.startswith(f"{SEA_TABLE}."):
-        own_heading = _sea_heading_deg(source, [v.assignment(0) for v in varies])
+        own_heading = _sea_heading_deg(source)
     res = sweep(
         source,
         varies,
