@@ -29,7 +29,7 @@ from typing import Any, Literal, Protocol, get_args
 import numpy as np
 
 from antiswing.errors import AntiswingError
-from antiswing.inputs import MAX_SCENARIO_BYTES, read_bytes
+from antiswing.planning.config_values import toml_text
 from antiswing.planning.scenario import Scenario, apply_override, scenario_from_dict
 
 __all__ = [
@@ -273,12 +273,6 @@ def make_cases(varies: Sequence[Vary]) -> list[Case]:
 # ----------------------------------------------------------------------------------------------
 
 
-def _scenario_text(path: Path) -> str:
-    """The scenario file's text, read as the scenario loader reads it (a regular file of at
-    most :data:`~antiswing.inputs.MAX_SCENARIO_BYTES`; a byte-order mark dropped)."""
-    return read_bytes(path, "scenario file", MAX_SCENARIO_BYTES).decode("utf-8-sig")
-
-
 @dataclass(frozen=True)
 class ScenarioSource:
     """A scenario file's text and the sweep's ``--set`` overrides, shipped to the workers.
@@ -313,13 +307,13 @@ class ScenarioSource:
             load_scenario(p, list(overrides))
         except AntiswingError as err:
             try:  # a file that does not read or parse, or an unknown key: as `plan` says it
-                data = tomllib.loads(_scenario_text(p))
+                data = tomllib.loads(toml_text(p))
                 for a in overrides:
                     data = apply_override(data, a)
             except (OSError, ValueError):
                 raise err from None
             # else a bad *value*: left to the cases, where a varied key may override it
-        return cls(str(p), _scenario_text(p), tuple(overrides))
+        return cls(str(p), toml_text(p), tuple(overrides))
 
     @functools.cached_property
     def _base(self) -> dict[str, Any]:

@@ -39,6 +39,7 @@ __all__ = [
     "number",
     "read_toml",
     "show",
+    "toml_text",
     "too_many_digits",
     "unknown_key",
     "vector",
@@ -241,12 +242,25 @@ def too_many_digits(what: str) -> ScenarioError:
     )
 
 
+def toml_text(p: Path, what: str = "scenario") -> str:
+    """The text of the TOML file ``p``: a regular file of at most
+    :data:`~antiswing.inputs.MAX_SCENARIO_BYTES`, UTF-8, a byte-order mark (as some editors
+    write) dropped.
+
+    Raises
+    ------
+    ScenarioError, OSError, UnicodeDecodeError
+        As :func:`antiswing.inputs.read_bytes` and the decoding.
+    """
+    return read_bytes(p, f"{what} file", MAX_SCENARIO_BYTES).decode("utf-8-sig")
+
+
 def read_toml(p: Path, what: str) -> dict[str, Any]:
     """The TOML file ``p`` (UTF-8, a byte-order mark allowed) read as a tree; every failure
     (missing, not UTF-8, not TOML, a number of too many digits, too deep, unreadable) as one
     ScenarioError naming ``what`` (``"scenario"``, ``"crane"``)."""
-    try:  # a byte-order mark (as some editors write) is not part of the text
-        return tomllib.loads(read_bytes(p, f"{what} file", MAX_SCENARIO_BYTES).decode("utf-8-sig"))
+    try:
+        return tomllib.loads(toml_text(p, what))
     except ScenarioError:  # not a regular file, or too large (antiswing.inputs)
         raise
     except FileNotFoundError:
